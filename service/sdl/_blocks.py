@@ -1,0 +1,309 @@
+"""Syntax of the IK and HIERARCHY sections (language reference §4 to §6).
+
+The hierarchy is read with an explicit stack of open blocks and channel actions with an explicit
+stack of open warp lists, so nesting costs no Python recursion; beyond ``max_depth`` levels a block
+is skipped whole with SDL208. Which item types and channels are valid is checked later, once the
+whole file is known (``checks``); this module only records what is written and where.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ._reader import Reader, Syntax
+from .diagnostics import Related, SourceMap
+from .lexer import EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
+from .model import ActionRef, Channel, IKHandle, Node, Span
+from .suggest import did_you_mean
+
+__all__ = ["read_hierarchy", "read_ik"]
+
+_STATEMENTS = ("type", "channel")
+
+
+@dataclass(slots=True)
+class _TypeStatement:
+    written: str
+    span: Span
+    arguments: list[str | float]
+    argument_spans: list[Span]
+    arguments_span: Span
+
+
+def read_ik(r: Reader) -> None:
+    """IK: a sequence of flat blocks, one per handle, with ids ``ik.0``, ``ik.1`` ..."""
+    lex = r.lex
+    while True:
+        token = lex.token
+        if _section_ends(r, token):
+            return
+        if lex.is_punct("{"):
+            lex.advance()
+            handle = IKHandle(f"ik.{len(r.doc.ik)}", Span(token.start, token.end))
+            r.doc.ik.append(handle)
+            _read_ik_block(r, handle)
+        else:
+            _stray(r, token, "IK")
+
+
+def _read_ik_block(r: Reader, handle: IKHandle) -> None:
+    lex = r.lex
+    while True:
+        token = lex.token
+        if lex.is_punct("}"):
+            lex.advance()
+            handle.span = Span(handle.span.start, token.end)
+            return
+        if _section_ends(r, token):
+            r.report("SDL202", handle.span.start, handle.span.end, open="{", where=handle.id)
+            return
+        if lex.is_punct("{"):
+            r.report("SDL203", token.start, token.end, variant="block", section="IK", where=handle.id)
+            _skip_nested(r)
+            continue
+        _statement(r, handle, handle.id)
+
+
+def read_hierarchy(r: Reader) -> None:
+    """HIERARCHY: nested blocks; node ids are dotted paths of child indices (``0.2.0``)."""
+    lex = r.lex
+    doc = r.doc
+    stack: list[Node] = []
+    blocks = 0
+    while True:
+        token = lex.token
+        if _section_ends(r, token):
+            break
+        if lex.is_punct("{"):
+            if len(stack) >= r.max_depth:
+                r.report("SDL208", token.start, token.end, limit=r.max_depth)
+                _skip_nested(r)
+                continue
+            lex.advance()
+            siblings = stack[-1].children if stack else doc.hierarchy
+            node_id = f"{stack[-1].id}.{len(siblings)}" if stack else str(len(siblings))
+            node = Node(node_id, Span(token.start, token.end))
+            siblings.append(node)
+            stack.append(node)
+            blocks += 1
+        elif lex.is_punct("}"):
+            lex.advance()
+            if stack:
+                node = stack.pop()
+                node.span = Span(node.span.start, token.end)
+            else:
+                r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+        elif stack:
+            _statement(r, stack[-1], stack[-1].id)
+        else:
+            _stray(r, token, "HIERARCHY")
+    if stack:
+        innermost = stack[-1]
+        related = [Related("enclosing block opened here", n.span.start, n.span.start + 1) for n in stack[:-1]]
+        r.report(
+            "SDL202", innermost.span.start, innermost.span.start + 1, open="{",
+            where=innermost.id, related=related[-3:],
+        )
+    if blocks == 0:
+        title = next(offset for name, offset in reversed(doc.sections) if name == "HIERARCHY")
+        r.report("SDL402", title, title + len("HIERARCHY"))
+
+
+def _section_ends(r: Reader, token: Token) -> bool:
+    return token.kind == EOF or (token.kind == NAME and r.at_boundary(token))
+
+
+def _stray(r: Reader, token: Token, section: str) -> None:
+    """Something other than a block at the top level of IK or HIERARCHY."""
+    lex = r.lex
+    if lex.is_punct(";"):
+        lex.advance()
+        return
+    if lex.is_punct("}"):
+        r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+        lex.advance()
+        return
+    if token.kind == NAME and token.value in _STATEMENTS:
+        hint = "statements belong inside a brace block"
+    else:
+        hint = None
+    r.report("SDL203", token.start, token.end, variant="unknown", found=describe(token), section=section, hint=hint)
+    if token.kind == PUNCT and token.value not in "([":
+        lex.advance()
+        return
+    r.resync(lex.depth, _starts_statement, r.doc.mentioned)
+
+
+def _skip_nested(r: Reader) -> None:
+    """Skip a brace block and everything inside it, counting only."""
+    lex = r.lex
+    depth = 0
+    while lex.kind != EOF:
+        if lex.is_punct("{"):
+            depth += 1
+        elif lex.is_punct("}"):
+            depth -= 1
+            if depth == 0:
+                lex.advance()
+                break
+        lex.advance()
+    lex.depth = 0
+
+
+def _starts_statement(token: Token) -> bool:
+    return token.kind == NAME and token.value in _STATEMENTS
+
+
+def _statement(r: Reader, target: Node | IKHandle, where: str) -> None:
+    lex = r.lex
+    token = lex.token
+    base = lex.depth
+    r.where = where
+    try:
+        if lex.is_name("type"):
+            statement = _type_statement(r)
+            _apply_type(r, target, statement, where)
+        elif lex.is_name("channel"):
+            channel = _channel_statement(r)
+            if isinstance(target, Node) and target.type_span is None:
+                r.report("SDL403", token.start, token.end, where=where)
+            target.channels.append(channel)
+        elif lex.is_punct(";"):
+            lex.advance()
+        else:
+            hint = did_you_mean(str(token.value), _STATEMENTS) if token.kind == NAME else None
+            section = "IK" if isinstance(target, IKHandle) else "HIERARCHY"
+            if token.kind == NAME or token.kind == STRING:
+                r.report(
+                    "SDL203", token.start, token.end, variant="unknown", found=describe(token),
+                    section=section, hint=hint, where=where,
+                )
+            else:
+                r.unexpected("a type or channel statement")
+            if token.kind == PUNCT and token.value in ")]":
+                lex.advance()
+                return
+            raise Syntax
+    except Syntax:
+        r.resync(base, _starts_statement, r.doc.mentioned)
+    finally:
+        r.where = None
+
+
+def _type_statement(r: Reader) -> _TypeStatement:
+    lex = r.lex
+    lex.advance()
+    item = lex.token
+    if item.kind != STRING:
+        r.fail("the item type in double quotes after 'type'")
+    lex.advance()
+    opened = r.open_paren(f"'(' after the item type \"{item.value}\"")
+    arguments: list[str | float] = []
+    spans: list[Span] = []
+    if not lex.is_punct(")"):
+        while True:
+            start = lex.token.start
+            following = lex.peek()
+            if lex.kind in (NAME, STRING) and following.kind == PUNCT and following.value in ",)":
+                arguments.append(str(lex.advance().value))
+            else:
+                value = r.number("a type-statement argument")
+                arguments.append(float("nan") if value is None else value)
+            spans.append(Span(start, lex.prev_end))
+            if lex.is_punct(","):
+                lex.advance()
+                continue
+            break
+    r.expect(")", "')' to close the type statement's arguments")
+    arguments_span = Span(opened.start, lex.prev_end)
+    r.terminator("the type statement")
+    return _TypeStatement(str(item.value), Span(item.start, item.end), arguments, spans, arguments_span)
+
+
+def _apply_type(r: Reader, target: Node | IKHandle, statement: _TypeStatement, where: str) -> None:
+    if target.type_span is not None:
+        line = SourceMap(r.src).position(target.type_span.start).line
+        related = [Related("first type statement", target.type_span.start, target.type_span.end)]
+        span = statement.span
+        r.report("SDL404", span.start, span.end, line=line, related=related, where=where)
+        return
+    target.type_span = statement.span
+    if isinstance(target, IKHandle):
+        target.solver = statement.written
+        target.arguments_span = statement.arguments_span
+        names = [a for a in statement.arguments if isinstance(a, str)]
+        target.arguments = statement.arguments
+        if len(names) == 3 == len(statement.arguments):
+            target.handle, target.root, target.end_effector = names
+    else:
+        target.item_type = target.item_type_written = statement.written
+        target.arguments = statement.arguments
+        target.argument_spans = statement.argument_spans
+        target.arguments_span = statement.arguments_span
+
+
+def _channel_statement(r: Reader) -> Channel:
+    lex = r.lex
+    keyword = lex.advance()
+    name = lex.token
+    if name.kind != STRING:
+        r.fail("the channel name in double quotes after 'channel'")
+    lex.advance()
+    r.open_paren(f"'(' after the channel name \"{name.value}\"")
+    action = _action(r)
+    r.expect(")", f"')' after the action '{_last_name(action)}'")
+    end = lex.prev_end
+    r.terminator("the channel statement")
+    written = str(name.value)
+    return Channel(written, written, Span(keyword.start, end), Span(name.start, name.end), action)
+
+
+def _last_name(action: ActionRef) -> str:
+    return action.chain()[-1].name
+
+
+def _action(r: Reader) -> ActionRef:
+    """``NAME [AXIS] ( action, ... )``, read with a stack of the warp lists still open."""
+    lex = r.lex
+    first = _action_head(r)
+    open_lists: list[ActionRef] = []
+    current = first
+    after_head = True
+    while True:
+        if after_head and lex.is_punct("("):
+            r.open_paren("'('")
+            open_lists.append(current)
+            current = _action_head(r)
+            open_lists[-1].warps.append(current)
+            continue
+        after_head = False
+        if not open_lists:
+            return first
+        if lex.is_punct(","):
+            lex.advance()
+            current = _action_head(r)
+            open_lists[-1].warps.append(current)
+            after_head = True
+        elif lex.is_punct(")"):
+            lex.advance()
+            current = open_lists.pop()
+        else:
+            r.fail(f"',' or ')' in the time warps of '{open_lists[-1].name}'")
+
+
+def _action_head(r: Reader) -> ActionRef:
+    lex = r.lex
+    token = r.name("the name of an action")
+    name = str(token.value)
+    r.doc.mentioned.add(name)
+    ref = ActionRef(name, Span(token.start, token.end))
+    if lex.is_punct("["):
+        lex.advance()
+        axis = lex.token
+        if axis.kind == PUNCT:
+            r.fail("an axis X, Y or Z")
+        lex.advance()
+        ref.axis = r.src[axis.start : axis.end] if axis.kind in (NUMBER, STRING) else str(axis.value)
+        ref.axis_span = Span(axis.start, axis.end)
+        r.expect("]", "']' to close the axis")
+    return ref

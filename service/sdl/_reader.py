@@ -1,0 +1,304 @@
+"""The parser's shared state and its error handling: expectations, recovery, expressions.
+
+Every grammar rule is a function taking a ``Reader``. A rule that cannot go on records one
+diagnostic and raises ``Syntax``; whoever catches it resynchronises (``resync`` at statement level,
+``skip_item`` inside a list), so one mistake gives one diagnostic and the rest of the file is
+still read. Nothing here recurses: nesting is bounded by ``max_depth`` and handled with explicit
+stacks, so no input can exhaust the interpreter's stack.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, NoReturn
+
+from .diagnostics import DiagnosticSink
+from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
+from .model import Document, Scalar, Span
+
+__all__ = ["Reader", "Syntax", "SECTION_TITLES"]
+
+SECTION_TITLES = frozenset({"DEFINITION", "IK", "HIERARCHY", "ENVIRONMENT", "MODEL"})
+
+_CLOSERS = {")": "(", "]": "[", "}": "{"}
+_PRECEDENCE = {"+": 1, "-": 1, "*": 2, "/": 2, "neg": 3, "pos": 3}
+
+
+class Syntax(Exception):
+    """Abandons the construct being read; its diagnostic has already been recorded."""
+
+
+class Reader:
+    """Cursor, diagnostics and document under construction for one parse."""
+
+    __slots__ = ("src", "lex", "sink", "doc", "max_depth", "undefined", "where")
+
+    def __init__(self, src: str, sink: DiagnosticSink, max_depth: int) -> None:
+        self.src = src
+        self.sink = sink
+        self.lex = Lexer(src, sink)
+        self.doc = Document(src)
+        self.max_depth = max_depth
+        #: Names used in expressions before any declaration: reported once the file is read.
+        self.undefined: list[tuple[str, Span]] = []
+        #: The logical location being read (``ik.1``, ``action:x``), attached to diagnostics.
+        self.where: str | None = None
+
+    def report(self, code: str, start: int, end: int, **fields: Any) -> None:
+        """Record a diagnostic located in what is being read (unless ``where`` is given)."""
+        fields.setdefault("where", self.where)
+        self.sink.add(code, start, end, **fields)
+
+    # -- what is where ---------------------------------------------------------------------
+
+    def at_boundary(self, token: Token) -> bool:
+        """A brace, a section title or the end: where no statement can extend past."""
+        if token.kind == PUNCT:
+            return token.value in "{}"
+        return token.kind == EOF or (token.kind == NAME and token.value in SECTION_TITLES)
+
+    def on_new_line(self, token: Token) -> bool:
+        between = self.src[self.lex.prev_end : token.start]
+        return "\n" in between or "\r" in between
+
+    # -- expectations ----------------------------------------------------------------------
+
+    def fail(self, expected: str) -> NoReturn:
+        self.unexpected(expected)
+        raise Syntax
+
+    def unexpected(self, expected: str) -> None:
+        """Report that ``expected`` is missing at the current token (SDL201/202/204)."""
+        token = self.lex.token
+        if token.kind == EOF:
+            self.lex.flush()
+            self.report("SDL204", token.start, token.end, expected=expected)
+        elif token.kind == PUNCT and token.value in _CLOSERS and self._is_stray(token):
+            close = str(token.value)
+            self.report("SDL202", token.start, token.end, variant="close", close=close, open=_CLOSERS[close])
+        elif token.kind == BAD:
+            self.bad(token, expected)
+        else:
+            self.report("SDL201", token.start, token.end, expected=expected, found=describe(token))
+
+    def bad(self, token: Token, expected: str | None = None) -> None:
+        """Report a run of characters that start no token.
+
+        Where one character stands in for an expected punctuation mark (``):`` for ``);``) it is
+        reported as that mark missing (SDL201), with a hint to replace it; anywhere else it is
+        an unexpected character (SDL101).
+        """
+        text = str(token.value)
+        if expected is not None and expected.startswith("'") and len(text) == 1:
+            found = describe_char(text)
+            mark = expected.split(" ")[0]
+            hint = f"replace {found} with {mark}"
+            self.report("SDL201", token.start, token.end, expected=expected, found=found, hint=hint)
+        elif len(text) == 1:
+            self.report("SDL101", token.start, token.end, char=describe_char(text))
+        else:
+            self.report("SDL101", token.start, token.end, variant="run", chars=describe_run(text))
+
+    def _is_stray(self, token: Token) -> bool:
+        return token.value == "}" or self.lex.depth <= 0
+
+    def expect(self, char: str, expected: str) -> Token:
+        """Consume punctuation ``char`` or fail with "expected ``expected``"."""
+        if not self.lex.is_punct(char):
+            self.fail(expected)
+        return self.lex.advance()
+
+    def open_paren(self, expected: str) -> Token:
+        """Consume ``(``, refusing to nest deeper than the limit (SDL208)."""
+        if self.lex.is_punct("(") and self.lex.depth >= self.max_depth:
+            token = self.lex.token
+            self.report("SDL208", token.start, token.end, limit=self.max_depth)
+            raise Syntax
+        return self.expect("(", expected)
+
+    def name(self, expected: str) -> Token:
+        if self.lex.kind != NAME:
+            self.fail(expected)
+        return self.lex.advance()
+
+    def terminator(self, statement: str) -> None:
+        """Consume the ``;`` ending ``statement``, repairing the two common slips in place.
+
+        A single stray character where the ``;`` belongs (``):`` for ``);``) is taken as the
+        ``;``; a statement whose ``;`` is missing at the end of its line is taken as ended.
+        Either way one SDL201 is reported and reading goes on without skipping anything.
+        """
+        lex = self.lex
+        token = lex.token
+        expected = f"';' after {statement}"
+        if lex.is_punct(";"):
+            lex.advance()
+            return
+        if token.kind == BAD and len(str(token.value)) == 1 and not self.on_new_line(token):
+            self.unexpected(expected)
+            lex.advance()
+            return
+        if token.kind == EOF:
+            self.unexpected(expected)
+            return
+        if self.on_new_line(token) or self.at_boundary(token):
+            self.report(
+                "SDL201", lex.prev_end, lex.prev_end, expected=expected, found=describe(token),
+                hint="insert ';' at the end of the statement",
+            )
+            return
+        self.fail(expected)
+
+    # -- recovery --------------------------------------------------------------------------
+
+    def resync(
+        self,
+        base_depth: int,
+        starts_statement: Callable[[Token], bool],
+        mentioned: set[str] | None = None,
+    ) -> None:
+        """Skip the rest of an abandoned statement.
+
+        Stops after a ``;`` at the statement's own parenthesis depth, or after a deeper ``;``
+        that is followed by something that starts a statement (the statement left a parenthesis
+        open); stops before a brace, a section title or the end. Names skipped are added to
+        ``mentioned`` so that an action named only by a broken channel is not reported unused.
+        """
+        lex = self.lex
+        while True:
+            token = lex.token
+            if self.at_boundary(token):
+                break
+            if token.kind == PUNCT and token.value == ";":
+                inside = lex.depth > base_depth
+                lex.advance()
+                following = lex.token
+                if not inside or starts_statement(following) or self.at_boundary(following):
+                    break
+                continue
+            if mentioned is not None and token.kind == NAME:
+                mentioned.add(str(token.value))
+            lex.advance()
+        lex.depth = base_depth
+
+    def skip_item(self, list_depth: int, starts_item: Callable[[Token], bool]) -> None:
+        """After an error inside a list item, skip to the ``,`` or ``)`` that ends it.
+
+        Gives up (raises ``Syntax`` for the statement to resynchronise) at a ``;``, a brace, a
+        section title or the end. A ``,`` followed by the start of the next item ends an item
+        that was left unclosed.
+        """
+        lex = self.lex
+        while True:
+            token = lex.token
+            if self.at_boundary(token) or (token.kind == PUNCT and token.value == ";"):
+                raise Syntax
+            if token.kind == PUNCT and token.value in ",)":
+                if lex.depth == list_depth:
+                    return
+                if token.value == "," and lex.depth > list_depth and starts_item(lex.peek()):
+                    lex.depth = list_depth
+                    return
+            lex.advance()
+
+    # -- expressions -----------------------------------------------------------------------
+
+    def number(self, what: str) -> float | None:
+        """An arithmetic expression over numbers and scalars (language reference §3).
+
+        Returns None when the value is unknown: the reason has been reported, or noted for a
+        scalar that is itself broken. Operator precedence is evaluated with explicit stacks
+        (shunting-yard), so deeply parenthesised input costs no Python recursion.
+        """
+        lex = self.lex
+        start = lex.token.start
+        values: list[float | None] = []
+        ops: list[str] = []
+        open_parens = 0
+        failed: list[str] = []
+        while True:
+            token = lex.token
+            if token.kind == PUNCT and token.value in "-+":
+                ops.append("neg" if token.value == "-" else "pos")
+                lex.advance()
+                continue
+            if token.kind == PUNCT and token.value == "(":
+                self.open_paren("'('")
+                ops.append("(")
+                open_parens += 1
+                continue
+            if token.kind == NUMBER:
+                values.append(token.value if isinstance(token.value, float) else None)
+            elif token.kind == NAME:
+                values.append(self._scalar_value(token))
+            else:
+                self.fail(f"a number for {what}")
+            lex.advance()
+            # After an operand: binary operators and closing parentheses.
+            while True:
+                token = lex.token
+                if token.kind == PUNCT and token.value in "+-*/":
+                    op = str(token.value)
+                    while ops and ops[-1] != "(" and _PRECEDENCE[ops[-1]] >= _PRECEDENCE[op]:
+                        self._apply(ops.pop(), values, failed)
+                    ops.append(op)
+                    lex.advance()
+                    break
+                if token.kind == PUNCT and token.value == ")" and open_parens:
+                    while ops[-1] != "(":
+                        self._apply(ops.pop(), values, failed)
+                    ops.pop()
+                    open_parens -= 1
+                    lex.advance()
+                    continue
+                if open_parens:
+                    self.fail(f"')' to close the expression for {what}")
+                while ops:
+                    self._apply(ops.pop(), values, failed)
+                return self._finish(values[0], failed, start)
+
+    def _finish(self, value: float | None, failed: list[str], start: int) -> float | None:
+        end = self.lex.prev_end
+        if "division" in failed:
+            self.report("SDL341", start, end)
+            return None
+        if value is not None and not math.isfinite(value):
+            self.report("SDL341", start, end, variant="finite")
+            return None
+        return value
+
+    def _apply(self, op: str, values: list[float | None], failed: list[str]) -> None:
+        right = values.pop()
+        if op in ("neg", "pos"):
+            values.append(None if right is None else (-right if op == "neg" else right))
+            return
+        left = values.pop()
+        if left is None or right is None:
+            values.append(None)
+        elif op == "+":
+            values.append(left + right)
+        elif op == "-":
+            values.append(left - right)
+        elif op == "*":
+            values.append(left * right)
+        elif right == 0.0:
+            failed.append("division")
+            values.append(None)
+        else:
+            values.append(left / right)
+
+    def _scalar_value(self, token: Token) -> float | None:
+        name = str(token.value)
+        self.doc.mentioned.add(name)
+        declaration = self.doc.declarations.get(name)
+        if declaration is None:
+            self.undefined.append((name, Span(token.start, token.end)))
+            self.sink.note(["SDL302"])
+            return None
+        if isinstance(declaration, Scalar):
+            if declaration.value is None:
+                self.sink.note(declaration.errors)
+            return declaration.value
+        self.report("SDL341", token.start, token.end, variant="kind", name=name, kind=declaration.kind)
+        return None

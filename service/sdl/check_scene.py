@@ -1,0 +1,212 @@
+"""Checks of IK handles, the hierarchy and channels (reference §4 to §6).
+
+Runs after ``check_actions`` so that every action knows whether it is sound: a channel's
+``errors`` are its own problems (an undefined name, a missing axis ...) plus those of every
+action it uses, which is what evaluation reports for a channel it cannot sample.
+"""
+
+from __future__ import annotations
+
+from .catalogue import Severity
+from .diagnostics import DiagnosticSink, Related
+from .itemtypes import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
+from .model import (
+    ActionRef,
+    Channel,
+    Document,
+    IKHandle,
+    MotionCurve,
+    Node,
+    ParameterCurve,
+    Scalar,
+)
+from .suggest import did_you_mean
+from .warps import backwards_interval, default_range
+
+__all__ = ["check_scene"]
+
+_DAG = find_item_type("Dag Node")
+_ACTIONS = (ParameterCurve, MotionCurve, Scalar)
+
+
+def check_scene(doc: Document, sink: DiagnosticSink) -> None:
+    rendering = doc.has_section("ENVIRONMENT") or doc.has_section("MODEL")
+    animated = doc.has_section("HIERARCHY") or doc.has_section("IK")
+    if not doc.has_section("HIERARCHY") and not rendering:
+        sink.add("SDL401", 0, 0)
+    scene = _Scene(doc, sink)
+    for handle in doc.ik:
+        scene.ik_handle(handle)
+    for node in doc.nodes():
+        scene.node(node)
+    if animated:
+        for name, declaration in doc.declarations.items():
+            if isinstance(declaration, _ACTIONS) and name not in doc.mentioned:
+                span = declaration.name_span
+                sink.add("SDL420", span.start, span.end, kind=declaration.kind, name=name, where=f"action:{name}")
+
+
+class _Scene:
+    __slots__ = ("doc", "sink", "range", "_actions")
+
+    def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
+        self.doc = doc
+        self.sink = sink
+        self.range = default_range(doc)
+        self._actions: list[str] | None = None
+
+    def ik_handle(self, handle: IKHandle) -> None:
+        where = handle.id
+        if handle.solver is not None and handle.type_span is not None:
+            span = handle.type_span
+            if channel_key(handle.solver) not in IK_SOLVERS:
+                hint = did_you_mean(handle.solver, IK_SOLVERS, key=channel_key)
+                self.sink.add("SDL415", span.start, span.end, solver=handle.solver, hint=hint, where=where)
+            else:
+                handle.solver = channel_key(handle.solver)
+            if handle.handle is None:
+                at = handle.arguments_span or span
+                found = _describe_arguments(handle.arguments)
+                self.sink.add("SDL416", at.start, at.end, found=found, where=where)
+        self.channels(handle.channels, _DAG, where)
+
+    def node(self, node: Node) -> None:
+        where = node.id
+        item_type = None
+        if node.item_type_written is not None and node.type_span is not None:
+            span = node.type_span
+            item_type = find_item_type(node.item_type_written)
+            if item_type is None:
+                names = [t.name for t in ITEM_TYPES]
+                hint = did_you_mean(node.item_type_written, names, key=channel_key)
+                self.sink.add("SDL405", span.start, span.end, type=node.item_type_written, hint=hint, where=where)
+            else:
+                node.item_type = item_type.name
+                if not item_type.check_arguments(node.arguments):
+                    at = node.arguments_span or span
+                    self.sink.add(
+                        "SDL406", at.start, at.end, type=item_type.name, expected=item_type.arguments,
+                        found=_describe_arguments(node.arguments), where=where,
+                    )
+                elif item_type.name == "Dag Node" and node.arguments:
+                    node.name = str(node.arguments[0])
+        self.channels(node.channels, item_type, where)
+
+    def channels(self, channels: list[Channel], item_type: ItemType | None, where: str) -> None:
+        """Channel names against the item type (unless unknown), duplicates, then actions."""
+        seen: dict[str, Channel] = {}
+        for channel in channels:
+            if item_type is not None:
+                canonical = item_type.channel(channel.written)
+                if canonical is None:
+                    severity = Severity.ERROR if item_type.complete else Severity.WARNING
+                    hint = did_you_mean(channel.written, item_type.channels, key=channel_key)
+                    span = channel.name_span
+                    self.sink.add(
+                        "SDL407", span.start, span.end, channel=channel.written, type=item_type.name,
+                        severity=severity, hint=hint, where=where,
+                    )
+                else:
+                    channel.name = canonical
+            key = channel_key(channel.name)
+            first = seen.get(key)
+            if first is not None:
+                span = channel.name_span
+                related = [Related("first given here", first.name_span.start, first.name_span.end)]
+                self.sink.add("SDL408", span.start, span.end, channel=channel.name, related=related, where=where)
+            seen[key] = channel
+            self.action(channel, where)
+
+    def action(self, channel: Channel, where: str) -> None:
+        errors = channel.errors
+        chain = channel.action.chain()
+        base = self.doc.declarations.get(chain[0].name)
+        for index, ref in enumerate(chain):
+            declaration = self.doc.declarations.get(ref.name)
+            span = ref.span
+            if declaration is None:
+                hint = did_you_mean(ref.name, self._action_names())
+                self.sink.add("SDL302", span.start, span.end, name=ref.name, hint=hint, where=where)
+                errors.add("SDL302")
+                continue
+            if not isinstance(declaration, _ACTIONS):
+                self.sink.add("SDL421", span.start, span.end, name=ref.name, kind=declaration.kind, where=where)
+                errors.add("SDL421")
+                continue
+            errors |= declaration.errors
+            if index == 0:
+                self._base(ref, declaration, errors, where)
+            else:
+                # The warp feeding a motion path yields a percentage of arc length, not a time:
+                # it may go down (the object moves back along the path) without running time
+                # backwards, so only the warps below it are checked for SDL413.
+                timing = index == 1 and isinstance(base, MotionCurve)
+                self._warp(ref, declaration, errors, where, check_direction=not timing)
+
+    def _base(self, ref: ActionRef, action: ParameterCurve | MotionCurve | Scalar, errors: set[str], where: str) -> None:
+        if isinstance(action, MotionCurve):
+            if ref.axis is None:
+                self.sink.add("SDL409", ref.span.start, ref.span.end, name=ref.name, where=where)
+                errors.add("SDL409")
+            else:
+                self._axis(ref, errors, where)
+        elif ref.axis is not None:
+            self._no_axis(ref, action.kind, errors, where)
+
+    def _axis(self, ref: ActionRef, errors: set[str], where: str) -> None:
+        axis, span = ref.axis, ref.axis_span
+        assert axis is not None and span is not None
+        if axis in ("X", "Y", "Z"):
+            return
+        if axis in ("x", "y", "z"):
+            self.sink.add(
+                "SDL411", span.start, span.end, variant="lower", severity=Severity.WARNING,
+                axis=axis, upper=axis.upper(), where=where,
+            )
+            ref.axis = axis.upper()
+            return
+        self.sink.add("SDL411", span.start, span.end, axis=axis, where=where)
+        errors.add("SDL411")
+
+    def _no_axis(self, ref: ActionRef, kind: str, errors: set[str], where: str) -> None:
+        span = ref.axis_span or ref.span
+        self.sink.add("SDL410", span.start, span.end, name=ref.name, kind=kind, where=where)
+        errors.add("SDL410")
+
+    def _warp(
+        self,
+        ref: ActionRef,
+        action: ParameterCurve | MotionCurve | Scalar,
+        errors: set[str],
+        where: str,
+        *,
+        check_direction: bool,
+    ) -> None:
+        span = ref.span
+        if isinstance(action, MotionCurve):
+            self.sink.add("SDL412", span.start, span.end, name=ref.name, where=where)
+            errors.add("SDL412")
+            return
+        if ref.axis is not None:
+            self._no_axis(ref, action.kind, errors, where)
+        if isinstance(action, Scalar):
+            value = "an unknown time" if action.value is None else f"{action.value:g}"
+            self.sink.add("SDL414", span.start, span.end, name=ref.name, value=value, where=where)
+        elif check_direction and not action.errors:
+            interval = backwards_interval(action, *self.range)
+            if interval is not None:
+                start, end = interval
+                self.sink.add("SDL413", span.start, span.end, name=ref.name, first=f"{start:g}", last=f"{end:g}", where=where)
+
+    def _action_names(self) -> list[str]:
+        if self._actions is None:
+            self._actions = [n for n, d in self.doc.declarations.items() if isinstance(d, _ACTIONS)]
+        return self._actions
+
+
+def _describe_arguments(arguments: list[str | float]) -> str:
+    if not arguments:
+        return "no arguments"
+    shown = ", ".join(a if isinstance(a, str) else f"{a:g}" for a in arguments[:5])
+    return f"({shown}{', ...' if len(arguments) > 5 else ''})"
+

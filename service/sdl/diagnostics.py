@@ -1,0 +1,193 @@
+"""Diagnostics: what the core says about a document, and where.
+
+A diagnostic is recorded with 0-based character offsets only; line and column are computed when it
+is reported (``SourceMap``), as tomli does, so the hot path never counts lines. Codes, default
+severities and message templates come from ``catalogue``: this module only assembles them.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+
+from .catalogue import RULES, Severity
+
+__all__ = [
+    "Diagnostic",
+    "DiagnosticSink",
+    "Position",
+    "Related",
+    "Severity",
+    "SourceMap",
+    "DEFAULT_MAX_DIAGNOSTICS",
+]
+
+#: A file may hold millions of independent mistakes; past this many the rest are counted, not kept.
+DEFAULT_MAX_DIAGNOSTICS = 10_000
+
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+
+
+@dataclass(frozen=True, slots=True)
+class Position:
+    """1-based line, 1-based column in code points, 0-based character offset."""
+
+    line: int
+    column: int
+    offset: int
+
+
+@dataclass(frozen=True, slots=True)
+class Related:
+    """Another place a diagnostic refers to, such as the first declaration of a duplicate."""
+
+    message: str
+    start: int
+    end: int
+
+
+@dataclass(frozen=True, slots=True)
+class Diagnostic:
+    code: str
+    severity: Severity
+    message: str
+    start: int
+    end: int
+    hint: str | None = None
+    related: tuple[Related, ...] = ()
+    where: str | None = None
+
+    @property
+    def is_error(self) -> bool:
+        return self.severity is Severity.ERROR
+
+
+class SourceMap:
+    """Turns character offsets into positions; line starts are indexed on first use."""
+
+    __slots__ = ("_text", "_starts")
+
+    def __init__(self, text: str) -> None:
+        self._text = text
+        self._starts: list[int] | None = None
+
+    def position(self, offset: int) -> Position:
+        if self._starts is None:
+            self._starts = [0, *(m.end() for m in _LINE_BREAK.finditer(self._text))]
+        offset = max(0, min(offset, len(self._text)))
+        line = bisect.bisect_right(self._starts, offset) - 1
+        # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
+        return Position(line + 1, offset - self._starts[line] + 1, offset)
+
+    def line_text(self, line: int) -> str:
+        """The text of a 1-based line, without its line break."""
+        self.position(0)
+        assert self._starts is not None
+        start = self._starts[line - 1]
+        end = self._starts[line] if line < len(self._starts) else len(self._text)
+        return self._text[start:end].rstrip("\r\n")
+
+
+@dataclass(slots=True)
+class DiagnosticSink:
+    """Collects diagnostics for one document, keeping at most ``limit`` of them.
+
+    Messages are built from the catalogue's template for the code with ``fields``; a caller never
+    writes message text itself, so one code always reads the same way.
+    """
+
+    limit: int = DEFAULT_MAX_DIAGNOSTICS
+    items: list[Diagnostic] = field(default_factory=list)
+    dropped: int = 0
+    #: The code of every error recorded, kept even past the limit: a reader compares its length
+    #: before and after a construct to learn which errors make that construct unusable.
+    error_codes: list[str] = field(default_factory=list)
+
+    def add(
+        self,
+        code: str,
+        start: int,
+        end: int,
+        *,
+        hint: str | None = None,
+        related: Iterable[Related] = (),
+        where: str | None = None,
+        severity: Severity | None = None,
+        variant: str = "default",
+        **fields: object,
+    ) -> None:
+        rule = RULES[code]
+        severity = severity or rule.severity
+        if severity is Severity.ERROR:
+            self.error_codes.append(code)
+        if len(self.items) >= self.limit:
+            self.dropped += 1
+            return
+        self.items.append(
+            Diagnostic(
+                code,
+                severity,
+                rule.message(variant, **fields),
+                start,
+                max(end, start),
+                hint,
+                tuple(related),
+                where,
+            )
+        )
+
+    def note(self, codes: Iterable[str]) -> None:
+        """Count ``codes`` as errors of the construct being read, without a diagnostic here.
+
+        For a value that depends on something broken elsewhere (its diagnostic is there) or on a
+        name whose diagnostic is emitted once the whole file is known.
+        """
+        self.error_codes.extend(codes)
+
+    def errors_since(self, mark: int) -> set[str]:
+        """Codes of the errors recorded since ``len(error_codes)`` was ``mark``."""
+        return set(self.error_codes[mark:])
+
+    def extend(self, diagnostics: Iterable[Diagnostic]) -> None:
+        for diagnostic in diagnostics:
+            if diagnostic.is_error:
+                self.error_codes.append(diagnostic.code)
+            if len(self.items) >= self.limit:
+                self.dropped += 1
+            else:
+                self.items.append(diagnostic)
+
+    def codes(self) -> set[str]:
+        return {d.code for d in self.items}
+
+    def finish(self, text_length: int) -> list[Diagnostic]:
+        """The diagnostics sorted by position, with a closing SDL209 when some were dropped."""
+        result = sorted(self.items, key=_order)
+        if self.dropped:
+            rule = RULES["SDL209"]
+            result.append(
+                Diagnostic(
+                    "SDL209",
+                    rule.severity,
+                    rule.message(count=self.dropped, limit=self.limit),
+                    text_length,
+                    text_length,
+                )
+            )
+        return result
+
+    def __iter__(self) -> Iterator[Diagnostic]:
+        return iter(self.items)
+
+
+def _order(d: Diagnostic) -> tuple[int, int, str]:
+    return (d.start, d.end, d.code)
+
+
+def count_by_severity(diagnostics: Sequence[Diagnostic]) -> dict[Severity, int]:
+    counts = dict.fromkeys(Severity, 0)
+    for d in diagnostics:
+        counts[d.severity] += 1
+    return counts

@@ -1,0 +1,72 @@
+"""Animatable item types, their type-statement arguments and their channels (reference §5, §6)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+__all__ = ["ItemType", "ITEM_TYPES", "IK_SOLVERS", "channel_key", "find_item_type", "DAG_CHANNELS"]
+
+DAG_CHANNELS = (
+    "X Translate", "Y Translate", "Z Translate",
+    "X Rotate", "Y Rotate", "Z Rotate",
+    "X Scale", "Y Scale", "Z Scale",
+    "Visibility",
+)
+_CV_CHANNELS = ("X Position", "Y Position", "Z Position", "Weight")
+_VERTEX_CHANNELS = ("X Position", "Y Position", "Z Position")
+
+
+@dataclass(frozen=True, slots=True)
+class ItemType:
+    name: str
+    channels: tuple[str, ...]
+    #: True when ``channels`` is the whole set (an unknown channel is an error, else a warning).
+    complete: bool
+    #: Accepted argument counts, and whether they are indices (integers >= 0) or a name.
+    counts: tuple[int, ...]
+    indices: bool
+    arguments: str
+
+    def check_arguments(self, arguments: Sequence[str | float]) -> bool:
+        if len(arguments) not in self.counts:
+            return False
+        if self.indices:
+            return all(isinstance(a, float) and a >= 0 and a == int(a) for a in arguments)
+        return all(isinstance(a, str) for a in arguments)
+
+    def channel(self, written: str) -> str | None:
+        """The canonical spelling of a channel name, or None when the type lacks it."""
+        return _CANONICAL[self.name].get(channel_key(written))
+
+
+def channel_key(name: str) -> str:
+    """Channel names match case-insensitively, with spaces or underscores: ``Z_Rotate``."""
+    return " ".join(name.replace("_", " ").lower().split())
+
+
+ITEM_TYPES: tuple[ItemType, ...] = (
+    ItemType("Dag Node", DAG_CHANNELS, True, (0, 1), False, "an optional name"),
+    ItemType("Surface CV", _CV_CHANNELS, True, (2,), True, "two indices u, v (integers >= 0)"),
+    ItemType(
+        "Curve CV", _CV_CHANNELS, True, (1, 2), True,
+        "a CV index, or a curve and a CV index (integers >= 0)",
+    ),
+    ItemType("Polyset Vertex", _VERTEX_CHANNELS, True, (1,), True, "a vertex index (integer >= 0)"),
+    ItemType("Camera", ("Angle of View", "Focal Length", "Twist"), False, (0,), False, "no arguments"),
+    ItemType("Light", ("Intensity",), False, (0,), False, "no arguments"),
+    ItemType("Shader", ("Reflectivity", "Transparency"), False, (0,), False, "no arguments"),
+    ItemType("Texture", (), False, (0,), False, "no arguments"),
+    ItemType("Environment", (), False, (0,), False, "no arguments"),
+)
+
+_BY_KEY = {channel_key(t.name): t for t in ITEM_TYPES}
+_CANONICAL = {t.name: {channel_key(c): c for c in t.channels} for t in ITEM_TYPES}
+
+#: IK solver names, matched like item types.
+IK_SOLVERS = ("single chain", "multi chain", "spline")
+
+
+def find_item_type(written: str) -> ItemType | None:
+    """Item types are matched case-insensitively (and with any spacing)."""
+    return _BY_KEY.get(channel_key(written))

@@ -1,0 +1,254 @@
+"""Tokens of Animation SDL (language reference §2).
+
+``scan(src, pos)`` is a pure function that reads the token at or after ``pos``; lexical problems
+come back inside the token instead of being raised, so the parser decides how to report them and a
+look-ahead has no side effects. ``Lexer`` is the parser's cursor over ``scan``: it reports the
+problems, records preprocessor lines and counts open parentheses for error recovery.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Final, NamedTuple
+
+from .diagnostics import DiagnosticSink
+
+__all__ = [
+    "BAD",
+    "DIRECTIVE",
+    "EOF",
+    "NAME",
+    "NUMBER",
+    "PUNCT",
+    "STRING",
+    "Directive",
+    "Lexer",
+    "Problem",
+    "Token",
+    "describe",
+    "describe_char",
+    "describe_run",
+    "scan",
+]
+
+NAME: Final = "name"
+NUMBER: Final = "number"
+STRING: Final = "string"
+PUNCT: Final = "punct"
+#: A run of characters that cannot start a token; the parser reports it (SDL101 or SDL201).
+BAD: Final = "bad"
+DIRECTIVE: Final = "directive"
+EOF: Final = "eof"
+
+_SKIP = re.compile(r"(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*")
+_TOKEN = re.compile(
+    r"""(?P<name>[A-Za-z_][A-Za-z0-9_#.]*)
+       |(?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)
+       |(?P<punct>[(){}\[\],;=+\-*/])
+       |(?P<string>"(?:[^"\\\r\n]|\\[^\r\n])*")""",
+    re.VERBOSE,
+)
+#: What may follow a number; anything from this set glued to it makes the number invalid.
+_NUMBER_TAIL = re.compile(r"(?:[A-Za-z0-9_.#]|(?<=[eE])[-+])+")
+_STRING_REST = re.compile(r'"(?:[^"\\\r\n]|\\[^\r\n])*\\?')
+_ESCAPE = re.compile(r"\\([\"\\])")
+_BAD_RUN = re.compile(r"[^A-Za-z0-9_(){}\[\],;=+\-*/\"#. \t\n\r\f\v]*")
+_LINE_END = re.compile(r"[^\r\n]*")
+_INCLUDE = re.compile(r'#[ \t]*include[ \t]*(?:"([^"\r\n]*)"|<([^>\r\n]*)>)')
+_DIRECTIVE_NAME = re.compile(r"#[ \t]*([A-Za-z_][A-Za-z0-9_]*)")
+
+
+class Problem(NamedTuple):
+    """A lexical problem found while scanning, reported by the Lexer (never by ``scan``)."""
+
+    code: str
+    variant: str
+    start: int
+    end: int
+    fields: tuple[tuple[str, str], ...] = ()
+
+
+class Token(NamedTuple):
+    kind: str
+    start: int
+    end: int
+    #: str for names, strings, punctuation and bad runs; float for numbers (None when invalid).
+    value: str | float | None
+    problem: Problem | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Directive:
+    """A preprocessor line: ``#include`` targets are resolved by the caller (SDL106)."""
+
+    name: str
+    start: int
+    end: int
+    target: str | None
+
+
+def scan(src: str, pos: int) -> Token:
+    """The token that starts at or after ``pos``, skipping white space and comments."""
+    pos = _SKIP.match(src, pos).end()  # type: ignore[union-attr]
+    if pos >= len(src):
+        return Token(EOF, len(src), len(src), None)
+    m = _TOKEN.match(src, pos)
+    if m is not None:
+        kind = m.lastgroup
+        end = m.end()
+        if kind == "name":
+            return Token(NAME, pos, end, m.group())
+        if kind == "punct":
+            if src.startswith("/*", pos):
+                problem = Problem("SDL102", "default", pos, pos + 2)
+                return Token(EOF, len(src), len(src), None, problem)
+            return Token(PUNCT, pos, end, m.group())
+        if kind == "number":
+            return _number(src, pos, end)
+        return Token(STRING, pos, end, _ESCAPE.sub(r"\1", src[pos + 1 : end - 1]))
+    char = src[pos]
+    if char == '"':
+        end = _STRING_REST.match(src, pos).end()  # type: ignore[union-attr]
+        problem = Problem("SDL103", "default", pos, pos + 1)
+        return Token(STRING, pos, end, _ESCAPE.sub(r"\1", src[pos + 1 : end]), problem)
+    if char == "#" and _DIRECTIVE_NAME.match(src, pos) and _at_line_start(src, pos):
+        return Token(DIRECTIVE, pos, _directive_end(src, pos), "#")
+    end = max(_BAD_RUN.match(src, pos + 1).end(), pos + 1)  # type: ignore[union-attr]
+    return Token(BAD, pos, end, src[pos:end])
+
+
+def _number(src: str, start: int, end: int) -> Token:
+    tail = _NUMBER_TAIL.match(src, end)
+    if tail is not None and tail.end() > end:
+        end = tail.end()
+        text = src[start:end]
+        return Token(NUMBER, start, end, None, Problem("SDL104", "default", start, end, (("text", text),)))
+    value = float(src[start:end])
+    if math.isinf(value):
+        problem = Problem("SDL104", "overflow", start, end, (("text", src[start:end]),))
+        return Token(NUMBER, start, end, None, problem)
+    return Token(NUMBER, start, end, value)
+
+
+def _at_line_start(src: str, pos: int) -> bool:
+    line_start = max(src.rfind("\n", 0, pos), src.rfind("\r", 0, pos)) + 1
+    return not src[line_start:pos].strip(" \t\f\v")
+
+
+def _directive_end(src: str, pos: int) -> int:
+    """End of a preprocessor line, following backslash-newline continuations."""
+    while True:
+        end = _LINE_END.match(src, pos).end()  # type: ignore[union-attr]
+        if not src[pos:end].endswith("\\") or end >= len(src):
+            return end
+        pos = end + (2 if src.startswith("\r\n", end) else 1)
+
+
+def describe(token: Token) -> str:
+    """How a token is named in a message: ``';'``, ``'curve'``, ``a number``, ``end of file``."""
+    if token.kind == EOF:
+        return "end of file"
+    if token.kind == NUMBER:
+        return "a number"
+    if token.kind == STRING:
+        return "a string"
+    if token.kind == DIRECTIVE:
+        return "a preprocessor line"
+    text = str(token.value)
+    return f"'{text[:40]}'" + ("..." if len(text) > 40 else "")
+
+
+def describe_char(char: str) -> str:
+    """``':'`` for ASCII, ``'“' (U+201C)`` for the rest so invisible characters show up."""
+    if char.isascii() and char.isprintable():
+        return f"'{char}'"
+    shown = char if char.isprintable() else ""
+    return f"'{shown}' (U+{ord(char):04X})" if shown else f"U+{ord(char):04X}"
+
+
+def describe_run(text: str) -> str:
+    """``'::'``, or ``'“x”' (U+201C U+201D)`` when some characters are not plain ASCII."""
+    shown = "".join(c if c.isprintable() else " " for c in text[:40])
+    codes = [f"U+{ord(c):04X}" for c in text[:40] if not (c.isascii() and c.isprintable())]
+    return f"'{shown}'" + (f" ({' '.join(codes[:8])})" if codes else "")
+
+
+class Lexer:
+    """The parser's cursor: the current token, with its problems reported once it is consumed.
+
+    A token's problem (an invalid number, an unterminated string) is reported when the parser
+    moves past it, so it lands within the construct that holds the token. ``depth`` counts
+    parentheses and brackets opened and not yet closed, which lets the parser resynchronise at a
+    ``;`` that belongs to the statement it abandons. ``prev_end`` is where the last consumed token
+    ended, for diagnostics about something missing after it.
+    """
+
+    __slots__ = ("src", "sink", "token", "depth", "prev_end", "directives")
+
+    def __init__(self, src: str, sink: DiagnosticSink) -> None:
+        self.src = src
+        self.sink = sink
+        self.depth = 0
+        self.prev_end = 0
+        self.directives: list[Directive] = []
+        self.token = Token(EOF, 0, 0, None)
+        self.reset(1 if src.startswith("\ufeff") else 0)
+
+    @property
+    def kind(self) -> str:
+        return self.token.kind
+
+    def is_punct(self, char: str) -> bool:
+        return self.token.kind == PUNCT and self.token.value == char
+
+    def is_name(self, word: str) -> bool:
+        return self.token.kind == NAME and self.token.value == word
+
+    def advance(self) -> Token:
+        """Consume the current token (reporting its problem) and return it."""
+        current = self.token
+        if current.kind == PUNCT:
+            if current.value in "([":
+                self.depth += 1
+            elif current.value in ")]":
+                self.depth -= 1
+        self.flush()
+        self.prev_end = current.end
+        self.reset(current.end)
+        return current
+
+    def flush(self) -> None:
+        """Report the current token's problem now (the end-of-file token is never consumed)."""
+        problem = self.token.problem
+        if problem is not None:
+            self.sink.add(
+                problem.code, problem.start, problem.end, variant=problem.variant, **dict(problem.fields)
+            )
+            self.token = self.token._replace(problem=None)
+
+    def peek(self) -> Token:
+        """The token after the current one, without reporting anything about it."""
+        token = scan(self.src, self.token.end)
+        while token.kind == DIRECTIVE:
+            token = scan(self.src, token.end)
+        return token
+
+    def reset(self, pos: int) -> None:
+        """Make the token at or after ``pos`` current (used after a fast path read ahead)."""
+        token = scan(self.src, pos)
+        while token.kind == DIRECTIVE:
+            self.directives.append(_directive(self.src, token))
+            token = scan(self.src, token.end)
+        self.token = token
+
+
+def _directive(src: str, token: Token) -> Directive:
+    text = src[token.start : token.end]
+    include = _INCLUDE.match(text)
+    if include is not None:
+        target = include.group(1) if include.group(1) is not None else include.group(2)
+        return Directive("include", token.start, token.end, target)
+    named = _DIRECTIVE_NAME.match(text)
+    return Directive(named.group(1) if named else "", token.start, token.end, None)

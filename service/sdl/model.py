@@ -1,0 +1,289 @@
+"""The core's document model: what a file declares and how its hierarchy uses it.
+
+Compact on purpose: bulky data (a curve's vertices, a NURBS curve's knots and CVs) is held in
+numpy arrays that the evaluator uses as they are, and every element keeps the character offsets
+it was read from so that a check can point at it. The JSON documents of the service are built
+from this model by ``documents``; nothing here knows about JSON.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+
+from .lexer import Directive
+
+__all__ = [
+    "Action",
+    "ActionRef",
+    "Channel",
+    "Curve",
+    "Declaration",
+    "Document",
+    "Extrapolation",
+    "IKHandle",
+    "MotionCurve",
+    "Node",
+    "ParameterCurve",
+    "Scalar",
+    "Skipped",
+    "Span",
+    "Tangent",
+    "Triple",
+    "EXTRAPOLATION_WORDS",
+    "TANGENT_WORDS",
+    "VERTICAL_SLOPE",
+    "slopes",
+]
+
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+IntArray: TypeAlias = npt.NDArray[np.int8]
+
+
+#: Slope of a vertical tangent: Alias clamps tangent angles at 89.99999 degrees.
+VERTICAL_SLOPE = 5729577.95
+
+
+def slopes(pairs: FloatArray) -> FloatArray:
+    """``y / x`` of each tangent pair; vertical ones (``x = 0``) get ±VERTICAL_SLOPE by ``y``."""
+    x, y = pairs[:, 0], pairs[:, 1]
+    vertical = x == 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        result = np.where(vertical, np.copysign(VERTICAL_SLOPE, y), y / np.where(vertical, 1.0, x))
+    # ``+ 0.0`` turns -0.0 (a flat tangent pointing back) into 0.0.
+    return result.astype(np.float64, copy=False) + 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Span:
+    """Character offsets ``[start, end)`` in the document's text."""
+
+    start: int
+    end: int
+
+
+class Extrapolation(IntEnum):
+    CONSTANT = 0
+    LINEAR = 1
+    CYCLE = 2
+    OSCILLATE = 3
+    IDENTITY = 4
+
+
+class Tangent(IntEnum):
+    SMOOTH = 0
+    LINEAR = 1
+    FLAT = 2
+    STEP = 3
+    SLOW = 4
+    INOUT = 5
+    FAST = 6
+    FIXED = 7
+
+
+#: Keyword → tangent type; ``TAN_IN_OUT`` is accepted and reported as ``TAN_INOUT``.
+TANGENT_WORDS: dict[str, Tangent] = {f"TAN_{t.name}": t for t in Tangent} | {
+    "TAN_IN_OUT": Tangent.INOUT
+}
+#: Keyword → (prefix, type) for ``PRE_CONSTANT`` ... ``POST_IDENTITY``.
+EXTRAPOLATION_WORDS: dict[str, tuple[str, Extrapolation]] = {
+    f"{prefix}_{e.name}": (prefix, e) for prefix in ("PRE", "POST") for e in Extrapolation
+}
+
+
+@dataclass(slots=True, eq=False)
+class Curve:
+    """A NURBS curve as written: ``knots`` in the Alias convention (or textbook, SDL315)."""
+
+    name: str
+    span: Span
+    name_span: Span
+    degree: int | None = None
+    degree_span: Span | None = None
+    knots: FloatArray = field(default_factory=lambda: np.zeros(0))
+    #: One row ``(x, y, z, w)`` per CV, Cartesian coordinates and weight.
+    cvs: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))
+    #: The list spans, for diagnostics about a knot or a CV (items found by re-reading).
+    knots_span: Span | None = None
+    cvs_span: Span | None = None
+    #: Codes of the errors that make the curve unusable; empty when it can be evaluated.
+    errors: set[str] = field(default_factory=set)
+
+    kind = "curve"
+
+
+@dataclass(slots=True, eq=False)
+class ParameterCurve:
+    """An animation curve: vertices as parallel arrays in file order."""
+
+    name: str
+    span: Span
+    name_span: Span
+    pre: Extrapolation = Extrapolation.CONSTANT
+    post: Extrapolation = Extrapolation.CONSTANT
+    times: FloatArray = field(default_factory=lambda: np.zeros(0))
+    values: FloatArray = field(default_factory=lambda: np.zeros(0))
+    in_types: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
+    out_types: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
+    #: ``(x, y)`` tangent pairs as written, one row per vertex.
+    in_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    out_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    cvs_span: Span | None = None
+    errors: set[str] = field(default_factory=set)
+
+    kind = "parameter_curve"
+
+
+@dataclass(slots=True, eq=False)
+class MotionCurve:
+    name: str
+    span: Span
+    name_span: Span
+    curve: str | None = None
+    curve_span: Span | None = None
+    pre: Extrapolation = Extrapolation.CONSTANT
+    post: Extrapolation = Extrapolation.CONSTANT
+    errors: set[str] = field(default_factory=set)
+
+    kind = "motion_curve"
+
+
+@dataclass(slots=True, eq=False)
+class Scalar:
+    name: str
+    span: Span
+    name_span: Span
+    value: float | None = None
+    errors: set[str] = field(default_factory=set)
+
+    kind = "scalar"
+
+
+@dataclass(slots=True, eq=False)
+class Triple:
+    name: str
+    span: Span
+    name_span: Span
+    value: tuple[float, float, float] | None = None
+    errors: set[str] = field(default_factory=set)
+
+    kind = "triple"
+
+
+@dataclass(slots=True, eq=False)
+class Skipped:
+    """A regular-SDL declaration kept as text (language reference §3.5)."""
+
+    keyword: str
+    name: str | None
+    span: Span
+    name_span: Span
+    text: str
+    errors: set[str] = field(default_factory=set)
+
+    kind = "skipped declaration"
+
+
+Action: TypeAlias = ParameterCurve | MotionCurve | Scalar
+Declaration: TypeAlias = Curve | ParameterCurve | MotionCurve | Scalar | Triple | Skipped
+
+
+@dataclass(slots=True, eq=False)
+class ActionRef:
+    """``NAME [AXIS] ( warp, ... )`` as written in a channel statement."""
+
+    name: str
+    span: Span
+    axis: str | None = None
+    axis_span: Span | None = None
+    warps: list[ActionRef] = field(default_factory=list)
+
+    def chain(self) -> list[ActionRef]:
+        """Base first, then every warp in document order (pre-order), flattening nesting.
+
+        ``A(W1(W2), W3)`` and ``A(W1, W2, W3)`` both give ``[A, W1, W2, W3]``: the channel's value
+        is ``A(W1(W2(W3(t))))``, the last warp applied first.
+        """
+        result: list[ActionRef] = []
+        stack = [self]
+        while stack:
+            ref = stack.pop()
+            result.append(ref)
+            stack.extend(reversed(ref.warps))
+        return result
+
+
+@dataclass(slots=True, eq=False)
+class Channel:
+    #: The canonical channel name when the item type knows it, else as written.
+    name: str
+    written: str
+    span: Span
+    name_span: Span
+    action: ActionRef
+    #: Codes explaining why the channel cannot be evaluated (set by the checks); empty if sound.
+    errors: set[str] = field(default_factory=set)
+
+
+@dataclass(slots=True, eq=False)
+class Node:
+    """One brace block of HIERARCHY; ``item_type`` is None for an empty placeholder."""
+
+    id: str
+    span: Span
+    item_type: str | None = None
+    item_type_written: str | None = None
+    type_span: Span | None = None
+    arguments: list[str | float] = field(default_factory=list)
+    argument_spans: list[Span] = field(default_factory=list)
+    arguments_span: Span | None = None
+    name: str | None = None
+    channels: list[Channel] = field(default_factory=list)
+    children: list[Node] = field(default_factory=list)
+
+
+@dataclass(slots=True, eq=False)
+class IKHandle:
+    id: str
+    span: Span
+    solver: str | None = None
+    type_span: Span | None = None
+    arguments: list[str | float] = field(default_factory=list)
+    arguments_span: Span | None = None
+    handle: str | None = None
+    root: str | None = None
+    end_effector: str | None = None
+    channels: list[Channel] = field(default_factory=list)
+
+
+@dataclass(slots=True, eq=False)
+class Document:
+    """Everything read from one file."""
+
+    text: str
+    declarations: dict[str, Declaration] = field(default_factory=dict)
+    skipped: list[Skipped] = field(default_factory=list)
+    ik: list[IKHandle] = field(default_factory=list)
+    hierarchy: list[Node] = field(default_factory=list)
+    directives: list[Directive] = field(default_factory=list)
+    #: Section titles in the order they appear, with the offset of each.
+    sections: list[tuple[str, int]] = field(default_factory=list)
+    #: Names a broken channel statement mentioned: they count as used (no SDL420 cascade).
+    mentioned: set[str] = field(default_factory=set)
+
+    def has_section(self, title: str) -> bool:
+        return any(name == title for name, _ in self.sections)
+
+    def nodes(self) -> list[Node]:
+        """Every hierarchy node, depth-first in document order."""
+        result: list[Node] = []
+        stack = list(reversed(self.hierarchy))
+        while stack:
+            node = stack.pop()
+            result.append(node)
+            stack.extend(reversed(node.children))
+        return result

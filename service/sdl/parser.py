@@ -1,0 +1,516 @@
+"""Syntax of Animation SDL: sections and DEFINITION declarations (language reference §1, §3).
+
+``parse`` reads a whole text into a ``Document`` and records syntax problems in a sink; it never
+raises for any input. What needs the whole file (names, channel validity, curve geometry) is
+checked afterwards by ``checks``; IK and HIERARCHY blocks are read by ``_blocks``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from ._blocks import read_hierarchy, read_ik
+from ._lists import CVS, KNOTS, VERTICES, read_list
+from ._reader import SECTION_TITLES, Reader, Syntax
+from .catalogue import Severity
+from .diagnostics import DiagnosticSink, Related, SourceMap
+from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
+from .model import (
+    EXTRAPOLATION_WORDS,
+    Curve,
+    Declaration,
+    Document,
+    Extrapolation,
+    MotionCurve,
+    ParameterCurve,
+    Scalar,
+    Skipped,
+    Span,
+    Triple,
+)
+from .suggest import did_you_mean
+
+__all__ = ["parse", "DEFAULT_MAX_DEPTH"]
+
+DEFAULT_MAX_DEPTH = 1000
+
+_ORDER = {"DEFINITION": 0, "IK": 1, "HIERARCHY": 2}
+_KEYWORDS = ("curve", "motion_curve", "parameter_curve", "pc", "scalar", "triple")
+
+
+def parse(text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH) -> Document:
+    """Read ``text``; every problem found goes to ``sink``."""
+    r = Reader(text, sink, max_depth)
+    lex = r.lex
+    section: str | None = None
+    while lex.kind != EOF:
+        token = lex.token
+        if token.kind == NAME and token.value in SECTION_TITLES:
+            section = _section_title(r, str(token.value))
+            continue
+        if section is None:
+            section = "HIERARCHY" if lex.is_punct("{") else "DEFINITION"
+            if token.kind == NAME or lex.is_punct("{"):
+                sink.add("SDL203", token.start, token.end, found=describe(token), section=section)
+            r.doc.sections.append((section, token.start))
+        if section == "DEFINITION":
+            _read_definition(r)
+        elif section == "IK":
+            read_ik(r)
+        else:
+            read_hierarchy(r)
+    lex.flush()
+    _report_undefined(r)
+    r.doc.directives = lex.directives
+    for directive in lex.directives:
+        if directive.name != "include":
+            sink.add("SDL105", directive.start, directive.end, name=directive.name or "#")
+        elif directive.target is None:
+            sink.add("SDL106", directive.start, directive.end, variant="syntax")
+    return r.doc
+
+
+def _section_title(r: Reader, title: str) -> str:
+    token = r.lex.advance()
+    doc = r.doc
+    first = next((offset for name, offset in doc.sections if name == title), None)
+    if first is not None:
+        line = SourceMap(r.src).position(first).line
+        r.report("SDL206", token.start, token.end, section=title, line=line)
+    elif title in _ORDER:
+        later = [name for name, _ in doc.sections if _ORDER.get(name, -1) > _ORDER[title]]
+        if later:
+            r.report("SDL206", token.start, token.end, variant="order", section=title, later=later[0])
+    doc.sections.append((title, token.start))
+    if title in ("ENVIRONMENT", "MODEL"):
+        r.report("SDL207", token.start, token.end, section=title)
+        _skip_section(r)
+    return title
+
+
+def _skip_section(r: Reader) -> None:
+    """Skip a rendering section as balanced text, up to the next section title."""
+    lex = r.lex
+    opened: list[int] = []
+    depth = 0
+    while lex.kind != EOF:
+        token = lex.token
+        if token.kind == NAME and token.value in SECTION_TITLES and depth == 0:
+            break
+        if lex.is_punct("{"):
+            depth += 1
+            if depth <= r.max_depth:
+                opened.append(token.start)
+            elif depth == r.max_depth + 1:
+                r.report("SDL208", token.start, token.end, limit=r.max_depth)
+        elif lex.is_punct("}"):
+            if depth == 0:
+                r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+            else:
+                if depth <= r.max_depth:
+                    opened.pop()
+                depth -= 1
+        lex.advance()
+    if opened:
+        r.report("SDL202", opened[0], opened[0] + 1, open="{")
+    lex.depth = 0
+
+
+# -- DEFINITION -----------------------------------------------------------------------------
+
+
+def _read_definition(r: Reader) -> None:
+    lex = r.lex
+    while True:
+        token = lex.token
+        if token.kind == EOF or (token.kind == NAME and token.value in SECTION_TITLES):
+            return
+        if lex.is_punct(";"):
+            lex.advance()
+            continue
+        if lex.is_punct("{"):
+            r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
+            _skip_block(r)
+            continue
+        if lex.is_punct("}"):
+            r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+            lex.advance()
+            continue
+        base = lex.depth
+        try:
+            if token.kind == NAME:
+                _READERS.get(str(token.value), _read_skipped)(r)
+            elif token.kind == BAD:
+                r.bad(lex.advance())
+            else:
+                r.fail("a declaration")
+        except Syntax:
+            r.resync(base, _starts_declaration)
+
+
+def _starts_declaration(token: Token) -> bool:
+    return token.kind == NAME and token.value in _KEYWORDS
+
+
+def _skip_block(r: Reader) -> None:
+    """Skip a brace block that has no place here (its problem is already reported)."""
+    lex = r.lex
+    depth = 0
+    while lex.kind != EOF:
+        if lex.is_punct("{"):
+            depth += 1
+        elif lex.is_punct("}"):
+            depth -= 1
+            if depth == 0:
+                lex.advance()
+                break
+        lex.advance()
+    lex.depth = 0
+
+
+def _declare(r: Reader, declaration: Declaration) -> None:
+    """Enter a name in the one namespace; a second declaration is reported and ignored."""
+    first = r.doc.declarations.get(declaration.name)
+    if first is not None:
+        r.report(
+            "SDL301",
+            declaration.name_span.start,
+            declaration.name_span.end,
+            name=declaration.name,
+            related=[Related("first declared here", first.name_span.start, first.name_span.end)],
+        )
+        return
+    r.doc.declarations[declaration.name] = declaration
+
+
+def _declaration(
+    r: Reader, declaration: Declaration, body: Callable[[], None], statement: str
+) -> None:
+    """Read a declaration's body, then register it, broken or not, and read its ``;``.
+
+    A broken declaration is registered too, so that names using it are not reported undefined
+    as well: the errors found while reading it mark it unusable instead.
+    """
+    mark = len(r.sink.error_codes)
+    r.where = f"{'curve' if isinstance(declaration, Curve) else 'action'}:{declaration.name}"
+    try:
+        body()
+    finally:
+        declaration.errors |= r.sink.errors_since(mark)
+        declaration.span = Span(declaration.span.start, r.lex.prev_end)
+        _declare(r, declaration)
+        r.where = None
+    r.terminator(statement)
+
+
+def _head(r: Reader, kind: str) -> tuple[Token, Token]:
+    keyword = r.lex.advance()
+    name = r.name(f"a name after '{keyword.value}'")
+    return keyword, name
+
+
+def _read_curve(r: Reader) -> None:
+    keyword, name = _head(r, "curve")
+    curve = Curve(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
+
+    def degree() -> None:
+        start = r.lex.token.start
+        value = r.number("the degree")
+        end = r.lex.prev_end
+        if value is None:
+            return
+        if value != int(value):
+            r.report("SDL310", start, end, variant="integer", degree=_num(value))
+        elif not 1 <= value <= 33:
+            r.report("SDL310", start, end, degree=_num(value))
+        else:
+            curve.degree = int(value)
+        curve.degree_span = Span(start, end)
+
+    def knots() -> None:
+        result = read_list(r, KNOTS)
+        curve.knots = result.numbers[:, 0].copy()
+        curve.knots_span = result.span
+
+    def cvs() -> None:
+        result = read_list(r, CVS)
+        curve.cvs = result.numbers
+        curve.cvs_span = result.span
+
+    def body() -> None:
+        r.open_paren(f"'(' after the curve name '{curve.name}'")
+        seen = _components(r, "curve", curve.name, {"degree": degree, "knots": knots, "cvs": cvs})
+        for component in ("degree", "knots", "cvs"):
+            if component not in seen:
+                _missing(r, curve, component)
+
+    _declaration(r, curve, body, "the curve declaration")
+
+
+def _read_parameter_curve(r: Reader) -> None:
+    keyword, name = _head(r, "parameter_curve")
+    curve = ParameterCurve(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
+
+    def cvs() -> None:
+        result = read_list(r, VERTICES)
+        numbers, words = result.numbers, result.words
+        curve.times = numbers[:, 0].copy()
+        curve.values = numbers[:, 1].copy()
+        curve.in_tangents = numbers[:, 2:4].copy()
+        curve.out_tangents = numbers[:, 4:6].copy()
+        curve.in_types = words[:, 0].copy()
+        curve.out_types = words[:, 1].copy()
+        curve.cvs_span = result.span
+
+    def body() -> None:
+        r.open_paren(f"'(' after the parameter_curve name '{curve.name}'")
+        handlers = {"in": _extrapolation_of(r, curve, "in"), "out": _extrapolation_of(r, curve, "out"), "cvs": cvs}
+        seen = _components(r, "parameter_curve", curve.name, handlers)
+        _defaults(r, curve, seen)
+        if "cvs" not in seen:
+            _missing(r, curve, "cvs")
+
+    _declaration(r, curve, body, "the parameter_curve declaration")
+
+
+def _read_motion_curve(r: Reader) -> None:
+    keyword, name = _head(r, "motion_curve")
+    path = MotionCurve(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
+
+    def curve() -> None:
+        token = r.name("the name of the curve the path follows")
+        path.curve = str(token.value)
+        path.curve_span = Span(token.start, token.end)
+
+    def body() -> None:
+        r.open_paren(f"'(' after the motion_curve name '{path.name}'")
+        handlers = {"in": _extrapolation_of(r, path, "in"), "out": _extrapolation_of(r, path, "out")}
+        seen = _components(r, "motion_curve", path.name, handlers, positional=curve)
+        _defaults(r, path, seen)
+        if path.curve is None and "curve" not in seen:
+            _missing(r, path, "curve")
+
+    _declaration(r, path, body, "the motion_curve declaration")
+
+
+def _read_scalar(r: Reader) -> None:
+    keyword, name = _head(r, "scalar")
+    scalar = Scalar(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
+
+    def body() -> None:
+        r.expect("=", f"'=' after the scalar name '{scalar.name}'")
+        scalar.value = r.number(f"the scalar '{scalar.name}'")
+
+    _declaration(r, scalar, body, "the scalar declaration")
+
+
+def _read_triple(r: Reader) -> None:
+    keyword, name = _head(r, "triple")
+    triple = Triple(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
+
+    def body() -> None:
+        r.expect("=", f"'=' after the triple name '{triple.name}'")
+        r.open_paren("'(' to open the triple")
+        x = r.number("the triple's first value")
+        r.expect(",", "',' after the triple's first value")
+        y = r.number("the triple's second value")
+        r.expect(",", "',' after the triple's second value")
+        z = r.number("the triple's third value")
+        r.expect(")", "')' to close the triple")
+        if x is not None and y is not None and z is not None:
+            triple.value = (x, y, z)
+
+    _declaration(r, triple, body, "the triple declaration")
+
+
+def _read_skipped(r: Reader) -> None:
+    """Keep any other declaration as balanced text up to its ``;`` (SDL340)."""
+    lex = r.lex
+    keyword = lex.advance()
+    name = lex.advance() if lex.kind == NAME and lex.token.value not in SECTION_TITLES else None
+    depth = 0
+    too_deep = False
+    while True:
+        token = lex.token
+        if token.kind == EOF or (depth == 0 and r.at_boundary(token)):
+            break
+        if token.kind == PUNCT and token.value == ";" and depth == 0:
+            break
+        if token.kind == PUNCT and token.value in "([{":
+            depth += 1
+            if depth > r.max_depth and not too_deep:
+                too_deep = True
+                r.report("SDL208", token.start, token.end, limit=r.max_depth)
+        elif token.kind == PUNCT and token.value in ")]}":
+            if depth == 0:
+                break
+            depth -= 1
+        elif token.kind == BAD:
+            r.bad(token)
+        lex.advance()
+    lex.depth = 0
+    word = str(keyword.value)
+    name_span = Span(name.start, name.end) if name else Span(keyword.start, keyword.end)
+    skipped = Skipped(
+        word,
+        str(name.value) if name else None,
+        Span(keyword.start, lex.prev_end),
+        name_span,
+        r.src[keyword.start : lex.prev_end],
+    )
+    hint = did_you_mean(word, _KEYWORDS, key=str)
+    r.report("SDL340", keyword.start, keyword.end, keyword=word, hint=hint)
+    r.doc.skipped.append(skipped)
+    if skipped.name is not None:
+        _declare(r, skipped)
+    r.terminator(f"the {word} declaration")
+
+
+_READERS: dict[str, Callable[[Reader], None]] = {
+    "curve": _read_curve,
+    "parameter_curve": _read_parameter_curve,
+    "pc": _read_parameter_curve,
+    "motion_curve": _read_motion_curve,
+    "scalar": _read_scalar,
+    "triple": _read_triple,
+}
+
+
+# -- components ---------------------------------------------------------------------------
+
+
+def _components(
+    r: Reader,
+    kind: str,
+    name: str,
+    handlers: dict[str, Callable[[], None]],
+    positional: Callable[[], None] | None = None,
+) -> set[str]:
+    """Read ``key = value, ...)`` after the ``(``; returns the keys given.
+
+    Unknown keys are skipped with SDL303; a repeated key is skipped with SDL305 (the first value
+    stands). A value with an error is skipped to the next component, so a single bad value does
+    not lose the rest of the declaration.
+    """
+    lex = r.lex
+    depth = lex.depth
+    seen: set[str] = set()
+
+    def starts_component(token: Token) -> bool:
+        return token.kind == NAME and token.value in handlers
+
+    if lex.is_punct(")"):
+        lex.advance()
+        return seen
+    first = True
+    while True:
+        token = lex.token
+        if positional is not None and first and token.kind == NAME and not _is_assignment(r):
+            seen.add("curve")
+            try:
+                positional()
+            except Syntax:
+                r.skip_item(depth, starts_component)
+        else:
+            key = r.name(f"a component of the {kind} '{name}'")
+            word = str(key.value)
+            r.expect("=", f"'=' after '{word}'")
+            handler = handlers.get(word)
+            if handler is None:
+                hint = did_you_mean(word, handlers, key=str)
+                r.report("SDL303", key.start, key.end, component=word, kind=kind, name=name, hint=hint)
+                r.skip_item(depth, lambda token: False)
+            elif word in seen:
+                r.report("SDL305", key.start, key.end, component=word, kind=kind, name=name)
+                r.skip_item(depth, lambda token: False)
+            else:
+                seen.add(word)
+                try:
+                    handler()
+                except Syntax:
+                    r.skip_item(depth, starts_component)
+        first = False
+        if lex.is_punct(","):
+            lex.advance()
+        elif lex.is_punct(")"):
+            lex.advance()
+            return seen
+        else:
+            r.fail(f"',' or ')' after a component of the {kind} '{name}'")
+
+
+def _is_assignment(r: Reader) -> bool:
+    following = r.lex.peek()
+    return following.kind == PUNCT and following.value == "="
+
+
+def _extrapolation_of(
+    r: Reader, target: ParameterCurve | MotionCurve, component: str
+) -> Callable[[], None]:
+    """The reader of ``in`` or ``out``; IDENTITY on a motion path is SDL332 (used as CONSTANT)."""
+
+    def read() -> None:
+        token = r.lex.token
+        value = _extrapolation(r, component)
+        if value is Extrapolation.IDENTITY and isinstance(target, MotionCurve):
+            r.report("SDL332", token.start, token.end, word=token.value, where=f"action:{target.name}")
+        elif value is not None:
+            setattr(target, "pre" if component == "in" else "post", value)
+
+    return read
+
+
+def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
+    prefix = "PRE" if component == "in" else "POST"
+    token = r.name(f"an extrapolation type such as {prefix}_CONSTANT for '{component}'")
+    word = str(token.value)
+    found = EXTRAPOLATION_WORDS.get(word)
+    if found is None:
+        choices = [w for w in EXTRAPOLATION_WORDS if w.startswith(prefix + "_")]
+        r.report("SDL330", token.start, token.end, word=word, hint=did_you_mean(word, choices))
+        return None
+    given, value = found
+    if given != prefix:
+        hint = f"use {prefix}_{value.name}"
+        r.report("SDL331", token.start, token.end, word=word, prefix=f"{given}_", component=component, hint=hint)
+        return None
+    return value
+
+
+def _defaults(r: Reader, declaration: ParameterCurve | MotionCurve, seen: set[str]) -> None:
+    for component, prefix in (("in", "PRE"), ("out", "POST")):
+        if component not in seen:
+            span = declaration.name_span
+            r.report(
+                "SDL304", span.start, span.end, variant="defaulted", severity=Severity.WARNING,
+                kind=declaration.kind, name=declaration.name, component=component,
+                value=f"{prefix}_CONSTANT",
+            )
+
+
+def _missing(r: Reader, declaration: Declaration, component: str) -> None:
+    span = declaration.name_span
+    r.report("SDL304", span.start, span.end, kind=declaration.kind, name=declaration.name, component=component)
+
+
+def _report_undefined(r: Reader) -> None:
+    """SDL302 for names used in expressions, now that every declaration is known."""
+    source = SourceMap(r.src)
+    for name, span in r.undefined:
+        later = r.doc.declarations.get(name)
+        if later is not None and later.name_span.start > span.start:
+            line = source.position(later.name_span.start).line
+            r.report("SDL302", span.start, span.end, variant="later", name=name, line=line)
+        else:
+            hint = did_you_mean(name, _scalar_names(r.doc))
+            r.report("SDL302", span.start, span.end, name=name, hint=hint)
+
+
+def _scalar_names(doc: Document) -> list[str]:
+    return [n for n, d in doc.declarations.items() if isinstance(d, Scalar)]
+
+
+def _num(value: float) -> str:
+    return f"{value:g}"
+
+

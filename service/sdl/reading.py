@@ -1,0 +1,83 @@
+"""Reading a file: bytes to text, text to document, document to diagnostics.
+
+``read`` is the core's one entry point for a file; it never raises for any content. Binary or
+undecodable input stops at SDL001 with no document; everything else is parsed and checked in
+full, however broken it is.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .check_actions import check_actions
+from .check_scene import check_scene
+from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
+from .lexer import EOF, scan
+from .locate import Locator
+from .model import Document
+from .parser import DEFAULT_MAX_DEPTH, parse
+
+__all__ = ["Limits", "Result", "read", "decode"]
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    max_depth: int = DEFAULT_MAX_DEPTH
+    max_diagnostics: int = DEFAULT_MAX_DIAGNOSTICS
+
+
+@dataclass(slots=True, eq=False)
+class Result:
+    """One file read: its text (the decodable prefix after SDL001), model and diagnostics."""
+
+    path: str
+    text: str
+    document: Document | None
+    diagnostics: list[Diagnostic]
+    source: SourceMap = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.source = SourceMap(self.text)
+
+    @property
+    def valid(self) -> bool:
+        return not any(d.is_error for d in self.diagnostics)
+
+
+def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
+    """``(text, ok)``: the UTF-8 text, or its decodable prefix after reporting SDL001."""
+    nul = data.find(b"\0")
+    limit = nul if nul >= 0 else len(data)
+    try:
+        text = data[:limit].decode("utf-8")
+    except UnicodeDecodeError as error:
+        prefix = data[: error.start].decode("utf-8")
+        offset = len(prefix)
+        sink.add("SDL001", offset, offset + 1, byte=data[error.start], offset=error.start)
+        return prefix, False
+    if nul >= 0:
+        sink.add("SDL001", len(text), len(text) + 1, variant="nul", offset=nul)
+        return text, False
+    return text, True
+
+
+def read(data: bytes | str, path: str = "-", limits: Limits = Limits()) -> Result:
+    """Decode, parse and check one file."""
+    sink = DiagnosticSink(limit=limits.max_diagnostics)
+    if isinstance(data, bytes):
+        text, ok = decode(data, sink)
+        if not ok:
+            return Result(path, text, None, sink.finish(len(text)))
+    else:
+        text = data
+    if not text.strip(" \t\n\r\f\v\ufeff"):
+        sink.add("SDL002", 0, len(text), variant="blank" if text else "default")
+        return Result(path, text, None, sink.finish(len(text)))
+    first = scan(text, 1 if text.startswith("\ufeff") else 0)
+    if first.kind == EOF and first.problem is None:
+        sink.add("SDL002", 0, len(text), variant="comments")
+        return Result(path, text, None, sink.finish(len(text)))
+    document = parse(text, sink, max_depth=limits.max_depth)
+    check_actions(document, sink, Locator(text))
+    check_scene(document, sink)
+    return Result(path, text, document, sink.finish(len(text)))

@@ -1,0 +1,82 @@
+"""Time ranges and time-warp monotonicity, shared by the checks and the sampler."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model import Document, Extrapolation, ParameterCurve, Tangent, slopes
+
+__all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
+
+#: The range used when no channel uses any parameter curve (language reference, Samples).
+FALLBACK_RANGE = (0.0, 100.0)
+
+
+def used_parameter_curves(doc: Document) -> list[ParameterCurve]:
+    """Parameter curves some channel uses (as base or warp), in declaration order."""
+    names: set[str] = set()
+    for channel in [c for h in doc.ik for c in h.channels] + [c for n in doc.nodes() for c in n.channels]:
+        names.update(ref.name for ref in channel.action.chain())
+    return [d for n, d in doc.declarations.items() if n in names and isinstance(d, ParameterCurve)]
+
+
+def default_range(doc: Document) -> tuple[float, float]:
+    """Earliest to latest vertex time of every parameter curve a channel uses, else 0 to 100."""
+    firsts: list[float] = []
+    lasts: list[float] = []
+    for curve in used_parameter_curves(doc):
+        times = curve.times[np.isfinite(curve.times)]
+        if len(times):
+            firsts.append(float(times.min()))
+            lasts.append(float(times.max()))
+    if not firsts:
+        return FALLBACK_RANGE
+    return min(firsts), max(lasts)
+
+
+def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[float, float] | None:
+    """The first interval of ``[low, high]`` where the curve decreases, if any (SDL413).
+
+    Within the vertices each Hermite segment's derivative is a quadratic in the segment
+    parameter, so its minimum is found exactly; a stepped segment decreases where its next
+    vertex is lower. Outside, LINEAR extrapolation decreases with a negative end slope and
+    OSCILLATE runs every other cycle backwards.
+    """
+    keep = np.ones(len(curve.times), dtype=bool)
+    keep[1:] = curve.times[1:] != curve.times[:-1]
+    t, v = curve.times[keep], curve.values[keep]
+    if len(t) == 0 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        return None
+    m_in, m_out = slopes(curve.in_tangents[keep]), slopes(curve.out_tangents[keep])
+    scale = max(1.0, float(np.max(np.abs(v))))
+    if len(t) >= 2:
+        d = np.diff(t)
+        va, vb, ma, mb = v[:-1], v[1:], m_out[:-1] * d, m_in[1:] * d
+        a = 6 * va + 3 * ma - 6 * vb + 3 * mb
+        b = -6 * va - 4 * ma + 6 * vb - 2 * mb
+        c = ma
+        lowest = np.minimum(c, a + b + c)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.where(a > 0, -b / (2 * a), -1.0)
+        inside = (u > 0) & (u < 1)
+        lowest = np.where(inside, np.minimum(lowest, c - b * b / (4 * np.where(a > 0, a, 1.0))), lowest)
+        stepped = curve.out_types[keep][:-1] == Tangent.STEP
+        decreasing = np.where(stepped, vb < va - 1e-12 * scale, lowest < -1e-9 * scale)
+        decreasing &= (t[1:] > low) & (t[:-1] < high)
+        found = np.flatnonzero(decreasing)
+        if len(found):
+            i = int(found[0])
+            return float(t[i]), float(t[i + 1])
+    first, last = float(t[0]), float(t[-1])
+    varies = len(t) >= 2 and bool(np.ptp(v) > 0)
+    if low < first:
+        if curve.pre is Extrapolation.LINEAR and m_in[0] < 0:
+            return low, first
+        if curve.pre is Extrapolation.OSCILLATE and varies:
+            return max(low, 2 * first - last), first
+    if high > last:
+        if curve.post is Extrapolation.LINEAR and m_out[-1] < 0:
+            return last, high
+        if curve.post is Extrapolation.OSCILLATE and varies:
+            return last, min(high, 2 * last - first)
+    return None
