@@ -42,8 +42,10 @@ __all__ = [
     "DiagnosticModel",
     "DocumentModel",
     "FileReport",
+    "RuleList",
     "RuleModel",
     "ValidationReport",
+    "all_rules",
     "document_model",
     "file_report",
     "rule_model",
@@ -101,6 +103,14 @@ class FileReport(_Model):
 class ValidationReport(_Model):
     valid: bool = Field(description="false when any file has an error")
     files: list[FileReport]
+
+    def fails(self, level: str) -> bool:
+        """Whether anything is at or above ``level`` (``error``, ``warning`` or ``never``)."""
+        if level == "never":
+            return False
+        if level == "warning":
+            return any(f.summary.errors or f.summary.warnings for f in self.files)
+        return not self.valid
 
 
 class CVModel(_Model):
@@ -228,6 +238,10 @@ class RuleModel(_Model):
     help: str
     url: str
     messages: dict[str, str] = Field(description="message templates, by variant")
+
+
+class RuleList(_Model):
+    rules: list[RuleModel]
 
 
 # -- building ------------------------------------------------------------------------------

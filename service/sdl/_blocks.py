@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from ._reader import Reader, Syntax
 from .diagnostics import Related, SourceMap
-from .lexer import EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
+from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
 from .model import ActionRef, Channel, IKHandle, Node, Span
 from .suggest import did_you_mean
 
@@ -122,6 +122,9 @@ def _stray(r: Reader, token: Token, section: str) -> None:
     if lex.is_punct("}"):
         r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
         lex.advance()
+        return
+    if token.kind == BAD:
+        r.bad(lex.advance())
         return
     if token.kind == NAME and token.value in _STATEMENTS:
         hint = "statements belong inside a brace block"

@@ -176,6 +176,8 @@ def _tangent(r: Reader) -> int:
     word = str(token.value)
     kind = TANGENT_WORDS.get(word)
     if kind is None:
+        if r.at_end(token):
+            return -1
         hint = did_you_mean(word, TANGENT_WORDS)
         r.report("SDL322", token.start, token.end, word=word, hint=hint)
         return -1

@@ -58,6 +58,10 @@ class Reader:
             return token.value in "{}"
         return token.kind == EOF or (token.kind == NAME and token.value in SECTION_TITLES)
 
+    def at_end(self, token: Token) -> bool:
+        """A token cut off by the end of the file: the SDL204 that follows explains it."""
+        return token.end >= len(self.src)
+
     def on_new_line(self, token: Token) -> bool:
         between = self.src[self.lex.prev_end : token.start]
         return "\n" in between or "\r" in between
@@ -71,6 +75,8 @@ class Reader:
     def unexpected(self, expected: str) -> None:
         """Report that ``expected`` is missing at the current token (SDL201/202/204)."""
         token = self.lex.token
+        if self.lex.prev_problem and token.kind != EOF:
+            return
         if token.kind == EOF:
             self.lex.flush()
             self.report("SDL204", token.start, token.end, expected=expected)
@@ -101,7 +107,7 @@ class Reader:
             self.report("SDL101", token.start, token.end, variant="run", chars=describe_run(text))
 
     def _is_stray(self, token: Token) -> bool:
-        return token.value == "}" or self.lex.depth <= 0
+        return token.value != "}" and self.lex.depth <= 0
 
     def expect(self, char: str, expected: str) -> Token:
         """Consume punctuation ``char`` or fail with "expected ``expected``"."""

@@ -33,7 +33,7 @@ def check_actions(doc: Document, sink: DiagnosticSink, locator: Locator) -> None
 
 
 def _fmt(value: float) -> str:
-    return f"{value:.6g}"
+    return f"{value:.10g}"
 
 
 def _check_curve(curve: Curve, sink: DiagnosticSink, locator: Locator) -> None:
@@ -47,7 +47,9 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: Locator) -> None:
             span = curve.cvs_span
             sink.add("SDL313", span.start, span.end, name=curve.name, count=n, degree=degree, needed=degree + 1, where=where)
         alias, full = n + degree - 1, n + degree + 1
-        if len(knots) == full:
+        if n < degree + 1:
+            pass  # the knot count follows from the CV count, which is already reported
+        elif len(knots) == full:
             span = curve.knots_span
             sink.add("SDL315", span.start, span.end, name=curve.name, count=full, where=where)
             counts_ok = n >= degree + 1
@@ -188,9 +190,9 @@ class _Reporter:
         self._sink, self._locator, self._span, self._where = sink, locator, span, where
 
     def __call__(
-        self, code: str, index: np.intp | int, argument: int, *, variant: str = "default", **fields: object
+        self, code: str, row: np.intp | int, argument: int, *, variant: str = "default", **fields: object
     ) -> None:
-        at = self._locator.argument(self._span, int(index), argument)
+        at = self._locator.argument(self._span, int(row), argument)
         self._sink.add(code, at.start, at.end, variant=variant, where=self._where, **fields)
 
 

@@ -20,7 +20,7 @@ from .model import (
     ParameterCurve,
     Scalar,
 )
-from .suggest import did_you_mean
+from .suggest import closest, did_you_mean
 from .warps import backwards_interval, default_range
 
 __all__ = ["check_scene"]
@@ -31,8 +31,9 @@ _ACTIONS = (ParameterCurve, MotionCurve, Scalar)
 
 def check_scene(doc: Document, sink: DiagnosticSink) -> None:
     rendering = doc.has_section("ENVIRONMENT") or doc.has_section("MODEL")
-    animated = doc.has_section("HIERARCHY") or doc.has_section("IK")
-    if not doc.has_section("HIERARCHY") and not rendering:
+    animated = bool(doc.hierarchy or doc.ik)
+    truncated = "SDL204" in sink.codes()
+    if not doc.has_section("HIERARCHY") and not rendering and not truncated:
         sink.add("SDL401", 0, 0)
     scene = _Scene(doc, sink)
     for handle in doc.ik:
@@ -125,7 +126,11 @@ class _Scene:
             declaration = self.doc.declarations.get(ref.name)
             span = ref.span
             if declaration is None:
-                hint = did_you_mean(ref.name, self._action_names())
+                suggestion = closest(ref.name, self._action_names())
+                hint = None if suggestion is None else f"did you mean '{suggestion}'?"
+                if suggestion is not None:
+                    # The action this typo meant is not "unused" (no SDL420 cascade).
+                    self.doc.mentioned.add(suggestion)
                 self.sink.add("SDL302", span.start, span.end, name=ref.name, hint=hint, where=where)
                 errors.add("SDL302")
                 continue

@@ -185,13 +185,16 @@ class Lexer:
     ended, for diagnostics about something missing after it.
     """
 
-    __slots__ = ("src", "sink", "token", "depth", "prev_end", "directives")
+    __slots__ = ("src", "sink", "token", "depth", "prev_end", "directives", "prev_problem")
 
     def __init__(self, src: str, sink: DiagnosticSink) -> None:
         self.src = src
         self.sink = sink
         self.depth = 0
         self.prev_end = 0
+        #: Whether the last consumed token had a lexical problem: what follows it is then likely
+        #: garbled too, and is not reported again.
+        self.prev_problem = False
         self.directives: list[Directive] = []
         self.token = Token(EOF, 0, 0, None)
         self.reset(1 if src.startswith("\ufeff") else 0)
@@ -214,6 +217,7 @@ class Lexer:
                 self.depth += 1
             elif current.value in ")]":
                 self.depth -= 1
+        self.prev_problem = current.problem is not None
         self.flush()
         self.prev_end = current.end
         self.reset(current.end)

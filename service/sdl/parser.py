@@ -43,12 +43,13 @@ def parse(text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH
     r = Reader(text, sink, max_depth)
     lex = r.lex
     section: str | None = None
-    while lex.kind != EOF:
+    while True:
         token = lex.token
         if token.kind == NAME and token.value in SECTION_TITLES:
             section = _section_title(r, str(token.value))
-            continue
-        if section is None:
+        elif token.kind == EOF:
+            break
+        elif section is None:
             section = "HIERARCHY" if lex.is_punct("{") else "DEFINITION"
             if token.kind == NAME or lex.is_punct("{"):
                 sink.add("SDL203", token.start, token.end, found=describe(token), section=section)
@@ -57,7 +58,7 @@ def parse(text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH
             _read_definition(r)
         elif section == "IK":
             read_ik(r)
-        else:
+        elif section == "HIERARCHY":
             read_hierarchy(r)
     lex.flush()
     _report_undefined(r)
@@ -67,6 +68,8 @@ def parse(text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH
             sink.add("SDL105", directive.start, directive.end, name=directive.name or "#")
         elif directive.target is None:
             sink.add("SDL106", directive.start, directive.end, variant="syntax")
+        else:
+            sink.add("SDL106", directive.start, directive.end, target=directive.target)
     return r.doc
 
 
@@ -465,6 +468,8 @@ def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
     token = r.name(f"an extrapolation type such as {prefix}_CONSTANT for '{component}'")
     word = str(token.value)
     found = EXTRAPOLATION_WORDS.get(word)
+    if found is None and r.at_end(token):
+        return None
     if found is None:
         choices = [w for w in EXTRAPOLATION_WORDS if w.startswith(prefix + "_")]
         r.report("SDL330", token.start, token.end, word=word, hint=did_you_mean(word, choices))

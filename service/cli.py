@@ -1,0 +1,156 @@
+"""The ``animsdl`` command (service contract §2).
+
+Exit status: 0 when nothing reaches the ``--fail-on`` level, 1 when something does, 2 for a usage
+error or a file that cannot be read; never dependent on the output format. Machine formats print
+the document alone on standard output; notes about unreadable files go to standard error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import NoReturn
+
+from . import documents
+from .render import REPORT_FORMATS
+from .sdl.catalogue import RULES
+from .sdl.reading import Limits, Result, read
+from .settings import get_settings
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+class _Unreadable(Exception):
+    pass
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="animsdl", description="Check and evaluate Alias Animation SDL files."
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def common(sub: argparse.ArgumentParser) -> None:
+        sub.add_argument("--stdin-name", default="-", metavar="NAME", help="name of '-' in reports")
+        sub.add_argument("--max-depth", type=int, default=None, metavar="N", help="nesting limit (default 1000)")
+
+    validate = commands.add_parser("validate", help="check files and report their problems")
+    validate.add_argument("files", nargs="+", metavar="FILE", help="files to check; '-' reads standard input")
+    validate.add_argument("--format", choices=sorted(REPORT_FORMATS), default="text")
+    validate.add_argument("--fail-on", choices=("error", "warning", "never"), default="error")
+    common(validate)
+
+    parse = commands.add_parser("parse", help="print the document model of a file as JSON")
+    parse.add_argument("file", metavar="FILE")
+    parse.add_argument("--pretty", action="store_true", help="indent the JSON")
+    common(parse)
+
+    rules = commands.add_parser("rules", help="list the diagnostic catalogue")
+    rules.add_argument("--format", choices=("text", "json"), default="text")
+
+    serve = commands.add_parser("serve", help="serve the HTTP API and the browser page")
+    serve.add_argument("--host", default="127.0.0.1")
+    serve.add_argument("--port", type=int, default=8000)
+    serve.add_argument("--workers", type=int, default=1)
+    return parser
+
+
+def _limits(args: argparse.Namespace) -> Limits:
+    limits = get_settings().limits
+    if args.max_depth is not None:
+        if args.max_depth < 1:
+            _usage("--max-depth must be at least 1")
+        limits = Limits(max_depth=args.max_depth, max_diagnostics=limits.max_diagnostics)
+    return limits
+
+
+def _usage(message: str) -> NoReturn:
+    print(f"animsdl: {message}", file=sys.stderr)
+    raise SystemExit(EXIT_USAGE)
+
+
+def _load(path: str, stdin_name: str) -> tuple[str, bytes]:
+    if path == "-":
+        return stdin_name, sys.stdin.buffer.read()
+    try:
+        with open(path, "rb") as handle:
+            return path, handle.read()
+    except OSError as error:
+        print(f"animsdl: cannot read {path}: {error.strerror or error}", file=sys.stderr)
+        raise _Unreadable(path) from error
+
+
+def _read_all(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Result], bool]:
+    limits = _limits(args)
+    results: list[Result] = []
+    unreadable = False
+    for path in paths:
+        try:
+            name, data = _load(path, args.stdin_name)
+        except _Unreadable:
+            unreadable = True
+            continue
+        results.append(read(data, name, limits))
+    return results, unreadable
+
+
+def _write(text: str) -> None:
+    sys.stdout.write(text if text.endswith("\n") else text + "\n")
+
+
+def _validate(args: argparse.Namespace) -> int:
+    results, unreadable = _read_all(args.files, args)
+    report = documents.validation_report(results)
+    _write(REPORT_FORMATS[args.format](report))
+    if unreadable:
+        return EXIT_USAGE
+    return EXIT_FAILED if report.fails(args.fail_on) else EXIT_OK
+
+
+def _parse(args: argparse.Namespace) -> int:
+    results, unreadable = _read_all([args.file], args)
+    if unreadable:
+        return EXIT_USAGE
+    model = documents.document_model(results[0])
+    _write(documents.to_json(model, indent=2 if args.pretty else None))
+    return EXIT_OK if model.valid else EXIT_FAILED
+
+
+def _rules(args: argparse.Namespace) -> int:
+    if args.format == "json":
+        _write(documents.to_json(documents.RuleList(rules=documents.all_rules())))
+        return EXIT_OK
+    for rule in RULES.values():
+        severities = "/".join(s.value for s in rule.all_severities)
+        _write(f"{rule.code}  {severities:<13}  {rule.title}")
+    return EXIT_OK
+
+
+def _serve(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    uvicorn.run(
+        "service.api.app:create_app", factory=True, host=args.host, port=args.port,
+        workers=args.workers, log_level="info",
+    )
+    return EXIT_OK
+
+
+_COMMANDS = {"validate": _validate, "parse": _parse, "rules": _rules, "serve": _serve}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except BrokenPipeError:
+        return EXIT_OK
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,26 @@
+"""gcc-style text: ``path:line:column: severity: message [CODE]``, then a summary."""
+
+from __future__ import annotations
+
+from ..documents import ValidationReport
+
+__all__ = ["render_text"]
+
+
+def render_text(report: ValidationReport) -> str:
+    lines: list[str] = []
+    for file in report.files:
+        for d in file.diagnostics:
+            start = d.range.start
+            hint = f" ({d.hint})" if d.hint else ""
+            lines.append(f"{file.path}:{start.line}:{start.column}: {d.severity}: {d.message}{hint} [{d.code}]")
+    invalid = sum(not f.valid for f in report.files)
+    totals = [sum(getattr(f.summary, kind) for f in report.files) for kind in ("errors", "warnings", "infos")]
+    checked = len(report.files)
+    lines.append(
+        f"{checked} file{'s' if checked != 1 else ''} checked, {invalid} invalid: "
+        f"{totals[0]} error{'s' if totals[0] != 1 else ''}, "
+        f"{totals[1]} warning{'s' if totals[1] != 1 else ''}, "
+        f"{totals[2]} info{'s' if totals[2] != 1 else ''}"
+    )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,36 @@
+"""Configuration from ``ANIMSDL_*`` environment variables (service contract §3)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+from .sdl.reading import Limits
+
+__all__ = ["Settings", "get_settings"]
+
+MIB = 1024 * 1024
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="ANIMSDL_", extra="ignore")
+
+    max_body_bytes: int = Field(16 * MIB, ge=1, description="request body cap, checked while streaming")
+    max_files: int = Field(500, ge=1, description="files per request or webhook batch")
+    max_samples: int = Field(5_000_000, ge=1, description="times x channels per evaluation")
+    max_depth: int = Field(1000, ge=1, le=100_000, description="brace and parenthesis nesting")
+    max_diagnostics: int = Field(10_000, ge=1, description="diagnostics listed per file")
+    webhook_secret: str | None = Field(None, description="shared secret of the CI webhook")
+    cors_origins: str = Field("", description="comma-separated origins allowed by CORS")
+    public_url: str = Field("http://127.0.0.1:8000", description="base of rule links in SARIF")
+
+    @property
+    def limits(self) -> Limits:
+        return Limits(max_depth=self.max_depth, max_diagnostics=self.max_diagnostics)
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    return Settings()
