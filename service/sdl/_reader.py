@@ -191,22 +191,28 @@ class Reader:
     def skip_item(self, list_depth: int, starts_item: Callable[[Token], bool]) -> None:
         """After an error inside a list item, skip to the ``,`` or ``)`` that ends it.
 
+        An item ends at a ``,`` at the list's depth that is followed by the start of an item, or
+        at the list's ``)``. Unbalanced items are common in broken text, so a deeper ``,``
+        followed by an item start ends an item left unclosed, and a ``)`` at the list's depth
+        followed by ``,`` and an item start is taken as an extra ``)`` of the broken item.
         Gives up (raises ``Syntax`` for the statement to resynchronise) at a ``;``, a brace, a
-        section title or the end. A ``,`` followed by the start of the next item ends an item
-        that was left unclosed.
+        section title or the end.
         """
         lex = self.lex
         while True:
             token = lex.token
             if self.at_boundary(token) or (token.kind == PUNCT and token.value == ";"):
                 raise Syntax
-            if token.kind == PUNCT and token.value in ",)":
-                if lex.depth == list_depth:
-                    return
-                if token.value == "," and lex.depth > list_depth and starts_item(lex.peek()):
+            if token.kind == PUNCT and token.value == ",":
+                if lex.depth >= list_depth and starts_item(lex.peek()):
                     lex.depth = list_depth
                     return
+            elif token.kind == PUNCT and token.value == ")" and lex.depth == list_depth:
+                following = lex.peek()
+                if not (following.kind == PUNCT and following.value == "," and starts_item(lex.peek(following))):
+                    return
             lex.advance()
+            lex.depth = max(lex.depth, list_depth)
 
     # -- expressions -----------------------------------------------------------------------
 

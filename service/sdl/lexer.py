@@ -232,9 +232,9 @@ class Lexer:
             )
             self.token = self.token._replace(problem=None)
 
-    def peek(self) -> Token:
-        """The token after the current one, without reporting anything about it."""
-        token = scan(self.src, self.token.end)
+    def peek(self, after: Token | None = None) -> Token:
+        """The token after the current one (or after ``after``), without reporting anything."""
+        token = scan(self.src, (after or self.token).end)
         while token.kind == DIRECTIVE:
             token = scan(self.src, token.end)
         return token

@@ -400,7 +400,7 @@ def _components(
     seen: set[str] = set()
 
     def starts_component(token: Token) -> bool:
-        return token.kind == NAME and token.value in handlers
+        return token.kind == NAME
 
     if lex.is_punct(")"):
         lex.advance()
@@ -422,10 +422,10 @@ def _components(
             if handler is None:
                 hint = did_you_mean(word, handlers, key=str)
                 r.report("SDL303", key.start, key.end, component=word, kind=kind, name=name, hint=hint)
-                r.skip_item(depth, lambda token: False)
+                r.skip_item(depth, starts_component)
             elif word in seen:
                 r.report("SDL305", key.start, key.end, component=word, kind=kind, name=name)
-                r.skip_item(depth, lambda token: False)
+                r.skip_item(depth, starts_component)
             else:
                 seen.add(word)
                 try:

@@ -1,0 +1,84 @@
+"""The two files of the Alias manual (language reference §9)."""
+
+from __future__ import annotations
+
+from service.documents import document_model
+from service.sdl.reading import read
+
+from .conftest import FIXTURES
+
+CYLINDER = (FIXTURES / "valid" / "cylinder.sdl").read_bytes()
+IK_MANUAL = (FIXTURES / "invalid" / "ik-manual.sdl").read_bytes()
+
+
+def test_cylinder_produces_no_diagnostic_at_all() -> None:
+    result = read(CYLINDER, "cylinder.sdl")
+    assert result.diagnostics == []
+    assert result.valid
+
+
+def test_cylinder_hierarchy_matches_the_manual() -> None:
+    model = document_model(read(CYLINDER, "cylinder.sdl"))
+    (root,) = model.hierarchy
+    assert (root.id, root.item_type, root.name) == ("0", "Dag Node", "cylinder")
+    channels = {c.channel: c.action for c in root.channels}
+    assert list(channels) == ["X Translate", "Y Translate", "Z Translate", "X Scale"]
+    for axis in "XYZ":
+        action = channels[f"{axis} Translate"]
+        assert (action.name, action.axis) == ("motion_path", axis)
+        assert [w.name for w in action.warps] == ["param_curve.Timing"]
+    assert channels["X Scale"].name == "param_curve.X_Scale"
+    body, cap_a, cap_b = root.children
+    assert (body.id, body.item_type, body.name) == ("0.0", "Dag Node", "cyl_body")
+    (rotate,) = body.channels
+    assert rotate.channel == "Z Rotate"
+    assert (rotate.action.name, [w.name for w in rotate.action.warps]) == ("param_curve.Z_Rotate", ["timewarp"])
+    assert (cap_a.id, cap_a.item_type, cap_a.channels, cap_a.children) == ("0.1", None, [], [])
+    assert (cap_b.id, cap_b.item_type, cap_b.channels) == ("0.2", None, [])
+    (cv,) = cap_b.children
+    assert (cv.id, cv.item_type, cv.arguments) == ("0.2.0", "Surface CV", [2.0, 4.0])
+    assert [c.channel for c in cv.channels] == ["X Position", "Y Position", "Z Position"]
+
+
+def test_cylinder_declarations() -> None:
+    model = document_model(read(CYLINDER, "cylinder.sdl"))
+    (curve,) = model.curves
+    assert (curve.name, curve.degree, curve.knots, curve.domain) == ("curve#2", 3, [0, 0, 0, 1, 1, 1], [0.0, 1.0])
+    assert [(c.x, c.y, c.z, c.w) for c in curve.cvs][2] == (-4.0, 2.0, -6.0, 1.0)
+    kinds = {a.name: a.kind for a in model.actions}
+    assert kinds["motion_path"] == "motion_curve"
+    assert sum(kind == "parameter_curve" for kind in kinds.values()) == 7
+    timing = next(a for a in model.actions if a.name == "param_curve.Timing")
+    assert (timing.pre, timing.post) == ("PRE_LINEAR", "POST_LINEAR")
+    first = timing.vertices[0]
+    assert (first.time, first.value, first.in_.type, first.in_.x, first.in_.y) == (1.0, 0.0, "TAN_SMOOTH", -0.27852, -0.96043)
+    assert abs(first.out.slope - 0.96043 / 0.27852) < 1e-12
+
+
+def test_ik_manual_reports_its_two_typos_where_they_are() -> None:
+    result = read(IK_MANUAL, "ik-manual.sdl")
+    lines = IK_MANUAL.decode().splitlines()
+    found = []
+    for d in result.diagnostics:
+        start, end = result.source.position(d.start), result.source.position(d.end)
+        found.append((d.code, d.severity.value, start.line, start.column, end.column, d.where))
+        assert lines[start.line - 1][start.column - 1 : end.column - 1] == IK_MANUAL.decode()[d.start : d.end]
+    assert found == [
+        ("SDL201", "error", 27, 61, 62, "ik.1"),
+        ("SDL201", "error", 29, 28, 29, "ik.1"),
+    ]
+    assert lines[26][60] == ":" and lines[28][27] == ";"
+    assert result.diagnostics[0].hint == "replace ':' with ';'"
+    assert result.diagnostics[0].message == "expected ';' after the type statement, found ':'"
+
+
+def test_ik_manual_still_reads_everything_around_the_typos() -> None:
+    model = document_model(read(IK_MANUAL, "ik-manual.sdl"))
+    first, second = model.ik
+    assert (first.id, first.solver, first.handle, first.root, first.end_effector) == (
+        "ik.0", "single chain", "ik_handle", "rootName", "endEffectorName",
+    )
+    assert [c.action.name for c in first.channels] == ["ik_handle.X_Translate", "ik_handle#2.Y_Translate"]
+    assert (second.id, second.solver, second.handle) == ("ik.1", "spline", "ik_handle#2")
+    assert [c.action.name for c in second.channels] == ["ik_handle#2.X_Translate"]
+    assert [n.name for n in model.hierarchy[0].children] == ["endEffectorName"]

@@ -1,0 +1,162 @@
+"""Syntax: declarations, blocks, actions, and recovery that reports each mistake once."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from service.sdl.diagnostics import DiagnosticSink
+from service.sdl.model import Extrapolation, MotionCurve, ParameterCurve, Tangent
+from service.sdl.parser import parse
+from service.sdl.reading import read
+
+from .conftest import FIXTURES
+
+MINIMAL = (FIXTURES / "valid" / "minimal.sdl").read_text()
+
+
+def codes(text: str) -> list[str]:
+    return [d.code for d in read(text).diagnostics]
+
+
+def vertex(t: float, v: float, kind: str = "TAN_FLAT") -> str:
+    return f"parameter_vertex({t}, {v}, {kind}, (-1.0, 0.0), {kind}, (1.0, 0.0))"
+
+
+def curve_text(vertices: list[str], name: str = "a") -> str:
+    return f"parameter_curve {name} ( in = PRE_LINEAR, out = POST_CYCLE, cvs = ( {', '.join(vertices)} ) );\n"
+
+
+def test_parameter_curve_arrays() -> None:
+    doc = parse("DEFINITION\n" + curve_text([vertex(1, 2), vertex(3, 4, "TAN_STEP")]), DiagnosticSink())
+    curve = doc.declarations["a"]
+    assert isinstance(curve, ParameterCurve)
+    assert (curve.pre, curve.post) == (Extrapolation.LINEAR, Extrapolation.CYCLE)
+    assert curve.times.tolist() == [1, 3] and curve.values.tolist() == [2, 4]
+    assert curve.in_types.tolist() == [Tangent.FLAT, Tangent.STEP]
+    assert curve.out_tangents.tolist() == [[1, 0], [1, 0]]
+
+
+def test_fast_and_precise_paths_read_the_same_numbers() -> None:
+    rng = np.random.default_rng(7)
+    plain, commented = [], []
+    for i in range(300):
+        t, v, a, b = i + rng.random(), rng.normal() * 1e3, rng.normal(), rng.normal()
+        text = f"pv({t!r}, {v!r}, TAN_SMOOTH, ({a!r}, {b!r}), TAN_IN_OUT, ({b!r}, {a!r}))"
+        plain.append(text)
+        # A comment inside a vertex forces the precise reader for that vertex only.
+        commented.append(text.replace("TAN_SMOOTH", "/* c */ TAN_SMOOTH") if i % 3 == 0 else text)
+    fast = parse("DEFINITION\n" + curve_text(plain), DiagnosticSink()).declarations["a"]
+    mixed = parse("DEFINITION\n" + curve_text(commented), DiagnosticSink()).declarations["a"]
+    assert isinstance(fast, ParameterCurve) and isinstance(mixed, ParameterCurve)
+    for field in ("times", "values", "in_tangents", "out_tangents", "in_types", "out_types"):
+        assert np.array_equal(getattr(fast, field), getattr(mixed, field)), field
+    assert fast.out_types[0] == Tangent.INOUT
+
+
+def test_expressions_follow_precedence() -> None:
+    doc = parse("DEFINITION\nscalar a = 2 + 3 * 4 - -2 / (1 + 1);\nscalar b = -a * 2;\nscalar c = ((((1))));\n", DiagnosticSink())
+    values = {n: d.value for n, d in doc.declarations.items()}  # type: ignore[union-attr]
+    assert values == {"a": 15.0, "b": -30.0, "c": 1.0}
+
+
+def test_numbers_in_lists_may_be_expressions() -> None:
+    doc = parse("DEFINITION\nscalar s = 2;\n" + curve_text(["pv(s * 2, 1 + 1, TAN_FLAT, (-1, 0), TAN_FLAT, (1, -0))"]), DiagnosticSink())
+    curve = doc.declarations["a"]
+    assert isinstance(curve, ParameterCurve) and curve.times.tolist() == [4.0] and curve.values.tolist() == [2.0]
+
+
+def test_motion_curve_and_components_in_any_order() -> None:
+    doc = parse("DEFINITION\nmotion_curve m ( c, out = POST_LINEAR, in = PRE_CYCLE );\n", DiagnosticSink())
+    path = doc.declarations["m"]
+    assert isinstance(path, MotionCurve)
+    assert (path.curve, path.pre, path.post) == ("c", Extrapolation.CYCLE, Extrapolation.LINEAR)
+
+
+def test_nested_and_listed_warps_flatten_to_one_chain() -> None:
+    text = "DEFINITION\nHIERARCHY\n{ type \"Dag Node\" (); channel \"X Rotate\" ( a ( w1 ( w2 ), w3 ) ); channel \"Y Rotate\" ( a ( w1, w2, w3 ) ); }"
+    doc = parse(text, DiagnosticSink())
+    nested, listed = doc.hierarchy[0].channels
+    assert [r.name for r in nested.action.chain()] == ["a", "w1", "w2", "w3"]
+    assert [r.name for r in listed.action.chain()] == ["a", "w1", "w2", "w3"]
+    assert [w.name for w in nested.action.warps] == ["w1", "w3"]
+
+
+def test_node_ids_are_paths_of_child_indices() -> None:
+    doc = parse("HIERARCHY\n{ { } { { } { } } }\n{ }\n", DiagnosticSink())
+    assert [n.id for n in doc.nodes()] == ["0", "0.0", "0.1", "0.1.0", "0.1.1", "1"]
+
+
+def test_type_statement_arguments() -> None:
+    doc = parse('HIERARCHY\n{ type "Curve CV" ( 1 + 1, 3 ); }\n{ type "Dag Node" ( "quoted name" ); }\n', DiagnosticSink())
+    first, second = doc.hierarchy
+    assert first.arguments == [2.0, 3.0] and second.arguments == ["quoted name"]
+
+
+@pytest.mark.parametrize(
+    ("broken", "expected"),
+    [
+        ('channel "X Translate" ( a ;', ["SDL201"]),
+        ('channel "X Translate" ( a ) ) ;', ["SDL202"]),
+        ('channel "X Translate" a );', ["SDL201"]),
+        ('channel "X Translate" ( a [X );', ["SDL201"]),
+        ('channel X Translate ( a );', ["SDL201"]),
+        ('type "Dag Node" ( n ) channel "Y Translate" ( a );', ["SDL201"]),
+    ],
+)
+def test_one_mistake_in_a_block_gives_one_diagnostic(broken: str, expected: list[str]) -> None:
+    text = MINIMAL.replace('channel "X Translate" ( a );', broken + '\nchannel "Z Translate" ( a );')
+    result = read(text)
+    assert [d.code for d in result.diagnostics] == expected
+    doc = result.document
+    assert doc is not None and "Z Translate" in [c.name for c in doc.hierarchy[0].channels]
+
+
+@pytest.mark.parametrize(
+    "broken",
+    [
+        "pv(1, 0, TAN_FLAT, (-1, 0) TAN_FLAT, (1, 0))",
+        "pv(1, 0, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0)",
+        "pv(1, 0, TAN_FLAT, (-1, 0), TAN_FLAT, 1, 0))",
+        "pv 1, 0, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0))",
+    ],
+)
+def test_a_broken_vertex_loses_only_itself(broken: str) -> None:
+    text = "DEFINITION\n" + curve_text([vertex(0, 0), broken, vertex(5, 1)]) + "scalar after = 1;\n"
+    result = read(text)
+    assert [d.code for d in result.diagnostics if d.severity.value == "error"] == ["SDL201"]
+    doc = result.document
+    assert doc is not None and "after" in doc.declarations
+    curve = doc.declarations["a"]
+    assert isinstance(curve, ParameterCurve) and len(curve.times) == 3 and curve.errors == {"SDL201"}
+
+
+def test_every_independent_mistake_is_reported_in_one_run() -> None:
+    text = (FIXTURES / "invalid" / "several-independent-mistakes.sdl").read_text()
+    assert [c for c in codes(text) if c != "SDL420"] == ["SDL322", "SDL341", "SDL201", "SDL201", "SDL410", "SDL407"]
+
+
+def test_broken_declaration_is_still_declared() -> None:
+    result = read("DEFINITION\nscalar k = 1 +;\nHIERARCHY\n{ type \"Dag Node\" (); channel \"X Translate\" ( k ); }\n")
+    assert [d.code for d in result.diagnostics] == ["SDL201"]
+
+
+def test_unknown_keyword_is_skipped_with_a_hint() -> None:
+    (diagnostic,) = [d for d in read("DEFINITION\nparamter_curve a ( cvs = () );\n").diagnostics if d.code == "SDL340"]
+    assert diagnostic.hint == "did you mean 'parameter_curve'?"
+
+
+def test_statements_before_any_section_assume_one() -> None:
+    assert codes('{ type "Dag Node" (); }\n') == ["SDL203"]
+
+
+def test_deep_parentheses_do_not_recurse() -> None:
+    result = read("DEFINITION\nscalar k = " + "(" * 100_000 + "1" + ")" * 100_000 + ";\nscalar j = 2;\n")
+    assert [d.code for d in result.diagnostics] == ["SDL401", "SDL208"]
+    assert result.document is not None and "j" in result.document.declarations
+
+
+def test_deep_warp_chains_do_not_recurse() -> None:
+    action = "w(" * 5000 + "w" + ")" * 5000
+    result = read(f'DEFINITION\nHIERARCHY\n{{ type "Dag Node" (); channel "X Translate" ( {action} ); }}\n')
+    assert "SDL208" in [d.code for d in result.diagnostics]
