@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ._reader import Reader, Syntax
-from .diagnostics import Related, SourceMap
+from .diagnostics import Related
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
 from .model import ActionRef, Channel, IKHandle, Node, Span
 from .suggest import did_you_mean
@@ -59,7 +59,7 @@ def _read_ik_block(r: Reader, handle: IKHandle) -> None:
             return
         if lex.is_punct("{"):
             r.report("SDL203", token.start, token.end, variant="block", section="IK", where=handle.id)
-            _skip_nested(r)
+            r.skip_block()
             continue
         _statement(r, handle, handle.id)
 
@@ -77,7 +77,7 @@ def read_hierarchy(r: Reader) -> None:
         if lex.is_punct("{"):
             if len(stack) >= r.max_depth:
                 r.report("SDL208", token.start, token.end, limit=r.max_depth)
-                _skip_nested(r)
+                r.skip_block()
                 continue
             lex.advance()
             siblings = stack[-1].children if stack else doc.hierarchy
@@ -105,7 +105,7 @@ def read_hierarchy(r: Reader) -> None:
             where=innermost.id, related=related[-3:],
         )
     if blocks == 0:
-        title = next(offset for name, offset in reversed(doc.sections) if name == "HIERARCHY")
+        title = doc.sections[-1][1]
         r.report("SDL402", title, title + len("HIERARCHY"))
 
 
@@ -135,22 +135,6 @@ def _stray(r: Reader, token: Token, section: str) -> None:
         lex.advance()
         return
     r.resync(lex.depth, _starts_statement, r.doc.mentioned)
-
-
-def _skip_nested(r: Reader) -> None:
-    """Skip a brace block and everything inside it, counting only."""
-    lex = r.lex
-    depth = 0
-    while lex.kind != EOF:
-        if lex.is_punct("{"):
-            depth += 1
-        elif lex.is_punct("}"):
-            depth -= 1
-            if depth == 0:
-                lex.advance()
-                break
-        lex.advance()
-    lex.depth = 0
 
 
 def _starts_statement(token: Token) -> bool:
@@ -225,7 +209,7 @@ def _type_statement(r: Reader) -> _TypeStatement:
 
 def _apply_type(r: Reader, target: Node | IKHandle, statement: _TypeStatement, where: str) -> None:
     if target.type_span is not None:
-        line = SourceMap(r.src).position(target.type_span.start).line
+        line = r.source.position(target.type_span.start).line
         related = [Related("first type statement", target.type_span.start, target.type_span.end)]
         span = statement.span
         r.report("SDL404", span.start, span.end, line=line, related=related, where=where)

@@ -31,8 +31,8 @@ _CHUNK = 4096
 _WS = r"[ \t\n\r\f\v]*"
 _NUM = r"-?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?(?![A-Za-z0-9_.#])"
 _TAN = r"TAN_(?:SMOOTH|LINEAR|FLAT|STEP|SLOW|INOUT|IN_OUT|FAST|FIXED)(?![A-Za-z0-9_.#])"
-_NUM_FIND = re.compile(r"-?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
-_TAN_FIND = re.compile(r"TAN_[A-Z_]+")
+#: A fast-matched run is split into its words and numbers by blanking its punctuation.
+_BLANK_PUNCTUATION = str.maketrans("(),", "   ")
 
 
 def _tokens(*parts: str) -> str:
@@ -57,13 +57,24 @@ class ListSpec:
     """How to read one kind of list."""
 
     label: str
-    #: Numbers and keywords per item, in the order the item writes them.
-    width: int
-    words: int
+    #: Once its punctuation is blanked, an item is ``stride`` words: ``cv((1, 2, 3), 1)`` reads
+    #: ``cv 1 2 3 1``, 5 words with the numbers at 1 to 4. Numbers and keywords are kept in the
+    #: order the item writes them.
+    stride: int
+    number_columns: tuple[int, ...]
+    word_columns: tuple[int, ...]
     fast: Callable[[int], re.Pattern[str]]
     read_item: Callable[[Reader], tuple[list[float | None], list[int]]]
     starts_item: Callable[[Token], bool]
     expected_item: str
+
+    @property
+    def width(self) -> int:
+        return len(self.number_columns)
+
+    @property
+    def words(self) -> int:
+        return len(self.word_columns)
 
 
 @dataclass(slots=True)
@@ -118,8 +129,10 @@ def _fast(
     match = spec.fast(_CHUNK).match(src, pos)
     if match is None:
         return False
-    text = match.group()
-    values = np.array(_NUM_FIND.findall(text), dtype=np.float64).reshape(-1, spec.width)
+    parts = match.group().translate(_BLANK_PUNCTUATION).split()
+    stride = spec.stride
+    columns = [parts[c::stride] for c in spec.number_columns]
+    values = np.array(columns, dtype=np.float64).T.copy()
     finite = np.isfinite(values).all(axis=1)
     count = len(values)
     if not finite.all():
@@ -130,11 +143,9 @@ def _fast(
         match = spec.fast(count).match(src, pos)
         assert match is not None
         values = values[:count]
-    if spec.words:
-        found = _TAN_FIND.findall(src, pos, match.end())
-        kinds = np.array([TANGENT_WORDS[w] for w in found], dtype=np.int8).reshape(count, spec.words)
-    else:
-        kinds = np.zeros((count, 0), dtype=np.int8)
+    kinds = np.array(
+        [[TANGENT_WORDS[w] for w in parts[c::stride][:count]] for c in spec.word_columns], dtype=np.int8
+    ).T.reshape(count, spec.words)
     if numbers or words:
         blocks.append(_block(numbers, words, spec))
         numbers.clear()
@@ -146,9 +157,10 @@ def _fast(
 
 
 def _block(numbers: list[float], words: list[int], spec: ListSpec) -> tuple[FloatArray, IntArray]:
+    rows = len(numbers) // spec.width
     return (
-        np.array(numbers, dtype=np.float64).reshape(-1, spec.width),
-        np.array(words, dtype=np.int8).reshape(-1, spec.words),
+        np.array(numbers, dtype=np.float64).reshape(rows, spec.width),
+        np.array(words, dtype=np.int8).reshape(rows, spec.words),
     )
 
 
@@ -266,8 +278,8 @@ def _cached(item: str, cache: dict[int, re.Pattern[str]]) -> Callable[[int], re.
 
 
 VERTICES = ListSpec(
-    "vertex", 6, 2, _cached(_VERTEX, _VERTEX_RUNS), _vertex, _starts_vertex,
-    "'parameter_vertex'",
+    "vertex", 9, (1, 2, 4, 5, 7, 8), (3, 6), _cached(_VERTEX, _VERTEX_RUNS), _vertex,
+    _starts_vertex, "'parameter_vertex'",
 )
-CVS = ListSpec("CV", 4, 0, _cached(_CV, _CV_RUNS), _cv, _starts_cv, "'cv'")
-KNOTS = ListSpec("knot", 1, 0, _cached(_KNOT, _KNOT_RUNS), _knot, _starts_number, "a knot")
+CVS = ListSpec("CV", 5, (1, 2, 3, 4), (), _cached(_CV, _CV_RUNS), _cv, _starts_cv, "'cv'")
+KNOTS = ListSpec("knot", 1, (0,), (), _cached(_KNOT, _KNOT_RUNS), _knot, _starts_number, "a knot")

@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable
 from typing import Any, NoReturn
 
-from .diagnostics import DiagnosticSink
+from .diagnostics import DiagnosticSink, SourceMap
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
 from .model import Document, Scalar, Span
 
@@ -32,7 +32,7 @@ class Syntax(Exception):
 class Reader:
     """Cursor, diagnostics and document under construction for one parse."""
 
-    __slots__ = ("src", "lex", "sink", "doc", "max_depth", "undefined", "where")
+    __slots__ = ("src", "lex", "sink", "doc", "max_depth", "undefined", "where", "source", "first_sections")
 
     def __init__(self, src: str, sink: DiagnosticSink, max_depth: int) -> None:
         self.src = src
@@ -44,6 +44,10 @@ class Reader:
         self.undefined: list[tuple[str, Span]] = []
         #: The logical location being read (``ik.1``, ``action:x``), attached to diagnostics.
         self.where: str | None = None
+        #: Line numbers for messages that name another line ("first at line 3").
+        self.source = SourceMap(src)
+        #: Offset of the first occurrence of each section title.
+        self.first_sections: dict[str, int] = {}
 
     def report(self, code: str, start: int, end: int, **fields: Any) -> None:
         """Record a diagnostic located in what is being read (unless ``where`` is given)."""
@@ -213,6 +217,24 @@ class Reader:
                     return
             lex.advance()
             lex.depth = max(lex.depth, list_depth)
+
+    def skip_block(self) -> None:
+        """Skip a brace block and all inside it (counting only; the reason is reported)."""
+        lex = self.lex
+        opening = lex.token
+        depth = 0
+        while lex.kind != EOF:
+            if lex.is_punct("{"):
+                depth += 1
+            elif lex.is_punct("}"):
+                depth -= 1
+                if depth == 0:
+                    lex.advance()
+                    break
+            lex.advance()
+        else:
+            self.report("SDL202", opening.start, opening.end, open="{")
+        lex.depth = 0
 
     # -- expressions -----------------------------------------------------------------------
 

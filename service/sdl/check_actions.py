@@ -25,8 +25,8 @@ def check_actions(doc: Document, sink: DiagnosticSink, locator: Locator) -> None
     for declaration in doc.declarations.values():
         if isinstance(declaration, Curve):
             _check_curve(declaration, sink, locator)
-        elif isinstance(declaration, ParameterCurve):
-            _check_parameter_curve(declaration, sink, locator)
+    curves = [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)]
+    _check_parameter_curves(curves, sink, locator)
     for declaration in doc.declarations.values():
         if isinstance(declaration, MotionCurve):
             _check_motion_curve(declaration, doc, sink)
@@ -105,73 +105,88 @@ def alias_knots(curve: Curve) -> np.ndarray:
     return curve.knots
 
 
-def _check_parameter_curve(curve: ParameterCurve, sink: DiagnosticSink, locator: Locator) -> None:
-    mark = len(sink.error_codes)
-    where = f"action:{curve.name}"
-    times, values = curve.times, curve.values
-    n = len(times)
-    span = curve.cvs_span
-    if span is None:
+def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, locator: Locator) -> None:
+    """All parameter curves at once: one array of every vertex, rows mapped back when reported.
+
+    Files hold thousands of short curves, so checking them one by one would cost more in numpy
+    call overhead than in arithmetic.
+    """
+    listed = [c for c in curves if c.cvs_span is not None]
+    for curve in listed:
+        if len(curve.times) == 0:
+            sink.add("SDL320", curve.name_span.start, curve.name_span.end, name=curve.name, where=f"action:{curve.name}")
+            curve.errors.add("SDL320")
+    listed = [c for c in listed if len(c.times)]
+    if not listed:
         return
-    if n == 0:
-        sink.add("SDL320", curve.name_span.start, curve.name_span.end, name=curve.name, where=where)
-        curve.errors |= sink.errors_since(mark)
-        return
-    report = _Reporter(sink, locator, span, where)
-    steps = np.diff(times)
-    for i in np.flatnonzero(steps <= 0) + 1:
-        variant = "equal" if times[i] == times[i - 1] else "default"
-        report(
-            "SDL321", i, 0, variant=variant, index=int(i), name=curve.name,
-            time=_fmt(times[i]), previous=_fmt(times[i - 1]),
-        )
-    in_slopes, out_slopes = slopes(curve.in_tangents), slopes(curve.out_tangents)
+    lengths = np.array([len(c.times) for c in listed])
+    offsets = np.concatenate(([0], np.cumsum(lengths)))
+    owner = np.repeat(np.arange(len(listed)), lengths)
+    times = np.concatenate([c.times for c in listed])
+    values = np.concatenate([c.values for c in listed])
+    in_types = np.concatenate([c.in_types for c in listed])
+    out_types = np.concatenate([c.out_types for c in listed])
+    in_pairs = np.concatenate([c.in_tangents for c in listed])
+    out_pairs = np.concatenate([c.out_tangents for c in listed])
+    total = len(times)
+    has_previous = np.ones(total, dtype=bool)
+    has_previous[offsets[:-1]] = False
+    has_next = np.roll(has_previous, -1)
+    has_next[-1] = False
+
+    def report(code: str, rows: np.ndarray, argument: int | None, **fields: object) -> None:
+        variant = str(fields.pop("variant", "default"))
+        columns = {k: v for k, v in fields.items() if isinstance(v, np.ndarray)}
+        for row in np.flatnonzero(rows):
+            curve = listed[owner[row]]
+            index = int(row - offsets[owner[row]])
+            assert curve.cvs_span is not None
+            if argument is None:
+                at = locator.item(curve.cvs_span, index)
+            else:
+                at = locator.argument(curve.cvs_span, index, argument)
+            values_here = {k: _fmt(float(v[row])) for k, v in columns.items()}
+            plain = {k: v for k, v in fields.items() if k not in columns}
+            sink.add(
+                code, at.start, at.end, variant=variant, where=f"action:{curve.name}",
+                index=index, name=curve.name, **plain, **values_here,
+            )
+            if code in _BREAKING or (code == "SDL321" and variant == "default"):
+                curve.errors.add(code)
+
+    previous_time = np.roll(times, 1)
+    steps = np.where(has_previous, times - previous_time, np.inf)
+    report("SDL321", (steps == 0), 0, variant="equal", time=times, previous=previous_time)
+    report("SDL321", (steps < 0), 0, time=times, previous=previous_time)
     with np.errstate(divide="ignore", invalid="ignore"):
-        chords = np.diff(values) / steps
-    for side, pairs, types, slope, argument in (
-        ("in", curve.in_tangents, curve.in_types, in_slopes, 3),
-        ("out", curve.out_tangents, curve.out_types, out_slopes, 5),
+        chord_in = np.where(has_previous, (values - np.roll(values, 1)) / steps, np.nan)
+    chord_out = np.roll(chord_in, -1)
+    chord_out[~has_next] = np.nan
+    in_slopes, out_slopes = slopes(in_pairs), slopes(out_pairs)
+    for side, pairs, types, slope, chord, argument in (
+        ("in", in_pairs, in_types, in_slopes, chord_in, 3),
+        ("out", out_pairs, out_types, out_slopes, chord_out, 5),
     ):
         x, y = pairs[:, 0], pairs[:, 1]
         zero = (x == 0) & (y == 0)
-        for i in np.flatnonzero(zero):
-            report("SDL323", i, argument, side=side, index=int(i))
-        for i in np.flatnonzero((x == 0) & ~zero):
-            report("SDL324", i, argument, side=side, index=int(i), slope=_fmt(slope[i]))
-        flat = (types == Tangent.FLAT) & ~zero & (np.abs(slope) > 1e-9)
-        for i in np.flatnonzero(flat):
-            report("SDL325", i, argument, variant="flat", side=side, index=int(i), slope=_fmt(slope[i]))
-        chord = np.full(n, np.nan)
-        if side == "in":
-            chord[1:] = chords
-        else:
-            chord[:-1] = chords
-        linear = (types == Tangent.LINEAR) & ~zero & np.isfinite(chord) & ~_agree(slope, chord)
-        for i in np.flatnonzero(linear):
-            report(
-                "SDL325", i, argument, variant="linear", side=side, index=int(i),
-                slope=_fmt(slope[i]), chord=_fmt(chord[i]),
-            )
-    in_zero = (curve.in_tangents == 0).all(axis=1)
-    out_zero = (curve.out_tangents == 0).all(axis=1)
-    smooth = (curve.in_types == Tangent.SMOOTH) & (curve.out_types == Tangent.SMOOTH)
-    smooth &= ~in_zero & ~out_zero & ~_agree(in_slopes, out_slopes)
-    for i in np.flatnonzero(smooth):
-        at = locator.item(span, int(i))
-        sink.add(
-            "SDL325", at.start, at.end, variant="smooth", index=int(i),
-            in_slope=_fmt(in_slopes[i]), out_slope=_fmt(out_slopes[i]), where=where,
-        )
-    step_in = np.zeros(n, dtype=bool)
-    step_in[1:] = (curve.in_types[1:] == Tangent.STEP) & (curve.out_types[:-1] != Tangent.STEP)
-    for i in np.flatnonzero(step_in):
-        report("SDL326", i, 2, index=int(i))
-    found = sink.errors_since(mark)
-    # Equal times are worked around by evaluation; only decreasing ones break the curve.
-    found.discard("SDL321")
-    if np.any(steps < 0):
-        found.add("SDL321")
-    curve.errors |= found
+        report("SDL323", zero, argument, side=side)
+        report("SDL324", (x == 0) & ~zero, argument, side=side, slope=slope)
+        flat = (types == _FLAT) & ~zero & (np.abs(slope) > 1e-9)
+        report("SDL325", flat, argument, variant="flat", side=side, slope=slope)
+        linear = (types == _LINEAR) & ~zero & np.isfinite(chord) & ~_agree(slope, chord)
+        report("SDL325", linear, argument, variant="linear", side=side, slope=slope, chord=chord)
+    in_zero = (in_pairs == 0).all(axis=1)
+    out_zero = (out_pairs == 0).all(axis=1)
+    smooth = (in_types == _SMOOTH) & (out_types == _SMOOTH) & ~in_zero & ~out_zero
+    smooth &= ~_agree(in_slopes, out_slopes)
+    report("SDL325", smooth, None, variant="smooth", in_slope=in_slopes, out_slope=out_slopes)
+    step_in = has_previous & (in_types == _STEP) & (np.roll(out_types, 1) != _STEP)
+    report("SDL326", step_in, 2)
+
+
+_SMOOTH, _LINEAR, _FLAT, _STEP = (int(t) for t in (Tangent.SMOOTH, Tangent.LINEAR, Tangent.FLAT, Tangent.STEP))
+#: Errors that leave a curve without a defined shape (equal times are worked around).
+_BREAKING = frozenset({"SDL323"})
 
 
 def _agree(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -179,21 +194,6 @@ def _agree(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1.0)
     with np.errstate(invalid="ignore"):
         return np.asarray(np.abs(a - b) <= SLOPE_TOLERANCE * scale)
-
-
-class _Reporter:
-    """Reports a diagnostic at one argument of one vertex of a curve's list."""
-
-    __slots__ = ("_sink", "_locator", "_span", "_where")
-
-    def __init__(self, sink: DiagnosticSink, locator: Locator, span: Span, where: str) -> None:
-        self._sink, self._locator, self._span, self._where = sink, locator, span, where
-
-    def __call__(
-        self, code: str, row: np.intp | int, argument: int, *, variant: str = "default", **fields: object
-    ) -> None:
-        at = self._locator.argument(self._span, int(row), argument)
-        self._sink.add(code, at.start, at.end, variant=variant, where=self._where, **fields)
 
 
 def _check_motion_curve(path: MotionCurve, doc: Document, sink: DiagnosticSink) -> None:

@@ -7,13 +7,14 @@ checked afterwards by ``checks``; IK and HIERARCHY blocks are read by ``_blocks`
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 
 from ._blocks import read_hierarchy, read_ik
 from ._lists import CVS, KNOTS, VERTICES, read_list
 from ._reader import SECTION_TITLES, Reader, Syntax
 from .catalogue import Severity
-from .diagnostics import DiagnosticSink, Related, SourceMap
+from .diagnostics import DiagnosticSink, Related
 from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
 from .model import (
     EXTRAPOLATION_WORDS,
@@ -75,16 +76,16 @@ def parse(text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH
 
 def _section_title(r: Reader, title: str) -> str:
     token = r.lex.advance()
-    doc = r.doc
-    first = next((offset for name, offset in doc.sections if name == title), None)
+    first = r.first_sections.get(title)
     if first is not None:
-        line = SourceMap(r.src).position(first).line
+        line = r.source.position(first).line
         r.report("SDL206", token.start, token.end, section=title, line=line)
-    elif title in _ORDER:
-        later = [name for name, _ in doc.sections if _ORDER.get(name, -1) > _ORDER[title]]
+    else:
+        r.first_sections[title] = token.start
+        later = [name for name in r.first_sections if _ORDER.get(name, -1) > _ORDER.get(title, 99)]
         if later:
             r.report("SDL206", token.start, token.end, variant="order", section=title, later=later[0])
-    doc.sections.append((title, token.start))
+    r.doc.sections.append((title, token.start))
     if title in ("ENVIRONMENT", "MODEL"):
         r.report("SDL207", token.start, token.end, section=title)
         _skip_section(r)
@@ -133,7 +134,7 @@ def _read_definition(r: Reader) -> None:
             continue
         if lex.is_punct("{"):
             r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
-            _skip_block(r)
+            r.skip_block()
             continue
         if lex.is_punct("}"):
             r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
@@ -153,22 +154,6 @@ def _read_definition(r: Reader) -> None:
 
 def _starts_declaration(token: Token) -> bool:
     return token.kind == NAME and token.value in _KEYWORDS
-
-
-def _skip_block(r: Reader) -> None:
-    """Skip a brace block that has no place here (its problem is already reported)."""
-    lex = r.lex
-    depth = 0
-    while lex.kind != EOF:
-        if lex.is_punct("{"):
-            depth += 1
-        elif lex.is_punct("}"):
-            depth -= 1
-            if depth == 0:
-                lex.advance()
-                break
-        lex.advance()
-    lex.depth = 0
 
 
 def _declare(r: Reader, declaration: Declaration) -> None:
@@ -250,9 +235,32 @@ def _read_curve(r: Reader) -> None:
     _declaration(r, curve, body, "the curve declaration")
 
 
+_WS = r"[ \t\n\r\f\v]*"
+_KIND = r"(?:CONSTANT|LINEAR|CYCLE|OSCILLATE|IDENTITY)(?![A-Za-z0-9_#.])"
+#: The head of a parameter curve as Alias writes it, up to its vertex list: read in one match.
+_PLAIN_HEAD = re.compile(
+    rf"(?:parameter_curve|pc)[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*){_WS}\({_WS}"
+    rf"in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS}(?=cvs{_WS}=)"
+)
+
+
 def _read_parameter_curve(r: Reader) -> None:
-    keyword, name = _head(r, "parameter_curve")
-    curve = ParameterCurve(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
+    lex = r.lex
+    plain = _PLAIN_HEAD.match(r.src, lex.token.start)
+    if plain is not None and plain.group(1) not in SECTION_TITLES:
+        # The fast path: the head is well formed, so reading resumes at its 'cvs' component.
+        keyword_start = lex.token.start
+        name_span = Span(*plain.span(1))
+        curve = ParameterCurve(plain.group(1), Span(keyword_start, name_span.end), name_span)
+        curve.pre, curve.post = Extrapolation[plain.group(2)], Extrapolation[plain.group(3)]
+        lex.depth += 1
+        lex.prev_end = plain.end()
+        lex.reset(plain.end())
+        given: tuple[str, ...] = ("in", "out")
+    else:
+        keyword, name = _head(r, "parameter_curve")
+        curve = ParameterCurve(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
+        given = ()
 
     def cvs() -> None:
         result = read_list(r, VERTICES)
@@ -266,9 +274,10 @@ def _read_parameter_curve(r: Reader) -> None:
         curve.cvs_span = result.span
 
     def body() -> None:
-        r.open_paren(f"'(' after the parameter_curve name '{curve.name}'")
+        if not given:
+            r.open_paren(f"'(' after the parameter_curve name '{curve.name}'")
         handlers = {"in": _extrapolation_of(r, curve, "in"), "out": _extrapolation_of(r, curve, "out"), "cvs": cvs}
-        seen = _components(r, "parameter_curve", curve.name, handlers)
+        seen = _components(r, "parameter_curve", curve.name, handlers, given=given)
         _defaults(r, curve, seen)
         if "cvs" not in seen:
             _missing(r, curve, "cvs")
@@ -388,16 +397,18 @@ def _components(
     name: str,
     handlers: dict[str, Callable[[], None]],
     positional: Callable[[], None] | None = None,
+    given: tuple[str, ...] = (),
 ) -> set[str]:
     """Read ``key = value, ...)`` after the ``(``; returns the keys given.
 
+    ``given`` names components a fast path has already read (the cursor is after them).
     Unknown keys are skipped with SDL303; a repeated key is skipped with SDL305 (the first value
     stands). A value with an error is skipped to the next component, so a single bad value does
     not lose the rest of the declaration.
     """
     lex = r.lex
     depth = lex.depth
-    seen: set[str] = set()
+    seen: set[str] = set(given)
 
     def starts_component(token: Token) -> bool:
         return token.kind == NAME
@@ -500,7 +511,7 @@ def _missing(r: Reader, declaration: Declaration, component: str) -> None:
 
 def _report_undefined(r: Reader) -> None:
     """SDL302 for names used in expressions, now that every declaration is known."""
-    source = SourceMap(r.src)
+    source = r.source
     for name, span in r.undefined:
         later = r.doc.declarations.get(name)
         if later is not None and later.name_span.start > span.start:

@@ -1,0 +1,132 @@
+"""Bad input never crashes: mutated files, random bytes, deep nesting, very large files.
+
+Every test here asserts that a report comes back (and nothing raises): the parser's promise is
+a diagnostic with a code and a position for anything it is given.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tracemalloc
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from service.documents import document_model, to_json, validation_report
+from service.sdl.catalogue import RULES
+from service.sdl.reading import read
+
+from .conftest import FIXTURES
+
+SEEDS = sorted(p.read_text(encoding="utf-8") for p in (FIXTURES / "valid").glob("*.sdl"))
+_TOKEN = re.compile(r"\s+|[A-Za-z_][A-Za-z0-9_#.]*|\d+\.?\d*(?:[eE][-+]?\d+)?|\"[^\"\n]*\"|/\*.*?\*/|.", re.S)
+FUZZ_EXAMPLES = int(os.environ.get("ANIMSDL_FUZZ_EXAMPLES", "2000"))
+
+
+def _check(data: bytes | str) -> None:
+    result = read(data, "fuzz.sdl")
+    for d in result.diagnostics:
+        assert d.code in RULES
+        assert 0 <= d.start <= d.end <= len(result.text) + 1
+        position = result.source.position(d.start)
+        assert position.line >= 1 and position.column >= 1
+    to_json(validation_report([result]))
+    to_json(document_model(result))
+
+
+@st.composite
+def mutated(draw: st.DrawFn) -> str:
+    tokens = _TOKEN.findall(draw(st.sampled_from(SEEDS)))
+    for _ in range(draw(st.integers(1, 6))):
+        if not tokens:
+            break
+        i = draw(st.integers(0, len(tokens) - 1))
+        operation = draw(st.sampled_from(["drop", "duplicate", "swap", "truncate", "insert", "replace"]))
+        if operation == "drop":
+            del tokens[i]
+        elif operation == "duplicate":
+            tokens.insert(i, tokens[i])
+        elif operation == "swap":
+            j = draw(st.integers(0, len(tokens) - 1))
+            tokens[i], tokens[j] = tokens[j], tokens[i]
+        elif operation == "truncate":
+            del tokens[i:]
+        elif operation == "insert":
+            tokens.insert(i, draw(st.sampled_from(["(", ")", "{", "}", ";", ",", "[", "]", "=", '"', "/*", "#define x", "\n#include \"y\"\n", "-", "1e999", "é", "\x00", "TAN_STEP", "PRE_CYCLE", "channel", "type"])))
+        else:
+            tokens[i] = draw(st.text(min_size=0, max_size=3))
+    return "".join(tokens)
+
+
+@settings(max_examples=FUZZ_EXAMPLES)
+@given(mutated())
+def test_mutated_files_always_give_a_report(text: str) -> None:
+    _check(text)
+
+
+@settings(max_examples=FUZZ_EXAMPLES // 4)
+@given(st.binary(max_size=2000))
+def test_random_bytes_always_give_a_report(data: bytes) -> None:
+    _check(data)
+
+
+@settings(max_examples=FUZZ_EXAMPLES // 4)
+@given(st.sampled_from(SEEDS), st.binary(min_size=1, max_size=8), st.data())
+def test_random_bytes_inserted_into_valid_files(seed: str, junk: bytes, data: st.DataObject) -> None:
+    raw = seed.encode()
+    at = data.draw(st.integers(0, len(raw)))
+    _check(raw[:at] + junk + raw[at:])
+
+
+@pytest.mark.parametrize("opening", ["{", "(", "[", "{(", "HIERARCHY\n{"])
+def test_100000_nested_openings(opening: str) -> None:
+    text = "DEFINITION\nscalar a = 1;\n" + opening * 100_000
+    result = read(text)
+    assert {d.code for d in result.diagnostics} & {"SDL208", "SDL202", "SDL201", "SDL204"}
+
+
+def test_100000_nested_blocks_balanced() -> None:
+    result = read("HIERARCHY\n" + "{" * 100_000 + "}" * 100_000)
+    assert [d.code for d in result.diagnostics] == ["SDL208"]
+    assert result.document is not None
+    model = document_model(result)
+    assert len(to_json(model)) > 1000
+
+
+def _big_file(size: int) -> str:
+    vertices = ",\n".join(
+        f"  parameter_vertex({t}.0, {t * 0.37:.5f}, TAN_SMOOTH, (-0.70711, -0.70711), TAN_SMOOTH, (0.70711, 0.70711))"
+        for t in range(40)
+    )
+    parts = ["DEFINITION\n"]
+    total = 0
+    i = 0
+    while total < size:
+        block = f"parameter_curve c{i}.X_Translate ( in = PRE_CONSTANT, out = POST_LINEAR, cvs = (\n{vertices} ) );\n"
+        parts.append(block)
+        total += len(block)
+        i += 1
+    parts.append("HIERARCHY\n{ type \"Dag Node\" ( n ); channel \"X Translate\" ( c0.X_Translate ); }\n")
+    return "".join(parts)
+
+
+@pytest.mark.slow
+def test_a_50_megabyte_file() -> None:
+    text = _big_file(50 * 1024 * 1024)
+    result = read(text.encode())
+    assert result.valid
+    unused = sum(d.code == "SDL420" for d in result.diagnostics)
+    assert unused == min(text.count("parameter_curve ") - 1, 10_000)
+
+
+def test_peak_memory_stays_within_ten_times_the_file() -> None:
+    data = _big_file(4 * 1024 * 1024).encode()
+    tracemalloc.start()
+    try:
+        read(data)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 10 * len(data)
