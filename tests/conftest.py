@@ -17,7 +17,7 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
 @pytest.fixture
-def fixture_bytes() -> "FixtureReader":
+def fixture_bytes() -> FixtureReader:
     return FixtureReader()
 
 

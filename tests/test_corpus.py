@@ -66,3 +66,15 @@ def test_fixture_diagnostics_are_sorted_by_position() -> None:
     for path in VALID + INVALID:
         starts = [d.start for d in _read(path).diagnostics if d.code != "SDL209"]
         assert starts == sorted(starts), path.name
+
+
+@pytest.mark.parametrize("path", VALID + INVALID, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_fast_paths_change_nothing_but_speed(path: Path) -> None:
+    from service.documents import document_model, to_json
+
+    fast = _read(path)
+    options = path.with_suffix(".options.json")
+    base = json.loads(options.read_text()) if options.exists() else {}
+    precise = read(path.read_bytes(), path.name, Limits(**base, fast_paths=False))
+    assert _actual(precise) == _actual(fast)
+    assert to_json(document_model(precise)) == to_json(document_model(fast))

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from ..documents import ValidationReport, to_json
 from .text import render_text
 
-__all__ = ["REPORT_FORMATS", "ReportRenderer", "MEDIA_TYPES"]
+__all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "ReportRenderer"]
 
 ReportRenderer = Callable[[ValidationReport], str]
 

@@ -131,7 +131,7 @@ def _stray(r: Reader, token: Token, section: str) -> None:
     else:
         hint = None
     r.report("SDL203", token.start, token.end, variant="unknown", found=describe(token), section=section, hint=hint)
-    if token.kind == PUNCT and token.value not in "([":
+    if token.kind == PUNCT and not token.punct_in("(["):
         lex.advance()
         return
     r.resync(lex.depth, _starts_statement, r.doc.mentioned)
@@ -167,7 +167,7 @@ def _statement(r: Reader, target: Node | IKHandle, where: str) -> None:
                 )
             else:
                 r.unexpected("a type or channel statement")
-            if token.kind == PUNCT and token.value in ")]":
+            if token.punct_in(")]"):
                 lex.advance()
                 return
             raise Syntax
@@ -191,7 +191,7 @@ def _type_statement(r: Reader) -> _TypeStatement:
         while True:
             start = lex.token.start
             following = lex.peek()
-            if lex.kind in (NAME, STRING) and following.kind == PUNCT and following.value in ",)":
+            if lex.kind in (NAME, STRING) and following.punct_in(",)"):
                 arguments.append(str(lex.advance().value))
             else:
                 value = r.number("a type-statement argument")

@@ -23,7 +23,7 @@ from .lexer import NAME, PUNCT, Token
 from .model import TANGENT_WORDS, FloatArray, IntArray, Span
 from .suggest import did_you_mean
 
-__all__ = ["ListSpec", "ListResult", "read_list", "CVS", "KNOTS", "VERTICES"]
+__all__ = ["CVS", "KNOTS", "VERTICES", "ListResult", "ListSpec", "read_list"]
 
 #: Items per fast match; bounds the transient memory of one conversion.
 _CHUNK = 4096
@@ -97,9 +97,7 @@ def read_list(r: Reader, spec: ListSpec) -> ListResult:
         lex.advance()
         return _result(blocks, numbers, words, spec, Span(start, lex.prev_end))
     while True:
-        if _fast(r, spec, blocks, numbers, words):
-            pass
-        else:
+        if not (r.fast_paths and _fast(r, spec, blocks, numbers, words)):
             try:
                 item_numbers, item_words = spec.read_item(r)
             except Syntax:
@@ -257,7 +255,7 @@ def _starts_cv(token: Token) -> bool:
 
 
 def _starts_number(token: Token) -> bool:
-    return token.kind != PUNCT or token.value in "-+("
+    return token.kind != PUNCT or token.punct_in("-+(")
 
 
 _VERTEX_RUNS = {_CHUNK: _run(_VERTEX, _CHUNK)}

@@ -17,7 +17,7 @@ from .diagnostics import DiagnosticSink, SourceMap
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
 from .model import Document, Scalar, Span
 
-__all__ = ["Reader", "Syntax", "SECTION_TITLES"]
+__all__ = ["SECTION_TITLES", "Reader", "Syntax"]
 
 SECTION_TITLES = frozenset({"DEFINITION", "IK", "HIERARCHY", "ENVIRONMENT", "MODEL"})
 
@@ -32,10 +32,11 @@ class Syntax(Exception):
 class Reader:
     """Cursor, diagnostics and document under construction for one parse."""
 
-    __slots__ = ("src", "lex", "sink", "doc", "max_depth", "undefined", "where", "source", "first_sections")
+    __slots__ = ("doc", "fast_paths", "first_sections", "lex", "max_depth", "sink", "source", "src", "undefined", "where")
 
-    def __init__(self, src: str, sink: DiagnosticSink, max_depth: int) -> None:
+    def __init__(self, src: str, sink: DiagnosticSink, max_depth: int, fast_paths: bool = True) -> None:
         self.src = src
+        self.fast_paths = fast_paths
         self.sink = sink
         self.lex = Lexer(src, sink)
         self.doc = Document(src)
@@ -59,7 +60,7 @@ class Reader:
     def at_boundary(self, token: Token) -> bool:
         """A brace, a section title or the end: where no statement can extend past."""
         if token.kind == PUNCT:
-            return token.value in "{}"
+            return token.punct_in("{}")
         return token.kind == EOF or (token.kind == NAME and token.value in SECTION_TITLES)
 
     def at_end(self, token: Token) -> bool:
@@ -253,7 +254,7 @@ class Reader:
         failed: list[str] = []
         while True:
             token = lex.token
-            if token.kind == PUNCT and token.value in "-+":
+            if token.punct_in("-+"):
                 ops.append("neg" if token.value == "-" else "pos")
                 lex.advance()
                 continue
@@ -272,7 +273,7 @@ class Reader:
             # After an operand: binary operators and closing parentheses.
             while True:
                 token = lex.token
-                if token.kind == PUNCT and token.value in "+-*/":
+                if token.punct_in("+-*/"):
                     op = str(token.value)
                     while ops and ops[-1] != "(" and _PRECEDENCE[ops[-1]] >= _PRECEDENCE[op]:
                         self._apply(ops.pop(), values, failed)

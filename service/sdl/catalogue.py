@@ -11,12 +11,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 __all__ = ["RULES", "Rule", "Severity"]
 
 
-class Severity(str, Enum):
+class Severity(StrEnum):
     ERROR = "error"
     WARNING = "warning"
     INFO = "info"
@@ -41,7 +41,7 @@ class Rule:
         return self.severities or (self.severity,)
 
 
-E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
+E, W, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO
 
 
 def _rule(
@@ -181,7 +181,7 @@ _ALL = [
         "Merge the repeated section into the first one, or move it into place.",
     ),
     _rule(
-        "SDL207", I, "ENVIRONMENT/MODEL section skipped",
+        "SDL207", INFO, "ENVIRONMENT/MODEL section skipped",
         "{section} section skipped: it belongs to rendering SDL and is not checked",
         "Rendering SDL files have ENVIRONMENT and MODEL sections. Their DEFINITION actions can "
         "still be checked and evaluated; the other sections are skipped as balanced text.",
@@ -195,7 +195,7 @@ _ALL = [
         "Flatten the structure; real hierarchies and expressions are far shallower.",
     ),
     _rule(
-        "SDL209", I, "diagnostic limit reached",
+        "SDL209", INFO, "diagnostic limit reached",
         "{count} further diagnostics are not listed (the limit is {limit} per file)",
         "A file with very many problems is reported up to a limit so reports stay usable.",
         "Fix the problems listed and check again.",
@@ -350,7 +350,7 @@ _ALL = [
         "Recompute the tangent in Alias, or change the tangent type to TAN_FIXED.",
     ),
     _rule(
-        "SDL326", I, "TAN_STEP in-tangent has no effect",
+        "SDL326", INFO, "TAN_STEP in-tangent has no effect",
         "the TAN_STEP in-tangent of vertex {index} has no effect: the previous vertex's "
         "out-tangent decides the segment's shape",
         "A segment is stepped when its left vertex's out-tangent is TAN_STEP, as in Maya; a "
@@ -384,7 +384,7 @@ _ALL = [
         "Name the curve the path follows.",
     ),
     _rule(
-        "SDL340", I, "declaration not used by animation, skipped",
+        "SDL340", INFO, "declaration not used by animation, skipped",
         "{keyword} declaration is not used by animation and is skipped",
         "Regular SDL declarations (lights, shaders, system variables ...) may appear in the "
         "DEFINITION section; they are kept as text and not checked.",
@@ -513,7 +513,7 @@ _ALL = [
         "Give the three names.",
     ),
     _rule(
-        "SDL420", I, "action declared but used by no channel",
+        "SDL420", INFO, "action declared but used by no channel",
         "{kind} '{name}' is declared but used by no channel",
         "An action no channel uses has no effect on the animation; it may be a leftover or a "
         "channel may name the wrong action.",

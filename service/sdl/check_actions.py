@@ -8,14 +8,16 @@ evaluation works around (the later vertex is dropped), so it does not.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .diagnostics import DiagnosticSink, SourceMap
 from .locate import Locator
-from .model import Curve, Document, MotionCurve, ParameterCurve, Span, Tangent, slopes
+from .model import Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
 from .suggest import did_you_mean
 
-__all__ = ["check_actions", "SLOPE_TOLERANCE"]
+__all__ = ["SLOPE_TOLERANCE", "check_actions"]
 
 #: Relative tolerance for comparing slopes: Alias writes tangents with five decimals.
 SLOPE_TOLERANCE = 1e-4
@@ -145,8 +147,8 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
                 at = locator.item(curve.cvs_span, index)
             else:
                 at = locator.argument(curve.cvs_span, index, argument)
-            values_here = {k: _fmt(float(v[row])) for k, v in columns.items()}
-            plain = {k: v for k, v in fields.items() if k not in columns}
+            values_here: dict[str, Any] = {k: _fmt(float(v[row])) for k, v in columns.items()}
+            plain: dict[str, Any] = {k: v for k, v in fields.items() if k not in columns}
             sink.add(
                 code, at.start, at.end, variant=variant, where=f"action:{curve.name}",
                 index=index, name=curve.name, **plain, **values_here,

@@ -48,7 +48,7 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
 
 
 class _Scene:
-    __slots__ = ("doc", "sink", "range", "_actions")
+    __slots__ = ("_actions", "doc", "range", "sink")
 
     def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
         self.doc = doc

@@ -11,17 +11,18 @@ import bisect
 import re
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from .catalogue import RULES, Severity
 
 __all__ = [
+    "DEFAULT_MAX_DIAGNOSTICS",
     "Diagnostic",
     "DiagnosticSink",
     "Position",
     "Related",
     "Severity",
     "SourceMap",
-    "DEFAULT_MAX_DIAGNOSTICS",
 ]
 
 #: A file may hold millions of independent mistakes; past this many the rest are counted, not kept.
@@ -67,7 +68,7 @@ class Diagnostic:
 class SourceMap:
     """Turns character offsets into positions; line starts are indexed on first use."""
 
-    __slots__ = ("_text", "_starts")
+    __slots__ = ("_starts", "_text")
 
     def __init__(self, text: str) -> None:
         self._text = text
@@ -116,7 +117,7 @@ class DiagnosticSink:
         where: str | None = None,
         severity: Severity | None = None,
         variant: str = "default",
-        **fields: object,
+        **fields: Any,
     ) -> None:
         rule = RULES[code]
         severity = severity or rule.severity

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["ItemType", "ITEM_TYPES", "IK_SOLVERS", "channel_key", "find_item_type", "DAG_CHANNELS"]
+__all__ = ["DAG_CHANNELS", "IK_SOLVERS", "ITEM_TYPES", "ItemType", "channel_key", "find_item_type"]
 
 DAG_CHANNELS = (
     "X Translate", "Y Translate", "Z Translate",

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import Final, NamedTuple
+from typing import Any, Final, NamedTuple
 
 from .diagnostics import DiagnosticSink
 
@@ -77,6 +77,10 @@ class Token(NamedTuple):
     #: str for names, strings, punctuation and bad runs; float for numbers (None when invalid).
     value: str | float | None
     problem: Problem | None = None
+
+    def punct_in(self, chars: str) -> bool:
+        """Whether this is one of the punctuation marks in ``chars``."""
+        return self.kind == PUNCT and isinstance(self.value, str) and self.value in chars
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,7 +189,7 @@ class Lexer:
     ended, for diagnostics about something missing after it.
     """
 
-    __slots__ = ("src", "sink", "token", "depth", "prev_end", "directives", "prev_problem")
+    __slots__ = ("depth", "directives", "prev_end", "prev_problem", "sink", "src", "token")
 
     def __init__(self, src: str, sink: DiagnosticSink) -> None:
         self.src = src
@@ -212,11 +216,10 @@ class Lexer:
     def advance(self) -> Token:
         """Consume the current token (reporting its problem) and return it."""
         current = self.token
-        if current.kind == PUNCT:
-            if current.value in "([":
-                self.depth += 1
-            elif current.value in ")]":
-                self.depth -= 1
+        if current.punct_in("(["):
+            self.depth += 1
+        elif current.punct_in(")]"):
+            self.depth -= 1
         self.prev_problem = current.problem is not None
         self.flush()
         self.prev_end = current.end
@@ -227,9 +230,8 @@ class Lexer:
         """Report the current token's problem now (the end-of-file token is never consumed)."""
         problem = self.token.problem
         if problem is not None:
-            self.sink.add(
-                problem.code, problem.start, problem.end, variant=problem.variant, **dict(problem.fields)
-            )
+            fields: dict[str, Any] = dict(problem.fields)
+            self.sink.add(problem.code, problem.start, problem.end, variant=problem.variant, **fields)
             self.token = self.token._replace(problem=None)
 
     def peek(self, after: Token | None = None) -> Token:

@@ -16,7 +16,7 @@ __all__ = ["Locator"]
 class Locator:
     """Item and argument spans of lists in one text, each list scanned at most once."""
 
-    __slots__ = ("_src", "_items")
+    __slots__ = ("_items", "_src")
 
     def __init__(self, src: str) -> None:
         self._src = src
@@ -50,9 +50,9 @@ def _split(src: str, start: int, end: int) -> list[Span]:
         token = scan(src, pos)
         if token.kind == EOF or token.start >= end:
             break
-        if token.kind == PUNCT and token.value in "([{":
+        if token.punct_in("([{"):
             depth += 1
-        elif token.kind == PUNCT and token.value in ")]}":
+        elif token.punct_in(")]}"):
             if depth == 0:
                 break
             depth -= 1

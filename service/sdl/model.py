@@ -18,6 +18,9 @@ import numpy.typing as npt
 from .lexer import Directive
 
 __all__ = [
+    "EXTRAPOLATION_WORDS",
+    "TANGENT_WORDS",
+    "VERTICAL_SLOPE",
     "Action",
     "ActionRef",
     "Channel",
@@ -34,9 +37,6 @@ __all__ = [
     "Span",
     "Tangent",
     "Triple",
-    "EXTRAPOLATION_WORDS",
-    "TANGENT_WORDS",
-    "VERTICAL_SLOPE",
     "slopes",
 ]
 

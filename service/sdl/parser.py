@@ -31,7 +31,7 @@ from .model import (
 )
 from .suggest import did_you_mean
 
-__all__ = ["parse", "DEFAULT_MAX_DEPTH"]
+__all__ = ["DEFAULT_MAX_DEPTH", "parse"]
 
 DEFAULT_MAX_DEPTH = 1000
 
@@ -39,9 +39,11 @@ _ORDER = {"DEFINITION": 0, "IK": 1, "HIERARCHY": 2}
 _KEYWORDS = ("curve", "motion_curve", "parameter_curve", "pc", "scalar", "triple")
 
 
-def parse(text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH) -> Document:
+def parse(
+    text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH, fast_paths: bool = True
+) -> Document:
     """Read ``text``; every problem found goes to ``sink``."""
-    r = Reader(text, sink, max_depth)
+    r = Reader(text, sink, max_depth, fast_paths)
     lex = r.lex
     section: str | None = None
     while True:
@@ -158,6 +160,7 @@ def _starts_declaration(token: Token) -> bool:
 
 def _declare(r: Reader, declaration: Declaration) -> None:
     """Enter a name in the one namespace; a second declaration is reported and ignored."""
+    assert declaration.name is not None
     first = r.doc.declarations.get(declaration.name)
     if first is not None:
         r.report(
@@ -246,7 +249,7 @@ _PLAIN_HEAD = re.compile(
 
 def _read_parameter_curve(r: Reader) -> None:
     lex = r.lex
-    plain = _PLAIN_HEAD.match(r.src, lex.token.start)
+    plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
     if plain is not None and plain.group(1) not in SECTION_TITLES:
         # The fast path: the head is well formed, so reading resumes at its 'cvs' component.
         keyword_start = lex.token.start
@@ -348,12 +351,12 @@ def _read_skipped(r: Reader) -> None:
             break
         if token.kind == PUNCT and token.value == ";" and depth == 0:
             break
-        if token.kind == PUNCT and token.value in "([{":
+        if token.punct_in("([{"):
             depth += 1
             if depth > r.max_depth and not too_deep:
                 too_deep = True
                 r.report("SDL208", token.start, token.end, limit=r.max_depth)
-        elif token.kind == PUNCT and token.value in ")]}":
+        elif token.punct_in(")]}"):
             if depth == 0:
                 break
             depth -= 1

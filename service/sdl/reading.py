@@ -17,13 +17,16 @@ from .locate import Locator
 from .model import Document
 from .parser import DEFAULT_MAX_DEPTH, parse
 
-__all__ = ["Limits", "Result", "read", "decode"]
+__all__ = ["Limits", "Result", "decode", "read"]
 
 
 @dataclass(frozen=True, slots=True)
 class Limits:
     max_depth: int = DEFAULT_MAX_DEPTH
     max_diagnostics: int = DEFAULT_MAX_DIAGNOSTICS
+    #: Read plainly written lists and curve heads with regular expressions. Off, everything goes
+    #: through the precise parser: the results are the same, which the tests check.
+    fast_paths: bool = True
 
 
 @dataclass(slots=True, eq=False)
@@ -77,7 +80,7 @@ def read(data: bytes | str, path: str = "-", limits: Limits = Limits()) -> Resul
     if first.kind == EOF and first.problem is None:
         sink.add("SDL002", 0, len(text), variant="comments")
         return Result(path, text, None, sink.finish(len(text)))
-    document = parse(text, sink, max_depth=limits.max_depth)
+    document = parse(text, sink, max_depth=limits.max_depth, fast_paths=limits.fast_paths)
     check_actions(document, sink, Locator(text))
     check_scene(document, sink)
     return Result(path, text, document, sink.finish(len(text)))

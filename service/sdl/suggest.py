@@ -5,7 +5,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Callable, Iterable
 
-__all__ = ["did_you_mean", "closest"]
+__all__ = ["closest", "did_you_mean"]
 
 #: Beyond this many candidates only those of a similar length are compared, to stay fast.
 _MANY = 2_000

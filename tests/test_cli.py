@@ -1,0 +1,115 @@
+"""The ``animsdl`` command: formats, exit statuses, standard input (service contract §2)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from service.cli import main
+
+from .conftest import FIXTURES
+
+CYLINDER = str(FIXTURES / "valid" / "cylinder.sdl")
+IK_MANUAL = str(FIXTURES / "invalid" / "ik-manual.sdl")
+WARNING_ONLY = str(FIXTURES / "invalid" / "sdl405-unknown-item-type.sdl")
+
+
+def run(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
+    status = main(list(args))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_validate_text_is_one_gcc_style_line_per_diagnostic(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "validate", IK_MANUAL, CYLINDER)
+    lines = out.splitlines()
+    assert status == 1
+    assert lines[0] == f"{IK_MANUAL}:27:61: error: expected ';' after the type statement, found ':' (replace ':' with ';') [SDL201]"
+    assert lines[1].startswith(f"{IK_MANUAL}:29:28: error: ")
+    assert lines[-1] == "2 files checked, 1 invalid: 2 errors, 0 warnings, 0 infos"
+
+
+def test_validate_json_is_the_report_alone(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "validate", "--format", "json", IK_MANUAL)
+    report = json.loads(out)
+    assert status == 1 and report["valid"] is False
+    (file,) = report["files"]
+    assert file["summary"] == {"errors": 2, "warnings": 0, "infos": 0}
+    first = file["diagnostics"][0]
+    assert first["range"]["start"] == {"line": 27, "column": 61, "offset": 1061}
+    assert (first["code"], first["where"], first["url"]) == ("SDL201", "ik.1", "/rules/SDL201")
+
+
+@pytest.mark.parametrize(
+    ("path", "fail_on", "status"),
+    [
+        (CYLINDER, "error", 0), (CYLINDER, "warning", 0), (IK_MANUAL, "never", 0), (IK_MANUAL, "error", 1),
+        (WARNING_ONLY, "error", 0), (WARNING_ONLY, "warning", 1), (WARNING_ONLY, "never", 0),
+    ],
+)
+def test_exit_status_follows_fail_on(capsys: pytest.CaptureFixture[str], path: str, fail_on: str, status: int) -> None:
+    for output in ("text", "json"):
+        assert run(capsys, "validate", "--format", output, "--fail-on", fail_on, path)[0] == status
+
+
+def test_unreadable_file_is_status_2_and_the_rest_is_still_reported(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    status, out, err = run(capsys, "validate", "--format", "json", str(tmp_path / "missing.sdl"), CYLINDER)
+    assert status == 2
+    assert "cannot read" in err and "missing.sdl" in err
+    assert [f["path"] for f in json.loads(out)["files"]] == [CYLINDER]
+
+
+def test_usage_error_is_status_2(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["validate", "--format", "yaml", CYLINDER])
+    assert exit_info.value.code == 2
+
+
+def test_standard_input_with_a_name(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    import io
+
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(Path(IK_MANUAL).read_bytes())))
+    status, out, _ = run(capsys, "validate", "--stdin-name", "piped.sdl", "-")
+    assert status == 1 and out.startswith("piped.sdl:27:61: error:")
+
+
+def test_parse_prints_the_document_model(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "parse", "--pretty", CYLINDER)
+    model = json.loads(out)
+    assert status == 0 and out.startswith("{\n  ")
+    assert model["hierarchy"][0]["children"][2]["children"][0]["id"] == "0.2.0"
+    assert {a["kind"] for a in model["actions"]} == {"parameter_curve", "motion_curve"}
+
+
+def test_parse_of_a_broken_file_is_status_1(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "parse", IK_MANUAL)
+    assert status == 1 and json.loads(out)["valid"] is False
+
+
+def test_max_depth_option(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    path = tmp_path / "deep.sdl"
+    path.write_text("HIERARCHY\n" + "{" * 12 + "}" * 12)
+    assert run(capsys, "validate", str(path))[0] == 0
+    status, out, _ = run(capsys, "validate", "--max-depth", "10", str(path))
+    assert status == 1 and "[SDL208]" in out
+
+
+def test_rules_lists_the_catalogue(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "rules")
+    assert status == 0 and out.splitlines()[0].startswith("SDL001  error")
+    status, out, _ = run(capsys, "rules", "--format", "json")
+    rules = json.loads(out)["rules"]
+    by_code = {r["code"]: r for r in rules}
+    assert by_code["SDL304"]["severities"] == ["error", "warning"]
+    assert by_code["SDL201"]["url"] == "/rules/SDL201"
+
+
+def test_the_installed_command_runs() -> None:
+    command = Path(sys.executable).with_name("animsdl")
+    completed = subprocess.run([str(command), "validate", CYLINDER], capture_output=True, text=True, check=False)
+    assert completed.returncode == 0
+    assert completed.stdout == "1 file checked, 0 invalid: 0 errors, 0 warnings, 0 infos\n"
