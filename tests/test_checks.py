@@ -9,8 +9,6 @@ from service.sdl.model import Extrapolation, ParameterCurve, Span, Tangent
 from service.sdl.reading import read
 from service.sdl.warps import backwards_interval, default_range
 
-from .conftest import FIXTURES
-
 HEAD = "DEFINITION\n"
 
 

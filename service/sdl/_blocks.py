@@ -8,9 +8,10 @@ whole file is known (``checks``); this module only records what is written and w
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
-from ._reader import Reader, Syntax
+from ._reader import SECTION_TITLES, Reader, Syntax
 from .diagnostics import Related
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
 from .model import ActionRef, Channel, IKHandle, Node, Span
@@ -148,10 +149,10 @@ def _statement(r: Reader, target: Node | IKHandle, where: str) -> None:
     r.where = where
     try:
         if lex.is_name("type"):
-            statement = _type_statement(r)
+            statement = _plain_type(r) or _type_statement(r)
             _apply_type(r, target, statement, where)
         elif lex.is_name("channel"):
-            channel = _channel_statement(r)
+            channel = _plain_channel(r) or _channel_statement(r)
             if isinstance(target, Node) and target.type_span is None:
                 r.report("SDL403", token.start, token.end, where=where)
             target.channels.append(channel)
@@ -175,6 +176,58 @@ def _statement(r: Reader, target: Node | IKHandle, where: str) -> None:
         r.resync(base, _starts_statement, r.doc.mentioned)
     finally:
         r.where = None
+
+
+_WS = r"[ \t\n\r\f\v]*+"
+_NAME = r"[A-Za-z_][A-Za-z0-9_#.]*"
+_STRING = r'"([^"\\\r\n]*)"'
+#: Type and channel statements as Alias writes them, each read in one match (the fast path).
+_PLAIN_TYPE = re.compile(
+    rf"type{_WS}({_STRING}){_WS}(\({_WS}(?:({_NAME})|([0-9]+)(?:{_WS},{_WS}([0-9]+))?)?{_WS}\)){_WS};"
+)
+_PLAIN_CHANNEL = re.compile(
+    rf"channel{_WS}({_STRING}){_WS}\({_WS}({_NAME})(?:{_WS}\[{_WS}([XYZ]){_WS}\])?"
+    rf"(?:{_WS}\({_WS}({_NAME}){_WS}\))?{_WS}(\)){_WS};"
+)
+
+
+def _plain_type(r: Reader) -> _TypeStatement | None:
+    match = _PLAIN_TYPE.match(r.src, r.lex.token.start) if r.fast_paths else None
+    if match is None or match.group(4) in SECTION_TITLES:
+        return None
+    arguments: list[str | float] = []
+    spans: list[Span] = []
+    if match.group(4) is not None:
+        arguments.append(match.group(4))
+        spans.append(Span(*match.span(4)))
+    for group in (5, 6):
+        if match.group(group) is not None:
+            arguments.append(float(match.group(group)))
+            spans.append(Span(*match.span(group)))
+    _skip_to(r, match.end())
+    return _TypeStatement(match.group(2), Span(*match.span(1)), arguments, spans, Span(*match.span(3)))
+
+
+def _plain_channel(r: Reader) -> Channel | None:
+    match = _PLAIN_CHANNEL.match(r.src, r.lex.token.start) if r.fast_paths else None
+    if match is None or match.group(3) in SECTION_TITLES or match.group(5) in SECTION_TITLES:
+        return None
+    action = ActionRef(match.group(3), Span(*match.span(3)))
+    r.doc.mentioned.add(action.name)
+    if match.group(4) is not None:
+        action.axis, action.axis_span = match.group(4), Span(*match.span(4))
+    if match.group(5) is not None:
+        action.warps.append(ActionRef(match.group(5), Span(*match.span(5))))
+        r.doc.mentioned.add(match.group(5))
+    written = match.group(2)
+    span = Span(match.start(), match.end(6))
+    _skip_to(r, match.end())
+    return Channel(written, written, span, Span(*match.span(1)), action)
+
+
+def _skip_to(r: Reader, end: int) -> None:
+    r.lex.prev_end = end
+    r.lex.reset(end)
 
 
 def _type_statement(r: Reader) -> _TypeStatement:

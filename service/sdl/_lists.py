@@ -2,9 +2,11 @@
 
 Files are mostly long lists of numbers. For each list a regular expression recognises a run of
 items written the plain way Alias writes them (numbers, known keywords, no comments or
-expressions); a run is converted in one go with numpy. Anything the expression does not match is
-read by the precise parser, one item, and the fast path is tried again on the next item, so the
-result and the diagnostics are the same either way, only the speed differs.
+expressions). Such runs are only located while parsing; once the whole file is read their text
+is converted in large batches with numpy (``Buffers.finish``), so thousands of short curves cost
+a few array operations, not thousands. Anything the expression does not match is read by the
+precise parser, one item, and the fast path is tried again on the next item: the result and the
+diagnostics are the same either way, only the speed differs.
 
 Every list yields one row per item, in file order: an item with a syntax error becomes a row of
 NaN, so row ``i`` is always the ``i``-th item of the text and a check can point at it.
@@ -14,7 +16,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -23,14 +25,21 @@ from .lexer import NAME, PUNCT, Token
 from .model import TANGENT_WORDS, FloatArray, IntArray, Span
 from .suggest import did_you_mean
 
-__all__ = ["CVS", "KNOTS", "VERTICES", "ListResult", "ListSpec", "read_list"]
+__all__ = ["CVS", "KNOTS", "VERTICES", "Buffers", "ListSpec", "read_list"]
 
-#: Items per fast match; bounds the transient memory of one conversion.
+#: Items per fast match, and characters per conversion batch: bound the transient memory.
 _CHUNK = 4096
+_BATCH = 1 << 22
 
-_WS = r"[ \t\n\r\f\v]*"
-_NUM = r"-?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?(?![A-Za-z0-9_.#])"
-_TAN = r"TAN_(?:SMOOTH|LINEAR|FLAT|STEP|SLOW|INOUT|IN_OUT|FAST|FIXED)(?![A-Za-z0-9_.#])"
+# Possessive quantifiers (``*+``): these patterns never need to backtrack, and telling the
+# regular-expression engine so makes the fast path almost twice as fast. Integer parts of at most
+# 200 digits and exponents of at most 2 digits cannot overflow a double, so a fast-read number is
+# always finite (a larger one is read precisely and reported, SDL104).
+_WS = r"[ \t\n\r\f\v]*+"
+# Every number and keyword is followed by a ',' or ')' in these patterns, which rejects "1.2.3" or
+# "TAN_FLATTER" without a look-ahead of their own.
+_NUM = r"-?+(?:[0-9]{1,200}+\.?+[0-9]*+|\.[0-9]++)(?:[eE][-+]?+[0-9]{1,2}+)?+"
+_TAN = r"TAN_(?:SMOOTH|LINEAR|FLAT|STEP|SLOW|INOUT|IN_OUT|FAST|FIXED)"
 #: A fast-matched run is split into its words and numbers by blanking its punctuation.
 _BLANK_PUNCTUATION = str.maketrans("(),", "   ")
 
@@ -48,8 +57,8 @@ _KNOT = _NUM + f"(?={_WS}[,)])"
 _CV = _tokens(r"cv", r"\(", r"\(", _NUM, ",", _NUM, ",", _NUM, r"\)", ",", _NUM, r"\)")
 
 
-def _run(item: str, count: int) -> re.Pattern[str]:
-    return re.compile(f"{item}(?:{_WS},{_WS}{item}){{0,{count - 1}}}")
+def _run(item: str) -> re.Pattern[str]:
+    return re.compile(f"{item}(?:{_WS},{_WS}{item}){{0,{_CHUNK - 1}}}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,10 +72,11 @@ class ListSpec:
     stride: int
     number_columns: tuple[int, ...]
     word_columns: tuple[int, ...]
-    fast: Callable[[int], re.Pattern[str]]
+    fast: re.Pattern[str]
+    #: How many items a fast-matched run holds, counted in its text.
+    count: Callable[[str, int, int], int]
     read_item: Callable[[Reader], tuple[list[float | None], list[int]]]
     starts_item: Callable[[Token], bool]
-    expected_item: str
 
     @property
     def width(self) -> int:
@@ -77,27 +87,117 @@ class ListSpec:
         return len(self.word_columns)
 
 
+Assign = Callable[[FloatArray, IntArray], None]
+
+
 @dataclass(slots=True)
-class ListResult:
-    numbers: FloatArray
-    words: IntArray
-    span: Span
+class _Runs:
+    """The fast-matched runs of one kind of list, converted together."""
+
+    spec: ListSpec
+    spans: list[tuple[int, int]] = field(default_factory=list)
+    counts: list[int] = field(default_factory=list)
+    numbers: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+    words: IntArray = field(default_factory=lambda: np.zeros((0, 0), np.int8))
+    offsets: list[int] = field(default_factory=list)
+
+    def add(self, start: int, end: int, count: int) -> int:
+        self.spans.append((start, end))
+        self.counts.append(count)
+        return len(self.spans) - 1
+
+    def convert(self, src: str) -> None:
+        """Numbers as ``(width, items)`` and keywords as ``(words, items)``, column-major."""
+        spec = self.spec
+        number_blocks: list[FloatArray] = []
+        word_blocks: list[IntArray] = []
+        batch: list[str] = []
+        size = 0
+        for index, (start, end) in enumerate(self.spans):
+            batch.append(src[start:end])
+            size += end - start
+            if size >= _BATCH or index == len(self.spans) - 1:
+                parts = " ".join(batch).translate(_BLANK_PUNCTUATION).split()
+                stride = spec.stride
+                items = len(parts) // stride
+                number_blocks.append(np.array([parts[c::stride] for c in spec.number_columns], dtype=np.float64))
+                kinds = [[TANGENT_WORDS[w] for w in parts[c::stride]] for c in spec.word_columns]
+                word_blocks.append(np.array(kinds, dtype=np.int8).reshape(spec.words, items))
+                batch.clear()
+                size = 0
+        self.numbers = np.concatenate(number_blocks, axis=1)
+        self.words = np.concatenate(word_blocks, axis=1)
+        self.offsets = [0, *np.cumsum(self.counts).tolist()]
+
+    def block(self, index: int) -> tuple[FloatArray, IntArray]:
+        start, end = self.offsets[index], self.offsets[index + 1]
+        return self.numbers[:, start:end].T, self.words[:, start:end].T
 
 
-def read_list(r: Reader, spec: ListSpec) -> ListResult:
-    """Read ``( item, item, ... )``; raises ``Syntax`` only when the list itself is malformed."""
+#: A list's content in file order: fast runs (by index) and precisely read blocks.
+_Part = int | tuple[FloatArray, IntArray]
+
+
+class Buffers:
+    """Everything the fast path located in one parse; ``finish`` converts and assigns it."""
+
+    __slots__ = ("_lists", "_runs")
+
+    def __init__(self) -> None:
+        self._runs: dict[str, _Runs] = {}
+        self._lists: list[tuple[ListSpec, list[_Part], Assign]] = []
+
+    def runs(self, spec: ListSpec) -> _Runs:
+        found = self._runs.get(spec.label)
+        if found is None:
+            found = self._runs[spec.label] = _Runs(spec)
+        return found
+
+    def deliver(self, spec: ListSpec, parts: list[_Part], assign: Assign) -> None:
+        self._lists.append((spec, parts, assign))
+
+    def finish(self, src: str) -> None:
+        for runs in self._runs.values():
+            runs.convert(src)
+        for spec, parts, assign in self._lists:
+            blocks = [self._runs[spec.label].block(p) if isinstance(p, int) else p for p in parts]
+            if not blocks:
+                blocks = [(np.zeros((0, spec.width)), np.zeros((0, spec.words), np.int8))]
+            if len(blocks) == 1:
+                assign(*blocks[0])
+            else:
+                assign(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
+        self._lists.clear()
+
+
+def read_list(r: Reader, spec: ListSpec, assign: Assign) -> Span:
+    """Read ``( item, item, ... )``; ``assign`` receives the rows once the file is read.
+
+    Returns the list's span. Raises ``Syntax`` only when the list itself is malformed.
+    """
     lex = r.lex
     start = lex.token.start
     r.open_paren(f"'(' to open the {spec.label} list")
     list_depth = lex.depth
-    blocks: list[tuple[FloatArray, IntArray]] = []
+    parts: list[_Part] = []
     numbers: list[float] = []
     words: list[int] = []
+    r.buffers.deliver(spec, parts, assign)
     if lex.is_punct(")"):
         lex.advance()
-        return _result(blocks, numbers, words, spec, Span(start, lex.prev_end))
+        return Span(start, lex.prev_end)
+    try:
+        return _items(r, spec, parts, numbers, words, start, list_depth)
+    finally:
+        _flush(parts, numbers, words, spec)
+
+
+def _items(
+    r: Reader, spec: ListSpec, parts: list[_Part], numbers: list[float], words: list[int], start: int, list_depth: int
+) -> Span:
+    lex = r.lex
     while True:
-        if not (r.fast_paths and _fast(r, spec, blocks, numbers, words)):
+        if not (r.fast_paths and _fast(r, spec, parts, numbers, words)):
             try:
                 item_numbers, item_words = spec.read_item(r)
             except Syntax:
@@ -109,73 +209,38 @@ def read_list(r: Reader, spec: ListSpec) -> ListResult:
             lex.advance()
         elif lex.is_punct(")"):
             lex.advance()
-            return _result(blocks, numbers, words, spec, Span(start, lex.prev_end))
+            return Span(start, lex.prev_end)
         else:
             r.fail(f"',' or ')' after the {spec.label}")
 
 
-def _fast(
-    r: Reader,
-    spec: ListSpec,
-    blocks: list[tuple[FloatArray, IntArray]],
-    numbers: list[float],
-    words: list[int],
-) -> bool:
-    """Read a run of plainly written items at the cursor, if there is one."""
+def _fast(r: Reader, spec: ListSpec, parts: list[_Part], numbers: list[float], words: list[int]) -> bool:
+    """Locate a run of plainly written items at the cursor, if there is one."""
     src = r.src
     pos = r.lex.token.start
-    match = spec.fast(_CHUNK).match(src, pos)
+    match = spec.fast.match(src, pos)
     if match is None:
         return False
-    parts = match.group().translate(_BLANK_PUNCTUATION).split()
-    stride = spec.stride
-    columns = [parts[c::stride] for c in spec.number_columns]
-    values = np.array(columns, dtype=np.float64).T.copy()
-    finite = np.isfinite(values).all(axis=1)
-    count = len(values)
-    if not finite.all():
-        # An overflowing number: keep the items before it; the precise reader reports it.
-        count = int(np.argmin(finite))
-        if count == 0:
-            return False
-        match = spec.fast(count).match(src, pos)
-        assert match is not None
-        values = values[:count]
-    kinds = np.array(
-        [[TANGENT_WORDS[w] for w in parts[c::stride][:count]] for c in spec.word_columns], dtype=np.int8
-    ).T.reshape(count, spec.words)
-    if numbers or words:
-        blocks.append(_block(numbers, words, spec))
-        numbers.clear()
-        words.clear()
-    blocks.append((values, kinds))
-    r.lex.prev_end = match.end()
-    r.lex.reset(match.end())
+    end = match.end()
+    _flush(parts, numbers, words, spec)
+    parts.append(r.buffers.runs(spec).add(pos, end, spec.count(src, pos, end)))
+    r.lex.prev_end = end
+    r.lex.reset(end)
     return True
 
 
-def _block(numbers: list[float], words: list[int], spec: ListSpec) -> tuple[FloatArray, IntArray]:
-    rows = len(numbers) // spec.width
-    return (
-        np.array(numbers, dtype=np.float64).reshape(rows, spec.width),
-        np.array(words, dtype=np.int8).reshape(rows, spec.words),
-    )
-
-
-def _result(
-    blocks: list[tuple[FloatArray, IntArray]],
-    numbers: list[float],
-    words: list[int],
-    spec: ListSpec,
-    span: Span,
-) -> ListResult:
-    if numbers or words or not blocks:
-        blocks.append(_block(numbers, words, spec))
-    if len(blocks) == 1:
-        return ListResult(blocks[0][0], blocks[0][1], span)
-    return ListResult(
-        np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]), span
-    )
+def _flush(parts: list[_Part], numbers: list[float], words: list[int], spec: ListSpec) -> None:
+    """Move precisely read items into the list's parts, keeping file order."""
+    if numbers or words:
+        rows = len(numbers) // spec.width
+        parts.append(
+            (
+                np.array(numbers, dtype=np.float64).reshape(rows, spec.width),
+                np.array(words, dtype=np.int8).reshape(rows, spec.words),
+            )
+        )
+        numbers.clear()
+        words.clear()
 
 
 # -- the items, read precisely ---------------------------------------------------------------
@@ -258,26 +323,13 @@ def _starts_number(token: Token) -> bool:
     return token.kind != PUNCT or token.punct_in("-+(")
 
 
-_VERTEX_RUNS = {_CHUNK: _run(_VERTEX, _CHUNK)}
-_CV_RUNS = {_CHUNK: _run(_CV, _CHUNK)}
-_KNOT_RUNS = {_CHUNK: _run(_KNOT, _CHUNK)}
-
-
-def _cached(item: str, cache: dict[int, re.Pattern[str]]) -> Callable[[int], re.Pattern[str]]:
-    def pattern(count: int) -> re.Pattern[str]:
-        found = cache.get(count)
-        if found is None:
-            found = _run(item, count)
-            if len(cache) < 64:
-                cache[count] = found
-        return found
-
-    return pattern
-
-
 VERTICES = ListSpec(
-    "vertex", 9, (1, 2, 4, 5, 7, 8), (3, 6), _cached(_VERTEX, _VERTEX_RUNS), _vertex,
-    _starts_vertex, "'parameter_vertex'",
+    "vertex", 9, (1, 2, 4, 5, 7, 8), (3, 6), _run(_VERTEX),
+    lambda src, start, end: src.count("(", start, end) // 3, _vertex, _starts_vertex,
 )
-CVS = ListSpec("CV", 5, (1, 2, 3, 4), (), _cached(_CV, _CV_RUNS), _cv, _starts_cv, "'cv'")
-KNOTS = ListSpec("knot", 1, (0,), (), _cached(_KNOT, _KNOT_RUNS), _knot, _starts_number, "a knot")
+CVS = ListSpec(
+    "CV", 5, (1, 2, 3, 4), (), _run(_CV), lambda src, start, end: src.count("(", start, end) // 2, _cv, _starts_cv,
+)
+KNOTS = ListSpec(
+    "knot", 1, (0,), (), _run(_KNOT), lambda src, start, end: src.count(",", start, end) + 1, _knot, _starts_number,
+)

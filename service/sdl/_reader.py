@@ -32,11 +32,20 @@ class Syntax(Exception):
 class Reader:
     """Cursor, diagnostics and document under construction for one parse."""
 
-    __slots__ = ("doc", "fast_paths", "first_sections", "lex", "max_depth", "sink", "source", "src", "undefined", "where")
+    __slots__ = (
+        "buffers", "doc", "fast_paths", "first_sections", "lex", "max_depth", "sink", "source", "src",
+        "undefined", "where",
+    )
 
     def __init__(self, src: str, sink: DiagnosticSink, max_depth: int, fast_paths: bool = True) -> None:
         self.src = src
-        self.fast_paths = fast_paths
+        #: Fast paths read a few fixed levels of nesting at once; with a tiny depth limit
+        #: everything goes the precise way so that SDL208 is reported exactly where it belongs.
+        self.fast_paths = fast_paths and max_depth >= 8
+        from ._lists import Buffers
+
+        #: Lists located by the fast path, converted once the whole file is read.
+        self.buffers = Buffers()
         self.sink = sink
         self.lex = Lexer(src, sink)
         self.doc = Document(src)

@@ -42,12 +42,14 @@ BAD: Final = "bad"
 DIRECTIVE: Final = "directive"
 EOF: Final = "eof"
 
-_SKIP = re.compile(r"(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*")
-_TOKEN = re.compile(
-    r"""(?P<name>[A-Za-z_][A-Za-z0-9_#.]*)
-       |(?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)
-       |(?P<punct>[(){}\[\],;=+\-*/])
-       |(?P<string>"(?:[^"\\\r\n]|\\[^\r\n])*")""",
+#: White space and complete comments, then the token if it is an ordinary one: one match per
+#: token. Anything else (end, unterminated string, directive, bad character) is looked at after.
+_SKIP_TOKEN = re.compile(
+    r"""(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*
+       (?:(?P<name>[A-Za-z_][A-Za-z0-9_#.]*)
+         |(?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)
+         |(?P<punct>[(){}\[\],;=+\-*/])
+         |(?P<string>"(?:[^"\\\r\n]|\\[^\r\n])*"))?""",
     re.VERBOSE,
 )
 #: What may follow a number; anything from this set glued to it makes the number invalid.
@@ -95,23 +97,24 @@ class Directive:
 
 def scan(src: str, pos: int) -> Token:
     """The token that starts at or after ``pos``, skipping white space and comments."""
-    pos = _SKIP.match(src, pos).end()  # type: ignore[union-attr]
+    m = _SKIP_TOKEN.match(src, pos)
+    assert m is not None
+    kind = m.lastgroup
+    if kind is not None:
+        start, end = m.span(kind)
+        if kind == "name":
+            return Token(NAME, start, end, m.group(kind))
+        if kind == "punct":
+            if src.startswith("/*", start):
+                problem = Problem("SDL102", "default", start, start + 2)
+                return Token(EOF, len(src), len(src), None, problem)
+            return Token(PUNCT, start, end, m.group(kind))
+        if kind == "number":
+            return _number(src, start, end)
+        return Token(STRING, start, end, _ESCAPE.sub(r"\1", src[start + 1 : end - 1]))
+    pos = m.end()
     if pos >= len(src):
         return Token(EOF, len(src), len(src), None)
-    m = _TOKEN.match(src, pos)
-    if m is not None:
-        kind = m.lastgroup
-        end = m.end()
-        if kind == "name":
-            return Token(NAME, pos, end, m.group())
-        if kind == "punct":
-            if src.startswith("/*", pos):
-                problem = Problem("SDL102", "default", pos, pos + 2)
-                return Token(EOF, len(src), len(src), None, problem)
-            return Token(PUNCT, pos, end, m.group())
-        if kind == "number":
-            return _number(src, pos, end)
-        return Token(STRING, pos, end, _ESCAPE.sub(r"\1", src[pos + 1 : end - 1]))
     char = src[pos]
     if char == '"':
         end = _STRING_REST.match(src, pos).end()  # type: ignore[union-attr]

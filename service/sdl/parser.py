@@ -7,6 +7,7 @@ checked afterwards by ``checks``; IK and HIERARCHY blocks are read by ``_blocks`
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable
 
@@ -22,6 +23,8 @@ from .model import (
     Declaration,
     Document,
     Extrapolation,
+    FloatArray,
+    IntArray,
     MotionCurve,
     ParameterCurve,
     Scalar,
@@ -64,6 +67,7 @@ def parse(
         elif section == "HIERARCHY":
             read_hierarchy(r)
     lex.flush()
+    r.buffers.finish(text)
     _report_undefined(r)
     r.doc.directives = lex.directives
     for directive in lex.directives:
@@ -218,15 +222,17 @@ def _read_curve(r: Reader) -> None:
             curve.degree = int(value)
         curve.degree_span = Span(start, end)
 
+    def set_knots(numbers: FloatArray, words: IntArray) -> None:
+        curve.knots = numbers[:, 0]
+
+    def set_cvs(numbers: FloatArray, words: IntArray) -> None:
+        curve.cvs = numbers
+
     def knots() -> None:
-        result = read_list(r, KNOTS)
-        curve.knots = result.numbers[:, 0].copy()
-        curve.knots_span = result.span
+        curve.knots_span = read_list(r, KNOTS, set_knots)
 
     def cvs() -> None:
-        result = read_list(r, CVS)
-        curve.cvs = result.numbers
-        curve.cvs_span = result.span
+        curve.cvs_span = read_list(r, CVS, set_cvs)
 
     def body() -> None:
         r.open_paren(f"'(' after the curve name '{curve.name}'")
@@ -238,17 +244,50 @@ def _read_curve(r: Reader) -> None:
     _declaration(r, curve, body, "the curve declaration")
 
 
-_WS = r"[ \t\n\r\f\v]*"
+_WS = r"[ \t\n\r\f\v]*+"
 _KIND = r"(?:CONSTANT|LINEAR|CYCLE|OSCILLATE|IDENTITY)(?![A-Za-z0-9_#.])"
 #: The head of a parameter curve as Alias writes it, up to its vertex list: read in one match.
-_PLAIN_HEAD = re.compile(
+_HEAD = (
     rf"(?:parameter_curve|pc)[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*){_WS}\({_WS}"
-    rf"in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS}(?=cvs{_WS}=)"
+    rf"in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS}"
 )
+_PLAIN_HEAD = re.compile(_HEAD + rf"(?=cvs{_WS}=)")
+#: A whole parameter curve written plainly: head, a run of plain vertices, and its end.
+_PLAIN_CURVE = re.compile(
+    _HEAD + rf"cvs{_WS}={_WS}(\(){_WS}({VERTICES.fast.pattern}){_WS}(\)){_WS}(\)){_WS};"
+)
+
+
+def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:
+    curve.times, curve.values = numbers[:, 0], numbers[:, 1]
+    curve.in_tangents, curve.out_tangents = numbers[:, 2:4], numbers[:, 4:6]
+    curve.in_types, curve.out_types = words[:, 0], words[:, 1]
+
+
+def _plain_parameter_curve(r: Reader) -> bool:
+    """The fastest path: a whole plain parameter curve in one match, nothing to report."""
+    src, lex = r.src, r.lex
+    match = _PLAIN_CURVE.match(src, lex.token.start)
+    if match is None or match.group(1) in SECTION_TITLES:
+        return False
+    curve = ParameterCurve(match.group(1), Span(match.start(), match.end(7)), Span(*match.span(1)))
+    curve.pre, curve.post = Extrapolation[match.group(2)], Extrapolation[match.group(3)]
+    curve.cvs_span = Span(match.start(4), match.end(6))
+    start, end = match.span(5)
+    run = r.buffers.runs(VERTICES).add(start, end, VERTICES.count(src, start, end))
+    r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
+    r.where = f"action:{curve.name}"
+    _declare(r, curve)
+    r.where = None
+    lex.prev_end = match.end()
+    lex.reset(match.end())
+    return True
 
 
 def _read_parameter_curve(r: Reader) -> None:
     lex = r.lex
+    if r.fast_paths and _plain_parameter_curve(r):
+        return
     plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
     if plain is not None and plain.group(1) not in SECTION_TITLES:
         # The fast path: the head is well formed, so reading resumes at its 'cvs' component.
@@ -266,15 +305,7 @@ def _read_parameter_curve(r: Reader) -> None:
         given = ()
 
     def cvs() -> None:
-        result = read_list(r, VERTICES)
-        numbers, words = result.numbers, result.words
-        curve.times = numbers[:, 0].copy()
-        curve.values = numbers[:, 1].copy()
-        curve.in_tangents = numbers[:, 2:4].copy()
-        curve.out_tangents = numbers[:, 4:6].copy()
-        curve.in_types = words[:, 0].copy()
-        curve.out_types = words[:, 1].copy()
-        curve.cvs_span = result.span
+        curve.cvs_span = read_list(r, VERTICES, functools.partial(_assign_vertices, curve))
 
     def body() -> None:
         if not given:
