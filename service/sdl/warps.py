@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .model import Document, Extrapolation, ParameterCurve, Tangent, slopes
@@ -25,10 +27,18 @@ def default_range(doc: Document) -> tuple[float, float]:
     firsts: list[float] = []
     lasts: list[float] = []
     for curve in used_parameter_curves(doc):
-        times = curve.times[np.isfinite(curve.times)]
-        if len(times):
-            firsts.append(float(times.min()))
-            lasts.append(float(times.max()))
+        times = curve.times
+        if not len(times):
+            continue
+        first, last = float(times[0]), float(times[-1])
+        if not (math.isfinite(first) and math.isfinite(last) and first <= last):
+            # Broken or unordered vertices: look at every time, not just the ends.
+            finite = times[np.isfinite(times)]
+            if not len(finite):
+                continue
+            first, last = float(finite.min()), float(finite.max())
+        firsts.append(first)
+        lasts.append(last)
     if not firsts:
         return FALLBACK_RANGE
     return min(firsts), max(lasts)
