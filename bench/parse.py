@@ -29,10 +29,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from sdlgen import generate  # noqa: E402
+from sdlgen import generate
 
-from service.documents import document_model, to_json  # noqa: E402
-from service.sdl.reading import Limits, read  # noqa: E402
+from service.documents import document_model, to_json
+from service.sdl.reading import Limits, read
 
 
 def _time(function: Callable[[], object], repeat: int) -> float:
