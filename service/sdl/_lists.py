@@ -259,15 +259,6 @@ def _tangent(r: Reader) -> int:
     return int(kind)
 
 
-def _pair(r: Reader, what: str) -> list[float | None]:
-    r.open_paren(f"'(' to open the {what} tangent")
-    x = r.number(f"the {what} tangent's x")
-    r.expect(",", f"',' between the {what} tangent's x and y")
-    y = r.number(f"the {what} tangent's y")
-    r.expect(")", f"')' to close the {what} tangent")
-    return [x, y]
-
-
 def _vertex(r: Reader) -> tuple[list[float | None], list[int]]:
     token = r.lex.token
     if not _starts_vertex(token):
@@ -280,11 +271,11 @@ def _vertex(r: Reader) -> tuple[list[float | None], list[int]]:
     r.expect(",", "',' after the vertex value")
     in_type = _tangent(r)
     r.expect(",", "',' after the in-tangent type")
-    in_pair = _pair(r, "in")
+    in_pair = r.components("the in-tangent", "xy")
     r.expect(",", "',' after the in-tangent")
     out_type = _tangent(r)
     r.expect(",", "',' after the out-tangent type")
-    out_pair = _pair(r, "out")
+    out_pair = r.components("the out-tangent", "xy")
     r.expect(")", "')' to close the parameter_vertex")
     return [time, value, *in_pair, *out_pair], [in_type, out_type]
 
@@ -294,13 +285,7 @@ def _cv(r: Reader) -> tuple[list[float | None], list[int]]:
         r.fail("'cv'")
     r.lex.advance()
     r.open_paren("'(' after cv")
-    r.open_paren("'(' to open the CV's coordinates")
-    x = r.number("the CV's x")
-    r.expect(",", "',' after the CV's x")
-    y = r.number("the CV's y")
-    r.expect(",", "',' after the CV's y")
-    z = r.number("the CV's z")
-    r.expect(")", "')' to close the CV's coordinates")
+    x, y, z = r.components("the CV's coordinates")
     r.expect(",", "',' before the CV's weight")
     w = r.number("the CV's weight")
     r.expect(")", "')' to close the cv")

@@ -302,6 +302,17 @@ class Reader:
                     self._apply(ops.pop(), values, failed)
                 return self._finish(values[0], failed, start)
 
+    def components(self, what: str, names: str = "xyz") -> list[float | None]:
+        """``( e, e, ... )``: one number per letter of ``names`` (a tangent, coordinates)."""
+        self.open_paren(f"'(' to open {what}")
+        values: list[float | None] = []
+        for index, name in enumerate(names):
+            if index:
+                self.expect(",", f"',' before {what}'s {name}")
+            values.append(self.number(f"{what}'s {name}"))
+        self.expect(")", f"')' to close {what}")
+        return values
+
     def _finish(self, value: float | None, failed: list[str], start: int) -> float | None:
         end = self.lex.prev_end
         if "division" in failed:

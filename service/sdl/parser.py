@@ -356,13 +356,7 @@ def _read_triple(r: Reader) -> None:
 
     def body() -> None:
         r.expect("=", f"'=' after the triple name '{triple.name}'")
-        r.open_paren("'(' to open the triple")
-        x = r.number("the triple's first value")
-        r.expect(",", "',' after the triple's first value")
-        y = r.number("the triple's second value")
-        r.expect(",", "',' after the triple's second value")
-        z = r.number("the triple's third value")
-        r.expect(")", "')' to close the triple")
+        x, y, z = r.components(f"the triple '{triple.name}'")
         if x is not None and y is not None and z is not None:
             triple.value = (x, y, z)
 
