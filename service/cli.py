@@ -14,8 +14,10 @@ from typing import NoReturn
 
 from . import documents
 from .render import REPORT_FORMATS
+from .render.samples import samples_csv, samples_json
 from .sdl.catalogue import RULES
 from .sdl.reading import Limits, Result, read
+from .sdl.sampling import SampleRequest, SamplingError, prepare
 from .settings import get_settings
 
 __all__ = ["main"]
@@ -48,6 +50,20 @@ def _parser() -> argparse.ArgumentParser:
     parse.add_argument("--pretty", action="store_true", help="indent the JSON")
     common(parse)
 
+    evaluate = commands.add_parser("eval", help="sample the channels of a file over time")
+    evaluate.add_argument("file", metavar="FILE")
+    evaluate.add_argument("--start", type=float, metavar="S", help="first time (default: the file's range)")
+    evaluate.add_argument("--end", type=float, metavar="E", help="last time (default: the file's range)")
+    spacing = evaluate.add_mutually_exclusive_group()
+    spacing.add_argument("--step", type=float, metavar="D", help="time between samples (default 1)")
+    spacing.add_argument("--count", type=int, metavar="N", help="number of samples from start to end")
+    evaluate.add_argument("--times", type=_time_list, metavar="LIST", help="explicit times: 1,2.5,7")
+    evaluate.add_argument("--node", action="append", default=[], metavar="ID", help="only this node (repeatable)")
+    evaluate.add_argument("--channel", action="append", default=[], metavar="NAME", help="only this channel (repeatable)")
+    evaluate.add_argument("--actions", action="store_true", help="also each parameter curve on its own")
+    evaluate.add_argument("--format", choices=("json", "csv"), default="json")
+    common(evaluate)
+
     rules = commands.add_parser("rules", help="list the diagnostic catalogue")
     rules.add_argument("--format", choices=("text", "json"), default="text")
 
@@ -56,6 +72,13 @@ def _parser() -> argparse.ArgumentParser:
     serve.add_argument("--port", type=int, default=8000)
     serve.add_argument("--workers", type=int, default=1)
     return parser
+
+
+def _time_list(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(part) for part in text.split(",") if part.strip())
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}") from error
 
 
 def _limits(args: argparse.Namespace) -> Limits:
@@ -119,6 +142,28 @@ def _parse(args: argparse.Namespace) -> int:
     return EXIT_OK if model.valid else EXIT_FAILED
 
 
+def _eval(args: argparse.Namespace) -> int:
+    results, unreadable = _read_all([args.file], args)
+    if unreadable:
+        return EXIT_USAGE
+    result = results[0]
+    request = SampleRequest(
+        times=args.times, start=args.start, end=args.end, step=args.step, count=args.count,
+        nodes=tuple(args.node), channels=tuple(args.channel), actions=args.actions,
+    )
+    try:
+        run = prepare(result, request)
+    except SamplingError as error:
+        print(f"animsdl: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    chunks = samples_csv(run) if args.format == "csv" else samples_json(run, result.source)
+    for chunk in chunks:
+        sys.stdout.write(chunk)
+    if args.format == "json":
+        sys.stdout.write("\n")
+    return EXIT_OK if result.valid else EXIT_FAILED
+
+
 def _rules(args: argparse.Namespace) -> int:
     if args.format == "json":
         _write(documents.to_json(documents.RuleList(rules=documents.all_rules())))
@@ -139,7 +184,7 @@ def _serve(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-_COMMANDS = {"validate": _validate, "parse": _parse, "rules": _rules, "serve": _serve}
+_COMMANDS = {"validate": _validate, "parse": _parse, "eval": _eval, "rules": _rules, "serve": _serve}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -39,11 +39,14 @@ from .sdl.model import (
 from .sdl.reading import Result
 
 __all__ = [
+    "ActionSamples",
+    "ChannelSamples",
     "DiagnosticModel",
     "DocumentModel",
     "FileReport",
     "RuleList",
     "RuleModel",
+    "SamplesModel",
     "ValidationReport",
     "all_rules",
     "document_model",
@@ -227,6 +230,29 @@ class DocumentModel(_Model):
     ik: list[IKModel] = []
     hierarchy: list[NodeModel] = []
     skipped: list[SkippedModel] = []
+
+
+class ChannelSamples(_Model):
+    node: str = Field(description="node id, or ik.N for an IK handle")
+    name: str | None = Field(description="the item's name (a Dag Node's or IK handle's)")
+    item_type: str | None
+    channel: str
+    values: list[float | None] | None = Field(description="null when the channel cannot be evaluated")
+    errors: list[str] = Field(description="codes explaining why values is null")
+
+
+class ActionSamples(_Model):
+    name: str
+    values: list[float | None] | None
+    errors: list[str]
+
+
+class SamplesModel(_Model):
+    path: str
+    times: list[float]
+    channels: list[ChannelSamples]
+    actions: list[ActionSamples] = Field(description="each parameter curve on its own, when asked")
+    diagnostics: list[DiagnosticModel]
 
 
 class RuleModel(_Model):

@@ -23,7 +23,7 @@ from .model import (
 from .suggest import closest, did_you_mean
 from .warps import backwards_interval, default_range
 
-__all__ = ["check_scene"]
+__all__ = ["check_scene", "report_backwards_warps"]
 
 _DAG = find_item_type("Dag Node")
 _ACTIONS = (ParameterCurve, MotionCurve, Scalar)
@@ -40,6 +40,7 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
         scene.ik_handle(handle)
     for node in doc.nodes():
         scene.node(node)
+    report_backwards_warps(doc, sink, *default_range(doc))
     if animated:
         for name, declaration in doc.declarations.items():
             if isinstance(declaration, _ACTIONS) and name not in doc.mentioned:
@@ -120,9 +121,7 @@ class _Scene:
 
     def action(self, channel: Channel, where: str) -> None:
         errors = channel.errors
-        chain = channel.action.chain()
-        base = self.doc.declarations.get(chain[0].name)
-        for index, ref in enumerate(chain):
+        for index, ref in enumerate(channel.action.chain()):
             declaration = self.doc.declarations.get(ref.name)
             span = ref.span
             if declaration is None:
@@ -142,11 +141,7 @@ class _Scene:
             if index == 0:
                 self._base(ref, declaration, errors, where)
             else:
-                # The warp feeding a motion path yields a percentage of arc length, not a time:
-                # it may go down (the object moves back along the path) without running time
-                # backwards, so only the warps below it are checked for SDL413.
-                timing = index == 1 and isinstance(base, MotionCurve)
-                self._warp(ref, declaration, errors, where, check_direction=not timing)
+                self._warp(ref, declaration, errors, where)
 
     def _base(self, ref: ActionRef, action: ParameterCurve | MotionCurve | Scalar, errors: set[str], where: str) -> None:
         if isinstance(action, MotionCurve):
@@ -179,13 +174,7 @@ class _Scene:
         errors.add("SDL410")
 
     def _warp(
-        self,
-        ref: ActionRef,
-        action: ParameterCurve | MotionCurve | Scalar,
-        errors: set[str],
-        where: str,
-        *,
-        check_direction: bool,
+        self, ref: ActionRef, action: ParameterCurve | MotionCurve | Scalar, errors: set[str], where: str
     ) -> None:
         span = ref.span
         if isinstance(action, MotionCurve):
@@ -197,16 +186,37 @@ class _Scene:
         if isinstance(action, Scalar):
             value = "an unknown time" if action.value is None else f"{action.value:g}"
             self.sink.add("SDL414", span.start, span.end, name=ref.name, value=value, where=where)
-        elif check_direction and not action.errors:
-            interval = backwards_interval(action, *self.range)
-            if interval is not None:
-                start, end = interval
-                self.sink.add("SDL413", span.start, span.end, name=ref.name, first=f"{start:g}", last=f"{end:g}", where=where)
 
     def _action_names(self) -> list[str]:
         if self._actions is None:
             self._actions = [n for n, d in self.doc.declarations.items() if isinstance(d, _ACTIONS)]
         return self._actions
+
+
+def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high: float) -> None:
+    """SDL413 for every time warp that decreases somewhere in ``[low, high]``.
+
+    Validation checks the default range; evaluation checks the range it samples. The warp that
+    feeds a motion path directly yields a percentage of arc length, not a time: it may go down
+    (the object moves back along the path) without running time backwards, so only the warps
+    below it are checked.
+    """
+    handles = [(h.id, c) for h in doc.ik for c in h.channels]
+    for where, channel in handles + [(n.id, c) for n in doc.nodes() for c in n.channels]:
+        chain = channel.action.chain()
+        base = doc.declarations.get(chain[0].name)
+        first = 2 if isinstance(base, MotionCurve) else 1
+        for ref in chain[first:]:
+            warp = doc.declarations.get(ref.name)
+            if not isinstance(warp, ParameterCurve) or warp.errors:
+                continue
+            interval = backwards_interval(warp, low, high)
+            if interval is not None:
+                start, end = interval
+                sink.add(
+                    "SDL413", ref.span.start, ref.span.end, name=ref.name, first=f"{start:g}",
+                    last=f"{end:g}", where=where,
+                )
 
 
 def _describe_arguments(arguments: list[str | float]) -> str:

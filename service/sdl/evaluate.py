@@ -1,0 +1,111 @@
+"""Channels evaluated at many times (language reference §4).
+
+A channel ``A(W1(W2))`` (or ``A(W1, W2)``) has the value ``A(W1(W2(t)))``: the last warp is
+applied first, each warp mapping the time to the time at which the action above it is read; a
+motion path receives the result as its percentage of arc length and the channel keeps one axis.
+A channel whose checks found an error (``Channel.errors``) is not evaluated; every other channel
+is, whatever else is wrong in the file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .curves import CurveEvaluator
+from .model import Channel, Curve, Document, FloatArray, MotionCurve, ParameterCurve, Scalar
+from .nurbs import Nurbs
+from .paths import PathEvaluator, curve_length
+
+__all__ = ["AXES", "ChannelRef", "Evaluator", "channels_in_order"]
+
+AXES = {"X": 0, "Y": 1, "Z": 2}
+
+_Compiled = CurveEvaluator | PathEvaluator | float
+
+
+@dataclass(frozen=True, slots=True)
+class ChannelRef:
+    """A channel with the item it animates, in the order samples list them."""
+
+    node: str
+    name: str | None
+    item_type: str | None
+    channel: Channel
+
+
+def channels_in_order(doc: Document) -> list[ChannelRef]:
+    """IK blocks first, then the hierarchy depth-first (the Samples order)."""
+    refs = [ChannelRef(h.id, h.handle, "IK Handle", c) for h in doc.ik for c in h.channels]
+    for node in doc.nodes():
+        refs.extend(ChannelRef(node.id, node.name, node.item_type, c) for c in node.channels)
+    return refs
+
+
+def _is_sorted(values: FloatArray) -> bool:
+    return bool(np.all(values[1:] >= values[:-1]))
+
+
+class Evaluator:
+    """Evaluates the sound actions and channels of one document; compiles each action once."""
+
+    __slots__ = ("_compiled", "doc")
+
+    def __init__(self, doc: Document) -> None:
+        self.doc = doc
+        self._compiled: dict[str, _Compiled] = {}
+
+    def _compile(self, name: str) -> _Compiled:
+        found = self._compiled.get(name)
+        if found is None:
+            declaration = self.doc.declarations[name]
+            if isinstance(declaration, ParameterCurve):
+                found = CurveEvaluator(declaration)
+            elif isinstance(declaration, MotionCurve):
+                assert declaration.curve is not None
+                curve = self.doc.declarations[declaration.curve]
+                assert isinstance(curve, Curve)
+                found = PathEvaluator(Nurbs(curve), declaration.pre, declaration.post)
+            else:
+                assert isinstance(declaration, Scalar) and declaration.value is not None
+                found = declaration.value
+            self._compiled[name] = found
+        return found
+
+    def parameter_curve(self, name: str, times: FloatArray, *, ordered: bool = False) -> FloatArray:
+        """A parameter curve on its own (the ``actions`` of samples)."""
+        compiled = self._compile(name)
+        assert isinstance(compiled, CurveEvaluator)
+        return compiled(times, ordered=ordered)
+
+    def channel(self, channel: Channel, times: FloatArray, *, ordered: bool = False) -> FloatArray | None:
+        """The channel's values at ``times``, or None when its actions are broken."""
+        if channel.errors:
+            return None
+        chain = channel.action.chain()
+        inputs = np.asarray(times, dtype=np.float64)
+        for ref in reversed(chain[1:]):
+            warp = self._compile(ref.name)
+            if isinstance(warp, float):
+                inputs = np.full(inputs.shape, warp)
+            else:
+                assert isinstance(warp, CurveEvaluator)
+                inputs = warp(inputs, ordered=ordered)
+                ordered = ordered and _is_sorted(inputs)
+        base = chain[0]
+        action = self._compile(base.name)
+        if isinstance(action, float):
+            return np.full(inputs.shape, action)
+        if isinstance(action, PathEvaluator):
+            assert base.axis is not None
+            return np.ascontiguousarray(action(inputs)[:, AXES[base.axis.upper()]])
+        return action(inputs, ordered=ordered)
+
+    def curve_lengths(self) -> dict[str, float]:
+        """Arc lengths of the sound NURBS curves (the ``length`` of the document model)."""
+        return {
+            name: curve_length(Nurbs(d))
+            for name, d in self.doc.declarations.items()
+            if isinstance(d, Curve) and not d.errors and d.degree is not None
+        }

@@ -1,0 +1,192 @@
+"""NURBS curves evaluated at many parameters at once (language reference §3.2).
+
+Alias writes ``n + degree - 1`` knots for ``n`` CVs; the textbook vector repeats the first and
+the last knot once more (their value has no effect). The domain is ``[k[d-1], k[n-1]]`` of the
+Alias list, ``[K[d], K[n]]`` of the textbook one, which is not ``[K[0], K[-1]]`` when the knots
+are not clamped. A CV ``cv((x, y, z), w)`` holds Cartesian coordinates and its weight: the curve
+is the B-spline of ``(w·x, w·y, w·z, w)`` divided by its last coordinate.
+
+Basis functions come from the Cox–de Boor recurrence (The NURBS Book, A2.2) run on arrays, one
+row per parameter; the first derivative is the B-spline of the derivative control points, of one
+degree less, and the quotient rule.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .check_actions import alias_knots
+from .model import Curve, FloatArray
+
+__all__ = ["Nurbs"]
+
+_IntArray = np.ndarray
+#: Basis values computed at once (parameters x (degree + 1)).
+_CHUNK_VALUES = 1 << 18
+#: Up to this degree spans are evaluated as polynomials in their local parameter.
+_POWER_FORM_DEGREE = 7
+
+
+class Nurbs:
+    """A sound NURBS curve compiled for evaluation."""
+
+    __slots__ = ("_derivative", "_last_span", "_power", "degree", "high", "knots", "low", "points")
+
+    def __init__(self, curve: Curve) -> None:
+        assert curve.degree is not None
+        degree = curve.degree
+        alias = alias_knots(curve)
+        self._setup(
+            degree,
+            np.concatenate(([alias[0]], alias, [alias[-1]])),
+            np.column_stack([curve.cvs[:, :3] * curve.cvs[:, 3:4], curve.cvs[:, 3]]),
+        )
+
+    @classmethod
+    def from_homogeneous(cls, degree: int, knots: FloatArray, points: FloatArray) -> Nurbs:
+        """A curve from textbook knots and homogeneous control points ``(w·x, w·y, w·z, w)``."""
+        nurbs = cls.__new__(cls)
+        nurbs._setup(degree, knots, points)
+        return nurbs
+
+    def _setup(self, degree: int, knots: FloatArray, points: FloatArray) -> None:
+        self.degree = degree
+        self.knots = np.ascontiguousarray(knots, dtype=np.float64)
+        self.points = np.ascontiguousarray(points, dtype=np.float64)
+        n = len(points)
+        self.low, self.high = float(self.knots[degree]), float(self.knots[n])
+        spans = np.flatnonzero(self.knots[degree:n] < self.knots[degree + 1 : n + 1]) + degree
+        self._last_span = int(spans[-1]) if len(spans) else degree
+        self._derivative: Nurbs | None = None
+        self._power: _PowerForm | None = None
+
+    def spans(self) -> list[tuple[float, float]]:
+        """The knot intervals of positive length within the domain."""
+        k, n = self.knots, len(self.points)
+        return [(float(k[i]), float(k[i + 1])) for i in range(self.degree, n) if k[i] < k[i + 1]]
+
+    def _span(self, u: FloatArray) -> _IntArray:
+        span = np.searchsorted(self.knots, u, side="right") - 1
+        return np.clip(span, self.degree, self._last_span)
+
+    def basis(self, u: FloatArray) -> tuple[_IntArray, FloatArray]:
+        """For each parameter, its knot span ``i`` and the ``degree + 1`` basis functions that
+        are not zero there, ``N[i-degree] ... N[i]``."""
+        d, k = self.degree, self.knots
+        span = self._span(u)
+        values = np.zeros((len(u), d + 1))
+        values[:, 0] = 1.0
+        left = np.empty((len(u), d + 1))
+        right = np.empty((len(u), d + 1))
+        for j in range(1, d + 1):
+            left[:, j] = u - k[span + 1 - j]
+            right[:, j] = k[span + j] - u
+            saved = np.zeros(len(u))
+            for r in range(j):
+                denominator = right[:, r + 1] + left[:, j - r]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    temp = np.where(denominator != 0, values[:, r] / denominator, 0.0)
+                values[:, r] = saved + right[:, r + 1] * temp
+                saved = left[:, j - r] * temp
+            values[:, j] = saved
+        return span, values
+
+    def homogeneous(self, u: FloatArray) -> FloatArray:
+        """The B-spline of the homogeneous control points: ``(N, 4)``.
+
+        Low degrees use each span's polynomial (``_PowerForm``), high ones the Cox–de Boor
+        recurrence, which stays accurate where monomials would not. Either way the parameters
+        are worked through in chunks, so the intermediate arrays stay within a few megabytes.
+        """
+        if self.degree <= _POWER_FORM_DEGREE and len(u) > 64:
+            if self._power is None:
+                self._power = _PowerForm(self)
+            return self._power(u)
+        return self.de_boor(u)
+
+    def de_boor(self, u: FloatArray) -> FloatArray:
+        """``homogeneous`` by the Cox–de Boor recurrence, for any degree."""
+        result = np.empty((len(u), 4))
+        chunk = max(1, _CHUNK_VALUES // (self.degree + 1))
+        for start in range(0, len(u), chunk):
+            part = u[start : start + chunk]
+            span, values = self.basis(part)
+            out = result[start : start + chunk]
+            out[:] = 0.0
+            for r in range(self.degree + 1):
+                out += values[:, r : r + 1] * self.points[span - self.degree + r]
+        return result
+
+    def points_at(self, u: FloatArray) -> FloatArray:
+        """Cartesian points ``(N, 3)`` at parameters within the domain."""
+        h = self.homogeneous(np.asarray(u, dtype=np.float64))
+        return h[:, :3] / h[:, 3:4]
+
+    def derivative(self) -> Nurbs:
+        """The homogeneous curve's derivative, a B-spline of one degree less (cached); a degree
+        0 B-spline is constant on each span."""
+        if self._derivative is None:
+            d, k, p = self.degree, self.knots, self.points
+            span = (k[d + 1 : d + len(p)] - k[1 : len(p)])[:, None]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                q = np.where(span > 0, d * (p[1:] - p[:-1]) / span, 0.0)
+            self._derivative = Nurbs.from_homogeneous(d - 1, k[1:-1], q)
+        return self._derivative
+
+    def tangents(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Points and first derivatives ``dC/du``, both ``(N, 3)``."""
+        u = np.asarray(u, dtype=np.float64)
+        h = self.homogeneous(u)
+        dh = self.derivative().homogeneous(u)
+        w = h[:, 3:4]
+        point = h[:, :3] / w
+        return point, (dh[:, :3] - dh[:, 3:4] * point) / w
+
+    def speed(self, u: FloatArray) -> FloatArray:
+        """``|dC/du|``."""
+        speed: FloatArray = np.sqrt((self.tangents(u)[1] ** 2).sum(axis=1))
+        return speed
+
+
+class _PowerForm:
+    """Each span's homogeneous curve as a polynomial in ``t = (u - a) / (b - a)`` on ``[a, b]``.
+
+    The coefficients are the Taylor expansion at the span's start, ``D_k(a)·h^k / k!`` with
+    ``D_k`` the k-th derivative curve, so a point is a span search and a Horner evaluation
+    instead of the ``O(degree²)`` recurrence.
+    """
+
+    __slots__ = ("coefficients", "scale", "starts")
+
+    def __init__(self, nurbs: Nurbs) -> None:
+        k, n, d = nurbs.knots, len(nurbs.points), nurbs.degree
+        spans = np.flatnonzero(k[d:n] < k[d + 1 : n + 1]) + d
+        a, b = k[spans], k[spans + 1]
+        h = b - a
+        self.starts = a
+        self.scale = 1.0 / h
+        coefficients = np.empty((len(spans), d + 1, 4))
+        curve: Nurbs = nurbs
+        factorial = 1.0
+        for order in range(d + 1):
+            if order:
+                curve = curve.derivative()
+                factorial *= order
+            coefficients[:, order, :] = curve.de_boor(a) * (h**order / factorial)[:, None]
+        self.coefficients = coefficients
+
+    def __call__(self, u: FloatArray) -> FloatArray:
+        result = np.empty((len(u), 4))
+        d = self.coefficients.shape[1] - 1
+        for start in range(0, len(u), _CHUNK_VALUES // 4):
+            part = u[start : start + _CHUNK_VALUES // 4]
+            index = np.searchsorted(self.starts, part, side="right") - 1
+            np.clip(index, 0, len(self.starts) - 1, out=index)
+            t = ((part - self.starts[index]) * self.scale[index])[:, None]
+            c = self.coefficients[index]
+            acc = c[:, d, :].copy()
+            for order in range(d - 1, -1, -1):
+                acc *= t
+                acc += c[:, order, :]
+            result[start : start + len(part)] = acc
+        return result
