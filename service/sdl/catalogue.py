@@ -331,7 +331,11 @@ _ALL = [
     ),
     _rule(
         "SDL324", W, "vertical tangent",
-        "the {side}-tangent of vertex {index} is vertical; its slope is taken as {slope}",
+        {
+            "default": "the {side}-tangent of vertex {index} is vertical; its slope is taken as {slope}",
+            "steep": "the {side}-tangent of vertex {index} is steeper than Alias allows; its slope is "
+            "taken as {slope}",
+        },
         "A tangent with x = 0 has infinite slope. Alias clamps tangent angles at 89.99999 "
         "degrees, so the slope is taken as ±5729577.95.",
         "Tilt the tangent if the jump was not intended.",

@@ -14,7 +14,7 @@ import numpy as np
 
 from .diagnostics import DiagnosticSink, SourceMap
 from .locate import Locator
-from .model import Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
+from .model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
 from .suggest import did_you_mean
 
 __all__ = ["SLOPE_TOLERANCE", "check_actions"]
@@ -173,6 +173,8 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
         zero = (x == 0) & (y == 0)
         report("SDL323", zero, argument, side=side)
         report("SDL324", (x == 0) & ~zero, argument, side=side, slope=slope)
+        steep = (x != 0) & (np.abs(y) >= VERTICAL_SLOPE * np.abs(x))
+        report("SDL324", steep, argument, variant="steep", side=side, slope=slope)
         flat = (types == _FLAT) & ~zero & (np.abs(slope) > 1e-9)
         report("SDL325", flat, argument, variant="flat", side=side, slope=slope)
         linear = (types == _LINEAR) & ~zero & np.isfinite(chord) & ~_agree(slope, chord)

@@ -49,11 +49,15 @@ VERTICAL_SLOPE = 5729577.95
 
 
 def slopes(pairs: FloatArray) -> FloatArray:
-    """``y / x`` of each tangent pair; vertical ones (``x = 0``) get ±VERTICAL_SLOPE by ``y``."""
+    """``y / x`` of each tangent pair, clamped to ±VERTICAL_SLOPE as Alias clamps tangent angles.
+
+    A vertical pair (``x = 0``) takes the clamp with the sign of ``y``; so does any pair steeper
+    than it (which also keeps a tiny ``x`` from overflowing to infinity).
+    """
     x, y = pairs[:, 0], pairs[:, 1]
-    vertical = x == 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        result = np.where(vertical, np.copysign(VERTICAL_SLOPE, y), y / np.where(vertical, 1.0, x))
+    steep = np.abs(y) >= VERTICAL_SLOPE * np.abs(x)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        result = np.where(steep, np.copysign(VERTICAL_SLOPE, y), y / np.where(steep, 1.0, x))
     # ``+ 0.0`` turns -0.0 (a flat tangent pointing back) into 0.0.
     return result.astype(np.float64, copy=False) + 0.0
 

@@ -1,0 +1,163 @@
+"""NURBS curves and motion paths against scipy's BSpline and quadrature (reference §3.2, §3.4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from service.sdl.model import Curve, Extrapolation, Span
+from service.sdl.nurbs import Nurbs
+from service.sdl.paths import PathEvaluator
+
+from .reference import ReferencePath
+
+_finite = dict(allow_nan=False, allow_infinity=False)
+
+
+def make_curve(degree: int, knots: list[float], cvs: np.ndarray) -> Curve:
+    return Curve("c", Span(0, 0), Span(0, 0), degree=degree, knots=np.array(knots, dtype=float), cvs=np.asarray(cvs, dtype=float))
+
+
+def _grid(draw: st.DrawFn, count: int, degree: int, start: float) -> list[float]:
+    """``count`` non-decreasing knots on a quarter grid after ``start``, each value repeated at
+    most ``degree`` times (repeats are likely; absurdly short spans are not)."""
+    values: list[float] = []
+    value = start
+    while len(values) < count:
+        value += draw(st.integers(1, 8)) / 4
+        values.extend([value] * min(draw(st.integers(1, degree)), count - len(values)))
+    return values
+
+
+@st.composite
+def alias_curves(draw: st.DrawFn, max_degree: int = 8, extra: int = 8) -> tuple[int, list[float], np.ndarray]:
+    """Degree, Alias knots (clamped or not) and ``(x, y, z, w)`` CVs with weights other than 1."""
+    degree = draw(st.integers(1, max_degree))
+    n = draw(st.integers(degree + 1, degree + extra))
+    count = n + degree - 1
+    if draw(st.booleans()):
+        interior = _grid(draw, count - 2 * degree, degree, 0.0)
+        end = (interior[-1] if interior else 0.0) + draw(st.integers(1, 8)) / 4
+        knots = [0.0] * degree + interior + [end] * degree
+    else:
+        knots = _grid(draw, count, degree, draw(st.integers(-8, 8)) / 4)
+    assume(knots[degree - 1] < knots[n - 1])
+    coordinates = draw(st.lists(st.floats(-10, 10, **_finite), min_size=3 * n, max_size=3 * n))
+    weights = draw(st.lists(st.floats(0.2, 5.0, **_finite), min_size=n, max_size=n))
+    cvs = np.column_stack([np.array(coordinates).reshape(n, 3), weights])
+    return degree, knots, cvs
+
+
+@settings(max_examples=300)
+@given(alias_curves(), st.lists(st.floats(0, 1, **_finite), min_size=1, max_size=30))
+def test_points_and_tangents_agree_with_scipy(curve: tuple[int, list[float], np.ndarray], fractions: list[float]) -> None:
+    degree, knots, cvs = curve
+    reference = ReferencePath(degree, knots, cvs)
+    nurbs = Nurbs(make_curve(degree, knots, cvs))
+    assert (nurbs.low, nurbs.high) == (reference.low, reference.high)
+    u = reference.low + np.array(fractions) * (reference.high - reference.low)
+    u = np.concatenate((u, [k for k in reference.breaks]))
+    # Many parameters take the array path (span polynomials), few the recurrence.
+    for batch in (u, np.tile(u, 80)[: max(65, len(u))]):
+        points = nurbs.points_at(batch)
+        expected = reference.points(batch)
+        size = max(1.0, float(np.abs(cvs[:, :3]).max()))
+        np.testing.assert_allclose(points, expected, rtol=0, atol=1e-9 * size * max(1.0, float(cvs[:, 3].max() / cvs[:, 3].min())))
+    inner = u[(u > reference.low) & (u < reference.high) & ~np.isin(u, knots)]
+    if len(inner):
+        _, tangents = nurbs.tangents(inner)
+        expected = np.array([reference.tangent(x) for x in inner])
+        scale = max(1.0, float(np.abs(expected).max()))
+        np.testing.assert_allclose(tangents, expected, rtol=0, atol=1e-8 * scale)
+
+
+def test_textbook_knots_give_the_same_curve() -> None:
+    cvs = np.array([[0, 0, 0, 1], [3, 3, 3, 1], [-4, 2, -6, 1], [-3, 2, 3, 1.0]])
+    alias = Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], cvs))
+    textbook = Nurbs(make_curve(3, [0, 0, 0, 0, 1, 1, 1, 1], cvs))
+    u = np.linspace(0, 1, 101)
+    assert np.array_equal(alias.points_at(u), textbook.points_at(u))
+
+
+def test_unclamped_domain_is_not_the_whole_knot_range() -> None:
+    nurbs = Nurbs(make_curve(2, [0, 1, 2, 3, 4, 5], np.column_stack([np.eye(5, 3), np.ones(5)])))
+    assert (nurbs.low, nurbs.high) == (1.0, 4.0)
+
+
+@pytest.mark.parametrize("degree", [9, 17, 33])
+def test_high_degrees(degree: int) -> None:
+    rng = np.random.default_rng(degree)
+    n = degree + 6
+    knots = sorted(rng.uniform(0, 10, n + degree - 1).tolist())
+    cvs = np.column_stack([rng.normal(size=(n, 3)), rng.uniform(0.5, 2, n)])
+    reference = ReferencePath(degree, knots, cvs)
+    nurbs = Nurbs(make_curve(degree, knots, cvs))
+    u = np.linspace(reference.low, reference.high, 200)
+    expected = np.array([reference.point(x) for x in u])
+    np.testing.assert_allclose(nurbs.points_at(u), expected, rtol=0, atol=1e-9 * max(1.0, float(np.abs(expected).max())))
+
+
+@settings(max_examples=40)
+@given(alias_curves(max_degree=5, extra=5), st.lists(st.floats(0, 100, **_finite), min_size=1, max_size=6))
+def test_percentages_of_arc_length_agree_with_quadrature(curve: tuple[int, list[float], np.ndarray], percents: list[float]) -> None:
+    degree, knots, cvs = curve
+    reference = ReferencePath(degree, knots, cvs)
+    path = PathEvaluator(Nurbs(make_curve(degree, knots, cvs)), Extrapolation.CONSTANT, Extrapolation.CONSTANT)
+    length = reference.length
+    assert abs(path.length - length) <= 1e-9 * length + 1e-12
+    got = path(np.array(percents + [0.0, 100.0]))
+    expected = np.array([reference.at_length(p / 100 * length) for p in percents + [0.0, 100.0]])
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * length + 1e-12)
+
+
+CYLINDER = np.array([[0, 0, 0, 1], [3, 3, 3, 1], [-4, 2, -6, 1], [-3, 2, 3, 1.0]])
+
+
+def cylinder_path(pre: Extrapolation, post: Extrapolation) -> tuple[PathEvaluator, ReferencePath]:
+    return PathEvaluator(Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], CYLINDER)), pre, post), ReferencePath(3, [0, 0, 0, 1, 1, 1], CYLINDER)
+
+
+def test_constant_clamps_and_identity_behaves_as_constant() -> None:
+    for kind in (Extrapolation.CONSTANT, Extrapolation.IDENTITY):
+        path, _ = cylinder_path(kind, kind)
+        points = path(np.array([-50.0, 0.0, 100.0, 150.0]))
+        assert np.array_equal(points[0], points[1]) and np.array_equal(points[2], points[3])
+        assert np.allclose(points[1], [0, 0, 0]) and np.allclose(points[2], [-3, 2, 3])
+
+
+def test_cycle_and_oscillate_wrap_the_percentage() -> None:
+    cycle, reference = cylinder_path(Extrapolation.CYCLE, Extrapolation.CYCLE)
+    L = reference.length
+    np.testing.assert_allclose(cycle(np.array([130.0, -70.0, 200.0])), [reference.at_length(0.3 * L)] * 2 + [reference.point(0.0)], atol=1e-9 * L)
+    swing, _ = cylinder_path(Extrapolation.OSCILLATE, Extrapolation.OSCILLATE)
+    np.testing.assert_allclose(swing(np.array([130.0, -30.0, 230.0])), [reference.at_length(0.7 * L), reference.at_length(0.3 * L), reference.at_length(0.3 * L)], atol=1e-9 * L)
+
+
+def test_linear_continues_along_the_end_tangent_at_the_same_speed() -> None:
+    path, reference = cylinder_path(Extrapolation.LINEAR, Extrapolation.LINEAR)
+    L = reference.length
+    end, start = reference.point(1.0), reference.point(0.0)
+    t_end = reference.tangent(1.0) / np.linalg.norm(reference.tangent(1.0))
+    t_start = reference.tangent(0.0) / np.linalg.norm(reference.tangent(0.0))
+    got = path(np.array([150.0, -20.0]))
+    np.testing.assert_allclose(got[0], end + 0.5 * L * t_end, atol=1e-9 * L)
+    np.testing.assert_allclose(got[1], start - 0.2 * L * t_start, atol=1e-9 * L)
+
+
+def test_a_curve_that_stops_mid_way_keeps_its_accuracy() -> None:
+    cvs = np.array([[0, 0, 0, 1], [1, 0, 0, 1], [1, 0, 0, 1], [1, 0, 0, 1], [2, 1, 0, 1.0]])
+    knots = [0, 0, 0, 1, 2, 2, 2]
+    reference = ReferencePath(3, knots, cvs)
+    path = PathEvaluator(Nurbs(make_curve(3, knots, cvs)), Extrapolation.CONSTANT, Extrapolation.CONSTANT)
+    percents = np.linspace(0, 100, 21)
+    expected = np.array([reference.at_length(p / 100 * reference.length) for p in percents])
+    np.testing.assert_allclose(path(percents), expected, atol=1e-9 * reference.length)
+
+
+def test_a_curve_of_zero_length() -> None:
+    cvs = np.array([[1, 2, 3, 1.0]] * 4)
+    path = PathEvaluator(Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], cvs)), Extrapolation.LINEAR, Extrapolation.LINEAR)
+    assert path.length == 0
+    assert np.array_equal(path(np.array([-10.0, 0.0, 50.0, 200.0])), np.tile([1.0, 2.0, 3.0], (4, 1)))
