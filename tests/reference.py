@@ -8,6 +8,7 @@ Nothing here is shared with ``service``.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -42,7 +43,7 @@ def _inside(vs: Sequence[Vertex], t: float) -> float:
     if t >= vs[-1].time:
         return vs[-1].value
     t = max(t, vs[0].time)
-    for a, b in zip(vs, vs[1:], strict=False):
+    for a, b in itertools.pairwise(vs):
         if a.time <= t < b.time:
             if a.out_type == "TAN_STEP":
                 return a.value
@@ -122,7 +123,7 @@ class ReferencePath:
     def arc(self, u: float) -> float:
         edges = [k for k in self.breaks if k < u] + [u]
         return sum(
-            quad(self.speed, a, b, epsabs=1e-13, epsrel=1e-13, limit=400)[0] for a, b in zip(edges, edges[1:], strict=False)
+            quad(self.speed, a, b, epsabs=1e-13, epsrel=1e-13, limit=400)[0] for a, b in itertools.pairwise(edges)
         )
 
     def at_length(self, s: float) -> np.ndarray:

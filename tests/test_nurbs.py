@@ -107,8 +107,8 @@ def test_percentages_of_arc_length_agree_with_quadrature(curve: tuple[int, list[
     path = PathEvaluator(Nurbs(make_curve(degree, knots, cvs)), Extrapolation.CONSTANT, Extrapolation.CONSTANT)
     length = reference.length
     assert abs(path.length - length) <= 1e-9 * length + 1e-12
-    got = path(np.array(percents + [0.0, 100.0]))
-    expected = np.array([reference.at_length(p / 100 * length) for p in percents + [0.0, 100.0]])
+    got = path(np.array([*percents, 0.0, 100.0]))
+    expected = np.array([reference.at_length(p / 100 * length) for p in [*percents, 0.0, 100.0]])
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * length + 1e-12)
 
 
@@ -129,21 +129,21 @@ def test_constant_clamps_and_identity_behaves_as_constant() -> None:
 
 def test_cycle_and_oscillate_wrap_the_percentage() -> None:
     cycle, reference = cylinder_path(Extrapolation.CYCLE, Extrapolation.CYCLE)
-    L = reference.length
-    np.testing.assert_allclose(cycle(np.array([130.0, -70.0, 200.0])), [reference.at_length(0.3 * L)] * 2 + [reference.point(0.0)], atol=1e-9 * L)
+    length = reference.length
+    np.testing.assert_allclose(cycle(np.array([130.0, -70.0, 200.0])), [reference.at_length(0.3 * length)] * 2 + [reference.point(0.0)], atol=1e-9 * length)
     swing, _ = cylinder_path(Extrapolation.OSCILLATE, Extrapolation.OSCILLATE)
-    np.testing.assert_allclose(swing(np.array([130.0, -30.0, 230.0])), [reference.at_length(0.7 * L), reference.at_length(0.3 * L), reference.at_length(0.3 * L)], atol=1e-9 * L)
+    np.testing.assert_allclose(swing(np.array([130.0, -30.0, 230.0])), [reference.at_length(0.7 * length), reference.at_length(0.3 * length), reference.at_length(0.3 * length)], atol=1e-9 * length)
 
 
 def test_linear_continues_along_the_end_tangent_at_the_same_speed() -> None:
     path, reference = cylinder_path(Extrapolation.LINEAR, Extrapolation.LINEAR)
-    L = reference.length
+    length = reference.length
     end, start = reference.point(1.0), reference.point(0.0)
     t_end = reference.tangent(1.0) / np.linalg.norm(reference.tangent(1.0))
     t_start = reference.tangent(0.0) / np.linalg.norm(reference.tangent(0.0))
     got = path(np.array([150.0, -20.0]))
-    np.testing.assert_allclose(got[0], end + 0.5 * L * t_end, atol=1e-9 * L)
-    np.testing.assert_allclose(got[1], start - 0.2 * L * t_start, atol=1e-9 * L)
+    np.testing.assert_allclose(got[0], end + 0.5 * length * t_end, atol=1e-9 * length)
+    np.testing.assert_allclose(got[1], start - 0.2 * length * t_start, atol=1e-9 * length)
 
 
 def test_a_curve_that_stops_mid_way_keeps_its_accuracy() -> None:
