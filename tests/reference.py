@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import quad
+from scipy.integrate import IntegrationWarning, quad
 from scipy.interpolate import BSpline
 from scipy.optimize import brentq
 
@@ -100,9 +101,10 @@ class ReferencePath:
         self.length = self.arc(self.high)
 
     def _inside(self, u: float | np.ndarray) -> float | np.ndarray:
-        # scipy evaluates a parameter equal to a repeated end knot on the span after it; the
-        # curve's value at its end is the limit from within the domain.
-        return np.minimum(u, np.nextafter(self.high, self.low))
+        # scipy evaluates a parameter equal to a repeated end knot on the span after it (and
+        # quad's nodes on a tiny interval can round just outside it): the curve's value at an
+        # end is the limit from within the domain.
+        return np.clip(u, self.low, np.nextafter(self.high, self.low))
 
     def point(self, u: float) -> np.ndarray:
         h = self.spline(self._inside(u))
@@ -122,9 +124,12 @@ class ReferencePath:
 
     def arc(self, u: float) -> float:
         edges = [k for k in self.breaks if k < u] + [u]
-        return sum(
-            quad(self.speed, a, b, epsabs=1e-13, epsrel=1e-13, limit=400)[0] for a, b in itertools.pairwise(edges)
-        )
+        with warnings.catch_warnings():
+            # Where the curve stops (zero speed) quad warns about the kink but still converges.
+            warnings.simplefilter("ignore", IntegrationWarning)
+            return sum(
+                quad(self.speed, a, b, epsabs=1e-13, epsrel=1e-13, limit=400)[0] for a, b in itertools.pairwise(edges)
+            )
 
     def at_length(self, s: float) -> np.ndarray:
         if s <= 0:
