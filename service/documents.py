@@ -22,6 +22,7 @@ from pydantic_core import PydanticSerializationError
 from .sdl.catalogue import RULES, Rule
 from .sdl.check_actions import alias_knots
 from .sdl.diagnostics import Diagnostic, SourceMap
+from .sdl.evaluate import Evaluator
 from .sdl.model import (
     ActionRef,
     Channel,
@@ -438,8 +439,8 @@ def _node(node: Node, children: list[NodeModel]) -> NodeModel:
     )
 
 
-def document_model(result: Result, lengths: dict[str, float] | None = None) -> DocumentModel:
-    """The parse document of one file; ``lengths`` gives evaluable curves' arc lengths."""
+def document_model(result: Result) -> DocumentModel:
+    """The parse document of one file (with the arc length of every sound curve)."""
     source = result.source
     base = DocumentModel(
         path=result.path,
@@ -450,7 +451,7 @@ def document_model(result: Result, lengths: dict[str, float] | None = None) -> D
     doc = result.document
     if doc is None:
         return base
-    lengths = lengths or {}
+    lengths = Evaluator(doc).curve_lengths()
     actions: list[ParameterCurveModel | MotionCurveModel | ScalarModel] = []
     curves: list[CurveModel] = []
     triples: list[TripleModel] = []

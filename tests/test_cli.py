@@ -113,3 +113,40 @@ def test_the_installed_command_runs() -> None:
     completed = subprocess.run([str(command), "validate", CYLINDER], capture_output=True, text=True, check=False)
     assert completed.returncode == 0
     assert completed.stdout == "1 file checked, 0 invalid: 0 errors, 0 warnings, 0 infos\n"
+
+
+def test_eval_samples_as_json(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "eval", CYLINDER, "--times", "1,15.5,40", "--channel", "X Scale", "--actions")
+    samples = json.loads(out)
+    assert status == 0
+    assert samples["times"] == [1.0, 15.5, 40.0]
+    assert samples["channels"] == [
+        {"node": "0", "name": "cylinder", "item_type": "Dag Node", "channel": "X Scale", "values": [1.0, 2.5, 4.0], "errors": []}
+    ]
+    assert len(samples["actions"]) == 7
+
+
+def test_eval_samples_as_csv_over_a_range(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "eval", CYLINDER, "--start", "1", "--end", "2", "--count", "3", "--node", "0.0", "--format", "csv")
+    assert status == 0
+    assert out.splitlines()[0] == "time,0.0/Z Rotate"
+    assert [line.split(",")[0] for line in out.splitlines()[1:]] == ["1.0", "1.5", "2.0"]
+
+
+def test_eval_of_a_broken_file_still_samples_and_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "eval", IK_MANUAL, "--times", "1")
+    samples = json.loads(out)
+    assert status == 1
+    assert [c["values"] for c in samples["channels"]] == [[0.0], [0.5], [2.0]]
+
+
+@pytest.mark.parametrize(
+    "options",
+    [["--step", "0"], ["--start", "5", "--end", "1"], ["--node", "4.4"], ["--times", "1,x"], ["--step", "1", "--count", "2"]],
+)
+def test_eval_refuses_absurd_requests_with_status_2(capsys: pytest.CaptureFixture[str], options: list[str]) -> None:
+    try:
+        status, _, err = run(capsys, "eval", CYLINDER, *options)
+    except SystemExit as exit_info:
+        status, err = int(exit_info.code or 0), capsys.readouterr().err
+    assert status == 2 and err.startswith(("animsdl:", "usage:"))

@@ -59,12 +59,12 @@ def test_points_and_tangents_agree_with_scipy(curve: tuple[int, list[float], np.
     assert (nurbs.low, nurbs.high) == (reference.low, reference.high)
     u = reference.low + np.array(fractions) * (reference.high - reference.low)
     u = np.concatenate((u, [k for k in reference.breaks]))
-    # Many parameters take the array path (span polynomials), few the recurrence.
-    for batch in (u, np.tile(u, 80)[: max(65, len(u))]):
-        points = nurbs.points_at(batch)
-        expected = reference.points(batch)
-        size = max(1.0, float(np.abs(cvs[:, :3]).max()))
-        np.testing.assert_allclose(points, expected, rtol=0, atol=1e-9 * size * max(1.0, float(cvs[:, 3].max() / cvs[:, 3].min())))
+    size = max(1.0, float(np.abs(cvs[:, :3]).max())) * max(1.0, float(cvs[:, 3].max() / cvs[:, 3].min()))
+    expected = reference.points(u)
+    np.testing.assert_allclose(nurbs.points_at(u), expected, rtol=0, atol=1e-9 * size)
+    # Low degrees are evaluated as span polynomials; the recurrence must agree too.
+    homogeneous = nurbs.de_boor(u)
+    np.testing.assert_allclose(homogeneous[:, :3] / homogeneous[:, 3:4], expected, rtol=0, atol=1e-9 * size)
     inner = u[(u > reference.low) & (u < reference.high) & ~np.isin(u, knots)]
     if len(inner):
         _, tangents = nurbs.tangents(inner)

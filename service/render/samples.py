@@ -20,6 +20,8 @@ from ..sdl.sampling import SampleRun
 
 __all__ = ["samples_csv", "samples_json", "samples_model"]
 
+_CSV_ROWS = 8192
+
 
 def _numbers(values: FloatArray) -> str:
     """Comma-separated full-precision numbers, ``null`` for what is not finite."""
@@ -73,8 +75,10 @@ def samples_csv(run: SampleRun) -> Iterator[str]:
     iterators = [iter(c) if c is not None else None for c in columns]
     for a, b in run.chunks():
         block = [run.times[a:b]] + [next(it) if it is not None else np.full(b - a, np.nan) for it in iterators]
-        fields = [_fields(column) for column in block]
-        yield "".join(",".join(row) + "\n" for row in zip(*fields, strict=True))
+        # Text is made a few thousand rows at a time: strings cost far more than floats.
+        for start in range(0, b - a, _CSV_ROWS):
+            fields = [_fields(column[start : start + _CSV_ROWS]) for column in block]
+            yield "".join(",".join(row) + "\n" for row in zip(*fields, strict=True))
 
 
 def _fields(values: FloatArray) -> list[str]:

@@ -98,7 +98,7 @@ class Nurbs:
         recurrence, which stays accurate where monomials would not. Either way the parameters
         are worked through in chunks, so the intermediate arrays stay within a few megabytes.
         """
-        if self.degree <= _POWER_FORM_DEGREE and len(u) > 64:
+        if self.degree <= _POWER_FORM_DEGREE:
             if self._power is None:
                 self._power = _PowerForm(self)
             return self._power(u)
