@@ -71,7 +71,7 @@ def test_absurd_requests_are_refused_with_a_reason(options: dict[str, object], m
 def test_node_and_channel_filters() -> None:
     run = prepare(CYLINDER, SampleRequest(times=(1.0,), nodes=("0",), channels=("x_translate", "X Scale")))
     assert [(r.node, r.channel.name) for r in run.channels] == [("0", "X Translate"), ("0", "X Scale")]
-    with pytest.raises(SamplingError, match="no animated node '0.7'"):
+    with pytest.raises(SamplingError, match=r"no animated node '0\.7'"):
         prepare(CYLINDER, SampleRequest(nodes=("0.7",)))
     with pytest.raises(SamplingError, match="no channel 'Twist'"):
         prepare(CYLINDER, SampleRequest(channels=("Twist",)))
@@ -86,7 +86,7 @@ def test_streamed_json_is_the_samples_model() -> None:
     run = prepare(CYLINDER, SampleRequest(start=-5, end=45, step=0.5, actions=True), chunk=7)
     streamed = json.loads("".join(samples_json(run, CYLINDER.source)))
     assert streamed == json.loads(samples_model(run, CYLINDER.source).model_dump_json())
-    assert [a["name"] for a in streamed["actions"]][0] == "param_curve.Timing"
+    assert streamed["actions"][0]["name"] == "param_curve.Timing"
     assert streamed["times"][0] == -5.0 and streamed["times"][-1] == 45.0
 
 
