@@ -109,11 +109,11 @@ def test_warped_channels_agree_with_composed_references(curves: list[list[Vertex
     nested, listed = values["0", "X Translate"], values["0", "Y Translate"]
     assert nested is not None and listed is not None
     assert nested == listed
-    # Each stage carries its own rounding; compare with a tolerance scaled to the values.
+    # Each stage rounds a little differently; the tolerance scales with the sizes involved.
     size = max(1.0, max(abs(v) for v in expected_nested))
-    np.testing.assert_allclose(nested, expected_nested, rtol=1e-6, atol=1e-6 * size)
+    np.testing.assert_allclose(nested, expected_nested, rtol=0, atol=1e-9 * size)
     expected_single = [ref("a", ref("w2", t)) for t in times]
-    np.testing.assert_allclose(values["0", "Z Translate"], expected_single, rtol=1e-6, atol=1e-6 * max(1.0, max(abs(v) for v in expected_single)))
+    np.testing.assert_allclose(values["0", "Z Translate"], expected_single, rtol=0, atol=1e-9 * max(1.0, max(abs(v) for v in expected_single)))
 
 
 def test_a_broken_channel_is_null_and_the_others_are_sampled() -> None:
