@@ -30,6 +30,10 @@ test: $(VENV)/.test lint
 lint: $(VENV)/.test
 	$(BIN)/ruff check service tests bench
 	$(BIN)/mypy service
+	$(BIN)/hadolint Dockerfile
+
+openapi: $(VENV)/.run
+	$(BIN)/python -m service.api.openapi > openapi/openapi.json
 
 bench: $(VENV)/.test
 	$(BIN)/python bench/parse.py

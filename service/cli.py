@@ -175,12 +175,29 @@ def _rules(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
+    import os
+    import shutil
+    import tempfile
+
     import uvicorn
 
-    uvicorn.run(
-        "service.api.app:create_app", factory=True, host=args.host, port=args.port,
-        workers=args.workers, log_level="info",
-    )
+    from .api.logs import uvicorn_log_config
+
+    if args.workers < 1:
+        _usage("--workers must be at least 1")
+    # Every worker writes its metrics here and /metrics adds them up; a fresh directory per
+    # start, so counters never carry over from an earlier run.
+    own = "PROMETHEUS_MULTIPROC_DIR" not in os.environ
+    if own:
+        os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="animsdl-metrics-")
+    try:
+        uvicorn.run(
+            "service.api.app:create_app", factory=True, host=args.host, port=args.port,
+            workers=args.workers, log_config=uvicorn_log_config(), proxy_headers=False,
+        )
+    finally:
+        if own:
+            shutil.rmtree(os.environ.pop("PROMETHEUS_MULTIPROC_DIR"), ignore_errors=True)
     return EXIT_OK
 
 

@@ -1,17 +1,25 @@
-"""The HTTP API, through httpx against the app."""
+"""The HTTP API through httpx against the app: every endpoint and every error path."""
 
 from __future__ import annotations
 
+import json
+import logging
 from collections.abc import AsyncIterator
 
 import httpx
 import pytest
 
 from service.api.app import create_app
+from service.sdl.catalogue import RULES
+from service.settings import Settings
 
 from .conftest import FIXTURES
 
 pytestmark = pytest.mark.anyio
+
+CYLINDER = (FIXTURES / "valid" / "cylinder.sdl").read_bytes()
+IK_MANUAL = (FIXTURES / "invalid" / "ik-manual.sdl").read_bytes()
+TEXT = {"content-type": "text/plain"}
 
 
 @pytest.fixture
@@ -19,23 +27,233 @@ def anyio_backend() -> str:
     return "asyncio"
 
 
+def client_for(settings: Settings) -> httpx.AsyncClient:
+    return httpx.AsyncClient(transport=httpx.ASGITransport(app=create_app(settings)), base_url="http://animsdl.test")
+
+
 @pytest.fixture
 async def api() -> AsyncIterator[httpx.AsyncClient]:
-    transport = httpx.ASGITransport(app=create_app())
-    async with httpx.AsyncClient(transport=transport, base_url="http://animsdl.test") as client:
+    app = create_app(Settings())
+    transport = httpx.ASGITransport(app=app)
+    async with app.router.lifespan_context(app), httpx.AsyncClient(transport=transport, base_url="http://animsdl.test") as client:
         yield client
 
 
-async def test_healthz(api: httpx.AsyncClient) -> None:
-    response = await api.get("/healthz")
-    assert response.status_code == 200 and response.json() == {"status": "ok"}
+def assert_problem(response: httpx.Response, status: int, kind: str) -> dict[str, object]:
+    assert response.status_code == status
+    assert response.headers["content-type"] == "application/problem+json"
+    problem = response.json()
+    assert (problem["status"], problem["type"]) == (status, f"/problems/{kind}")
+    assert {"title", "detail"} <= set(problem)
+    assert problem["request_id"] == response.headers["x-request-id"]
+    return problem
 
 
-async def test_validate_a_raw_body(api: httpx.AsyncClient) -> None:
-    body = (FIXTURES / "invalid" / "ik-manual.sdl").read_bytes()
-    response = await api.post("/v1/validate?filename=ik-manual.sdl", content=body, headers={"content-type": "text/plain"})
-    assert response.status_code == 200
+async def test_health_and_readiness(api: httpx.AsyncClient) -> None:
+    assert (await api.get("/healthz")).json() == {"status": "ok"}
+    assert (await api.get("/readyz")).json() == {"status": "ready"}
+
+
+async def test_not_ready_before_startup() -> None:
+    async with client_for(Settings()) as client:
+        assert_problem(await client.get("/readyz"), 503, "unavailable")
+
+
+async def test_validate_raw_text_names_it_with_filename(api: httpx.AsyncClient) -> None:
+    response = await api.post("/v1/validate?filename=ik-manual.sdl", content=IK_MANUAL, headers=TEXT)
     report = response.json()
+    assert response.status_code == 200 and report["valid"] is False
+    (file,) = report["files"]
+    assert file["path"] == "ik-manual.sdl"
+    assert [(d["code"], d["range"]["start"]["line"], d["where"]) for d in file["diagnostics"]] == [("SDL201", 27, "ik.1"), ("SDL201", 29, "ik.1")]
+
+
+async def test_validate_octet_stream_and_no_content_type(api: httpx.AsyncClient) -> None:
+    for headers in ({"content-type": "application/octet-stream"}, {}):
+        response = await api.post("/v1/validate", content=CYLINDER, headers=headers)
+        assert response.status_code == 200 and response.json()["files"][0]["path"] == "input.sdl"
+
+
+async def test_validate_several_multipart_files(api: httpx.AsyncClient) -> None:
+    files = [("file", ("cylinder.sdl", CYLINDER)), ("file", ("ik-manual.sdl", IK_MANUAL))]
+    report = (await api.post("/v1/validate", files=files)).json()
+    assert [(f["path"], f["valid"]) for f in report["files"]] == [("cylinder.sdl", True), ("ik-manual.sdl", False)]
     assert report["valid"] is False
-    assert [d["range"]["start"]["line"] for d in report["files"][0]["diagnostics"]] == [27, 29]
-    assert report["files"][0]["path"] == "ik-manual.sdl"
+
+
+async def test_validate_text_format(api: httpx.AsyncClient) -> None:
+    response = await api.post("/v1/validate?format=text&filename=ik.sdl", content=IK_MANUAL, headers=TEXT)
+    assert response.headers["content-type"].startswith("text/plain")
+    assert response.text.splitlines()[0].startswith("ik.sdl:27:61: error: ")
+
+
+@pytest.mark.parametrize(("body", "fail_on", "status"), [(CYLINDER, "error", 200), (IK_MANUAL, "error", 422), (IK_MANUAL, "warning", 422), (IK_MANUAL, None, 200)])
+async def test_fail_on_answers_422_with_the_same_report(api: httpx.AsyncClient, body: bytes, fail_on: str | None, status: int) -> None:
+    query = f"?fail_on={fail_on}" if fail_on else ""
+    response = await api.post(f"/v1/validate{query}", content=body, headers=TEXT)
+    assert response.status_code == status
+    assert response.headers["content-type"] == "application/json"
+    assert "files" in response.json()
+
+
+async def test_fail_on_warning_fails_on_warnings_only_when_asked(api: httpx.AsyncClient) -> None:
+    warning = (FIXTURES / "invalid" / "sdl405-unknown-item-type.sdl").read_bytes()
+    assert (await api.post("/v1/validate?fail_on=error", content=warning, headers=TEXT)).status_code == 200
+    assert (await api.post("/v1/validate?fail_on=warning", content=warning, headers=TEXT)).status_code == 422
+
+
+async def test_unsupported_media_type(api: httpx.AsyncClient) -> None:
+    problem = assert_problem(await api.post("/v1/validate", content=b"{}", headers={"content-type": "application/json"}), 415, "unsupported-media-type")
+    assert "text/plain" in str(problem["detail"])
+
+
+async def test_body_over_the_limit_is_413_and_says_the_limit() -> None:
+    async with client_for(Settings(max_body_bytes=1000)) as client:
+        problem = assert_problem(await client.post("/v1/validate", content=CYLINDER, headers=TEXT), 413, "body-too-large")
+        assert "1000 bytes" in str(problem["detail"])
+
+
+async def test_body_limit_stops_reading_a_stream_without_length() -> None:
+    sent = 0
+
+    async def endless() -> AsyncIterator[bytes]:
+        nonlocal sent
+        while sent < 1 << 30:
+            sent += 1 << 16
+            yield b" " * (1 << 16)
+
+    async with client_for(Settings(max_body_bytes=1 << 20)) as client:
+        response = await client.post("/v1/validate", content=endless(), headers=TEXT)
+    assert_problem(response, 413, "body-too-large")
+    assert sent <= (1 << 20) + 2 * (1 << 16)
+
+
+async def test_malformed_multipart(api: httpx.AsyncClient) -> None:
+    headers = {"content-type": "multipart/form-data; boundary=xyz"}
+    assert_problem(await api.post("/v1/validate", content=b"--xyz\r\nbroken", headers=headers), 400, "malformed-request")
+    response = await api.post("/v1/validate", data={"note": "no file"}, files={"other": ("a.sdl", b"x")})
+    assert_problem(response, 400, "malformed-request")
+
+
+async def test_too_many_files() -> None:
+    async with client_for(Settings(max_files=2)) as client:
+        files = [("file", (f"f{i}.sdl", CYLINDER)) for i in range(3)]
+        problem = assert_problem(await client.post("/v1/validate", files=files), 422, "unprocessable")
+        assert "limit of 2" in str(problem["detail"])
+
+
+async def test_invalid_parameters_are_problems(api: httpx.AsyncClient) -> None:
+    problem = assert_problem(await api.post("/v1/validate?format=yaml", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+    assert problem["errors"] and "format" in str(problem["detail"])
+    assert_problem(await api.post("/v1/evaluate?start=abc", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+
+
+async def test_parse_gives_the_document_model(api: httpx.AsyncClient) -> None:
+    model = (await api.post("/v1/parse?filename=cylinder.sdl", content=CYLINDER, headers=TEXT)).json()
+    assert model["path"] == "cylinder.sdl" and model["valid"] is True
+    assert model["hierarchy"][0]["children"][2]["children"][0]["id"] == "0.2.0"
+    assert model["curves"][0]["length"] == pytest.approx(9.922803609911758, rel=1e-12)
+
+
+async def test_parse_takes_one_file(api: httpx.AsyncClient) -> None:
+    files = [("file", ("a.sdl", CYLINDER)), ("file", ("b.sdl", CYLINDER))]
+    assert_problem(await api.post("/v1/parse", files=files), 400, "malformed-request")
+
+
+async def test_evaluate_json_and_csv(api: httpx.AsyncClient) -> None:
+    samples = (await api.post("/v1/evaluate?times=1,15.5,40&channel=X%20Scale&actions=true", content=CYLINDER, headers=TEXT)).json()
+    assert samples["channels"][0]["values"] == [1.0, 2.5, 4.0]
+    assert len(samples["actions"]) == 7
+    response = await api.post("/v1/evaluate?start=1&end=2&step=0.5&node=0.0&format=csv", content=CYLINDER, headers=TEXT)
+    assert response.headers["content-type"].startswith("text/csv")
+    rows = [line.split(",") for line in response.text.splitlines()]
+    as_json = (await api.post("/v1/evaluate?start=1&end=2&step=0.5&node=0.0", content=CYLINDER, headers=TEXT)).json()
+    assert rows[0] == ["time", "0.0/Z Rotate"]
+    assert [[float(v) for v in row] for row in rows[1:]] == [list(p) for p in zip(as_json["times"], as_json["channels"][0]["values"], strict=True)]
+
+
+async def test_evaluate_refuses_absurd_requests(api: httpx.AsyncClient) -> None:
+    for query in ("step=0", "start=5&end=1", "times=1,x", "node=9.9", "count=0", "step=1&count=3"):
+        assert_problem(await api.post(f"/v1/evaluate?{query}", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+
+
+async def test_evaluate_sample_limit_names_the_numbers() -> None:
+    async with client_for(Settings(max_samples=100)) as client:
+        problem = assert_problem(await client.post("/v1/evaluate?start=0&end=99", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+    assert str(problem["detail"]).startswith("100 times x 8 channels = 800 samples is over the limit of 100")
+
+
+async def test_rules_catalogue(api: httpx.AsyncClient) -> None:
+    rules = (await api.get("/v1/rules")).json()["rules"]
+    assert [r["code"] for r in rules] == list(RULES) and rules[0]["code"] == "SDL001"
+    one = (await api.get("/v1/rules/sdl324")).json()
+    assert (one["code"], one["severity"], one["url"]) == ("SDL324", "warning", "/rules/SDL324")
+    assert_problem(await api.get("/v1/rules/SDL999"), 404, "not-found")
+
+
+async def test_rule_and_problem_pages(api: httpx.AsyncClient) -> None:
+    page = await api.get("/rules/SDL201")
+    assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
+    assert "expected token missing" in page.text and "<h1>SDL201" in page.text
+    assert (await api.get("/problems/body-too-large")).status_code == 200
+    assert_problem(await api.get("/problems/nothing"), 404, "not-found")
+
+
+async def test_unknown_paths_and_methods_are_problems(api: httpx.AsyncClient) -> None:
+    assert_problem(await api.get("/v2/anything"), 404, "not-found")
+    assert_problem(await api.get("/v1/validate"), 405, "method-not-allowed")
+
+
+async def test_request_id_is_echoed_or_made(api: httpx.AsyncClient) -> None:
+    given = await api.get("/healthz", headers={"x-request-id": "build-42.step-7"})
+    assert given.headers["x-request-id"] == "build-42.step-7"
+    made = await api.get("/healthz", headers={"x-request-id": "bad id with spaces"})
+    assert len(made.headers["x-request-id"]) == 32
+
+
+async def test_unexpected_errors_are_500_problems_without_traceback(api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
+    def explode(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("secret internals")
+
+    monkeypatch.setattr("service.api.routes.read", explode)
+    with caplog.at_level(logging.ERROR, logger="animsdl.api"):
+        response = await api.post("/v1/validate", content=CYLINDER, headers=TEXT)
+    problem = assert_problem(response, 500, "internal-error")
+    assert "secret" not in response.text and "Traceback" not in response.text
+    (record,) = [r for r in caplog.records if r.name == "animsdl.api"]
+    assert record.request_id == problem["request_id"] and record.exc_info is not None  # type: ignore[attr-defined]
+
+
+async def test_each_request_is_logged_as_one_line(api: httpx.AsyncClient, caplog: pytest.LogCaptureFixture) -> None:
+    from service.api.logs import JsonFormatter
+
+    with caplog.at_level(logging.INFO, logger="animsdl.access"):
+        response = await api.post("/v1/validate", content=CYLINDER, headers=TEXT)
+    (record,) = [r for r in caplog.records if r.name == "animsdl.access"]
+    line = json.loads(JsonFormatter().format(record))
+    assert line["request_id"] == response.headers["x-request-id"]
+    assert (line["route"], line["status"], line["method"]) == ("/v1/validate", 200, "POST")
+    assert line["duration_ms"] >= 0
+
+
+async def test_metrics_count_requests_files_and_diagnostics(api: httpx.AsyncClient) -> None:
+    def value(text: str, prefix: str) -> float:
+        return sum(float(line.rsplit(" ", 1)[1]) for line in text.splitlines() if line.startswith(prefix))
+
+    before = (await api.get("/metrics")).text
+    await api.post("/v1/validate", content=IK_MANUAL, headers=TEXT)
+    after = (await api.get("/metrics")).text
+    requests = 'animsdl_http_requests_total{method="POST",route="/v1/validate",status="200"}'
+    assert value(after, requests) == value(before, requests) + 1
+    errors = 'animsdl_diagnostics_total{severity="error"}'
+    assert value(after, errors) == value(before, errors) + 2
+    assert value(after, 'animsdl_files_total{outcome="invalid"}') == value(before, 'animsdl_files_total{outcome="invalid"}') + 1
+    assert "animsdl_http_request_duration_seconds_bucket" in after
+
+
+async def test_cors_origins_are_configurable() -> None:
+    async with client_for(Settings(cors_origins="https://studio.example")) as client:
+        allowed = await client.options("/v1/validate", headers={"origin": "https://studio.example", "access-control-request-method": "POST"})
+        assert allowed.headers["access-control-allow-origin"] == "https://studio.example"
+        other = await client.get("/healthz", headers={"origin": "https://elsewhere.example"})
+        assert "access-control-allow-origin" not in other.headers

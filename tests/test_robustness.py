@@ -6,6 +6,7 @@ a diagnostic with a code and a position for anything it is given.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import tracemalloc
@@ -15,8 +16,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from service.documents import document_model, to_json, validation_report
+from service.render.samples import samples_json
 from service.sdl.catalogue import RULES
 from service.sdl.reading import read
+from service.sdl.sampling import SampleRequest, prepare
 
 from .conftest import FIXTURES
 
@@ -34,6 +37,9 @@ def _check(data: bytes | str) -> None:
         assert position.line >= 1 and position.column >= 1
     to_json(validation_report([result]))
     to_json(document_model(result))
+    # Every sound channel of whatever came out can be sampled.
+    run = prepare(result, SampleRequest(count=7, actions=True))
+    json.loads("".join(samples_json(run, result.source)))
 
 
 @st.composite

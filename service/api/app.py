@@ -1,31 +1,95 @@
-"""The FastAPI application."""
+"""The FastAPI application: ``create_app()`` is what uvicorn serves (``--factory``)."""
 
 from __future__ import annotations
 
-from fastapi import FastAPI, Request
-from fastapi.concurrency import run_in_threadpool
-from fastapi.responses import Response
+import os
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
 
-from .. import documents
-from ..sdl.reading import read
+from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
+from fastapi.openapi.utils import get_openapi
+
 from ..settings import Settings, get_settings
+from . import problems
+from .context import RequestContext
+from .pages import build_pages
+from .problems import Problem
+from .routes import build_router
 
-__all__ = ["create_app"]
+__all__ = ["VERSION", "create_app"]
+
+VERSION = "0.1.0"
+DESCRIPTION = """
+Checks and evaluates Alias|Wavefront Animation SDL files.
+
+Send the SDL text as the body (`text/plain` or `application/octet-stream`, named by `?filename=`)
+or as `multipart/form-data` `file` parts. A document's own problems are diagnostics in a 200
+report; request errors are RFC 9457 `application/problem+json`. Every diagnostic code has a
+page at `/rules/{code}`.
+"""
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
-    app = FastAPI(title="animsdl", version="0.1.0")
 
-    @app.get("/healthz")
-    def healthz() -> dict[str, str]:
-        return {"status": "ok"}
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        directory = os.environ.get("PROMETHEUS_MULTIPROC_DIR")
+        if directory:
+            os.makedirs(directory, exist_ok=True)
+        app.state.ready = True
+        yield
+        app.state.ready = False
 
-    @app.post("/v1/validate", response_model=documents.ValidationReport)
-    async def validate(request: Request, filename: str = "input.sdl") -> Response:
-        body = await request.body()
-        result = await run_in_threadpool(read, body, filename, settings.limits)
-        report = documents.validation_report([result])
-        return Response(documents.to_json(report), media_type="application/json")
-
+    app = FastAPI(
+        title="animsdl", version=VERSION, description=DESCRIPTION, lifespan=lifespan,
+        openapi_tags=[
+            {"name": "check", "description": "Validate files and read their document model."},
+            {"name": "evaluate", "description": "Sample channels over time."},
+            {"name": "rules", "description": "The diagnostic catalogue."},
+            {"name": "operations", "description": "Health, readiness and metrics."},
+        ],
+    )
+    app.state.settings = settings
+    app.state.ready = False
+    problems.install(app)
+    app.include_router(build_router(settings))
+    app.include_router(build_pages())
+    app.add_middleware(RequestContext)
+    origins = [o.strip() for o in settings.cors_origins.split(",") if o.strip()]
+    if origins:
+        app.add_middleware(
+            CORSMiddleware, allow_origins=origins, allow_methods=["GET", "POST"], allow_headers=["*"],
+            expose_headers=["X-Request-ID"],
+        )
+    app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
     return app
+
+
+def _openapi(app: FastAPI) -> dict[str, Any]:
+    """FastAPI's document, with the problem-details schema every error response refers to."""
+    if app.openapi_schema is None:
+        schema = get_openapi(
+            title=app.title, version=app.version, description=app.description, routes=app.routes,
+            tags=app.openapi_tags,
+        )
+        schemas = schema.setdefault("components", {}).setdefault("schemas", {})
+        schemas["Problem"] = Problem.model_json_schema(ref_template="#/components/schemas/{model}")
+        problem = {"schema": {"$ref": "#/components/schemas/Problem"}}
+        for path in schema.get("paths", {}).values():
+            for operation in path.values():
+                response = operation.get("responses", {}).get("422")
+                if response is None:
+                    continue
+                content = response.setdefault("content", {})
+                # FastAPI's own validation-error schema is replaced: those errors are problems too.
+                if content.get("application/json", {}).get("schema", {}).get("$ref", "").endswith("HTTPValidationError"):
+                    del content["application/json"]
+                    response["description"] = "Invalid request parameters"
+                content[problems.PROBLEM_JSON] = problem
+        for unused in ("HTTPValidationError", "ValidationError"):
+            schemas.pop(unused, None)
+        app.openapi_schema = schema
+    return app.openapi_schema

@@ -461,10 +461,10 @@ def _components(
             if handler is None:
                 hint = did_you_mean(word, handlers, key=str)
                 r.report("SDL303", key.start, key.end, component=word, kind=kind, name=name, hint=hint)
-                r.skip_item(depth, starts_component)
+                _skip_value(r, depth, starts_component, word)
             elif word in seen:
                 r.report("SDL305", key.start, key.end, component=word, kind=kind, name=name)
-                r.skip_item(depth, starts_component)
+                _skip_value(r, depth, starts_component, word)
             else:
                 seen.add(word)
                 try:
@@ -479,6 +479,14 @@ def _components(
             return seen
         else:
             r.fail(f"',' or ')' after a component of the {kind} '{name}'")
+
+
+def _skip_value(r: Reader, depth: int, starts_component: Callable[[Token], bool], word: str) -> None:
+    """Skip the value of a component that is not read; a value cut off is still an error."""
+    try:
+        r.skip_item(depth, starts_component)
+    except Syntax:
+        r.fail(f"',' or ')' after the value of '{word}'")
 
 
 def _is_assignment(r: Reader) -> bool:

@@ -1,0 +1,37 @@
+# animsdl: the HTTP API and the browser page.
+#   docker build -t animsdl .
+#   docker run --rm -p 8000:8000 -e WEB_CONCURRENCY=4 animsdl
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1 \
+    WEB_CONCURRENCY=2 \
+    PROMETHEUS_MULTIPROC_DIR=/tmp/animsdl-metrics
+
+WORKDIR /app
+
+# Dependencies in their own layer: it is rebuilt only when pyproject.toml or the constraints
+# change. A stub package stands in for the code so that pip resolves them from pyproject.toml.
+COPY pyproject.toml constraints.txt ./
+RUN mkdir service && touch service/__init__.py README.md \
+    && pip install --no-cache-dir --constraint constraints.txt . \
+    && pip uninstall --yes animsdl \
+    && rm -rf service README.md
+
+COPY README.md ./
+COPY service ./service
+RUN pip install --no-cache-dir --no-deps . \
+    && useradd --create-home --uid 10001 animsdl \
+    && mkdir -p /tmp/animsdl-metrics \
+    && chown animsdl /tmp/animsdl-metrics
+
+USER 10001
+EXPOSE 8000
+
+# Slim images have no curl: the health check asks the service with Python itself.
+HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
+    CMD ["python", "-c", "import sys, urllib.request; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/healthz', timeout=4).status != 200)"]
+
+# uvicorn takes its worker count from WEB_CONCURRENCY.
+CMD ["uvicorn", "service.api.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--log-config", "/app/service/api/logging.json"]

@@ -1,0 +1,72 @@
+"""Per-request context: a request id, one JSON log line, metrics, and the last-resort 500.
+
+A pure ASGI middleware, innermost of the app's own: it sees the route that matched (for metric
+labels that stay few), the status that went out, and any exception that escaped a handler, which
+it logs with the request id and answers with a problem that says nothing of the code.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+import time
+import uuid
+
+from starlette.requests import Request
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from . import metrics
+from .problems import problem_response
+
+__all__ = ["RequestContext"]
+
+_log = logging.getLogger("animsdl.access")
+_errors = logging.getLogger("animsdl.api")
+_ACCEPTABLE_ID = re.compile(r"[A-Za-z0-9._:-]{1,128}")
+
+
+class RequestContext:
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        incoming = dict(scope.get("headers") or []).get(b"x-request-id", b"").decode("latin-1")
+        request_id = incoming if _ACCEPTABLE_ID.fullmatch(incoming) else uuid.uuid4().hex
+        scope.setdefault("state", {})["request_id"] = request_id
+        started = time.perf_counter()
+        status = 500
+        response_started = False
+
+        async def send_with_id(message: Message) -> None:
+            nonlocal status, response_started
+            if message["type"] == "http.response.start":
+                status = message["status"]
+                response_started = True
+                message.setdefault("headers", [])
+                message["headers"] = [*message["headers"], (b"x-request-id", request_id.encode())]
+            await send(message)
+
+        try:
+            await self.app(scope, receive, send_with_id)
+        except Exception as error:
+            _errors.error("unexpected error", exc_info=error, extra={"request_id": request_id, "path": scope.get("path")})
+            if not response_started:
+                response = problem_response(Request(scope), "internal-error", "the request failed on the server; report the request id")
+                await response(scope, receive, send_with_id)
+        finally:
+            elapsed = time.perf_counter() - started
+            route = getattr(scope.get("route"), "path", None) or "unmatched"
+            method = scope.get("method", "")
+            metrics.REQUESTS.labels(method, route, str(status)).inc()
+            metrics.LATENCY.labels(method, route, str(status)).observe(elapsed)
+            _log.info(
+                "request",
+                extra={
+                    "request_id": request_id, "method": method, "path": scope.get("path"), "route": route,
+                    "status": status, "duration_ms": round(elapsed * 1000, 3),
+                    "client": (scope.get("client") or ("", 0))[0],
+                },
+            )

@@ -1,0 +1,94 @@
+"""Reading uploaded SDL: a raw body or multipart ``file`` parts, within the body limit.
+
+The limit is enforced while the body streams in: a ``Content-Length`` over it is refused before
+anything is read, and a body without one is refused as soon as the bytes read pass the limit,
+so a 2 GB upload costs at most the limit. Multipart bodies are parsed only once they are known
+to fit, with Starlette's parser.
+"""
+
+from __future__ import annotations
+
+from collections.abc import AsyncGenerator
+from dataclasses import dataclass
+
+from fastapi import Request
+from starlette.datastructures import UploadFile
+from starlette.formparsers import MultiPartException, MultiPartParser
+
+from .problems import ProblemError
+
+__all__ = ["RAW_TYPES", "Upload", "read_body", "read_uploads"]
+
+RAW_TYPES = ("text/plain", "application/octet-stream")
+
+
+@dataclass(frozen=True, slots=True)
+class Upload:
+    """One submitted file: its name is a label for reports, never a path on any file system."""
+
+    name: str
+    data: bytes
+
+
+def _too_large(limit: int) -> ProblemError:
+    return ProblemError("body-too-large", f"the body is over the limit of {limit} bytes ({limit / 1048576:g} MiB)")
+
+
+async def read_body(request: Request, limit: int) -> bytes:
+    length = request.headers.get("content-length", "")
+    if length.isdigit() and int(length) > limit:
+        raise _too_large(limit)
+    chunks: list[bytes] = []
+    size = 0
+    async for chunk in request.stream():
+        size += len(chunk)
+        if size > limit:
+            raise _too_large(limit)
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def media_type(request: Request) -> str:
+    return request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
+
+
+async def read_uploads(request: Request, limit: int, max_files: int, default_name: str) -> list[Upload]:
+    """The files of a request, in order; ``default_name`` names a raw body without ``?filename``."""
+    kind = media_type(request)
+    if kind in RAW_TYPES or kind == "":
+        body = await read_body(request, limit)
+        return [Upload(request.query_params.get("filename") or default_name, body)]
+    if kind != "multipart/form-data":
+        raise ProblemError(
+            "unsupported-media-type",
+            f"'{kind}' is not accepted: send the SDL text as text/plain or application/octet-stream "
+            "(name it with ?filename=), or as multipart/form-data 'file' parts",
+        )
+    body = await read_body(request, limit)
+
+    async def replay() -> AsyncGenerator[bytes, None]:
+        yield body
+
+    try:
+        # One file more than allowed is parsed, so that "too many" is told apart from "broken".
+        form = await MultiPartParser(request.headers, replay(), max_files=max_files + 1, max_fields=1000).parse()
+    except MultiPartException as error:
+        if error.message.startswith("Too many files"):
+            raise _too_many(max_files) from error
+        raise ProblemError("malformed-request", f"the multipart body cannot be read: {error.message}") from error
+    uploads: list[Upload] = []
+    for part in form.getlist("file"):
+        if isinstance(part, UploadFile):
+            uploads.append(Upload(part.filename or f"file{len(uploads) + 1}.sdl", await part.read()))
+        else:
+            uploads.append(Upload(f"file{len(uploads) + 1}.sdl", part.encode()))
+    await form.close()
+    if not uploads:
+        raise ProblemError("malformed-request", "the multipart body has no 'file' part")
+    if len(uploads) > max_files:
+        raise _too_many(max_files)
+    return uploads
+
+
+def _too_many(limit: int) -> ProblemError:
+    return ProblemError("unprocessable", f"more files were sent than the limit of {limit} (ANIMSDL_MAX_FILES)")

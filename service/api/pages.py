@@ -1,0 +1,55 @@
+"""Small HTML pages: one per diagnostic (the ``helpUri`` of SARIF rules), one per problem type."""
+
+from __future__ import annotations
+
+from html import escape
+
+from fastapi import APIRouter
+from fastapi.responses import HTMLResponse
+
+from .problems import TYPES, ProblemError
+from .routes import find_rule
+
+__all__ = ["build_pages"]
+
+_STYLE = """
+body { font: 16px/1.5 system-ui, sans-serif; max-width: 46rem; margin: 2rem auto; padding: 0 1rem; color: #1d1d1f; }
+code { font: 0.95em ui-monospace, monospace; background: #f3f3f5; padding: 0.1em 0.3em; border-radius: 3px; }
+.severity { display: inline-block; padding: 0 0.5em; border-radius: 3px; font-size: 0.85em; color: #fff; background: #666; }
+.error { background: #b3261e; } .warning { background: #8a5a00; } .info { background: #2457a6; }
+dt { font-weight: 600; margin-top: 1em; }
+"""
+
+
+def _page(title: str, body: str) -> HTMLResponse:
+    return HTMLResponse(
+        f'<!doctype html><html lang="en"><head><meta charset="utf-8"><meta name="viewport" '
+        f'content="width=device-width, initial-scale=1"><title>{escape(title)}</title><style>{_STYLE}</style>'
+        f"</head><body><main>{body}</main></body></html>"
+    )
+
+
+def build_pages() -> APIRouter:
+    router = APIRouter(include_in_schema=False)
+
+    @router.get("/rules/{code}", response_class=HTMLResponse)
+    def rule_page(code: str) -> HTMLResponse:
+        rule = find_rule(code)
+        severities = " ".join(f'<span class="severity {s.value}">{s.value}</span>' for s in rule.all_severities)
+        messages = "".join(f"<li><code>{escape(m)}</code></li>" for m in rule.messages.values())
+        return _page(
+            f"{rule.code}: {rule.title}",
+            f"<h1>{rule.code}: {escape(rule.title)}</h1><p>{severities}</p>"
+            f"<dl><dt>Why</dt><dd>{escape(rule.description)}</dd><dt>What to do</dt><dd>{escape(rule.help)}</dd>"
+            f"<dt>Messages</dt><dd><ul>{messages}</ul></dd></dl>"
+            f'<p><a href="/v1/rules/{rule.code}">As JSON</a> · <a href="/">animsdl</a></p>',
+        )
+
+    @router.get("/problems/{kind}", response_class=HTMLResponse)
+    def problem_page(kind: str) -> HTMLResponse:
+        if kind not in TYPES:
+            raise ProblemError("not-found", f"no problem type {kind!r}")
+        status, title, description = TYPES[kind]
+        return _page(title, f"<h1>{status} {escape(title)}</h1><p>{escape(description)}</p>")
+
+    return router

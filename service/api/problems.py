@@ -1,0 +1,103 @@
+"""Request errors as RFC 9457 problem details (``application/problem+json``).
+
+A document's own problems are never request errors: they are diagnostics in a 200 report. A
+problem is raised as ``ProblemError`` anywhere in a request; the handlers installed by
+``install`` turn it, FastAPI's validation errors, Starlette's HTTP errors and any unexpected
+exception into the same JSON shape. An unexpected exception is logged with the request id and
+answered with a generic 500 that says nothing of the code.
+"""
+
+from __future__ import annotations
+
+from http import HTTPStatus
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, Field
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+__all__ = ["PROBLEM_JSON", "TYPES", "Problem", "ProblemError", "install", "problem_response", "problem_responses"]
+
+PROBLEM_JSON = "application/problem+json"
+
+#: Problem types: a slug each, documented at ``/problems/{slug}``.
+TYPES: dict[str, tuple[int, str, str]] = {
+    "malformed-request": (400, "Malformed request", "The request could not be read: a missing or broken body, form or parameter."),
+    "bad-signature": (401, "Bad or missing signature", "The webhook body must carry a valid HMAC-SHA256 signature of the shared secret."),
+    "not-found": (404, "Not found", "There is nothing at this address."),
+    "method-not-allowed": (405, "Method not allowed", "This address does not take that method."),
+    "body-too-large": (413, "Body too large", "The request body is over the configured limit (ANIMSDL_MAX_BODY_BYTES)."),
+    "unsupported-media-type": (415, "Unsupported media type", "Send SDL as text/plain, application/octet-stream or multipart/form-data."),
+    "unprocessable": (422, "Unprocessable request", "The request was read but its options cannot be carried out."),
+    "too-many-requests": (429, "Too many requests", "The configured rate limit is exceeded; retry later."),
+    "internal-error": (500, "Internal error", "Something went wrong on the server; the request id identifies it in the logs."),
+    "unavailable": (503, "Service unavailable", "The service cannot take this request now (for the webhook: no secret is configured)."),
+}
+
+
+class Problem(BaseModel):
+    """RFC 9457 problem details."""
+
+    type: str = Field(examples=["/problems/body-too-large"], description="a URI reference naming the problem type")
+    title: str = Field(examples=["Body too large"])
+    status: int = Field(examples=[413])
+    detail: str = Field(examples=["the body is over the limit of 16777216 bytes"])
+    instance: str | None = Field(None, description="the request path")
+    request_id: str | None = Field(None, description="echoed in the X-Request-ID header")
+    errors: list[dict[str, Any]] | None = Field(None, description="what was invalid, for 400 and 422")
+
+
+class ProblemError(Exception):
+    """Raise to answer with a problem; ``kind`` is a key of ``TYPES``."""
+
+    def __init__(self, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None, headers: dict[str, str] | None = None) -> None:
+        super().__init__(detail)
+        self.kind = kind
+        self.detail = detail
+        self.errors = errors
+        self.headers = headers or {}
+
+
+def _kind_for(status: int) -> str:
+    return next((k for k, (s, _, _) in TYPES.items() if s == status), "malformed-request" if status < 500 else "internal-error")
+
+
+def problem_response(request: Request, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None, headers: dict[str, str] | None = None) -> JSONResponse:
+    status, title, _ = TYPES[kind]
+    body = Problem(
+        type=f"/problems/{kind}", title=title, status=status, detail=detail, instance=request.url.path,
+        request_id=getattr(request.state, "request_id", None), errors=errors,
+    )
+    return JSONResponse(body.model_dump(exclude_none=True), status_code=status, media_type=PROBLEM_JSON, headers=headers)
+
+
+def install(app: FastAPI) -> None:
+    @app.exception_handler(ProblemError)
+    async def _problem(request: Request, error: ProblemError) -> JSONResponse:
+        return problem_response(request, error.kind, error.detail, errors=error.errors, headers=error.headers)
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation(request: Request, error: RequestValidationError) -> JSONResponse:
+        errors = [{"loc": list(e.get("loc", ())), "msg": str(e.get("msg", "")), "type": str(e.get("type", ""))} for e in error.errors()]
+        where = ", ".join(".".join(str(p) for p in e["loc"]) for e in errors)
+        kind = "unprocessable" if all(e["loc"][:1] == ["query"] for e in errors) else "malformed-request"
+        return problem_response(request, kind, f"invalid request parameters: {where}", errors=errors)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, error: StarletteHTTPException) -> JSONResponse:
+        detail = error.detail if isinstance(error.detail, str) else HTTPStatus(error.status_code).phrase
+        return problem_response(request, _kind_for(error.status_code), detail, headers=dict(error.headers or {}))
+
+
+def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` entries for the problems an endpoint can answer with."""
+    result: dict[int | str, dict[str, Any]] = {}
+    for status in statuses:
+        kind = _kind_for(status)
+        result[status] = {
+            "description": TYPES[kind][1],
+            "content": {PROBLEM_JSON: {"schema": {"$ref": "#/components/schemas/Problem"}}},
+        }
+    return result

@@ -1,0 +1,59 @@
+"""A real ``animsdl serve`` on a free loopback port, for end-to-end tests and benchmarks."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import httpx
+
+__all__ = ["free_port", "running_server"]
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+@contextmanager
+def running_server(*, workers: int = 1, env: dict[str, str] | None = None, timeout: float = 30.0) -> Iterator[str]:
+    """Start the server, wait until /readyz answers, yield its base URL, stop it."""
+    port = free_port()
+    command = [str(Path(sys.executable).with_name("animsdl")), "serve", "--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
+    environment = {**os.environ, **(env or {})}
+    environment.pop("PROMETHEUS_MULTIPROC_DIR", None)
+    # The log goes to a file: a pipe nobody reads would block the server once it is full.
+    log = tempfile.TemporaryFile()  # noqa: SIM115 - closed once the server has stopped
+    process = subprocess.Popen(command, env=environment, stdout=subprocess.DEVNULL, stderr=log)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + timeout
+        while True:
+            if process.poll() is not None:
+                log.seek(0)
+                raise RuntimeError(f"the server exited: {log.read().decode(errors='replace')}")
+            try:
+                if httpx.get(f"{base}/readyz", timeout=1.0).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            if time.monotonic() > deadline:
+                raise RuntimeError("the server did not become ready")
+            time.sleep(0.1)
+        yield base
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+        log.close()

@@ -1,0 +1,109 @@
+"""End to end: a real uvicorn process on a free loopback port, started and stopped here."""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from urllib.parse import urlsplit
+
+import httpx
+import pytest
+
+from bench.sdlgen import generate
+
+from .conftest import FIXTURES
+from .server import running_server
+
+CYLINDER = (FIXTURES / "valid" / "cylinder.sdl").read_bytes()
+
+
+def test_validate_and_evaluate_over_http() -> None:
+    with running_server() as base:
+        report = httpx.post(f"{base}/v1/validate?filename=cylinder.sdl", content=CYLINDER, headers={"content-type": "text/plain"}).json()
+        assert report["valid"] is True and report["files"][0]["path"] == "cylinder.sdl"
+        samples = httpx.post(f"{base}/v1/evaluate?times=15.5&channel=X%20Scale", content=CYLINDER, headers={"content-type": "text/plain"}).json()
+        assert samples["channels"][0]["values"] == [2.5]
+        assert httpx.get(f"{base}/openapi.json").json()["info"]["title"] == "animsdl"
+
+
+def _upload_until_answered(base: str, *, chunked: bool, total: int) -> tuple[int, bytes]:
+    """Send a huge body over a raw socket; return the bytes sent before the server answered."""
+    host, port = urlsplit(base).hostname, urlsplit(base).port
+    assert host and port
+    with socket.create_connection((host, port)) as connection:
+        framing = "Transfer-Encoding: chunked" if chunked else f"Content-Length: {total}"
+        connection.sendall(f"POST /v1/validate HTTP/1.1\r\nHost: {host}\r\nContent-Type: text/plain\r\n{framing}\r\n\r\n".encode())
+        connection.settimeout(0.0)
+        sent = 0
+        block = b" " * 65536
+        payload = f"{len(block):x}\r\n".encode() + block + b"\r\n" if chunked else block
+        deadline = time.monotonic() + 60
+        while sent < total and time.monotonic() < deadline:
+            try:
+                answer = connection.recv(65536)
+                if answer:
+                    return sent, answer
+            except BlockingIOError:
+                pass
+            try:
+                sent += connection.send(payload)
+            except BlockingIOError:
+                time.sleep(0.001)
+            except (BrokenPipeError, ConnectionResetError):
+                break
+        connection.settimeout(10)
+        return sent, connection.recv(65536)
+
+
+@pytest.mark.parametrize("chunked", [False, True])
+def test_a_2_gigabyte_upload_is_refused_after_at_most_the_limit(chunked: bool) -> None:
+    limit = 1 << 20
+    with running_server(env={"ANIMSDL_MAX_BODY_BYTES": str(limit)}) as base:
+        sent, answer = _upload_until_answered(base, chunked=chunked, total=2 << 30)
+    assert answer.startswith(b"HTTP/1.1 413")
+    assert b"application/problem+json" in answer
+    # The limit, plus what the kernel's socket buffers took before the server answered.
+    assert sent < limit + (16 << 20)
+
+
+def test_healthz_answers_while_a_large_file_is_processed() -> None:
+    big = generate(12_000_000).encode()
+    with running_server() as base:
+        done = threading.Event()
+        outcome: dict[str, float] = {}
+
+        def upload() -> None:
+            started = time.monotonic()
+            response = httpx.post(f"{base}/v1/validate", content=big, headers={"content-type": "text/plain"}, timeout=120)
+            outcome["validate"] = time.monotonic() - started
+            outcome["status"] = response.status_code
+            done.set()
+
+        worker = threading.Thread(target=upload)
+        worker.start()
+        latencies = []
+        time.sleep(0.3)
+        while not done.is_set():
+            started = time.monotonic()
+            assert httpx.get(f"{base}/healthz", timeout=10).status_code == 200
+            latencies.append(time.monotonic() - started)
+            time.sleep(0.05)
+        worker.join()
+    assert outcome["status"] == 200
+    assert len(latencies) >= 3, outcome
+    assert max(latencies) < 0.5, (latencies, outcome)
+
+
+def test_metrics_add_up_across_two_workers() -> None:
+    with running_server(workers=2) as base:
+        with httpx.Client(base_url=base) as client:
+            for _ in range(30):
+                client.get("/healthz")
+        counts = []
+        for _ in range(6):
+            with httpx.Client(base_url=base) as fresh:  # new connections: any worker may answer
+                text = fresh.get("/metrics").text
+            line = next(row for row in text.splitlines() if row.startswith('animsdl_http_requests_total{method="GET",route="/healthz",status="200"}'))
+            counts.append(float(line.rsplit(" ", 1)[1]))
+    assert counts == [30.0] * 6
