@@ -38,6 +38,7 @@ openapi: $(VENV)/.run
 bench: $(VENV)/.test
 	$(BIN)/python bench/parse.py
 	$(BIN)/python bench/evaluate.py
+	$(BIN)/python bench/http.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+sys.path[0] = str(ROOT)  # the repository root, not this folder (bench/http.py would shadow http)
 
 from service.sdl.curves import CurveEvaluator  # noqa: E402
 from service.sdl.evaluate import Evaluator, channels_in_order  # noqa: E402

@@ -35,7 +35,6 @@ from .sdl.model import (
     Scalar,
     Tangent,
     Triple,
-    slopes,
 )
 from .sdl.reading import Result
 
@@ -373,7 +372,7 @@ def _tangent_word(kind: int) -> str | None:
 
 
 def _parameter_curve(curve: ParameterCurve) -> ParameterCurveModel:
-    in_slopes, out_slopes = slopes(curve.in_tangents).tolist(), slopes(curve.out_tangents).tolist()
+    in_slopes, out_slopes = (a.tolist() for a in curve.tangent_slopes())
     vertices = []
     rows = zip(
         curve.times.tolist(), curve.values.tolist(), curve.in_types.tolist(), curve.out_types.tolist(),

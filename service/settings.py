@@ -25,6 +25,8 @@ class Settings(BaseSettings):
     webhook_secret: str | None = Field(None, description="shared secret of the CI webhook")
     cors_origins: str = Field("", description="comma-separated origins allowed by CORS")
     public_url: str = Field("http://127.0.0.1:8000", description="base of rule links in SARIF")
+    cache_entries: int = Field(256, ge=0, description="small files whose results are kept (0: none)")
+    cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
 
     @property
     def limits(self) -> Limits:

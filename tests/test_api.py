@@ -211,13 +211,14 @@ async def test_request_id_is_echoed_or_made(api: httpx.AsyncClient) -> None:
     assert len(made.headers["x-request-id"]) == 32
 
 
-async def test_unexpected_errors_are_500_problems_without_traceback(api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
+async def test_unexpected_errors_are_500_problems_without_traceback(monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
     def explode(*args: object, **kwargs: object) -> None:
         raise RuntimeError("secret internals")
 
-    monkeypatch.setattr("service.api.routes.read", explode)
+    monkeypatch.setattr("service.api.cache.read", explode)
     with caplog.at_level(logging.ERROR, logger="animsdl.api"):
-        response = await api.post("/v1/validate", content=CYLINDER, headers=TEXT)
+        async with client_for(Settings()) as api:
+            response = await api.post("/v1/validate", content=CYLINDER, headers=TEXT)
     problem = assert_problem(response, 500, "internal-error")
     assert "secret" not in response.text and "Traceback" not in response.text
     (record,) = [r for r in caplog.records if r.name == "animsdl.api"]
@@ -257,3 +258,26 @@ async def test_cors_origins_are_configurable() -> None:
         assert allowed.headers["access-control-allow-origin"] == "https://studio.example"
         other = await client.get("/healthz", headers={"origin": "https://elsewhere.example"})
         assert "access-control-allow-origin" not in other.headers
+
+
+async def test_the_same_file_is_read_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    from service.api import cache
+
+    reads = []
+    real = cache.read
+
+    def counting(*args: object, **kwargs: object) -> object:
+        reads.append(args[1])
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(cache, "read", counting)
+    async with client_for(Settings()) as client:
+        first = await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
+        second = await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
+        renamed = await client.post("/v1/validate?filename=b.sdl", content=IK_MANUAL, headers=TEXT)
+    assert first.json() == second.json() and renamed.json()["files"][0]["path"] == "b.sdl"
+    assert reads == ["a.sdl", "b.sdl"]
+    async with client_for(Settings(cache_entries=0)) as client:
+        await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
+        await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
+    assert reads == ["a.sdl", "b.sdl", "a.sdl", "a.sdl"]

@@ -2,26 +2,30 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from enum import StrEnum
-from typing import Annotated, Any
+from typing import Annotated, Any, TypeVar
 
+import anyio.to_thread
+from anyio import CapacityLimiter
 from fastapi import APIRouter, Query, Request
-from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import Response, StreamingResponse
 
 from .. import documents
 from ..render import MEDIA_TYPES, REPORT_FORMATS
 from ..render.samples import samples_csv, samples_json
 from ..sdl.catalogue import RULES, Rule
-from ..sdl.reading import Result, read
+from ..sdl.reading import Result
 from ..sdl.sampling import SampleRequest, SampleRun, SamplingError, prepare
 from ..settings import Settings
 from . import metrics
+from .cache import ReadCache
 from .inputs import Upload, read_uploads
 from .problems import ProblemError, problem_responses
 
 __all__ = ["ReportFormat", "build_router"]
+
+T = TypeVar("T")
 
 ReportFormat = StrEnum("ReportFormat", {name: name for name in REPORT_FORMATS})  # type: ignore[misc]
 _JSON_REPORT = ReportFormat("json")
@@ -43,6 +47,26 @@ _EXAMPLE = (
     "  parameter_vertex(30, 10, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0)) ) );\n"
     'HIERARCHY\n{ type "Dag Node" ( box ); channel "X Translate" ( walk ); }\n'
 )
+
+_POSITION = {"line": 27, "column": 61, "offset": 1061}
+_REPORT_EXAMPLE = {
+    "valid": False,
+    "files": [
+        {
+            "path": "ik-manual.sdl",
+            "valid": False,
+            "summary": {"errors": 1, "warnings": 0, "infos": 0},
+            "diagnostics": [
+                {
+                    "code": "SDL201", "severity": "error",
+                    "message": "expected ';' after the type statement, found ':'",
+                    "range": {"start": _POSITION, "end": {**_POSITION, "column": 62, "offset": 1062}},
+                    "hint": "replace ':' with ';'", "related": [], "where": "ik.1", "url": "/rules/SDL201",
+                }
+            ],
+        }
+    ],
+}
 
 #: The request body of the endpoints that take SDL: raw text or multipart ``file`` parts.
 SDL_BODY: dict[str, Any] = {
@@ -79,6 +103,25 @@ def _one(uploads: list[Upload]) -> Upload:
     return uploads[0]
 
 
+#: Samples below which a response is made whole rather than streamed.
+_WHOLE_BODY_SAMPLES = 200_000
+
+
+def _batched(chunks: Iterator[str], size: int = 1 << 20) -> Iterator[str]:
+    """The text of ``chunks`` in pieces of about ``size`` characters."""
+    pending: list[str] = []
+    length = 0
+    for chunk in chunks:
+        pending.append(chunk)
+        length += len(chunk)
+        if length >= size:
+            yield "".join(pending)
+            pending.clear()
+            length = 0
+    if pending:
+        yield "".join(pending)
+
+
 def _times(text: str | None) -> tuple[float, ...] | None:
     if text is None:
         return None
@@ -91,6 +134,13 @@ def _times(text: str | None) -> tuple[float, ...] | None:
 def build_router(settings: Settings) -> APIRouter:
     router = APIRouter()
     limits = settings.limits
+    cache = ReadCache(settings.cache_entries)
+    # CPU-bound work runs off the event loop, but in few threads: many threads fighting over the
+    # GIL make every request (and /healthz) wait on each other's time slices.
+    cpu = CapacityLimiter(settings.cpu_threads)
+
+    async def off_loop(function: Callable[[], T]) -> T:
+        return await anyio.to_thread.run_sync(function, limiter=cpu)
 
     async def uploads_of(request: Request) -> list[Upload]:
         return await read_uploads(request, settings.max_body_bytes, settings.max_files, "input.sdl")
@@ -108,7 +158,10 @@ def build_router(settings: Settings) -> APIRouter:
         responses={
             200: {
                 "description": "The report, in the requested format",
-                "content": {m.split(";")[0]: {} for m in sorted(set(MEDIA_TYPES.values()) - {"application/json"})},
+                "content": {
+                    "application/json": {"example": _REPORT_EXAMPLE},
+                    **{m.split(";")[0]: {} for m in sorted(set(MEDIA_TYPES.values()) - {"application/json"})},
+                },
             },
             422: {"description": "With `fail_on`: the report fails (same body), or the options are invalid", "model": documents.ValidationReport},
             **problem_responses(400, 413, 415),
@@ -122,10 +175,10 @@ def build_router(settings: Settings) -> APIRouter:
         fail_on: Annotated[FailOn | None, Query(description="answer 422 when anything is at or above this level")] = None,
     ) -> Response:
         uploads = await uploads_of(request)
-        results = await run_in_threadpool(lambda: [read(u.data, u.name, limits) for u in uploads])
+        results = await off_loop(lambda: [cache.read(u.data, u.name, limits) for u in uploads])
         _count(results)
         report = documents.validation_report(results)
-        body = await run_in_threadpool(REPORT_FORMATS[format.value], report)
+        body = await off_loop(lambda: REPORT_FORMATS[format.value](report))
         status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
         return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
 
@@ -142,11 +195,11 @@ def build_router(settings: Settings) -> APIRouter:
         upload = _one(await uploads_of(request))
 
         def work() -> str:
-            result = read(upload.data, upload.name, limits)
+            result = cache.read(upload.data, upload.name, limits)
             _count([result])
             return documents.to_json(documents.document_model(result))
 
-        return Response(await run_in_threadpool(work), media_type="application/json")
+        return Response(await off_loop(work), media_type="application/json")
 
     @router.post(
         "/v1/evaluate",
@@ -181,14 +234,14 @@ def build_router(settings: Settings) -> APIRouter:
         )
 
         def work() -> tuple[Result, SampleRun]:
-            result = read(upload.data, upload.name, limits)
+            result = cache.read(upload.data, upload.name, limits)
             _count([result])
             try:
                 return result, prepare(result, sample)
             except SamplingError as error:
                 raise ProblemError("unprocessable", str(error)) from error
 
-        result, run = await run_in_threadpool(work)
+        result, run = await off_loop(work)
         if run.count > settings.max_samples:
             columns = len(run.channels) + len(run.actions)
             raise ProblemError(
@@ -198,25 +251,28 @@ def build_router(settings: Settings) -> APIRouter:
             )
         chunks: Iterator[str] = samples_csv(run) if format is SampleFormat.csv else samples_json(run, result.source)
         media = "text/csv; charset=utf-8" if format is SampleFormat.csv else "application/json"
-        return StreamingResponse(chunks, media_type=media)
+        if run.count <= _WHOLE_BODY_SAMPLES:
+            return Response(await off_loop(lambda: "".join(chunks)), media_type=media)
+        # Each chunk of a streamed body crosses to the thread pool and back: send big ones.
+        return StreamingResponse(_batched(chunks), media_type=media)
 
     @router.get("/v1/rules", tags=["rules"], summary="The diagnostic catalogue", response_model=documents.RuleList)
-    def rules() -> documents.RuleList:
+    async def rules() -> documents.RuleList:
         return documents.RuleList(rules=documents.all_rules())
 
     @router.get(
         "/v1/rules/{code}", tags=["rules"], summary="One diagnostic", response_model=documents.RuleModel,
         responses=problem_responses(404),
     )
-    def rule(code: str) -> documents.RuleModel:
+    async def rule(code: str) -> documents.RuleModel:
         return documents.rule_model(find_rule(code))
 
     @router.get("/healthz", tags=["operations"], summary="Liveness")
-    def healthz() -> dict[str, str]:
+    async def healthz() -> dict[str, str]:
         return {"status": "ok"}
 
     @router.get("/readyz", tags=["operations"], summary="Readiness", responses=problem_responses(503))
-    def readyz(request: Request) -> dict[str, str]:
+    async def readyz(request: Request) -> dict[str, str]:
         if not getattr(request.app.state, "ready", False):
             raise ProblemError("unavailable", "the service is starting or stopping")
         return {"status": "ready"}
@@ -225,7 +281,7 @@ def build_router(settings: Settings) -> APIRouter:
         "/metrics", tags=["operations"], summary="Prometheus metrics", response_class=Response,
         responses={200: {"content": {metrics.CONTENT_TYPE_LATEST: {}}, "description": "The text exposition format"}},
     )
-    def prometheus() -> Response:
+    async def prometheus() -> Response:
         return Response(metrics.render(), media_type=metrics.CONTENT_TYPE_LATEST)
 
     return router

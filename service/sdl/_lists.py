@@ -14,6 +14,7 @@ NaN, so row ``i`` is always the ``i``-th item of the text and a check can point 
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -125,9 +126,9 @@ class _Runs:
                 word_blocks.append(np.array(kinds, dtype=np.int8).reshape(spec.words, items))
                 batch.clear()
                 size = 0
-        self.numbers = np.concatenate(number_blocks, axis=1)
-        self.words = np.concatenate(word_blocks, axis=1)
-        self.offsets = [0, *np.cumsum(self.counts).tolist()]
+        self.numbers = number_blocks[0] if len(number_blocks) == 1 else np.concatenate(number_blocks, axis=1)
+        self.words = word_blocks[0] if len(word_blocks) == 1 else np.concatenate(word_blocks, axis=1)
+        self.offsets = [0, *itertools.accumulate(self.counts)]
 
     def block(self, index: int) -> tuple[FloatArray, IntArray]:
         start, end = self.offsets[index], self.offsets[index + 1]

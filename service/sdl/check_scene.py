@@ -49,12 +49,11 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
 
 
 class _Scene:
-    __slots__ = ("_actions", "doc", "range", "sink")
+    __slots__ = ("_actions", "doc", "sink")
 
     def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
         self.doc = doc
         self.sink = sink
-        self.range = default_range(doc)
         self._actions: list[str] | None = None
 
     def ik_handle(self, handle: IKHandle) -> None:

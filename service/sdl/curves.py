@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import Extrapolation, FloatArray, ParameterCurve, Tangent, slopes
+from .model import Extrapolation, FloatArray, ParameterCurve, Tangent
 
 __all__ = ["CurveEvaluator"]
 
@@ -50,8 +50,8 @@ class CurveEvaluator:
         keep[1:] = curve.times[1:] != curve.times[:-1]
         t = np.ascontiguousarray(curve.times[keep])
         v = np.ascontiguousarray(curve.values[keep])
-        m_in = slopes(curve.in_tangents[keep])
-        m_out = slopes(curve.out_tangents[keep])
+        in_slopes, out_slopes = curve.tangent_slopes()
+        m_in, m_out = in_slopes[keep], out_slopes[keep]
         stepped = curve.out_types[keep][:-1] == _STEP
         d = np.diff(t)
         delta = np.diff(v)

@@ -9,12 +9,23 @@ is, whatever else is wrong in the file.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from .curves import CurveEvaluator
-from .model import Channel, Curve, Document, FloatArray, MotionCurve, ParameterCurve, Scalar
+from .model import (
+    Channel,
+    Curve,
+    Document,
+    Extrapolation,
+    FloatArray,
+    MotionCurve,
+    ParameterCurve,
+    Scalar,
+    Span,
+)
 from .nurbs import Nurbs
 from .paths import PathEvaluator, curve_length
 
@@ -43,6 +54,21 @@ def channels_in_order(doc: Document) -> list[ChannelRef]:
     return refs
 
 
+@functools.lru_cache(maxsize=64)
+def _path(degree: int, knots: bytes, cvs: bytes, pre: Extrapolation, post: Extrapolation) -> PathEvaluator:
+    """A compiled path, shared by every document that has the same curve.
+
+    Building the arc-length table costs tens of milliseconds; the same file evaluated again (a
+    service answering repeated requests, a page replotting another range) reuses it.
+    """
+    points = np.frombuffer(cvs, dtype=np.float64).reshape(-1, 4)
+    curve = Curve("", _NOWHERE, _NOWHERE, degree=degree, knots=np.frombuffer(knots, dtype=np.float64), cvs=points)
+    return PathEvaluator(Nurbs(curve), pre, post)
+
+
+_NOWHERE = Span(0, 0)
+
+
 def _is_sorted(values: FloatArray) -> bool:
     return bool(np.all(values[1:] >= values[:-1]))
 
@@ -65,8 +91,10 @@ class Evaluator:
             elif isinstance(declaration, MotionCurve):
                 assert declaration.curve is not None
                 curve = self.doc.declarations[declaration.curve]
-                assert isinstance(curve, Curve)
-                found = PathEvaluator(Nurbs(curve), declaration.pre, declaration.post)
+                assert isinstance(curve, Curve) and curve.degree is not None
+                found = _path(
+                    curve.degree, curve.knots.tobytes(), curve.cvs.tobytes(), declaration.pre, declaration.post
+                )
             else:
                 assert isinstance(declaration, Scalar) and declaration.value is not None
                 found = declaration.value

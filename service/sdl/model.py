@@ -138,8 +138,15 @@ class ParameterCurve:
     out_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     cvs_span: Span | None = None
     errors: set[str] = field(default_factory=set)
+    _slopes: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
 
     kind = "parameter_curve"
+
+    def tangent_slopes(self) -> tuple[FloatArray, FloatArray]:
+        """In- and out-slopes of every vertex (computed once, after the vertices are read)."""
+        if self._slopes is None:
+            self._slopes = (slopes(self.in_tangents), slopes(self.out_tangents))
+        return self._slopes
 
 
 @dataclass(slots=True, eq=False)

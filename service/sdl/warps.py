@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .model import Document, Extrapolation, ParameterCurve, Tangent, slopes
+from .model import Document, Extrapolation, ParameterCurve, Tangent
 
 __all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
 
@@ -57,7 +57,8 @@ def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[
     t, v = curve.times[keep], curve.values[keep]
     if len(t) == 0 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
         return None
-    m_in, m_out = slopes(curve.in_tangents[keep]), slopes(curve.out_tangents[keep])
+    in_slopes, out_slopes = curve.tangent_slopes()
+    m_in, m_out = in_slopes[keep], out_slopes[keep]
     scale = max(1.0, float(np.max(np.abs(v))))
     if len(t) >= 2:
         d = np.diff(t)
