@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from . import documents
-from .render import REPORT_FORMATS
+from .render import REPORT_FORMATS, RenderContext
 from .render.samples import samples_csv, samples_json
 from .sdl.catalogue import RULES
 from .sdl.reading import Limits, Result, read
@@ -127,7 +127,7 @@ def _write(text: str) -> None:
 def _validate(args: argparse.Namespace) -> int:
     results, unreadable = _read_all(args.files, args)
     report = documents.validation_report(results)
-    _write(REPORT_FORMATS[args.format](report))
+    _write(REPORT_FORMATS[args.format](report, RenderContext(get_settings().public_url)))
     if unreadable:
         return EXIT_USAGE
     return EXIT_FAILED if report.fails(args.fail_on) else EXIT_OK

@@ -12,7 +12,7 @@ from fastapi import APIRouter, Query, Request
 from fastapi.responses import Response, StreamingResponse
 
 from .. import documents
-from ..render import MEDIA_TYPES, REPORT_FORMATS
+from ..render import MEDIA_TYPES, REPORT_FORMATS, RenderContext
 from ..render.samples import samples_csv, samples_json
 from ..sdl.catalogue import RULES, Rule
 from ..sdl.reading import Result
@@ -138,6 +138,7 @@ def build_router(settings: Settings) -> APIRouter:
     # CPU-bound work runs off the event loop, but in few threads: many threads fighting over the
     # GIL make every request (and /healthz) wait on each other's time slices.
     cpu = CapacityLimiter(settings.cpu_threads)
+    render_context = RenderContext(settings.public_url.rstrip("/"))
 
     async def off_loop(function: Callable[[], T]) -> T:
         return await anyio.to_thread.run_sync(function, limiter=cpu)
@@ -178,7 +179,7 @@ def build_router(settings: Settings) -> APIRouter:
         results = await off_loop(lambda: [cache.read(u.data, u.name, limits) for u in uploads])
         _count(results)
         report = documents.validation_report(results)
-        body = await off_loop(lambda: REPORT_FORMATS[format.value](report))
+        body = await off_loop(lambda: REPORT_FORMATS[format.value](report, render_context))
         status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
         return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
 

@@ -1,27 +1,41 @@
 """Renderers of the validation report: one function per output format.
 
 Every format renders the same ``ValidationReport``; the command line (``--format``) and the API
-(``format=``) pick from ``REPORT_FORMATS``, so a new format is one module and one entry here.
+(``format=``) pick from ``REPORT_FORMATS``, so a new format is one module and one entry here. A
+renderer also gets a ``RenderContext``: what the report alone does not say (where rule pages are
+published, for links).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from ..documents import ValidationReport, to_json
 from .text import render_text
 
-__all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "ReportRenderer"]
-
-ReportRenderer = Callable[[ValidationReport], str]
+__all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "RenderContext", "ReportRenderer"]
 
 
-def _render_json(report: ValidationReport) -> str:
+@dataclass(frozen=True, slots=True)
+class RenderContext:
+    #: Base of rule pages, ``{public_url}/rules/{code}`` (``ANIMSDL_PUBLIC_URL``).
+    public_url: str = "http://127.0.0.1:8000"
+
+
+ReportRenderer = Callable[[ValidationReport, RenderContext], str]
+
+
+def _render_json(report: ValidationReport, context: RenderContext) -> str:
     return to_json(report)
 
 
+def _render_text(report: ValidationReport, context: RenderContext) -> str:
+    return render_text(report)
+
+
 REPORT_FORMATS: dict[str, ReportRenderer] = {
-    "text": render_text,
+    "text": _render_text,
     "json": _render_json,
 }
 
