@@ -8,6 +8,8 @@ the document alone on standard output; notes about unreadable files go to standa
 from __future__ import annotations
 
 import argparse
+import glob
+import os
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
@@ -15,8 +17,9 @@ from typing import NoReturn
 from . import documents
 from .render import REPORT_FORMATS, RenderContext
 from .render.samples import samples_csv, samples_json
+from .sdl.batch import Locate, Source, read_batch
 from .sdl.catalogue import RULES
-from .sdl.reading import Limits, Result, read
+from .sdl.reading import Limits, Result
 from .sdl.sampling import SampleRequest, SamplingError, prepare
 from .settings import get_settings
 
@@ -40,7 +43,10 @@ def _parser() -> argparse.ArgumentParser:
         sub.add_argument("--max-depth", type=int, default=None, metavar="N", help="nesting limit (default 1000)")
 
     validate = commands.add_parser("validate", help="check files and report their problems")
-    validate.add_argument("files", nargs="+", metavar="FILE", help="files to check; '-' reads standard input")
+    validate.add_argument(
+        "files", nargs="+", metavar="FILE",
+        help="files, folders (every *.sdl below) or glob patterns; '-' reads standard input",
+    )
     validate.add_argument("--format", choices=sorted(REPORT_FORMATS), default="text")
     validate.add_argument("--fail-on", choices=("error", "warning", "never"), default="error")
     common(validate)
@@ -106,22 +112,63 @@ def _load(path: str, stdin_name: str) -> tuple[str, bytes]:
         raise _Unreadable(path) from error
 
 
-def _read_all(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Result], bool]:
-    limits = _limits(args)
-    results: list[Result] = []
-    unreadable = False
+def _expand(paths: Sequence[str]) -> list[str]:
+    """Files, folders (every ``*.sdl`` below, sorted) and glob patterns, each file once."""
+    found: list[str] = []
     for path in paths:
+        if path != "-" and os.path.isdir(path):
+            below = glob.glob(os.path.join(glob.escape(path), "**", "*"), recursive=True)
+            found.extend(sorted(p for p in below if p.lower().endswith(".sdl") and os.path.isfile(p)))
+        elif path != "-" and glob.has_magic(path) and not os.path.exists(path):
+            matches = sorted(glob.glob(path, recursive=True))
+            if not matches:
+                _usage(f"no file matches {path}")
+            found.extend(matches)
+        else:
+            found.append(path)
+    return list(dict.fromkeys(found))
+
+
+def _on_disk(paths: Sequence[str]) -> Locate:
+    """``#include`` targets beside the including file, as the C preprocessor finds them."""
+    given = {os.path.abspath(p): p for p in paths if p != "-"}
+
+    def locate(including: str, target: str) -> tuple[str | None, str | None]:
+        folder = os.path.dirname(including) if including != "-" else os.curdir
+        candidate = os.path.abspath(os.path.join(folder, target))
+        if candidate in given:
+            return given[candidate], None
+        return (candidate, None) if os.path.isfile(candidate) else (None, "missing")
+
+    return locate
+
+
+def _from_disk(path: str) -> bytes | None:
+    try:
+        with open(path, "rb") as handle:
+            return handle.read()
+    except OSError:
+        return None
+
+
+def _read_all(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Result], bool]:
+    """Read the files together (their ``#include`` lines resolve on disk); note unreadable ones."""
+    sources: list[Source] = []
+    unreadable = False
+    for path in _expand(paths):
         try:
             name, data = _load(path, args.stdin_name)
         except _Unreadable:
             unreadable = True
             continue
-        results.append(read(data, name, limits))
+        sources.append(Source(name, data))
+    results = read_batch(sources, _limits(args), locate=_on_disk([s.path for s in sources]), load=_from_disk, labels=False)
     return results, unreadable
 
 
 def _write(text: str) -> None:
-    sys.stdout.write(text if text.endswith("\n") else text + "\n")
+    """The document, ending with a line break; nothing at all for an empty one."""
+    sys.stdout.write(text if not text or text.endswith("\n") else text + "\n")
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -185,19 +232,21 @@ def _serve(args: argparse.Namespace) -> int:
 
     if args.workers < 1:
         _usage("--workers must be at least 1")
-    # Every worker writes its metrics here and /metrics adds them up; a fresh directory per
-    # start, so counters never carry over from an earlier run.
-    own = "PROMETHEUS_MULTIPROC_DIR" not in os.environ
-    if own:
-        os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="animsdl-metrics-")
+    # Every worker writes its metrics (and the webhook its delivery ids) in folders they share;
+    # fresh ones per start, so nothing carries over from an earlier run.
+    made = [
+        variable for variable in ("PROMETHEUS_MULTIPROC_DIR", "ANIMSDL_STATE_DIR") if variable not in os.environ
+    ]
+    for variable in made:
+        os.environ[variable] = tempfile.mkdtemp(prefix="animsdl-")
     try:
         uvicorn.run(
             "service.api.app:create_app", factory=True, host=args.host, port=args.port,
             workers=args.workers, log_config=uvicorn_log_config(), proxy_headers=False,
         )
     finally:
-        if own:
-            shutil.rmtree(os.environ.pop("PROMETHEUS_MULTIPROC_DIR"), ignore_errors=True)
+        for variable in made:
+            shutil.rmtree(os.environ.pop(variable), ignore_errors=True)
     return EXIT_OK
 
 

@@ -26,6 +26,7 @@ class Settings(BaseSettings):
     cors_origins: str = Field("", description="comma-separated origins allowed by CORS")
     public_url: str = Field("http://127.0.0.1:8000", description="base of rule links in SARIF")
     cache_entries: int = Field(256, ge=0, description="small files whose results are kept (0: none)")
+    state_dir: str | None = Field(None, description="folder the workers share for webhook delivery ids")
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
 
     @property

@@ -150,3 +150,55 @@ def test_eval_refuses_absurd_requests_with_status_2(capsys: pytest.CaptureFixtur
     except SystemExit as exit_info:
         status, err = int(exit_info.code or 0), capsys.readouterr().err
     assert status == 2 and err.startswith(("animsdl:", "usage:"))
+
+
+def _tree(root: Path) -> None:
+    (root / "lib").mkdir()
+    (root / "shots").mkdir()
+    (root / "lib" / "walk.sdl").write_text(
+        "DEFINITION\nparameter_curve walk ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( pv(1, 0, TAN_FLAT, (1, 0), TAN_FLAT, (1, 0)) ) );\n"
+    )
+    scene = '#include "../lib/walk.sdl"\nDEFINITION\nHIERARCHY\n{ type "Dag Node" (); channel "X Translate" ( walk ); }\n'
+    (root / "shots" / "a.sdl").write_text(scene)
+    (root / "shots" / "B.SDL").write_text(scene.replace("walk.sdl", "missing.sdl"))
+    (root / "notes.txt").write_text("not SDL")
+
+
+def test_validate_takes_folders_and_resolves_includes_on_disk(capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    _tree(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    status, out, _ = run(capsys, "validate", "--format", "json", ".")
+    files = {f["path"]: [d["code"] for d in f["diagnostics"]] for f in json.loads(out)["files"]}
+    assert list(files) == ["./lib/walk.sdl", "./shots/B.SDL", "./shots/a.sdl"]
+    assert files["./shots/a.sdl"] == []
+    assert files["./shots/B.SDL"] == ["SDL106", "SDL302"]
+    assert status == 1
+
+
+def test_validate_takes_glob_patterns(capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    _tree(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    status, out, _ = run(capsys, "validate", "--format", "json", "shots/*.sdl")
+    (file,) = json.loads(out)["files"]
+    # The included file is read from disk without being reported itself.
+    assert (file["path"], file["valid"], status) == ("shots/a.sdl", True, 0)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["validate", "nothing/**/*.sdl"])
+    assert exit_info.value.code == 2 and "no file matches" in capsys.readouterr().err
+
+
+def test_eval_resolves_includes_beside_the_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    _tree(tmp_path)
+    status, out, _ = run(capsys, "eval", str(tmp_path / "shots" / "a.sdl"), "--times", "1,5")
+    assert status == 0 and json.loads(out)["channels"][0]["values"] == [0.0, 0.0]
+
+
+def test_pre_commit_hook_definition_runs_the_command() -> None:
+    import yaml  # type: ignore[import-untyped]
+
+    (hook,) = yaml.safe_load((Path(__file__).resolve().parent.parent / ".pre-commit-hooks.yaml").read_text())
+    assert hook["id"] == "animsdl" and hook["language"] == "python"
+    assert hook["entry"].split()[:2] == ["animsdl", "validate"]
+    command = Path(sys.executable).with_name("animsdl")
+    completed = subprocess.run([str(command), *hook["entry"].split()[1:], CYLINDER, IK_MANUAL], capture_output=True, text=True, check=False)
+    assert completed.returncode == 1 and f"{IK_MANUAL}:27:61" in completed.stdout

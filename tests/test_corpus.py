@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from service.sdl.batch import Source, read_batch
 from service.sdl.catalogue import RULES
 from service.sdl.reading import Limits, Result, read
 
@@ -20,6 +21,10 @@ from .conftest import FIXTURES
 
 VALID = sorted((FIXTURES / "valid").glob("*.sdl"))
 INVALID = sorted((FIXTURES / "invalid").glob("*.sdl"))
+#: Folders of files read together (``#include`` between them); ``batch.expected`` has one
+#: ``path line:column CODE severity`` per diagnostic, ``labels.json`` optionally maps the path a
+#: file is sent under to its name in the folder.
+BATCHES = sorted(p for folder in ("valid", "invalid") for p in (FIXTURES / folder).iterdir() if p.is_dir())
 
 
 def _read(path: Path) -> Result:
@@ -50,8 +55,32 @@ def test_valid_fixture_has_no_error(path: Path) -> None:
     assert _read(path).valid
 
 
+def _read_batch(folder: Path) -> list[Result]:
+    labels_file = folder / "labels.json"
+    if labels_file.exists():
+        labels = json.loads(labels_file.read_text())
+    else:
+        labels = {p.relative_to(folder).as_posix(): p.relative_to(folder).as_posix() for p in sorted(folder.rglob("*.sdl"))}
+    return read_batch([Source(label, (folder / name).read_bytes()) for label, name in labels.items()])
+
+
+def _batch_lines(folder: Path) -> list[str]:
+    lines = []
+    for result in _read_batch(folder):
+        lines.extend(f"{result.path} {line}" for line in _actual(result))
+    return lines
+
+
+@pytest.mark.parametrize("folder", BATCHES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_batch_fixture_reports_exactly_its_expected_diagnostics(folder: Path) -> None:
+    assert _batch_lines(folder) == (folder / "batch.expected").read_text().splitlines()
+    if folder.parent.name == "valid":
+        assert all(r.valid for r in _read_batch(folder))
+
+
 def test_every_catalogue_code_has_an_invalid_fixture() -> None:
     covered = {line.split()[1] for path in INVALID for line in _expected(path)}
+    covered |= {line.split()[2] for folder in BATCHES for line in (folder / "batch.expected").read_text().splitlines()}
     assert set(RULES) - covered == set()
 
 

@@ -15,8 +15,10 @@ from ..settings import Settings, get_settings
 from . import problems
 from .context import RequestContext
 from .pages import build_pages
+from .params import Offload
 from .problems import Problem
 from .routes import build_router
+from .webhook import build_webhook
 
 __all__ = ["VERSION", "create_app"]
 
@@ -55,7 +57,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.ready = False
     problems.install(app)
-    app.include_router(build_router(settings))
+    off_loop = Offload(settings.cpu_threads)
+    app.include_router(build_router(settings, off_loop))
+    app.include_router(build_webhook(settings, off_loop))
     app.include_router(build_pages())
     app.add_middleware(RequestContext)
     origins = [o.strip() for o in settings.cors_origins.split(",") if o.strip()]

@@ -28,6 +28,7 @@ TYPES: dict[str, tuple[int, str, str]] = {
     "bad-signature": (401, "Bad or missing signature", "The webhook body must carry a valid HMAC-SHA256 signature of the shared secret."),
     "not-found": (404, "Not found", "There is nothing at this address."),
     "method-not-allowed": (405, "Method not allowed", "This address does not take that method."),
+    "replayed-delivery": (409, "Replayed delivery", "A webhook delivery id is accepted once within its five-minute window."),
     "body-too-large": (413, "Body too large", "The request body is over the configured limit (ANIMSDL_MAX_BODY_BYTES)."),
     "unsupported-media-type": (415, "Unsupported media type", "Send SDL as text/plain, application/octet-stream or multipart/form-data."),
     "unprocessable": (422, "Unprocessable request", "The request was read but its options cannot be carried out."),

@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from enum import StrEnum
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any
 
-import anyio.to_thread
-from anyio import CapacityLimiter
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import Response, StreamingResponse
 
 from .. import documents
 from ..render import MEDIA_TYPES, REPORT_FORMATS, RenderContext
 from ..render.samples import samples_csv, samples_json
+from ..sdl.batch import Source, read_batch
 from ..sdl.catalogue import RULES, Rule
 from ..sdl.reading import Result
 from ..sdl.sampling import SampleRequest, SampleRun, SamplingError, prepare
@@ -21,20 +20,10 @@ from ..settings import Settings
 from . import metrics
 from .cache import ReadCache
 from .inputs import Upload, read_uploads
+from .params import JSON_REPORT, FailOn, Offload, ReportFormat
 from .problems import ProblemError, problem_responses
 
-__all__ = ["ReportFormat", "build_router"]
-
-T = TypeVar("T")
-
-ReportFormat = StrEnum("ReportFormat", {name: name for name in REPORT_FORMATS})  # type: ignore[misc]
-_JSON_REPORT = ReportFormat("json")
-
-
-class FailOn(StrEnum):
-    error = "error"
-    warning = "warning"
-
+__all__ = ["build_router", "find_rule"]
 
 class SampleFormat(StrEnum):
     json = "json"
@@ -131,17 +120,18 @@ def _times(text: str | None) -> tuple[float, ...] | None:
         raise ProblemError("unprocessable", f"times must be comma-separated numbers, not {text!r}") from error
 
 
-def build_router(settings: Settings) -> APIRouter:
+def build_router(settings: Settings, off_loop: Offload) -> APIRouter:
     router = APIRouter()
     limits = settings.limits
     cache = ReadCache(settings.cache_entries)
-    # CPU-bound work runs off the event loop, but in few threads: many threads fighting over the
-    # GIL make every request (and /healthz) wait on each other's time slices.
-    cpu = CapacityLimiter(settings.cpu_threads)
     render_context = RenderContext(settings.public_url.rstrip("/"))
 
-    async def off_loop(function: Callable[[], T]) -> T:
-        return await anyio.to_thread.run_sync(function, limiter=cpu)
+    def _read_uploads(uploads: list[Upload]) -> list[Result]:
+        """One file alone comes from the cache; several are read together (their #include lines
+        resolve against one another)."""
+        if len(uploads) == 1:
+            return [cache.read(uploads[0].data, uploads[0].name, limits)]
+        return read_batch([Source(u.name, u.data) for u in uploads], limits)
 
     async def uploads_of(request: Request) -> list[Upload]:
         return await read_uploads(request, settings.max_body_bytes, settings.max_files, "input.sdl")
@@ -172,11 +162,11 @@ def build_router(settings: Settings) -> APIRouter:
     async def validate(
         request: Request,
         filename: Filename = None,
-        format: Annotated[ReportFormat, Query(description="the report's format")] = _JSON_REPORT,
+        format: Annotated[ReportFormat, Query(description="the report's format")] = JSON_REPORT,
         fail_on: Annotated[FailOn | None, Query(description="answer 422 when anything is at or above this level")] = None,
     ) -> Response:
         uploads = await uploads_of(request)
-        results = await off_loop(lambda: [cache.read(u.data, u.name, limits) for u in uploads])
+        results = await off_loop(lambda: _read_uploads(uploads))
         _count(results)
         report = documents.validation_report(results)
         body = await off_loop(lambda: REPORT_FORMATS[format.value](report, render_context))

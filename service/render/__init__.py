@@ -12,6 +12,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..documents import ValidationReport, to_json
+from .github import render_github
+from .junit import render_junit
+from .sarif import render_sarif
 from .text import render_text
 
 __all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "RenderContext", "ReportRenderer"]
@@ -37,10 +40,16 @@ def _render_text(report: ValidationReport, context: RenderContext) -> str:
 REPORT_FORMATS: dict[str, ReportRenderer] = {
     "text": _render_text,
     "json": _render_json,
+    "sarif": render_sarif,
+    "junit": render_junit,
+    "github": render_github,
 }
 
 #: The media type each format is served with over HTTP.
 MEDIA_TYPES: dict[str, str] = {
     "text": "text/plain; charset=utf-8",
     "json": "application/json",
+    "sarif": "application/sarif+json",
+    "junit": "application/xml",
+    "github": "text/plain; charset=utf-8",
 }

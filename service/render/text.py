@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
-from ..documents import ValidationReport
+from ..documents import DiagnosticModel, ValidationReport
 
-__all__ = ["render_text"]
+__all__ = ["diagnostic_line", "render_text"]
+
+
+def diagnostic_line(path: str, d: DiagnosticModel) -> str:
+    """``path:line:column: severity: message (hint) [CODE]``."""
+    start = d.range.start
+    hint = f" ({d.hint})" if d.hint else ""
+    return f"{path}:{start.line}:{start.column}: {d.severity}: {d.message}{hint} [{d.code}]"
 
 
 def render_text(report: ValidationReport) -> str:
-    lines: list[str] = []
-    for file in report.files:
-        for d in file.diagnostics:
-            start = d.range.start
-            hint = f" ({d.hint})" if d.hint else ""
-            lines.append(f"{file.path}:{start.line}:{start.column}: {d.severity}: {d.message}{hint} [{d.code}]")
+    lines = [diagnostic_line(file.path, d) for file in report.files for d in file.diagnostics]
     invalid = sum(not f.valid for f in report.files)
     totals = [sum(getattr(f.summary, kind) for f in report.files) for kind in ("errors", "warnings", "infos")]
     checked = len(report.files)

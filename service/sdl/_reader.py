@@ -346,7 +346,7 @@ class Reader:
     def _scalar_value(self, token: Token) -> float | None:
         name = str(token.value)
         self.doc.mentioned.add(name)
-        declaration = self.doc.declarations.get(name)
+        declaration = self.doc.find(name)
         if declaration is None:
             self.undefined.append((name, Span(token.start, token.end)))
             self.sink.note(["SDL302"])

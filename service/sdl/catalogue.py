@@ -128,12 +128,26 @@ _ALL = [
             "with this one",
             "syntax": "#include needs a file name in double quotes",
             "unsafe": "#include \"{target}\" is not followed: {reason}",
-            "cycle": "#include \"{target}\" forms a cycle: {chain}",
         },
         "An #include is resolved only against the other files of the same request or batch "
         "(or, on the command line, the file beside the including one), never against a server's "
         "file system. Declarations it would bring in are missing, so names may be undefined.",
         "Submit the included file together with this one, under the path the #include names.",
+    ),
+    _rule(
+        "SDL107", E, "#include cycle",
+        "#include \"{target}\" closes a cycle: {chain}",
+        "Files that include each other, directly or through others, have no order in which their "
+        "declarations can be read; the #include that closes the cycle is not followed.",
+        "Move the shared declarations into a file that includes none of the others.",
+    ),
+    _rule(
+        "SDL108", W, "file path is absolute or leaves the batch",
+        "the path '{path}' {reason}; it is only a label here",
+        "In a batch (a request with several files, the CI webhook) a file's path names it in reports "
+        "and lets #include lines find it; it is never opened on any file system, so an absolute "
+        "path or one climbing out with '..' cannot mean what it says.",
+        "Send paths relative to the repository root.",
     ),
     _rule(
         "SDL201", E, "expected token missing",

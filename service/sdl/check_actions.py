@@ -205,7 +205,7 @@ def _check_motion_curve(path: MotionCurve, doc: Document, sink: DiagnosticSink) 
         return
     span = path.curve_span
     where = f"action:{path.name}"
-    target = doc.declarations.get(path.curve)
+    target = doc.find(path.curve)
     if target is None:
         curves = [n for n, d in doc.declarations.items() if isinstance(d, Curve)]
         sink.add("SDL302", span.start, span.end, name=path.curve, hint=did_you_mean(path.curve, curves), where=where)

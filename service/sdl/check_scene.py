@@ -121,7 +121,7 @@ class _Scene:
     def action(self, channel: Channel, where: str) -> None:
         errors = channel.errors
         for index, ref in enumerate(channel.action.chain()):
-            declaration = self.doc.declarations.get(ref.name)
+            declaration = self.doc.find(ref.name)
             span = ref.span
             if declaration is None:
                 suggestion = closest(ref.name, self._action_names())
@@ -188,7 +188,8 @@ class _Scene:
 
     def _action_names(self) -> list[str]:
         if self._actions is None:
-            self._actions = [n for n, d in self.doc.declarations.items() if isinstance(d, _ACTIONS)]
+            everything = {**self.doc.included, **self.doc.declarations}
+            self._actions = [n for n, d in everything.items() if isinstance(d, _ACTIONS)]
         return self._actions
 
 
@@ -203,10 +204,10 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
     handles = [(h.id, c) for h in doc.ik for c in h.channels]
     for where, channel in handles + [(n.id, c) for n in doc.nodes() for c in n.channels]:
         chain = channel.action.chain()
-        base = doc.declarations.get(chain[0].name)
+        base = doc.find(chain[0].name)
         first = 2 if isinstance(base, MotionCurve) else 1
         for ref in chain[first:]:
-            warp = doc.declarations.get(ref.name)
+            warp = doc.find(ref.name)
             if not isinstance(warp, ParameterCurve) or warp.errors:
                 continue
             interval = backwards_interval(warp, low, high)

@@ -85,12 +85,12 @@ class Evaluator:
     def _compile(self, name: str) -> _Compiled:
         found = self._compiled.get(name)
         if found is None:
-            declaration = self.doc.declarations[name]
+            declaration = self.doc.find(name)
             if isinstance(declaration, ParameterCurve):
                 found = CurveEvaluator(declaration)
             elif isinstance(declaration, MotionCurve):
                 assert declaration.curve is not None
-                curve = self.doc.declarations[declaration.curve]
+                curve = self.doc.find(declaration.curve)
                 assert isinstance(curve, Curve) and curve.degree is not None
                 found = _path(
                     curve.degree, curve.knots.tobytes(), curve.cvs.tobytes(), declaration.pre, declaration.post

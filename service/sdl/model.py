@@ -285,6 +285,13 @@ class Document:
     sections: list[tuple[str, int]] = field(default_factory=list)
     #: Names a broken channel statement mentioned: they count as used (no SDL420 cascade).
     mentioned: set[str] = field(default_factory=set)
+    #: Declarations brought in by resolved ``#include`` lines (declared in other files).
+    included: dict[str, Declaration] = field(default_factory=dict)
+
+    def find(self, name: str) -> Declaration | None:
+        """A declaration of this file or of a file it includes."""
+        found = self.declarations.get(name)
+        return found if found is not None else self.included.get(name)
 
     def has_section(self, title: str) -> bool:
         return any(name == title for name, _ in self.sections)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 from ._blocks import read_hierarchy, read_ik
 from ._lists import CVS, KNOTS, VERTICES, read_list
@@ -43,10 +43,20 @@ _KEYWORDS = ("curve", "motion_curve", "parameter_curve", "pc", "scalar", "triple
 
 
 def parse(
-    text: str, sink: DiagnosticSink, *, max_depth: int = DEFAULT_MAX_DEPTH, fast_paths: bool = True
+    text: str,
+    sink: DiagnosticSink,
+    *,
+    max_depth: int = DEFAULT_MAX_DEPTH,
+    fast_paths: bool = True,
+    included: Mapping[str, Declaration] | None = None,
 ) -> Document:
-    """Read ``text``; every problem found goes to ``sink``."""
+    """Read ``text``; every problem found goes to ``sink``.
+
+    ``included`` are the declarations of the files its ``#include`` lines bring in (resolved
+    by the caller, see ``batch``): visible to every name of this file.
+    """
     r = Reader(text, sink, max_depth, fast_paths)
+    r.doc.included = dict(included or {})
     lex = r.lex
     section: str | None = None
     while True:
@@ -75,8 +85,6 @@ def parse(
             sink.add("SDL105", directive.start, directive.end, name=directive.name or "#")
         elif directive.target is None:
             sink.add("SDL106", directive.start, directive.end, variant="syntax")
-        else:
-            sink.add("SDL106", directive.start, directive.end, target=directive.target)
     return r.doc
 
 
@@ -165,6 +173,9 @@ def _starts_declaration(token: Token) -> bool:
 def _declare(r: Reader, declaration: Declaration) -> None:
     """Enter a name in the one namespace; a second declaration is reported and ignored."""
     assert declaration.name is not None
+    if declaration.name in r.doc.included:
+        r.report("SDL301", declaration.name_span.start, declaration.name_span.end, name=declaration.name)
+        return
     first = r.doc.declarations.get(declaration.name)
     if first is not None:
         r.report(
@@ -559,7 +570,7 @@ def _report_undefined(r: Reader) -> None:
 
 
 def _scalar_names(doc: Document) -> list[str]:
-    return [n for n, d in doc.declarations.items() if isinstance(d, Scalar)]
+    return [n for n, d in {**doc.included, **doc.declarations}.items() if isinstance(d, Scalar)]
 
 
 def _num(value: float) -> str:

@@ -7,6 +7,7 @@ full, however broken it is.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from .check_actions import check_actions
@@ -14,7 +15,7 @@ from .check_scene import check_scene
 from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
 from .lexer import EOF, scan
 from .locate import Locator
-from .model import Document
+from .model import Declaration, Document
 from .parser import DEFAULT_MAX_DEPTH, parse
 
 __all__ = ["Limits", "Result", "decode", "read"]
@@ -27,6 +28,20 @@ class Limits:
     #: Read plainly written lists and curve heads with regular expressions. Off, everything goes
     #: through the precise parser: the results are the same, which the tests check.
     fast_paths: bool = True
+
+
+#: The limits a read uses unless told otherwise.
+DEFAULT_LIMITS = Limits()
+
+
+@dataclass(frozen=True, slots=True)
+class Include:
+    """What one ``#include`` target resolved to: the declarations it brings, or why none."""
+
+    declarations: Mapping[str, Declaration] | None = None
+    #: ``"missing"``, ``"unsafe"`` or ``"cycle"`` when nothing is brought in.
+    problem: str | None = None
+    detail: str = ""
 
 
 @dataclass(slots=True, eq=False)
@@ -64,8 +79,14 @@ def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
     return text, True
 
 
-def read(data: bytes | str, path: str = "-", limits: Limits = Limits()) -> Result:
-    """Decode, parse and check one file."""
+def read(
+    data: bytes | str, path: str = "-", limits: Limits = DEFAULT_LIMITS, includes: Mapping[str, Include] | None = None
+) -> Result:
+    """Decode, parse and check one file.
+
+    ``includes`` tells what each ``#include`` target resolved to (``batch`` works it out for a
+    set of files); a target it does not name is reported unresolved (SDL106).
+    """
     sink = DiagnosticSink(limit=limits.max_diagnostics)
     if isinstance(data, bytes):
         text, ok = decode(data, sink)
@@ -80,7 +101,27 @@ def read(data: bytes | str, path: str = "-", limits: Limits = Limits()) -> Resul
     if first.kind == EOF and first.problem is None:
         sink.add("SDL002", 0, len(text), variant="comments")
         return Result(path, text, None, sink.finish(len(text)))
-    document = parse(text, sink, max_depth=limits.max_depth, fast_paths=limits.fast_paths)
+    includes = includes or {}
+    included: dict[str, Declaration] = {}
+    for outcome in includes.values():
+        for name, declaration in (outcome.declarations or {}).items():
+            included.setdefault(name, declaration)
+    document = parse(text, sink, max_depth=limits.max_depth, fast_paths=limits.fast_paths, included=included)
+    _report_includes(document, sink, includes)
     check_actions(document, sink, Locator(text))
     check_scene(document, sink)
     return Result(path, text, document, sink.finish(len(text)))
+
+
+def _report_includes(document: Document, sink: DiagnosticSink, includes: Mapping[str, Include]) -> None:
+    for directive in document.directives:
+        if directive.name != "include" or directive.target is None:
+            continue
+        outcome = includes.get(directive.target)
+        span = (directive.start, directive.end)
+        if outcome is None or outcome.problem == "missing":
+            sink.add("SDL106", *span, target=directive.target)
+        elif outcome.problem == "unsafe":
+            sink.add("SDL106", *span, variant="unsafe", target=directive.target, reason=outcome.detail)
+        elif outcome.problem == "cycle":
+            sink.add("SDL107", *span, target=directive.target, chain=outcome.detail)

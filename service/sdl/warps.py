@@ -19,7 +19,8 @@ def used_parameter_curves(doc: Document) -> list[ParameterCurve]:
     names: set[str] = set()
     for channel in [c for h in doc.ik for c in h.channels] + [c for n in doc.nodes() for c in n.channels]:
         names.update(ref.name for ref in channel.action.chain())
-    return [d for n, d in doc.declarations.items() if n in names and isinstance(d, ParameterCurve)]
+    everything = {**doc.included, **doc.declarations}
+    return [d for n, d in everything.items() if n in names and isinstance(d, ParameterCurve)]
 
 
 def default_range(doc: Document) -> tuple[float, float]:

@@ -1,0 +1,48 @@
+"""GitHub Actions workflow commands: each diagnostic becomes an annotation on the pull request.
+
+Contract: one ``::error``/``::warning``/``::notice`` line per diagnostic (by its own severity,
+info → notice), carrying the file, the range and the code as title; the hint follows the message
+in parentheses. Values are escaped the way GitHub's toolkit escapes them (``%``, CR and LF in the
+message; additionally ``:`` and ``,`` in properties), so nothing in a path or message can end the
+command early or inject another. The path is written as the report has it: the runner itself
+turns an absolute path inside the workspace into a repository path. A clean report is empty.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ..documents import DiagnosticModel, ValidationReport
+
+if TYPE_CHECKING:
+    from . import RenderContext
+
+__all__ = ["render_github"]
+
+_COMMANDS = {"error": "error", "warning": "warning", "info": "notice"}
+_DATA_ESCAPES = {"%": "%25", "\r": "%0D", "\n": "%0A"}
+_PROPERTY_ESCAPES = {**_DATA_ESCAPES, ":": "%3A", ",": "%2C"}
+
+
+def _escape(text: str, escapes: dict[str, str]) -> str:
+    return "".join(escapes.get(char, char) for char in text)
+
+
+def _command(path: str, d: DiagnosticModel) -> str:
+    start, end = d.range.start, d.range.end
+    properties = {
+        "file": path,
+        "line": str(start.line),
+        "col": str(start.column),
+        "endLine": str(end.line),
+        "endColumn": str(end.column),
+        "title": d.code,
+    }
+    listed = ",".join(f"{name}={_escape(value, _PROPERTY_ESCAPES)}" for name, value in properties.items())
+    message = f"{d.message} ({d.hint})" if d.hint else d.message
+    return f"::{_COMMANDS[d.severity]} {listed}::{_escape(message, _DATA_ESCAPES)}\n"
+
+
+def render_github(report: ValidationReport, context: RenderContext) -> str:
+    """The report as workflow commands, one line each; the empty string when there is nothing."""
+    return "".join(_command(file.path, d) for file in report.files for d in file.diagnostics)

@@ -1,0 +1,159 @@
+"""Several files read together, their ``#include`` lines resolved against one another.
+
+Every file is first read on its own, which finds its ``#include`` lines exactly (not inside
+comments or strings). The include graph is then walked without recursion: a target that does
+not resolve is SDL106, an ``#include`` closing a cycle is SDL107, and each file that includes
+others is read again, after them, with their declarations (and those they include) visible.
+Where targets are looked for is the caller's choice (``Locate``): among the batch's own paths
+(the API and the CI webhook, where paths are labels only) or on disk beside the including file
+(the command line).
+"""
+
+from __future__ import annotations
+
+import posixpath
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from .catalogue import RULES
+from .diagnostics import Diagnostic
+from .model import Declaration
+from .reading import DEFAULT_LIMITS, Include, Limits, Result, read
+
+__all__ = ["Locate", "Source", "label_problem", "locate_in_batch", "read_batch"]
+
+
+@dataclass(frozen=True, slots=True)
+class Source:
+    path: str
+    data: bytes
+
+
+#: ``(including path, target) -> (path of the target, problem)``: exactly one is not None;
+#: the problem is ``"missing"`` or ``"unsafe: <reason>"``.
+Locate = Callable[[str, str], tuple[str | None, str | None]]
+#: Reads a located path that is not in the batch (on disk), or None.
+Load = Callable[[str], bytes | None]
+
+
+def label_problem(path: str) -> str | None:
+    """Why a path cannot be a relative label inside the batch (SDL108), or None."""
+    if path.startswith(("/", "\\")) or (len(path) > 1 and path[1] == ":"):
+        return "is absolute"
+    if ".." in path.replace("\\", "/").split("/"):
+        return "climbs out with '..'"
+    return None
+
+
+def locate_in_batch(paths: Sequence[str]) -> Locate:
+    """Targets relative to the including file's folder, then to the batch's root; never outside."""
+    known = {posixpath.normpath(p.replace("\\", "/")): p for p in paths}
+
+    def locate(including: str, target: str) -> tuple[str | None, str | None]:
+        target = target.replace("\\", "/")
+        if label_problem(target) == "is absolute":
+            return None, "unsafe: an absolute path is never opened"
+        # An including path is a label too: an absolute one is taken from the batch's root.
+        folder = posixpath.dirname(posixpath.normpath(including.replace("\\", "/").lstrip("/")))
+        for base in (folder, ""):
+            candidate = posixpath.normpath(posixpath.join(base, target))
+            if candidate.startswith("../") or candidate == "..":
+                continue
+            if candidate in known:
+                return known[candidate], None
+        if posixpath.normpath(posixpath.join(folder, target)).startswith(".."):
+            return None, "unsafe: it climbs out of the batch with '..'"
+        return None, "missing"
+
+    return locate
+
+
+def read_batch(
+    sources: Sequence[Source],
+    limits: Limits = DEFAULT_LIMITS,
+    *,
+    locate: Locate | None = None,
+    load: Load | None = None,
+    labels: bool = True,
+) -> list[Result]:
+    """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones)."""
+    locate = locate or locate_in_batch([s.path for s in sources])
+    data = {s.path: s.data for s in sources}
+    first = {path: read(content, path, limits) for path, content in data.items()}
+    edges: dict[str, dict[str, tuple[str | None, str | None]]] = {}
+    pending = list(first)
+    while pending:
+        path = pending.pop()
+        result = first[path]
+        targets = [d.target for d in (result.document.directives if result.document else []) if d.target]
+        edges[path] = {}
+        for target in targets:
+            found, problem = locate(path, target)
+            if found is not None and found not in data:
+                content = load(found) if load is not None else None
+                if content is None:
+                    found, problem = None, "missing"
+                else:
+                    data[found] = content
+                    first[found] = read(content, found, limits)
+                    pending.append(found)
+            edges[path][target] = (found, problem)
+    final = _resolve(first, edges, data, limits)
+    results = [final[s.path] for s in sources]
+    if labels:
+        results = [_with_label_warning(r) for r in results]
+    return results
+
+
+def _resolve(
+    first: dict[str, Result],
+    edges: dict[str, dict[str, tuple[str | None, str | None]]],
+    data: dict[str, bytes],
+    limits: Limits,
+) -> dict[str, Result]:
+    """Re-read files with includes after what they include (an iterative depth-first walk)."""
+    final: dict[str, Result] = {}
+    exported: dict[str, dict[str, Declaration]] = {}
+    on_walk: list[str] = []  # the current path from a root, for cycles
+    for root in first:
+        if root in final:
+            continue
+        stack = [root]
+        while stack:
+            path = stack[-1]
+            if path not in on_walk:
+                on_walk.append(path)
+            unvisited = [
+                found for found, _ in edges.get(path, {}).values()
+                if found is not None and found not in final and found not in on_walk
+            ]
+            if unvisited:
+                stack.append(unvisited[0])
+                continue
+            stack.pop()
+            on_walk.remove(path)
+            includes: dict[str, Include] = {}
+            for target, (found, problem) in edges.get(path, {}).items():
+                if found is None:
+                    kind, _, detail = (problem or "missing").partition(": ")
+                    includes[target] = Include(problem=kind, detail=detail)
+                elif found in final:
+                    includes[target] = Include(declarations=exported[found])
+                else:
+                    cycle = [*on_walk[on_walk.index(found):], path] if found in on_walk else [path]
+                    includes[target] = Include(problem="cycle", detail=" -> ".join([*cycle, found]))
+            result = read(data[path], path, limits, includes) if includes else first[path]
+            final[path] = result
+            doc = result.document
+            exported[path] = {**doc.included, **doc.declarations} if doc else {}
+    return final
+
+
+def _with_label_warning(result: Result) -> Result:
+    reason = label_problem(result.path)
+    if reason is None:
+        return result
+    rule = RULES["SDL108"]
+    warning = Diagnostic("SDL108", rule.severity, rule.message(path=result.path, reason=reason), 0, 0)
+    return Result(result.path, result.text, result.document, [warning, *result.diagnostics])
+
