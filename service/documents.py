@@ -37,6 +37,7 @@ from .sdl.model import (
     Triple,
 )
 from .sdl.reading import Result
+from .sdl.warps import default_range
 
 __all__ = [
     "ActionSamples",
@@ -230,6 +231,9 @@ class DocumentModel(_Model):
     ik: list[IKModel] = []
     hierarchy: list[NodeModel] = []
     skipped: list[SkippedModel] = []
+    default_range: list[float] | None = Field(
+        None, description="[start, end] that samples span when no times are asked (service §1 Samples)"
+    )
 
 
 class ChannelSamples(_Model):
@@ -475,6 +479,7 @@ def document_model(result: Result) -> DocumentModel:
     base.triples = triples
     base.ik = [_ik(h) for h in doc.ik]
     base.hierarchy = _hierarchy(doc)
+    base.default_range = list(default_range(doc))
     base.skipped = [
         SkippedModel(keyword=s.keyword, name=s.name, text=s.text, range=_range(source, s.span.start, s.span.end))
         for s in doc.skipped

@@ -10,11 +10,12 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.utils import get_openapi
+from fastapi.staticfiles import StaticFiles
 
 from ..settings import Settings, get_settings
 from . import problems
 from .context import RequestContext
-from .pages import build_pages
+from .pages import STATIC, build_pages
 from .params import Offload
 from .problems import Problem
 from .routes import build_router
@@ -47,6 +48,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     app = FastAPI(
         title="animsdl", version=VERSION, description=DESCRIPTION, lifespan=lifespan,
+        docs_url=None, redoc_url=None,
         openapi_tags=[
             {"name": "check", "description": "Validate files and read their document model."},
             {"name": "evaluate", "description": "Sample channels over time."},
@@ -61,6 +63,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(build_router(settings, off_loop))
     app.include_router(build_webhook(settings, off_loop))
     app.include_router(build_pages())
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
     app.add_middleware(RequestContext)
     origins = [o.strip() for o in settings.cors_origins.split(",") if o.strip()]
     if origins:

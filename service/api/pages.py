@@ -1,16 +1,22 @@
-"""Small HTML pages: one per diagnostic (the ``helpUri`` of SARIF rules), one per problem type."""
+"""HTML: the browser page at ``/`` (its assets under ``/static``), a page per diagnostic (the
+``helpUri`` of SARIF rules) and one per problem type."""
 
 from __future__ import annotations
 
 from html import escape
+from pathlib import Path
 
 from fastapi import APIRouter
-from fastapi.responses import HTMLResponse
+from fastapi.openapi.docs import get_swagger_ui_html
+from fastapi.responses import FileResponse, HTMLResponse
 
 from .problems import TYPES, ProblemError
 from .routes import find_rule
 
-__all__ = ["build_pages"]
+__all__ = ["STATIC", "build_pages"]
+
+#: The page's files, inside the package: nothing is fetched from anywhere else.
+STATIC = Path(__file__).with_name("static")
 
 _STYLE = """
 body { font: 16px/1.5 system-ui, sans-serif; max-width: 46rem; margin: 2rem auto; padding: 0 1rem; color: #1d1d1f; }
@@ -31,6 +37,21 @@ def _page(title: str, body: str) -> HTMLResponse:
 
 def build_pages() -> APIRouter:
     router = APIRouter(include_in_schema=False)
+
+    @router.get("/", response_class=FileResponse)
+    def page() -> FileResponse:
+        return FileResponse(STATIC / "index.html", media_type="text/html")
+
+    @router.get("/docs", response_class=HTMLResponse)
+    def docs() -> HTMLResponse:
+        """Swagger UI from the package's own copy (FastAPI's default loads it from a CDN)."""
+        return get_swagger_ui_html(
+            openapi_url="/openapi.json", title="animsdl API",
+            swagger_js_url="/static/vendor/swagger-ui/swagger-ui-bundle.js",
+            swagger_css_url="/static/vendor/swagger-ui/swagger-ui.css",
+            swagger_favicon_url="/static/favicon.svg",
+            swagger_ui_parameters={"validatorUrl": None},
+        )
 
     @router.get("/rules/{code}", response_class=HTMLResponse)
     def rule_page(code: str) -> HTMLResponse:
