@@ -118,6 +118,19 @@ def test_pasted_text_is_checked(page: Page) -> None:
     expect(page.locator("article.file .verdict")).to_have_text("valid")
 
 
+def test_dropped_files_are_checked(page: Page) -> None:
+    text = json.dumps(IK_MANUAL.read_text())
+    page.evaluate(f"""() => {{
+        const transfer = new DataTransfer();
+        transfer.items.add(new File([{text}], "dropped.sdl", {{ type: "text/plain" }}));
+        const zone = document.getElementById("drop");
+        zone.dispatchEvent(new DragEvent("dragover", {{ dataTransfer: transfer, bubbles: true, cancelable: true }}));
+        zone.dispatchEvent(new DragEvent("drop", {{ dataTransfer: transfer, bubbles: true, cancelable: true }}));
+    }}""")
+    expect(page.locator("article.file h2")).to_contain_text("dropped.sdl")
+    expect(page.locator(".diagnostic.error")).to_have_count(2)
+
+
 def test_several_files_at_once(page: Page) -> None:
     page.set_input_files("#files", [str(CYLINDER), str(IK_MANUAL)])
     expect(page.locator("article.file")).to_have_count(2)
