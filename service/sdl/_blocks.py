@@ -93,7 +93,7 @@ def read_hierarchy(r: Reader) -> None:
                 node = stack.pop()
                 node.span = Span(node.span.start, token.end)
             else:
-                r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+                r.extra_brace(token)
         elif stack:
             _statement(r, stack[-1], stack[-1].id)
         else:
@@ -121,7 +121,7 @@ def _stray(r: Reader, token: Token, section: str) -> None:
         lex.advance()
         return
     if lex.is_punct("}"):
-        r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+        r.extra_brace(token)
         lex.advance()
         return
     if token.kind == BAD:

@@ -228,6 +228,10 @@ class Reader:
             lex.advance()
             lex.depth = max(lex.depth, list_depth)
 
+    def extra_brace(self, token: Token) -> None:
+        """Report a ``}`` that closes nothing (SDL202)."""
+        self.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+
     def skip_block(self) -> None:
         """Skip a brace block and all inside it (counting only; the reason is reported)."""
         lex = self.lex

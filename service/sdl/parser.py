@@ -123,7 +123,7 @@ def _skip_section(r: Reader) -> None:
                 r.report("SDL208", token.start, token.end, limit=r.max_depth)
         elif lex.is_punct("}"):
             if depth == 0:
-                r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+                r.extra_brace(token)
             else:
                 if depth <= r.max_depth:
                     opened.pop()
@@ -151,7 +151,7 @@ def _read_definition(r: Reader) -> None:
             r.skip_block()
             continue
         if lex.is_punct("}"):
-            r.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+            r.extra_brace(token)
             lex.advance()
             continue
         base = lex.depth
