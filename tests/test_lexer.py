@@ -121,7 +121,6 @@ def test_positions_with_every_line_ending(newline: str) -> None:
     offset = src.index("line")
     assert (source.position(offset).line, source.position(offset).column) == (2, 8)
     assert source.position(src.index("third")).line == 3
-    assert source.line_text(2) == "second line"
 
 
 def test_columns_count_code_points() -> None:

@@ -5,7 +5,7 @@ Contract: one ``<testsuite name="animsdl">`` inside ``<testsuites>``; each check
 so a file passes exactly when it is valid. Warnings and infos do not fail a test case: they are
 listed in its ``<system-out>``. ``tests`` counts files and ``failures`` counts failure elements, on
 both the suites and the suite. ElementTree does the escaping; characters XML 1.0 cannot hold at
-all (control characters, lone surrogates) are written as ``U+XXXX`` so the document always parses.
+all (control characters, lone surrogates) are written as ``U+hhhh`` (hex) so the document always parses.
 """
 
 from __future__ import annotations

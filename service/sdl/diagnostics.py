@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import bisect
 import re
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -81,14 +81,6 @@ class SourceMap:
         line = bisect.bisect_right(self._starts, offset) - 1
         # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
         return Position(line + 1, offset - self._starts[line] + 1, offset)
-
-    def line_text(self, line: int) -> str:
-        """The text of a 1-based line, without its line break."""
-        self.position(0)
-        assert self._starts is not None
-        start = self._starts[line - 1]
-        end = self._starts[line] if line < len(self._starts) else len(self._text)
-        return self._text[start:end].rstrip("\r\n")
 
 
 @dataclass(slots=True)
@@ -185,10 +177,3 @@ class DiagnosticSink:
 
 def _order(d: Diagnostic) -> tuple[int, int, str]:
     return (d.start, d.end, d.code)
-
-
-def count_by_severity(diagnostics: Sequence[Diagnostic]) -> dict[Severity, int]:
-    counts = dict.fromkeys(Severity, 0)
-    for d in diagnostics:
-        counts[d.severity] += 1
-    return counts

@@ -107,7 +107,6 @@ class Curve:
     span: Span
     name_span: Span
     degree: int | None = None
-    degree_span: Span | None = None
     knots: FloatArray = field(default_factory=lambda: np.zeros(0))
     #: One row ``(x, y, z, w)`` per CV, Cartesian coordinates and weight.
     cvs: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))

@@ -231,7 +231,6 @@ def _read_curve(r: Reader) -> None:
             r.report("SDL310", start, end, degree=_num(value))
         else:
             curve.degree = int(value)
-        curve.degree_span = Span(start, end)
 
     def set_knots(numbers: FloatArray, words: IntArray) -> None:
         curve.knots = numbers[:, 0]
