@@ -7,7 +7,8 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PYTHONUNBUFFERED=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1 \
     WEB_CONCURRENCY=2 \
-    PROMETHEUS_MULTIPROC_DIR=/tmp/animsdl-metrics
+    PROMETHEUS_MULTIPROC_DIR=/tmp/animsdl-metrics \
+    ANIMSDL_STATE_DIR=/tmp/animsdl-state
 
 WORKDIR /app
 
@@ -23,8 +24,8 @@ COPY README.md ./
 COPY service ./service
 RUN pip install --no-cache-dir --no-deps . \
     && useradd --create-home --uid 10001 animsdl \
-    && mkdir -p /tmp/animsdl-metrics \
-    && chown animsdl /tmp/animsdl-metrics
+    && mkdir -p /tmp/animsdl-metrics /tmp/animsdl-state \
+    && chown animsdl /tmp/animsdl-metrics /tmp/animsdl-state
 
 USER 10001
 EXPOSE 8000
