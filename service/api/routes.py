@@ -166,10 +166,16 @@ def build_router(settings: Settings, off_loop: Offload) -> APIRouter:
         fail_on: Annotated[FailOn | None, Query(description="answer 422 when anything is at or above this level")] = None,
     ) -> Response:
         uploads = await uploads_of(request)
-        results = await off_loop(lambda: _read_uploads(uploads))
-        _count(results)
-        report = documents.validation_report(results)
-        body = await off_loop(lambda: REPORT_FORMATS[format.value](report, render_context))
+
+        def work() -> tuple[documents.ValidationReport, str]:
+            """Reading, the report and its rendering in one trip to the thread pool: each trip
+            costs a context switch that is a large part of a small file's whole answer."""
+            results = _read_uploads(uploads)
+            _count(results)
+            report = documents.validation_report(results)
+            return report, REPORT_FORMATS[format.value](report, render_context)
+
+        report, body = await off_loop(work)
         status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
         return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
 
