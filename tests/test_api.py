@@ -183,6 +183,14 @@ async def test_evaluate_sample_limit_names_the_numbers() -> None:
     assert str(problem["detail"]).startswith("100 times x 8 channels = 800 samples is over the limit of 100")
 
 
+async def test_evaluate_sample_limit_refuses_a_long_range_before_making_its_times() -> None:
+    """50 million times would be 400 MB made only to be refused: the limit is applied first."""
+    async with client_for(Settings(max_samples=100)) as client:
+        for query in ("start=0&end=50000000", "count=50000000", "times=" + ",".join(["1"] * 101)):
+            response = await client.post(f"/v1/evaluate?{query}", content=CYLINDER, headers=TEXT)
+            assert "more than 100" in str(assert_problem(response, 422, "unprocessable")["detail"])
+
+
 async def test_rules_catalogue(api: httpx.AsyncClient) -> None:
     rules = (await api.get("/v1/rules")).json()["rules"]
     assert [r["code"] for r in rules] == list(RULES) and rules[0]["code"] == "SDL001"

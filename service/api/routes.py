@@ -234,7 +234,7 @@ def build_router(settings: Settings, off_loop: Offload) -> APIRouter:
             result = cache.read(upload.data, upload.name, limits)
             _count([result])
             try:
-                return result, prepare(result, sample)
+                return result, prepare(result, sample, max_times=settings.max_samples)
             except SamplingError as error:
                 raise ProblemError("unprocessable", str(error)) from error
 

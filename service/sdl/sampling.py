@@ -55,12 +55,15 @@ def _finite(name: str, value: float | None) -> float | None:
     return value
 
 
-def sample_times(request: SampleRequest, default: tuple[float, float]) -> tuple[FloatArray, bool]:
+def sample_times(
+    request: SampleRequest, default: tuple[float, float], max_times: int = MAX_TIMES
+) -> tuple[FloatArray, bool]:
     """The times to sample and whether they are sorted.
 
     Explicit times, or ``start``/``end`` with ``step`` (the end included when it is on the grid
     within 1e-9 of a step) or ``count`` points; a missing start or end comes from ``default``
-    (the file's default range), a missing step is 1.
+    (the file's default range), a missing step is 1. More than ``max_times`` times is refused
+    before any is made, so that a caller's limit also bounds the memory of a request.
     """
     ranged = any(v is not None for v in (request.start, request.end, request.step, request.count))
     if request.times is not None:
@@ -69,6 +72,8 @@ def sample_times(request: SampleRequest, default: tuple[float, float]) -> tuple[
         times = np.array(request.times, dtype=np.float64)
         if len(times) == 0:
             raise SamplingError("times is empty: give at least one time")
+        if len(times) > max_times:
+            raise SamplingError(f"{len(times)} times is more than {max_times}")
         if not np.all(np.isfinite(times)):
             raise SamplingError("every time must be a finite number")
         return times, bool(np.all(times[1:] >= times[:-1]))
@@ -84,15 +89,15 @@ def sample_times(request: SampleRequest, default: tuple[float, float]) -> tuple[
             raise SamplingError("give step or count, not both")
         if request.count < 1:
             raise SamplingError(f"count must be at least 1, not {request.count}")
-        if request.count > MAX_TIMES:
-            raise SamplingError(f"count {request.count} is more than {MAX_TIMES} times")
+        if request.count > max_times:
+            raise SamplingError(f"count {request.count} is more than {max_times} times")
         return np.linspace(start, end, request.count), True
     step = 1.0 if step is None else step
     if step <= 0:
         raise SamplingError(f"step must be positive, not {step:g}")
     steps = (end - start) / step
-    if not math.isfinite(steps) or steps + 1 > MAX_TIMES:
-        raise SamplingError(f"a step of {step:g} from {start:g} to {end:g} is more than {MAX_TIMES} times")
+    if not math.isfinite(steps) or steps + 1 > max_times:
+        raise SamplingError(f"a step of {step:g} from {start:g} to {end:g} is more than {max_times} times")
     count = math.floor(steps + _ON_GRID) + 1
     return start + step * np.arange(count, dtype=np.float64), True
 
@@ -145,10 +150,13 @@ class SampleRun:
         )
 
 
-def prepare(result: Result, request: SampleRequest, *, chunk: int = CHUNK) -> SampleRun:
+def prepare(
+    result: Result, request: SampleRequest, *, chunk: int = CHUNK, max_times: int = MAX_TIMES
+) -> SampleRun:
     """Resolve a request against a read file (raises ``SamplingError``)."""
     doc = result.document
-    times, ordered = sample_times(request, default_range(doc) if doc is not None else (0.0, 100.0))
+    default = default_range(doc) if doc is not None else (0.0, 100.0)
+    times, ordered = sample_times(request, default, max_times)
     if doc is None:
         return SampleRun(result.path, times, ordered, [], [], list(result.diagnostics), None, chunk)
     channels = _select(channels_in_order(doc), request.nodes, request.channels)
