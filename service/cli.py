@@ -8,6 +8,7 @@ the document alone on standard output; notes about unreadable files go to standa
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import glob
 import os
 import sys
@@ -20,7 +21,7 @@ from .render.samples import samples_csv, samples_json
 from .sdl.batch import Locate, Source, read_batch
 from .sdl.catalogue import RULES
 from .sdl.reading import Limits, Result
-from .sdl.sampling import SampleRequest, SamplingError, prepare
+from .sdl.sampling import SampleRequest, SamplingError, parse_times, prepare
 from .settings import get_settings
 
 __all__ = ["main"]
@@ -82,9 +83,9 @@ def _parser() -> argparse.ArgumentParser:
 
 def _time_list(text: str) -> tuple[float, ...]:
     try:
-        return tuple(float(part) for part in text.split(",") if part.strip())
-    except ValueError as error:
-        raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}") from error
+        return parse_times(text)
+    except SamplingError as error:
+        raise argparse.ArgumentTypeError(str(error)) from error
 
 
 def _limits(args: argparse.Namespace) -> Limits:
@@ -92,7 +93,7 @@ def _limits(args: argparse.Namespace) -> Limits:
     if args.max_depth is not None:
         if args.max_depth < 1:
             _usage("--max-depth must be at least 1")
-        limits = Limits(max_depth=args.max_depth, max_diagnostics=limits.max_diagnostics)
+        limits = dataclasses.replace(limits, max_depth=args.max_depth)
     return limits
 
 
@@ -222,7 +223,6 @@ def _rules(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    import os
     import shutil
     import tempfile
 

@@ -15,7 +15,7 @@ from ..render.samples import samples_csv, samples_json
 from ..sdl.batch import Source, read_batch
 from ..sdl.catalogue import RULES, Rule
 from ..sdl.reading import Result
-from ..sdl.sampling import SampleRequest, SampleRun, SamplingError, prepare
+from ..sdl.sampling import SampleRequest, SampleRun, SamplingError, parse_times, prepare
 from ..settings import Settings
 from . import metrics
 from .cache import ReadCache
@@ -115,9 +115,9 @@ def _times(text: str | None) -> tuple[float, ...] | None:
     if text is None:
         return None
     try:
-        return tuple(float(part) for part in text.split(",") if part.strip())
-    except ValueError as error:
-        raise ProblemError("unprocessable", f"times must be comma-separated numbers, not {text!r}") from error
+        return parse_times(text)
+    except SamplingError as error:
+        raise ProblemError("unprocessable", str(error)) from error
 
 
 def build_router(settings: Settings, off_loop: Offload) -> APIRouter:

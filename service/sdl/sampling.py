@@ -23,7 +23,7 @@ from .model import FloatArray, ParameterCurve
 from .reading import Result
 from .warps import default_range
 
-__all__ = ["CHUNK", "SampleRequest", "SampleRun", "SamplingError", "prepare", "sample_times"]
+__all__ = ["CHUNK", "SampleRequest", "SampleRun", "SamplingError", "parse_times", "prepare", "sample_times"]
 
 #: Times evaluated at once.
 CHUNK = 1 << 18
@@ -47,6 +47,14 @@ class SampleRequest:
     nodes: tuple[str, ...] = ()
     channels: tuple[str, ...] = ()
     actions: bool = False
+
+
+def parse_times(text: str) -> tuple[float, ...]:
+    """Explicit times as the CLI and the API take them: ``1,2.5,7`` (empty parts ignored)."""
+    try:
+        return tuple(float(part) for part in text.split(",") if part.strip())
+    except ValueError as error:
+        raise SamplingError(f"times must be comma-separated numbers, not {text!r}") from error
 
 
 def _finite(name: str, value: float | None) -> float | None:
