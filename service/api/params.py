@@ -8,10 +8,12 @@ from typing import TypeVar
 
 import anyio.to_thread
 from anyio import CapacityLimiter
+from fastapi.responses import Response
 
-from ..render import REPORT_FORMATS
+from ..documents import ValidationReport
+from ..render import MEDIA_TYPES, REPORT_FORMATS
 
-__all__ = ["JSON_REPORT", "FailOn", "Offload", "ReportFormat"]
+__all__ = ["JSON_REPORT", "FailOn", "Offload", "ReportFormat", "report_response"]
 
 T = TypeVar("T")
 
@@ -38,3 +40,9 @@ class Offload:
 
     async def __call__(self, function: Callable[[], T]) -> T:
         return await anyio.to_thread.run_sync(function, limiter=self._limiter)
+
+
+def report_response(report: ValidationReport, body: str, format: ReportFormat, fail_on: FailOn | None) -> Response:
+    """A rendered report: 200, or 422 with the same body when ``fail_on`` is given and reached."""
+    status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
+    return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])

@@ -20,7 +20,7 @@ from ..settings import Settings
 from . import metrics
 from .cache import ReadCache
 from .inputs import Upload, read_uploads
-from .params import JSON_REPORT, FailOn, Offload, ReportFormat
+from .params import JSON_REPORT, FailOn, Offload, ReportFormat, report_response
 from .problems import ProblemError, problem_responses
 
 __all__ = ["build_router", "find_rule"]
@@ -176,8 +176,7 @@ def build_router(settings: Settings, off_loop: Offload) -> APIRouter:
             return report, REPORT_FORMATS[format.value](report, render_context)
 
         report, body = await off_loop(work)
-        status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
-        return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
+        return report_response(report, body, format, fail_on)
 
     @router.post(
         "/v1/parse",

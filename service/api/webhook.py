@@ -27,12 +27,11 @@ from fastapi.responses import Response
 from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from .. import documents
-from ..render import MEDIA_TYPES, REPORT_FORMATS, RenderContext
+from ..render import REPORT_FORMATS, RenderContext
 from ..sdl.batch import Source, read_batch
-from ..sdl.reading import Result
 from ..settings import Settings
 from .inputs import media_type, read_body
-from .params import JSON_REPORT, FailOn, Offload, ReportFormat
+from .params import JSON_REPORT, FailOn, Offload, ReportFormat, report_response
 from .problems import ProblemError, problem_responses
 
 __all__ = ["WINDOW_SECONDS", "BatchReport", "DeliveryLog", "WebhookBatch", "build_webhook", "sign"]
@@ -184,11 +183,14 @@ def build_webhook(settings: Settings, off_loop: Offload) -> APIRouter:
         if len(batch.files) > settings.max_files:
             raise ProblemError("unprocessable", f"{len(batch.files)} files; the limit is {settings.max_files} (ANIMSDL_MAX_FILES)")
         sources = [Source(f.path, f.data()) for f in batch.files]
-        results: list[Result] = await off_loop(lambda: read_batch(sources, settings.limits))
-        files = documents.validation_report(results).files
-        report = BatchReport(repository=batch.repository, commit=batch.commit, valid=all(f.valid for f in files), files=files)
-        text = await off_loop(lambda: REPORT_FORMATS[format.value](report, context))
-        status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
-        return Response(text, status_code=status, media_type=MEDIA_TYPES[format.value])
+
+        def work() -> tuple[BatchReport, str]:
+            files = documents.validation_report(read_batch(sources, settings.limits)).files
+            valid = all(f.valid for f in files)
+            report = BatchReport(repository=batch.repository, commit=batch.commit, valid=valid, files=files)
+            return report, REPORT_FORMATS[format.value](report, context)
+
+        report, body = await off_loop(work)
+        return report_response(report, body, format, fail_on)
 
     return router
