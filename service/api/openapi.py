@@ -20,12 +20,12 @@ def document() -> dict[str, Any]:
     return create_app(Settings()).openapi()
 
 
-def text() -> str:
+def _text() -> str:
     return json.dumps(document(), indent=2, ensure_ascii=False) + "\n"
 
 
 def main() -> None:
-    sys.stdout.write(text())
+    sys.stdout.write(_text())
 
 
 if __name__ == "__main__":

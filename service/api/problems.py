@@ -2,9 +2,8 @@
 
 A document's own problems are never request errors: they are diagnostics in a 200 report. A
 problem is raised as ``ProblemError`` anywhere in a request; the handlers installed by
-``install`` turn it, FastAPI's validation errors, Starlette's HTTP errors and any unexpected
-exception into the same JSON shape. An unexpected exception is logged with the request id and
-answered with a generic 500 that says nothing of the code.
+``install`` turn it, FastAPI's validation errors and Starlette's HTTP errors into the same JSON
+shape. An unexpected exception is answered in that shape too, by ``context.RequestContext``.
 """
 
 from __future__ import annotations
@@ -32,7 +31,6 @@ TYPES: dict[str, tuple[int, str, str]] = {
     "body-too-large": (413, "Body too large", "The request body is over the configured limit (ANIMSDL_MAX_BODY_BYTES)."),
     "unsupported-media-type": (415, "Unsupported media type", "Send SDL as text/plain, application/octet-stream or multipart/form-data."),
     "unprocessable": (422, "Unprocessable request", "The request was read but its options cannot be carried out."),
-    "too-many-requests": (429, "Too many requests", "The configured rate limit is exceeded; retry later."),
     "internal-error": (500, "Internal error", "Something went wrong on the server; the request id identifies it in the logs."),
     "unavailable": (503, "Service unavailable", "The service cannot take this request now (for the webhook: no secret is configured)."),
 }
