@@ -114,24 +114,26 @@ def _resolve(
     """Re-read files with includes after what they include (an iterative depth-first walk)."""
     final: dict[str, Result] = {}
     exported: dict[str, dict[str, Declaration]] = {}
-    on_walk: list[str] = []  # the current path from a root, for cycles
     for root in first:
         if root in final:
             continue
-        stack = [root]
+        stack = [root]  # the walk from the root to the file at hand, for cycles
+        walking = {root}
         while stack:
             path = stack[-1]
-            if path not in on_walk:
-                on_walk.append(path)
-            unvisited = [
-                found for found, _ in edges.get(path, {}).values()
-                if found is not None and found not in final and found not in on_walk
-            ]
-            if unvisited:
-                stack.append(unvisited[0])
+            unvisited = next(
+                (
+                    found for found, _ in edges.get(path, {}).values()
+                    if found is not None and found not in final and found not in walking
+                ),
+                None,
+            )
+            if unvisited is not None:
+                stack.append(unvisited)
+                walking.add(unvisited)
                 continue
             stack.pop()
-            on_walk.remove(path)
+            walking.discard(path)
             includes: dict[str, Include] = {}
             for target, (found, problem) in edges.get(path, {}).items():
                 if found is None:
@@ -140,7 +142,7 @@ def _resolve(
                 elif found in final:
                     includes[target] = Include(declarations=exported[found])
                 else:
-                    cycle = [*on_walk[on_walk.index(found):], path] if found in on_walk else [path]
+                    cycle = [*stack[stack.index(found):], path] if found in walking else [path]
                     includes[target] = Include(problem="cycle", detail=" -> ".join([*cycle, found]))
             result = read(data[path], path, limits, includes) if includes else first[path]
             final[path] = result
