@@ -190,7 +190,7 @@ def build_webhook(settings: Settings, off_loop: Offload) -> APIRouter:
             report = BatchReport(repository=batch.repository, commit=batch.commit, valid=valid, files=files)
             return report, REPORT_FORMATS[format.value](report, context)
 
-        report, body = await off_loop(work)
-        return report_response(report, body, format, fail_on)
+        report, text = await off_loop(work)
+        return report_response(report, text, format, fail_on)
 
     return router
