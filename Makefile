@@ -8,7 +8,7 @@ PIP := $(BIN)/python -m pip
 HOST ?= 127.0.0.1
 PORT ?= 8000
 
-.PHONY: run test lint bench openapi clean
+.PHONY: run test test-fast test-repeat lint bench openapi clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,14 @@ run: $(VENV)/.run
 
 test: $(VENV)/.test lint
 	$(BIN)/pytest
+
+# The quick loop: everything but the slow, server and browser tests (no lint).
+test-fast: $(VENV)/.test
+	$(BIN)/pytest -m "not slow and not server and not browser"
+
+# The server, browser and slow tests five times in a row; fails when any run differs.
+test-repeat: $(VENV)/.test
+	$(BIN)/python -m tests.repeat --runs 5
 
 lint: $(VENV)/.test
 	$(BIN)/ruff check service tests bench

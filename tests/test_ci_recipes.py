@@ -77,6 +77,7 @@ def test_pre_commit_recipe_names_the_hook() -> None:
     assert config["repos"][0]["hooks"][0]["id"] in {h["id"] for h in hooks}
 
 
+@pytest.mark.server
 @pytest.mark.parametrize(("files", "status", "expected"), [
     (("cylinder.sdl",), 0, "1 file checked, 0 invalid"),
     (("cylinder.sdl", "ik-manual.sdl"), 22, "scenes/ik-manual.sdl:27:61: error:"),

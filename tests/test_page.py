@@ -34,6 +34,13 @@ if not CHROMIUM.exists():
 
 from playwright.sync_api import Browser, Page, expect, sync_playwright  # noqa: E402
 
+pytestmark = [pytest.mark.browser, pytest.mark.server]
+
+#: How long any wait may last before the test fails (milliseconds). It only catches a page that
+#: never gets there: nothing here measures speed, so it is far above what any machine needs.
+WAIT_MS = 120_000
+expect.set_options(timeout=WAIT_MS)
+
 FLAGS = [
     "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
     "--disable-sync", "--no-first-run", "--disable-default-apps",
@@ -57,6 +64,7 @@ def browser() -> Iterator[Browser]:
 @pytest.fixture
 def page(browser: Browser, server: str, request: pytest.FixtureRequest) -> Iterator[Page]:
     context = browser.new_context(viewport={"width": 1280, "height": 4000}, accept_downloads=True)
+    context.set_default_timeout(WAIT_MS)
     opened = context.new_page()
     elsewhere: list[str] = []
     errors: list[str] = []
@@ -89,7 +97,7 @@ def test_cylinder_is_valid_with_its_tree_and_a_plot_per_channel(page: Page) -> N
     expect(article.locator("[data-node='0.2.0'] summary")).to_contain_text("Surface CV (2, 4)")
     expect(article.locator(".plot.channel")).to_have_count(8)
     expect(article.locator(".plot.action")).to_have_count(7)
-    expect(article.locator(".plot.channel canvas")).to_have_count(8, timeout=10000)
+    expect(article.locator(".plot.channel canvas")).to_have_count(8)
     expect(article.locator(".plot[data-channel='X Translate'] figcaption")).to_contain_text("motion_path [X] (param_curve.Timing)")
     expect(page.locator("#status")).to_have_text("1 file checked.")
 
@@ -214,11 +222,11 @@ def test_ten_thousand_vertices_and_a_hundred_channels(page: Page, tmp_path: Path
     path.write_text("".join(lines))
     page.set_input_files("#files", str(path))
     plots = page.locator(".plot.channel")
-    expect(plots).to_have_count(100, timeout=20000)
+    expect(plots).to_have_count(100)
     # Plots are drawn as they come into view: the first and the last, each with 10,000 vertices.
     for plot in (plots.first, plots.last, page.locator(".plot.action").first):
         plot.scroll_into_view_if_needed()
-        expect(plot.locator("canvas")).to_be_visible(timeout=10000)
+        expect(plot.locator("canvas")).to_be_visible()
     page.locator("#f0-line-10000").scroll_into_view_if_needed()
 
 
@@ -236,7 +244,7 @@ def test_assets_are_all_served_from_the_package(server: str) -> None:
 
 def test_api_docs_need_no_internet(page: Page, server: str) -> None:
     page.goto(f"{server}/docs")
-    expect(page.locator(".swagger-ui .title")).to_contain_text("animsdl", timeout=10000)
+    expect(page.locator(".swagger-ui .title")).to_contain_text("animsdl")
     expect(page.locator(".opblock-summary-path", has_text="/v1/validate")).to_have_count(1)
 
 
@@ -244,4 +252,4 @@ def test_generated_scenes_render(page: Page, tmp_path: Path) -> None:
     path = tmp_path / "scene.sdl"
     path.write_text(generate(200_000, depth=12))
     page.set_input_files("#files", str(path))
-    expect(page.locator("article.file .verdict")).to_have_text("valid", timeout=20000)
+    expect(page.locator("article.file .verdict")).to_have_text("valid")

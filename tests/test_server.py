@@ -5,6 +5,7 @@ from __future__ import annotations
 import socket
 import threading
 import time
+from collections.abc import Iterator
 from urllib.parse import urlsplit
 
 import httpx
@@ -14,6 +15,8 @@ from bench.sdlgen import generate
 
 from .conftest import FIXTURES
 from .server import running_server
+
+pytestmark = pytest.mark.server
 
 CYLINDER = (FIXTURES / "valid" / "cylinder.sdl").read_bytes()
 
@@ -67,32 +70,62 @@ def test_a_2_gigabyte_upload_is_refused_after_at_most_the_limit(chunked: bool) -
     assert sent < limit + (16 << 20)
 
 
-def test_healthz_answers_while_a_large_file_is_processed() -> None:
+def _validate_then_probe(base: str, body: bytes) -> tuple[float, list[tuple[float, float]]]:
+    """Validate ``body`` and probe /healthz from the moment its last byte is sent until it is answered.
+
+    Returns how long the validation took and each probe's (start, end), all on one monotonic clock
+    measured from the validation's start. The body is sent from a generator so that the probes
+    begin only once the server holds the whole file and is busy with it: no sleep decides that.
+    """
+    sent = threading.Event()
+    answered = threading.Event()
+    outcome: dict[str, float] = {}
+
+    def body_then_signal() -> Iterator[bytes]:
+        for offset in range(0, len(body), 1 << 20):
+            yield body[offset : offset + (1 << 20)]
+        sent.set()
+
+    def validate() -> None:
+        started = time.monotonic()
+        outcome["start"] = started
+        try:
+            response = httpx.post(f"{base}/v1/validate", content=body_then_signal(), headers={"content-type": "text/plain"}, timeout=600)
+            outcome["status"] = response.status_code
+        finally:
+            outcome["duration"] = time.monotonic() - started
+            sent.set()
+            answered.set()
+
+    worker = threading.Thread(target=validate)
+    worker.start()
+    assert sent.wait(600)
+    probes: list[tuple[float, float]] = []
+    with httpx.Client(base_url=base, timeout=600) as client:
+        while not answered.is_set():
+            started = time.monotonic() - outcome["start"]
+            assert client.get("/healthz").status_code == 200
+            probes.append((started, time.monotonic() - outcome["start"]))
+    worker.join()
+    assert outcome["status"] == 200
+    return outcome["duration"], probes
+
+
+def test_healthz_answers_while_a_large_file_is_validated() -> None:
+    """CPU-heavy work runs off the event loop, so a probe never waits for it to finish.
+
+    Nothing here counts probes in a time window or compares with a fixed number of seconds: the
+    probes start once the server holds the file, and each is compared with the validation it
+    overlapped. Were the validation run on the event loop, the first probe would be answered only
+    after it, taking about as long as the validation itself.
+    """
     big = generate(12_000_000).encode()
     with running_server() as base:
-        done = threading.Event()
-        outcome: dict[str, float] = {}
-
-        def upload() -> None:
-            started = time.monotonic()
-            response = httpx.post(f"{base}/v1/validate", content=big, headers={"content-type": "text/plain"}, timeout=120)
-            outcome["validate"] = time.monotonic() - started
-            outcome["status"] = response.status_code
-            done.set()
-
-        worker = threading.Thread(target=upload)
-        worker.start()
-        latencies = []
-        time.sleep(0.3)
-        while not done.is_set():
-            started = time.monotonic()
-            assert httpx.get(f"{base}/healthz", timeout=10).status_code == 200
-            latencies.append(time.monotonic() - started)
-            time.sleep(0.05)
-        worker.join()
-    assert outcome["status"] == 200
-    assert len(latencies) >= 3, outcome
-    assert max(latencies) < 0.5, (latencies, outcome)
+        for _ in range(3):
+            duration, probes = _validate_then_probe(base, big)
+            _, first_end = probes[0]
+            assert first_end < duration, (duration, probes)
+            assert all(end - start < duration / 4 for start, end in probes), (duration, probes)
 
 
 def test_metrics_add_up_across_two_workers() -> None:
