@@ -111,6 +111,7 @@ async def test_body_over_the_limit_is_413_and_says_the_limit() -> None:
     async with client_for(Settings(max_body_bytes=1000)) as client:
         problem = assert_problem(await client.post("/v1/validate", content=CYLINDER, headers=TEXT), 413, "body-too-large")
         assert "1000 bytes" in str(problem["detail"])
+        assert problem["max_bytes"] == 1000
 
 
 async def test_body_limit_stops_reading_a_stream_without_length() -> None:
@@ -140,6 +141,7 @@ async def test_too_many_files() -> None:
         files = [("file", (f"f{i}.sdl", CYLINDER)) for i in range(3)]
         problem = assert_problem(await client.post("/v1/validate", files=files), 422, "unprocessable")
         assert "limit of 2" in str(problem["detail"])
+        assert problem["max_files"] == 2
 
 
 async def test_invalid_parameters_are_problems(api: httpx.AsyncClient) -> None:

@@ -31,7 +31,7 @@ class Upload:
 
 
 def _too_large(limit: int) -> ProblemError:
-    return ProblemError("body-too-large", f"the body is over the limit of {limit} bytes ({limit / 1048576:g} MiB)")
+    return ProblemError("body-too-large", f"the body is over the limit of {limit} bytes ({limit / 1048576:g} MiB)", extensions={"max_bytes": limit})
 
 
 async def read_body(request: Request, limit: int) -> bytes:
@@ -91,4 +91,4 @@ async def read_uploads(request: Request, limit: int, max_files: int, default_nam
 
 
 def _too_many(limit: int) -> ProblemError:
-    return ProblemError("unprocessable", f"more files were sent than the limit of {limit} (ANIMSDL_MAX_FILES)")
+    return ProblemError("unprocessable", f"more files were sent than the limit of {limit} (ANIMSDL_MAX_FILES)", extensions={"max_files": limit})

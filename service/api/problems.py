@@ -14,7 +14,7 @@ from typing import Any
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 __all__ = ["PROBLEM_JSON", "TYPES", "Problem", "ProblemError", "install", "problem_response", "problem_responses"]
@@ -37,7 +37,13 @@ TYPES: dict[str, tuple[int, str, str]] = {
 
 
 class Problem(BaseModel):
-    """RFC 9457 problem details."""
+    """RFC 9457 problem details, with extension members that programs read instead of ``detail``.
+
+    An extension member is named for the limit or value it carries (``max_bytes`` on a 413,
+    ``max_files`` when too many files were sent), so a client never parses the human message.
+    """
+
+    model_config = ConfigDict(extra="allow")
 
     type: str = Field(examples=["/problems/body-too-large"], description="a URI reference naming the problem type")
     title: str = Field(examples=["Body too large"])
@@ -46,28 +52,37 @@ class Problem(BaseModel):
     instance: str | None = Field(None, description="the request path")
     request_id: str | None = Field(None, description="echoed in the X-Request-ID header")
     errors: list[dict[str, Any]] | None = Field(None, description="what was invalid, for 400 and 422")
+    max_bytes: int | None = Field(None, description="with a 413: the largest body accepted, in bytes")
+    max_files: int | None = Field(None, description="when too many files were sent: how many are accepted")
 
 
 class ProblemError(Exception):
     """Raise to answer with a problem; ``kind`` is a key of ``TYPES``."""
 
-    def __init__(self, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None, headers: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None,
+        headers: dict[str, str] | None = None, extensions: dict[str, Any] | None = None,
+    ) -> None:
         super().__init__(detail)
         self.kind = kind
         self.detail = detail
         self.errors = errors
         self.headers = headers or {}
+        self.extensions = extensions or {}
 
 
 def _kind_for(status: int) -> str:
     return next((k for k, (s, _, _) in TYPES.items() if s == status), "malformed-request" if status < 500 else "internal-error")
 
 
-def problem_response(request: Request, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None, headers: dict[str, str] | None = None) -> JSONResponse:
+def problem_response(
+    request: Request, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None,
+    headers: dict[str, str] | None = None, extensions: dict[str, Any] | None = None,
+) -> JSONResponse:
     status, title, _ = TYPES[kind]
     body = Problem(
         type=f"/problems/{kind}", title=title, status=status, detail=detail, instance=request.url.path,
-        request_id=getattr(request.state, "request_id", None), errors=errors,
+        request_id=getattr(request.state, "request_id", None), errors=errors, **(extensions or {}),
     )
     return JSONResponse(body.model_dump(exclude_none=True), status_code=status, media_type=PROBLEM_JSON, headers=headers)
 
@@ -75,7 +90,7 @@ def problem_response(request: Request, kind: str, detail: str, *, errors: list[d
 def install(app: FastAPI) -> None:
     @app.exception_handler(ProblemError)
     async def _problem(request: Request, error: ProblemError) -> JSONResponse:
-        return problem_response(request, error.kind, error.detail, errors=error.errors, headers=error.headers)
+        return problem_response(request, error.kind, error.detail, errors=error.errors, headers=error.headers, extensions=error.extensions)
 
     @app.exception_handler(RequestValidationError)
     async def _validation(request: Request, error: RequestValidationError) -> JSONResponse:

@@ -181,7 +181,10 @@ def build_webhook(settings: Settings, off_loop: Offload) -> APIRouter:
             errors = [{"loc": list(e["loc"]), "msg": e["msg"], "type": e["type"]} for e in error.errors()]
             raise ProblemError("malformed-request", "the body is not a webhook batch", errors=errors) from error
         if len(batch.files) > settings.max_files:
-            raise ProblemError("unprocessable", f"{len(batch.files)} files; the limit is {settings.max_files} (ANIMSDL_MAX_FILES)")
+            raise ProblemError(
+                "unprocessable", f"{len(batch.files)} files; the limit is {settings.max_files} (ANIMSDL_MAX_FILES)",
+                extensions={"max_files": settings.max_files},
+            )
         sources = [Source(f.path, f.data()) for f in batch.files]
 
         def work() -> tuple[BatchReport, str]:
