@@ -15,7 +15,7 @@ WORKDIR /app
 # Dependencies in their own layer: it is rebuilt only when pyproject.toml or the constraints
 # change. A stub package stands in for the code so that pip resolves them from pyproject.toml.
 COPY pyproject.toml constraints.txt ./
-RUN mkdir service && touch service/__init__.py README.md \
+RUN mkdir -p service/animsdl && touch service/animsdl/__init__.py README.md \
     && pip install --no-cache-dir --constraint constraints.txt . \
     && pip uninstall --yes animsdl \
     && rm -rf service README.md
@@ -35,4 +35,4 @@ HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
     CMD ["python", "-c", "import sys, urllib.request; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/healthz', timeout=4).status != 200)"]
 
 # uvicorn takes its worker count from WEB_CONCURRENCY.
-CMD ["uvicorn", "service.api.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--log-config", "/app/service/api/logging.json"]
+CMD ["uvicorn", "animsdl.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--log-config", "/app/service/animsdl/api/logging.json"]

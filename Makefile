@@ -41,7 +41,7 @@ lint: $(VENV)/.test
 	$(BIN)/hadolint Dockerfile
 
 openapi: $(VENV)/.run
-	$(BIN)/python -m service.api.openapi > openapi/openapi.json
+	$(BIN)/python -m animsdl.openapi > openapi/openapi.json
 
 bench: $(VENV)/.test
 	$(BIN)/python bench/parse.py

@@ -31,8 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from sdlgen import generate
 
-from service.documents import document_model, to_json
-from service.sdl.reading import Limits, read
+from animsdl.documents import document_model, to_json
+from animsdl.sdl.reading import Limits, read
 
 
 def _time(function: Callable[[], object], repeat: int) -> float:

@@ -9,9 +9,9 @@ from collections.abc import AsyncIterator
 import httpx
 import pytest
 
-from service.api.app import create_app
-from service.sdl.catalogue import RULES
-from service.settings import Settings
+from animsdl.app import create_app
+from animsdl.sdl.catalogue import RULES
+from animsdl.settings import Settings
 
 from .conftest import FIXTURES
 
@@ -225,7 +225,7 @@ async def test_unexpected_errors_are_500_problems_without_traceback(monkeypatch:
     def explode(*args: object, **kwargs: object) -> None:
         raise RuntimeError("secret internals")
 
-    monkeypatch.setattr("service.api.cache.read", explode)
+    monkeypatch.setattr("animsdl.api.cache.read", explode)
     with caplog.at_level(logging.ERROR, logger="animsdl.api"):
         async with client_for(Settings()) as api:
             response = await api.post("/v1/validate", content=CYLINDER, headers=TEXT)
@@ -236,7 +236,7 @@ async def test_unexpected_errors_are_500_problems_without_traceback(monkeypatch:
 
 
 async def test_each_request_is_logged_as_one_line(api: httpx.AsyncClient, caplog: pytest.LogCaptureFixture) -> None:
-    from service.api.logs import JsonFormatter
+    from animsdl.api.logs import JsonFormatter
 
     with caplog.at_level(logging.INFO, logger="animsdl.access"):
         response = await api.post("/v1/validate", content=CYLINDER, headers=TEXT)
@@ -271,7 +271,7 @@ async def test_cors_origins_are_configurable() -> None:
 
 
 async def test_the_same_file_is_read_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    from service.api import cache
+    from animsdl.api import cache
 
     reads = []
     real = cache.read

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from service.sdl.model import Extrapolation, ParameterCurve, Span, Tangent
-from service.sdl.reading import read
-from service.sdl.warps import backwards_interval, default_range
+from animsdl.sdl.model import Extrapolation, ParameterCurve, Span, Tangent
+from animsdl.sdl.reading import read
+from animsdl.sdl.evaluate.ranges import backwards_interval, default_range
 
 HEAD = "DEFINITION\n"
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from service.cli import main
+from animsdl.cli import main
 
 from .conftest import FIXTURES
 

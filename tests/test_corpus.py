@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from service.sdl.batch import Source, read_batch
-from service.sdl.catalogue import RULES
-from service.sdl.reading import Limits, Result, read
+from animsdl.sdl.batch import Source, read_batch
+from animsdl.sdl.catalogue import RULES
+from animsdl.sdl.reading import Limits, Result, read
 
 from .conftest import FIXTURES
 
@@ -99,7 +99,7 @@ def test_fixture_diagnostics_are_sorted_by_position() -> None:
 
 @pytest.mark.parametrize("path", VALID + INVALID, ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_fast_paths_change_nothing_but_speed(path: Path) -> None:
-    from service.documents import document_model, to_json
+    from animsdl.documents import document_model, to_json
 
     fast = _read(path)
     options = path.with_suffix(".options.json")

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from service.sdl.curves import CurveEvaluator
-from service.sdl.model import EXTRAPOLATION_WORDS, TANGENT_WORDS, Extrapolation, ParameterCurve, Span
+from animsdl.sdl.evaluate.hermite import CurveEvaluator
+from animsdl.sdl.model import EXTRAPOLATION_WORDS, TANGENT_WORDS, Extrapolation, ParameterCurve, Span
 
 from . import reference
 from .reference import Vertex

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
-from service.documents import _encode, document_model, to_json, validation_report
-from service.sdl.reading import read
+from animsdl.documents import _encode, document_model, to_json, validation_report
+from animsdl.sdl.reading import read
 
 from .conftest import FIXTURES
 

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from service.sdl.evaluate import Evaluator, channels_in_order
-from service.sdl.reading import read
+from animsdl.sdl.evaluate.channels import Evaluator, channels_in_order
+from animsdl.sdl.reading import read
 
 from . import reference
 from .conftest import FIXTURES

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from service.sdl.diagnostics import DiagnosticSink, SourceMap
-from service.sdl.lexer import BAD, DIRECTIVE, EOF, NAME, NUMBER, PUNCT, STRING, Lexer, scan
+from animsdl.sdl.diagnostics import DiagnosticSink, SourceMap
+from animsdl.sdl.syntax.lexer import BAD, DIRECTIVE, EOF, NAME, NUMBER, PUNCT, STRING, Lexer, scan
 
 
 def tokens(src: str) -> list[tuple[str, object]]:

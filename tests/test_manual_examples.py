@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from service.documents import document_model
-from service.sdl.reading import read
+from animsdl.documents import document_model
+from animsdl.sdl.reading import read
 
 from .conftest import FIXTURES
 

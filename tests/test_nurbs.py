@@ -7,9 +7,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from service.sdl.model import Curve, Extrapolation, Span
-from service.sdl.nurbs import Nurbs
-from service.sdl.paths import PathEvaluator
+from animsdl.sdl.model import Curve, Extrapolation, Span
+from animsdl.sdl.evaluate.nurbs import Nurbs
+from animsdl.sdl.evaluate.paths import PathEvaluator
 
 from .reference import ReferencePath
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from service.api.openapi import document
+from animsdl.openapi import document
 
 COMMITTED = Path(__file__).resolve().parent.parent / "openapi" / "openapi.json"
 

@@ -23,7 +23,7 @@ from .server import running_server
 
 CHROMIUM = Path("/usr/bin/chromium")
 ARTIFACTS = Path(__file__).parent / "artifacts"
-STATIC = Path(__file__).resolve().parent.parent / "service" / "api" / "static"
+STATIC = Path(__file__).resolve().parent.parent / "service" / "animsdl" / "web" / "static"
 CYLINDER = FIXTURES / "valid" / "cylinder.sdl"
 IK_MANUAL = FIXTURES / "invalid" / "ik-manual.sdl"
 

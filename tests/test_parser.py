@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from service.sdl.diagnostics import DiagnosticSink
-from service.sdl.model import Extrapolation, MotionCurve, ParameterCurve, Tangent
-from service.sdl.parser import parse
-from service.sdl.reading import read
+from animsdl.sdl.diagnostics import DiagnosticSink
+from animsdl.sdl.model import Extrapolation, MotionCurve, ParameterCurve, Tangent
+from animsdl.sdl.syntax.parser import parse
+from animsdl.sdl.reading import read
 
 from .conftest import FIXTURES
 

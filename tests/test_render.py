@@ -11,8 +11,8 @@ from typing import Any
 import pytest
 from jsonschema.validators import validator_for
 
-from service.cli import main
-from service.documents import (
+from animsdl.cli import main
+from animsdl.documents import (
     DiagnosticModel,
     FileReport,
     Position,
@@ -21,12 +21,12 @@ from service.documents import (
     ValidationReport,
     validation_report,
 )
-from service.render import MEDIA_TYPES, REPORT_FORMATS, RenderContext
-from service.render.github import render_github
-from service.render.junit import render_junit
-from service.render.sarif import render_sarif
-from service.sdl.catalogue import RULES
-from service.sdl.reading import read
+from animsdl.render import MEDIA_TYPES, REPORT_FORMATS, RenderContext
+from animsdl.render.github import render_github
+from animsdl.render.junit import render_junit
+from animsdl.render.sarif import render_sarif
+from animsdl.sdl.catalogue import RULES
+from animsdl.sdl.reading import read
 
 from .conftest import FIXTURES
 

@@ -15,11 +15,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from service.documents import document_model, to_json, validation_report
-from service.render.samples import samples_json
-from service.sdl.catalogue import RULES
-from service.sdl.reading import read
-from service.sdl.sampling import SampleRequest, prepare
+from animsdl.documents import document_model, to_json, validation_report
+from animsdl.render.samples import samples_json
+from animsdl.sdl.catalogue import RULES
+from animsdl.sdl.reading import read
+from animsdl.sdl.sampling import SampleRequest, prepare
 
 from .conftest import FIXTURES
 

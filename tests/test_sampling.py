@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from service.render.samples import samples_csv, samples_json, samples_model
-from service.sdl.reading import read
-from service.sdl.sampling import SampleRequest, SamplingError, prepare, sample_times
+from animsdl.render.samples import samples_csv, samples_json, samples_model
+from animsdl.sdl.reading import read
+from animsdl.sdl.sampling import SampleRequest, SamplingError, prepare, sample_times
 
 from .conftest import FIXTURES
 

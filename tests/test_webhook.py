@@ -11,9 +11,9 @@ from pathlib import Path
 import httpx
 import pytest
 
-from service.api.app import create_app
-from service.api.webhook import DeliveryLog, sign
-from service.settings import Settings
+from animsdl.app import create_app
+from animsdl.api.webhook import DeliveryLog, sign
+from animsdl.settings import Settings
 
 from .conftest import FIXTURES
 

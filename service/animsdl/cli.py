@@ -241,7 +241,7 @@ def _serve(args: argparse.Namespace) -> int:
         os.environ[variable] = tempfile.mkdtemp(prefix="animsdl-")
     try:
         uvicorn.run(
-            "service.api.app:create_app", factory=True, host=args.host, port=args.port,
+            "animsdl.app:create_app", factory=True, host=args.host, port=args.port,
             workers=args.workers, log_config=uvicorn_log_config(), proxy_headers=False,
         )
     finally:

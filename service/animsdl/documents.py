@@ -20,9 +20,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from pydantic_core import PydanticSerializationError
 
 from .sdl.catalogue import RULES, Rule
-from .sdl.check_actions import alias_knots
+from .sdl.checks.actions import alias_knots
 from .sdl.diagnostics import Diagnostic, SourceMap
-from .sdl.evaluate import Evaluator
+from .sdl.evaluate.channels import Evaluator
 from .sdl.model import (
     ActionRef,
     Channel,
@@ -37,7 +37,7 @@ from .sdl.model import (
     Triple,
 )
 from .sdl.reading import Result
-from .sdl.warps import default_range
+from .sdl.evaluate.ranges import default_range
 
 __all__ = [
     "ActionSamples",

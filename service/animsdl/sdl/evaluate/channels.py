@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .curves import CurveEvaluator
-from .model import (
+from .hermite import CurveEvaluator
+from ..model import (
     Channel,
     Curve,
     Document,

@@ -10,8 +10,8 @@ from fastapi import APIRouter
 from fastapi.openapi.docs import get_swagger_ui_html
 from fastapi.responses import FileResponse, HTMLResponse
 
-from .problems import TYPES, ProblemError
-from .routes import find_rule
+from ..api.problems import TYPES, ProblemError
+from ..api.routes import find_rule
 
 __all__ = ["STATIC", "build_pages"]
 

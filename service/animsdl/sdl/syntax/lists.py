@@ -21,10 +21,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._reader import Reader, Syntax
+from .reader import Reader, Syntax
 from .lexer import NAME, PUNCT, Token
-from .model import TANGENT_WORDS, FloatArray, IntArray, Span
-from .suggest import did_you_mean
+from ..model import TANGENT_WORDS, FloatArray, IntArray, Span
+from ..suggest import did_you_mean
 
 __all__ = ["CVS", "KNOTS", "VERTICES", "Buffers", "ListSpec", "read_list"]
 

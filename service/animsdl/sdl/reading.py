@@ -10,13 +10,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from .check_actions import check_actions
-from .check_scene import check_scene
+from .checks.actions import check_actions
+from .checks.scene import check_scene
 from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
-from .lexer import EOF, scan
-from .locate import Locator
+from .syntax.lexer import EOF, scan
+from .syntax.spans import Locator
 from .model import Declaration, Document
-from .parser import DEFAULT_MAX_DEPTH, parse
+from .syntax.parser import DEFAULT_MAX_DEPTH, parse
 
 __all__ = ["Limits", "Result", "decode", "read"]
 

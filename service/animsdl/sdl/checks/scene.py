@@ -7,10 +7,10 @@ action it uses, which is what evaluation reports for a channel it cannot sample.
 
 from __future__ import annotations
 
-from .catalogue import Severity
-from .diagnostics import DiagnosticSink, Related
-from .itemtypes import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
-from .model import (
+from ..catalogue import Severity
+from ..diagnostics import DiagnosticSink, Related
+from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
+from ..model import (
     ActionRef,
     Channel,
     Document,
@@ -20,8 +20,8 @@ from .model import (
     ParameterCurve,
     Scalar,
 )
-from .suggest import closest, did_you_mean
-from .warps import backwards_interval, default_range
+from ..suggest import closest, did_you_mean
+from ..evaluate.ranges import backwards_interval, default_range
 
 __all__ = ["check_scene", "report_backwards_warps"]
 

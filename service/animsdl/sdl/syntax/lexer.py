@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass
 from typing import Any, Final, NamedTuple
 
-from .diagnostics import DiagnosticSink
+from ..diagnostics import DiagnosticSink
 
 __all__ = [
     "BAD",

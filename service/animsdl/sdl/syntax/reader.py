@@ -13,9 +13,9 @@ import math
 from collections.abc import Callable
 from typing import Any, NoReturn
 
-from .diagnostics import DiagnosticSink, SourceMap
+from ..diagnostics import DiagnosticSink, SourceMap
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
-from .model import Document, Scalar, Span
+from ..model import Document, Scalar, Span
 
 __all__ = ["SECTION_TITLES", "Reader", "Syntax"]
 
@@ -42,7 +42,7 @@ class Reader:
         #: Fast paths read a few fixed levels of nesting at once; with a tiny depth limit
         #: everything goes the precise way so that SDL208 is reported exactly where it belongs.
         self.fast_paths = fast_paths and max_depth >= 8
-        from ._lists import Buffers
+        from .lists import Buffers
 
         #: Lists located by the fast path, converted once the whole file is read.
         self.buffers = Buffers()

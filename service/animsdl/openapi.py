@@ -1,4 +1,4 @@
-"""Writes the app's OpenAPI document: ``python -m service.api.openapi > openapi/openapi.json``.
+"""Writes the app's OpenAPI document: ``python -m animsdl.openapi > openapi/openapi.json``.
 
 The repository keeps that file identical to what the app serves at ``/openapi.json``; a test
 fails when they drift and names the command (``make openapi``) that writes it again.
@@ -10,8 +10,8 @@ import json
 import sys
 from typing import Any
 
-from ..settings import Settings
 from .app import create_app
+from .settings import Settings
 
 __all__ = ["document", "main"]
 

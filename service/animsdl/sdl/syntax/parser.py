@@ -11,13 +11,13 @@ import functools
 import re
 from collections.abc import Callable, Mapping
 
-from ._blocks import read_hierarchy, read_ik
-from ._lists import CVS, KNOTS, VERTICES, read_list
-from ._reader import SECTION_TITLES, Reader, Syntax
-from .catalogue import Severity
-from .diagnostics import DiagnosticSink, Related
+from .blocks import read_hierarchy, read_ik
+from .lists import CVS, KNOTS, VERTICES, read_list
+from .reader import SECTION_TITLES, Reader, Syntax
+from ..catalogue import Severity
+from ..diagnostics import DiagnosticSink, Related
 from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
-from .model import (
+from ..model import (
     EXTRAPOLATION_WORDS,
     Curve,
     Declaration,
@@ -32,7 +32,7 @@ from .model import (
     Span,
     Triple,
 )
-from .suggest import did_you_mean
+from ..suggest import did_you_mean
 
 __all__ = ["DEFAULT_MAX_DEPTH", "parse"]
 

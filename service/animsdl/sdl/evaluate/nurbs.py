@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .check_actions import alias_knots
-from .model import Curve, FloatArray
+from ..checks.actions import alias_knots
+from ..model import Curve, FloatArray
 
 __all__ = ["Nurbs"]
 

@@ -12,14 +12,14 @@ from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.utils import get_openapi
 from fastapi.staticfiles import StaticFiles
 
-from ..settings import Settings, get_settings
-from . import problems
-from .context import RequestContext
-from .pages import STATIC, build_pages
-from .params import Offload
-from .problems import Problem
-from .routes import build_router
-from .webhook import build_webhook
+from .api import problems
+from .api.context import RequestContext
+from .api.params import Offload
+from .api.problems import Problem
+from .api.routes import build_router
+from .api.webhook import build_webhook
+from .settings import Settings, get_settings
+from .web.pages import STATIC, build_pages
 
 __all__ = ["VERSION", "create_app"]
 

@@ -11,11 +11,11 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ._reader import SECTION_TITLES, Reader, Syntax
-from .diagnostics import Related
+from .reader import SECTION_TITLES, Reader, Syntax
+from ..diagnostics import Related
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
-from .model import ActionRef, Channel, IKHandle, Node, Span
-from .suggest import did_you_mean
+from ..model import ActionRef, Channel, IKHandle, Node, Span
+from ..suggest import did_you_mean
 
 __all__ = ["read_hierarchy", "read_ik"]
 

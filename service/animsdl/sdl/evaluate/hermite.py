@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import Extrapolation, FloatArray, ParameterCurve, Tangent
+from ..model import Extrapolation, FloatArray, ParameterCurve, Tangent
 
 __all__ = ["CurveEvaluator"]
 

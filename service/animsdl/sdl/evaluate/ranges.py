@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .model import Document, Extrapolation, ParameterCurve, Tangent
+from ..model import Document, Extrapolation, ParameterCurve, Tangent
 
 __all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
 

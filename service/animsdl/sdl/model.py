@@ -15,7 +15,7 @@ from typing import TypeAlias
 import numpy as np
 import numpy.typing as npt
 
-from .lexer import Directive
+from .syntax.lexer import Directive
 
 __all__ = [
     "EXTRAPOLATION_WORDS",

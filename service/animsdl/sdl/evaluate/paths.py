@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import Extrapolation, FloatArray
+from ..model import Extrapolation, FloatArray
 from .nurbs import Nurbs
 
 __all__ = ["TOLERANCE", "ArcLength", "PathEvaluator", "curve_length"]

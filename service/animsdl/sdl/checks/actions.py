@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from .diagnostics import DiagnosticSink, SourceMap
-from .locate import Locator
-from .model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
-from .suggest import did_you_mean
+from ..diagnostics import DiagnosticSink, SourceMap
+from ..syntax.spans import Locator
+from ..model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
+from ..suggest import did_you_mean
 
 __all__ = ["SLOPE_TOLERANCE", "check_actions"]
 
