@@ -22,12 +22,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path[0] = str(ROOT)  # the repository root, not this folder (bench/http.py would shadow http)
 
-from animsdl.sdl.evaluate.hermite import CurveEvaluator  # noqa: E402
 from animsdl.sdl.evaluate.channels import Evaluator, channels_in_order  # noqa: E402
-from animsdl.sdl.model import Curve, Extrapolation, ParameterCurve, Span, Tangent  # noqa: E402
+from animsdl.sdl.evaluate.hermite import CurveEvaluator  # noqa: E402
 from animsdl.sdl.evaluate.nurbs import Nurbs  # noqa: E402
 from animsdl.sdl.evaluate.paths import PathEvaluator  # noqa: E402
+from animsdl.sdl.model import Curve, Extrapolation, ParameterCurve, Span, Tangent  # noqa: E402
 from animsdl.sdl.reading import read  # noqa: E402
+
 from tests import reference  # noqa: E402
 
 

@@ -29,10 +29,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from sdlgen import generate
-
 from animsdl.documents import document_model, to_json
 from animsdl.sdl.reading import Limits, read
+from sdlgen import generate
 
 
 def _time(function: Callable[[], object], repeat: int) -> float:

@@ -8,7 +8,6 @@ from collections.abc import AsyncIterator
 
 import httpx
 import pytest
-
 from animsdl.app import create_app
 from animsdl.sdl.catalogue import RULES
 from animsdl.settings import Settings

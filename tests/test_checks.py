@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
+from animsdl.sdl.evaluate.ranges import backwards_interval, default_range
 from animsdl.sdl.model import Extrapolation, ParameterCurve, Span, Tangent
 from animsdl.sdl.reading import read
-from animsdl.sdl.evaluate.ranges import backwards_interval, default_range
 
 HEAD = "DEFINITION\n"
 

@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from animsdl.cli import main
 
 from .conftest import FIXTURES

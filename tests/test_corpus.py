@@ -12,7 +12,6 @@ import json
 from pathlib import Path
 
 import pytest
-
 from animsdl.sdl.batch import Source, read_batch
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import Limits, Result, read

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from animsdl.sdl.evaluate.hermite import CurveEvaluator
 from animsdl.sdl.model import EXTRAPOLATION_WORDS, TANGENT_WORDS, Extrapolation, ParameterCurve, Span
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from . import reference
 from .reference import Vertex

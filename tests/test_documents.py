@@ -5,7 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
-from animsdl.documents import _encode, document_model, to_json, validation_report
+from animsdl.documents import document_model, to_json, validation_report
+from animsdl.documents.encode import _encode
 from animsdl.sdl.reading import read
 
 from .conftest import FIXTURES

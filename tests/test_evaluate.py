@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from animsdl.sdl.evaluate.channels import Evaluator, channels_in_order
 from animsdl.sdl.reading import read
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from . import reference
 from .conftest import FIXTURES

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pytest
-
 from animsdl.sdl.diagnostics import DiagnosticSink, SourceMap
 from animsdl.sdl.syntax.lexer import BAD, DIRECTIVE, EOF, NAME, NUMBER, PUNCT, STRING, Lexer, scan
 

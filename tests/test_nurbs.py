@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
-from hypothesis import strategies as st
-
-from animsdl.sdl.model import Curve, Extrapolation, Span
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
+from animsdl.sdl.model import Curve, Extrapolation, Span
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from .reference import ReferencePath
 

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from animsdl.sdl.diagnostics import DiagnosticSink
 from animsdl.sdl.model import Extrapolation, MotionCurve, ParameterCurve, Tangent
-from animsdl.sdl.syntax.parser import parse
 from animsdl.sdl.reading import read
+from animsdl.sdl.syntax.parser import parse
 
 from .conftest import FIXTURES
 

@@ -9,8 +9,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from jsonschema.validators import validator_for
-
 from animsdl.cli import main
 from animsdl.documents import (
     DiagnosticModel,
@@ -27,6 +25,7 @@ from animsdl.render.junit import render_junit
 from animsdl.render.sarif import render_sarif
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import read
+from jsonschema.validators import validator_for
 
 from .conftest import FIXTURES
 

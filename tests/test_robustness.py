@@ -12,14 +12,13 @@ import re
 import tracemalloc
 
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from animsdl.documents import document_model, to_json, validation_report
 from animsdl.render.samples import samples_json
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import read
 from animsdl.sdl.sampling import SampleRequest, prepare
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from .conftest import FIXTURES
 

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from animsdl.render.samples import samples_csv, samples_json, samples_model
 from animsdl.sdl.reading import read
 from animsdl.sdl.sampling import SampleRequest, SamplingError, prepare, sample_times

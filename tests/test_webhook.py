@@ -10,9 +10,8 @@ from pathlib import Path
 
 import httpx
 import pytest
-
-from animsdl.app import create_app
 from animsdl.api.webhook import DeliveryLog, sign
+from animsdl.app import create_app
 from animsdl.settings import Settings
 
 from .conftest import FIXTURES

@@ -15,8 +15,6 @@ from typing import TypeAlias
 import numpy as np
 import numpy.typing as npt
 
-from .syntax.lexer import Directive
-
 __all__ = [
     "EXTRAPOLATION_WORDS",
     "TANGENT_WORDS",
@@ -26,6 +24,7 @@ __all__ = [
     "Channel",
     "Curve",
     "Declaration",
+    "Directive",
     "Document",
     "Extrapolation",
     "IKHandle",
@@ -60,6 +59,16 @@ def slopes(pairs: FloatArray) -> FloatArray:
         result = np.where(steep, np.copysign(VERTICAL_SLOPE, y), y / np.where(steep, 1.0, x))
     # ``+ 0.0`` turns -0.0 (a flat tangent pointing back) into 0.0.
     return result.astype(np.float64, copy=False) + 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Directive:
+    """A preprocessor line: ``#include`` targets are resolved by the caller (SDL106)."""
+
+    name: str
+    start: int
+    end: int
+    target: str | None
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,6 +126,20 @@ class Curve:
     errors: set[str] = field(default_factory=set)
 
     kind = "curve"
+
+    def alias_knots(self) -> FloatArray:
+        """The knots in the Alias convention (n + degree - 1), dropping a textbook vector's ends."""
+        if self.degree is not None and len(self.knots) == len(self.cvs) + self.degree + 1:
+            return self.knots[1:-1]
+        return self.knots
+
+    def domain(self) -> tuple[float, float] | None:
+        """The parameter domain ``[k[degree-1], k[n-1]]`` of the Alias knots, once the degree and
+        the knot count are sound; ``None`` before."""
+        knots = self.alias_knots()
+        if self.degree is None or self.degree < 1 or len(knots) != len(self.cvs) + self.degree - 1:
+            return None
+        return float(knots[self.degree - 1]), float(knots[len(self.cvs) - 1])
 
 
 @dataclass(slots=True, eq=False)

@@ -13,10 +13,10 @@ from dataclasses import dataclass, field
 from .checks.actions import check_actions
 from .checks.scene import check_scene
 from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
-from .syntax.lexer import EOF, scan
-from .syntax.spans import Locator
 from .model import Declaration, Document
+from .syntax.lexer import EOF, scan
 from .syntax.parser import DEFAULT_MAX_DEPTH, parse
+from .syntax.spans import Locator
 
 __all__ = ["Limits", "Result", "decode", "read"]
 

@@ -15,13 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks.item_types import channel_key
 from .checks.scene import report_backwards_warps
 from .diagnostics import Diagnostic, DiagnosticSink
 from .evaluate.channels import ChannelRef, Evaluator, channels_in_order
-from .checks.item_types import channel_key
+from .evaluate.ranges import default_range
 from .model import FloatArray, ParameterCurve
 from .reading import Result
-from .evaluate.ranges import default_range
 
 __all__ = ["CHUNK", "SampleRequest", "SampleRun", "SamplingError", "parse_times", "prepare", "sample_times"]
 

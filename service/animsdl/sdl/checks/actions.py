@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from ..diagnostics import DiagnosticSink, SourceMap
-from ..syntax.spans import Locator
 from ..model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
 from ..suggest import did_you_mean
+from ..syntax.spans import Locator
 
 __all__ = ["SLOPE_TOLERANCE", "check_actions"]
 
@@ -83,9 +83,10 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: Locator) -> None:
 
 
 def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -> None:
-    knots = alias_knots(curve)
-    n = len(curve.cvs)
-    low, high = knots[degree - 1], knots[n - 1]
+    knots = curve.alias_knots()
+    domain = curve.domain()
+    assert domain is not None
+    low, high = domain
     span = curve.knots_span
     assert span is not None
     if not low < high:
@@ -98,13 +99,6 @@ def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -
             "SDL316", span.start, span.end, value=_fmt(float(value)), multiplicity=int(count),
             degree=degree, where=where,
         )
-
-
-def alias_knots(curve: Curve) -> np.ndarray:
-    """The knots in the Alias convention (n + degree - 1), dropping a textbook vector's ends."""
-    if curve.degree is not None and len(curve.knots) == len(curve.cvs) + curve.degree + 1:
-        return curve.knots[1:-1]
-    return curve.knots
 
 
 def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, locator: Locator) -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ..catalogue import Severity
 from ..diagnostics import DiagnosticSink, Related
-from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
+from ..evaluate.ranges import backwards_interval, default_range
 from ..model import (
     ActionRef,
     Channel,
@@ -21,7 +21,7 @@ from ..model import (
     Scalar,
 )
 from ..suggest import closest, did_you_mean
-from ..evaluate.ranges import backwards_interval, default_range
+from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
 
 __all__ = ["check_scene", "report_backwards_warps"]
 

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .hermite import CurveEvaluator
 from ..model import (
     Channel,
     Curve,
@@ -26,8 +25,9 @@ from ..model import (
     Scalar,
     Span,
 )
+from .hermite import CurveEvaluator
 from .nurbs import Nurbs
-from .paths import PathEvaluator, curve_length
+from .paths import PathEvaluator
 
 __all__ = ["AXES", "ChannelRef", "Evaluator", "channels_in_order"]
 
@@ -129,11 +129,3 @@ class Evaluator:
             assert base.axis is not None
             return np.ascontiguousarray(action(inputs)[:, AXES[base.axis.upper()]])
         return action(inputs, ordered=ordered)
-
-    def curve_lengths(self) -> dict[str, float]:
-        """Arc lengths of the sound NURBS curves (the ``length`` of the document model)."""
-        return {
-            name: curve_length(Nurbs(d))
-            for name, d in self.doc.declarations.items()
-            if isinstance(d, Curve) and not d.errors and d.degree is not None
-        }

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..checks.actions import alias_knots
 from ..model import Curve, FloatArray
 
 __all__ = ["Nurbs"]
@@ -35,7 +34,7 @@ class Nurbs:
     def __init__(self, curve: Curve) -> None:
         assert curve.degree is not None
         degree = curve.degree
-        alias = alias_knots(curve)
+        alias = curve.alias_knots()
         self._setup(
             degree,
             np.concatenate(([alias[0]], alias, [alias[-1]])),

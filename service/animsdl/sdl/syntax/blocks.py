@@ -11,11 +11,11 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from .reader import SECTION_TITLES, Reader, Syntax
 from ..diagnostics import Related
-from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
 from ..model import ActionRef, Channel, IKHandle, Node, Span
 from ..suggest import did_you_mean
+from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
+from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["read_hierarchy", "read_ik"]
 

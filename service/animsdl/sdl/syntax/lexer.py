@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
 from typing import Any, Final, NamedTuple
 
 from ..diagnostics import DiagnosticSink
+from ..model import Directive
 
 __all__ = [
     "BAD",
@@ -23,7 +23,6 @@ __all__ = [
     "NUMBER",
     "PUNCT",
     "STRING",
-    "Directive",
     "Lexer",
     "Problem",
     "Token",
@@ -83,16 +82,6 @@ class Token(NamedTuple):
     def punct_in(self, chars: str) -> bool:
         """Whether this is one of the punctuation marks in ``chars``."""
         return self.kind == PUNCT and isinstance(self.value, str) and self.value in chars
-
-
-@dataclass(frozen=True, slots=True)
-class Directive:
-    """A preprocessor line: ``#include`` targets are resolved by the caller (SDL106)."""
-
-    name: str
-    start: int
-    end: int
-    target: str | None
 
 
 def scan(src: str, pos: int) -> Token:

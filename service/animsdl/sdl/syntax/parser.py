@@ -11,12 +11,8 @@ import functools
 import re
 from collections.abc import Callable, Mapping
 
-from .blocks import read_hierarchy, read_ik
-from .lists import CVS, KNOTS, VERTICES, read_list
-from .reader import SECTION_TITLES, Reader, Syntax
 from ..catalogue import Severity
 from ..diagnostics import DiagnosticSink, Related
-from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
 from ..model import (
     EXTRAPOLATION_WORDS,
     Curve,
@@ -33,6 +29,10 @@ from ..model import (
     Triple,
 )
 from ..suggest import did_you_mean
+from .blocks import read_hierarchy, read_ik
+from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
+from .lists import CVS, KNOTS, VERTICES, read_list
+from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["DEFAULT_MAX_DEPTH", "parse"]
 

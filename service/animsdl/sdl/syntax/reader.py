@@ -14,8 +14,9 @@ from collections.abc import Callable
 from typing import Any, NoReturn
 
 from ..diagnostics import DiagnosticSink, SourceMap
-from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
 from ..model import Document, Scalar, Span
+from .buffers import Buffers
+from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
 
 __all__ = ["SECTION_TITLES", "Reader", "Syntax"]
 
@@ -42,8 +43,6 @@ class Reader:
         #: Fast paths read a few fixed levels of nesting at once; with a tiny depth limit
         #: everything goes the precise way so that SDL208 is reported exactly where it belongs.
         self.fast_paths = fast_paths and max_depth >= 8
-        from .lists import Buffers
-
         #: Lists located by the fast path, converted once the whole file is read.
         self.buffers = Buffers()
         self.sink = sink

@@ -7,8 +7,8 @@ or at its out-tangent, it re-reads just that list here with the lexer.
 
 from __future__ import annotations
 
-from .lexer import EOF, PUNCT, scan
 from ..model import Span
+from .lexer import EOF, PUNCT, scan
 
 __all__ = ["Locator"]
 

@@ -1,0 +1,168 @@
+"""The fast path of bulk lists: runs of plainly written vertices, CVs and knots, converted in bulk.
+
+Files are mostly long lists of numbers. For each list a regular expression recognises a run of
+items written the plain way Alias writes them (numbers, known keywords, no comments or
+expressions). Such runs are only located while parsing; once the whole file is read their text
+is converted in large batches with numpy (``Buffers.finish``), so thousands of short curves cost
+a few array operations, not thousands. Anything the expression does not match is read by the
+precise parser, one item, and the fast path is tried again on the next item: the result and the
+diagnostics are the same either way, only the speed differs.
+
+Every list yields one row per item, in file order: an item with a syntax error becomes a row of
+NaN, so row ``i`` is always the ``i``-th item of the text and a check can point at it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model import TANGENT_WORDS, FloatArray, IntArray
+
+__all__ = ["CV_ITEM", "KNOT_ITEM", "VERTEX_ITEM", "Assign", "Buffers", "Layout", "Part", "run_pattern"]
+
+#: Items per fast match, and characters per conversion batch: bound the transient memory.
+_CHUNK = 4096
+_BATCH = 1 << 22
+
+# Possessive quantifiers (``*+``): these patterns never need to backtrack, and telling the
+# regular-expression engine so makes the fast path almost twice as fast. Integer parts of at most
+# 200 digits and exponents of at most 2 digits cannot overflow a double, so a fast-read number is
+# always finite (a larger one is read precisely and reported, SDL104).
+_WS = r"[ \t\n\r\f\v]*+"
+# Every number and keyword is followed by a ',' or ')' in these patterns, which rejects "1.2.3" or
+# "TAN_FLATTER" without a look-ahead of their own.
+_NUM = r"-?+(?:[0-9]{1,200}+\.?+[0-9]*+|\.[0-9]++)(?:[eE][-+]?+[0-9]{1,2}+)?+"
+_TAN = r"TAN_(?:SMOOTH|LINEAR|FLAT|STEP|SLOW|INOUT|IN_OUT|FAST|FIXED)"
+#: A fast-matched run is split into its words and numbers by blanking its punctuation.
+_BLANK_PUNCTUATION = str.maketrans("(),", "   ")
+
+
+def _tokens(*parts: str) -> str:
+    return _WS.join(parts)
+
+
+VERTEX_ITEM = _tokens(
+    r"(?:parameter_vertex|pv)", r"\(", _NUM, ",", _NUM, ",", _TAN, ",", r"\(", _NUM, ",", _NUM,
+    r"\)", ",", _TAN, ",", r"\(", _NUM, ",", _NUM, r"\)", r"\)",
+)
+#: A bare knot must be followed by its separator: ``1+2`` is an expression, read precisely.
+KNOT_ITEM = _NUM + f"(?={_WS}[,)])"
+CV_ITEM = _tokens(r"cv", r"\(", r"\(", _NUM, ",", _NUM, ",", _NUM, r"\)", ",", _NUM, r"\)")
+
+
+def run_pattern(item: str) -> re.Pattern[str]:
+    return re.compile(f"{item}(?:{_WS},{_WS}{item}){{0,{_CHUNK - 1}}}")
+
+
+@dataclass(frozen=True, slots=True)
+class Layout:
+    """How the items of one kind of list are written, for the fast path and its conversion."""
+
+    label: str
+    #: Once its punctuation is blanked, an item is ``stride`` words: ``cv((1, 2, 3), 1)`` reads
+    #: ``cv 1 2 3 1``, 5 words with the numbers at 1 to 4. Numbers and keywords are kept in the
+    #: order the item writes them.
+    stride: int
+    number_columns: tuple[int, ...]
+    word_columns: tuple[int, ...]
+    fast: re.Pattern[str]
+    #: How many items a fast-matched run holds, counted in its text.
+    count: Callable[[str, int, int], int]
+
+    @property
+    def width(self) -> int:
+        return len(self.number_columns)
+
+    @property
+    def words(self) -> int:
+        return len(self.word_columns)
+
+
+Assign = Callable[[FloatArray, IntArray], None]
+
+
+@dataclass(slots=True)
+class _Runs:
+    """The fast-matched runs of one kind of list, converted together."""
+
+    spec: Layout
+    spans: list[tuple[int, int]] = field(default_factory=list)
+    counts: list[int] = field(default_factory=list)
+    numbers: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+    words: IntArray = field(default_factory=lambda: np.zeros((0, 0), np.int8))
+    offsets: list[int] = field(default_factory=list)
+
+    def add(self, start: int, end: int, count: int) -> int:
+        self.spans.append((start, end))
+        self.counts.append(count)
+        return len(self.spans) - 1
+
+    def convert(self, src: str) -> None:
+        """Numbers as ``(width, items)`` and keywords as ``(words, items)``, column-major."""
+        spec = self.spec
+        number_blocks: list[FloatArray] = []
+        word_blocks: list[IntArray] = []
+        batch: list[str] = []
+        size = 0
+        for index, (start, end) in enumerate(self.spans):
+            batch.append(src[start:end])
+            size += end - start
+            if size >= _BATCH or index == len(self.spans) - 1:
+                parts = " ".join(batch).translate(_BLANK_PUNCTUATION).split()
+                stride = spec.stride
+                items = len(parts) // stride
+                number_blocks.append(np.array([parts[c::stride] for c in spec.number_columns], dtype=np.float64))
+                kinds = [[TANGENT_WORDS[w] for w in parts[c::stride]] for c in spec.word_columns]
+                word_blocks.append(np.array(kinds, dtype=np.int8).reshape(spec.words, items))
+                batch.clear()
+                size = 0
+        self.numbers = number_blocks[0] if len(number_blocks) == 1 else np.concatenate(number_blocks, axis=1)
+        self.words = word_blocks[0] if len(word_blocks) == 1 else np.concatenate(word_blocks, axis=1)
+        self.offsets = [0, *itertools.accumulate(self.counts)]
+
+    def block(self, index: int) -> tuple[FloatArray, IntArray]:
+        start, end = self.offsets[index], self.offsets[index + 1]
+        return self.numbers[:, start:end].T, self.words[:, start:end].T
+
+
+#: A list's content in file order: fast runs (by index) and precisely read blocks.
+Part = int | tuple[FloatArray, IntArray]
+
+
+class Buffers:
+    """Everything the fast path located in one parse; ``finish`` converts and assigns it."""
+
+    __slots__ = ("_lists", "_runs")
+
+    def __init__(self) -> None:
+        self._runs: dict[str, _Runs] = {}
+        self._lists: list[tuple[Layout, list[Part], Assign]] = []
+
+    def runs(self, spec: Layout) -> _Runs:
+        found = self._runs.get(spec.label)
+        if found is None:
+            found = self._runs[spec.label] = _Runs(spec)
+        return found
+
+    def deliver(self, spec: Layout, parts: list[Part], assign: Assign) -> None:
+        self._lists.append((spec, parts, assign))
+
+    def finish(self, src: str) -> None:
+        for runs in self._runs.values():
+            runs.convert(src)
+        for spec, parts, assign in self._lists:
+            blocks = [self._runs[spec.label].block(p) if isinstance(p, int) else p for p in parts]
+            if not blocks:
+                blocks = [(np.zeros((0, spec.width)), np.zeros((0, spec.words), np.int8))]
+            if len(blocks) == 1:
+                assign(*blocks[0])
+            else:
+                assign(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
+        self._lists.clear()
+
+
