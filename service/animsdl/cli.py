@@ -18,7 +18,7 @@ from typing import NoReturn
 from . import documents
 from .render import REPORT_FORMATS, RenderContext
 from .render.samples import samples_csv, samples_json
-from .sdl.batch import Locate, Source, read_batch
+from .sdl.batch import FindInclude, Source, read_batch
 from .sdl.catalogue import RULES
 from .sdl.reading import Limits, Result
 from .sdl.sampling import SampleRequest, SamplingError, parse_times, prepare
@@ -130,7 +130,7 @@ def _expand(paths: Sequence[str]) -> list[str]:
     return list(dict.fromkeys(found))
 
 
-def _on_disk(paths: Sequence[str]) -> Locate:
+def _on_disk(paths: Sequence[str]) -> FindInclude:
     """``#include`` targets beside the including file, as the C preprocessor finds them."""
     given = {os.path.abspath(p): p for p in paths if p != "-"}
 

@@ -4,7 +4,7 @@ Every file is first read on its own, which finds its ``#include`` lines exactly 
 comments or strings). The include graph is then walked without recursion: a target that does
 not resolve is SDL106, an ``#include`` closing a cycle is SDL107, and each file that includes
 others is read again, after them, with their declarations (and those they include) visible.
-Where targets are looked for is the caller's choice (``Locate``): among the batch's own paths
+Where targets are looked for is the caller's choice (``FindInclude``): among the batch's own paths
 (the API and the CI webhook, where paths are labels only) or on disk beside the including file
 (the command line).
 """
@@ -20,7 +20,7 @@ from .diagnostics import Diagnostic
 from .model import Declaration
 from .reading import DEFAULT_LIMITS, Include, Limits, Result, read
 
-__all__ = ["Locate", "Source", "label_problem", "locate_in_batch", "read_batch"]
+__all__ = ["FindInclude", "Source", "label_problem", "find_in_batch", "read_batch"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,7 +31,7 @@ class Source:
 
 #: ``(including path, target) -> (path of the target, problem)``: exactly one is not None;
 #: the problem is ``"missing"`` or ``"unsafe: <reason>"``.
-Locate = Callable[[str, str], tuple[str | None, str | None]]
+FindInclude = Callable[[str, str], tuple[str | None, str | None]]
 #: Reads a located path that is not in the batch (on disk), or None.
 Load = Callable[[str], bytes | None]
 
@@ -45,7 +45,7 @@ def label_problem(path: str) -> str | None:
     return None
 
 
-def locate_in_batch(paths: Sequence[str]) -> Locate:
+def find_in_batch(paths: Sequence[str]) -> FindInclude:
     """Targets relative to the including file's folder, then to the batch's root; never outside."""
     known = {posixpath.normpath(p.replace("\\", "/")): p for p in paths}
 
@@ -72,12 +72,12 @@ def read_batch(
     sources: Sequence[Source],
     limits: Limits = DEFAULT_LIMITS,
     *,
-    locate: Locate | None = None,
+    locate: FindInclude | None = None,
     load: Load | None = None,
     labels: bool = True,
 ) -> list[Result]:
     """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones)."""
-    locate = locate or locate_in_batch([s.path for s in sources])
+    locate = locate or find_in_batch([s.path for s in sources])
     data = {s.path: s.data for s in sources}
     first = {path: read(content, path, limits) for path, content in data.items()}
     edges: dict[str, dict[str, tuple[str | None, str | None]]] = {}

@@ -16,7 +16,7 @@ from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, So
 from .model import Declaration, Document
 from .syntax.lexer import EOF, scan
 from .syntax.parser import DEFAULT_MAX_DEPTH, parse
-from .syntax.spans import Locator
+from .syntax.spans import ItemSpans
 
 __all__ = ["Limits", "Result", "decode", "read"]
 
@@ -108,7 +108,7 @@ def read(
             included.setdefault(name, declaration)
     document = parse(text, sink, max_depth=limits.max_depth, fast_paths=limits.fast_paths, included=included)
     _report_includes(document, sink, includes)
-    check_actions(document, sink, Locator(text))
+    check_actions(document, sink, ItemSpans(text))
     check_scene(document, sink)
     return Result(path, text, document, sink.finish(len(text)))
 

@@ -15,7 +15,7 @@ import numpy as np
 from ..diagnostics import DiagnosticSink, SourceMap
 from ..model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
 from ..suggest import did_you_mean
-from ..syntax.spans import Locator
+from ..syntax.spans import ItemSpans
 
 __all__ = ["SLOPE_TOLERANCE", "check_actions"]
 
@@ -23,7 +23,7 @@ __all__ = ["SLOPE_TOLERANCE", "check_actions"]
 SLOPE_TOLERANCE = 1e-4
 
 
-def check_actions(doc: Document, sink: DiagnosticSink, locator: Locator) -> None:
+def check_actions(doc: Document, sink: DiagnosticSink, locator: ItemSpans) -> None:
     for declaration in doc.declarations.values():
         if isinstance(declaration, Curve):
             _check_curve(declaration, sink, locator)
@@ -38,7 +38,7 @@ def _fmt(value: float) -> str:
     return f"{value:.10g}"
 
 
-def _check_curve(curve: Curve, sink: DiagnosticSink, locator: Locator) -> None:
+def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None:
     mark = len(sink.error_codes)
     where = f"curve:{curve.name}"
     degree, knots, cvs = curve.degree, curve.knots, curve.cvs
@@ -101,7 +101,7 @@ def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -
         )
 
 
-def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, locator: Locator) -> None:
+def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, locator: ItemSpans) -> None:
     """All parameter curves at once: one array of every vertex, rows mapped back when reported.
 
     Files hold thousands of short curves, so checking them one by one would cost more in numpy

@@ -10,10 +10,10 @@ from __future__ import annotations
 from ..model import Span
 from .lexer import EOF, PUNCT, scan
 
-__all__ = ["Locator"]
+__all__ = ["ItemSpans"]
 
 
-class Locator:
+class ItemSpans:
     """Item and argument spans of lists in one text, each list scanned at most once."""
 
     __slots__ = ("_items", "_src")
