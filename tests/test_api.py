@@ -224,7 +224,7 @@ async def test_unexpected_errors_are_500_problems_without_traceback(monkeypatch:
     def explode(*args: object, **kwargs: object) -> None:
         raise RuntimeError("secret internals")
 
-    monkeypatch.setattr("animsdl.api.cache.read", explode)
+    monkeypatch.setattr("animsdl.operations.cache.read", explode)
     with caplog.at_level(logging.ERROR, logger="animsdl.api"):
         async with client_for(Settings()) as api:
             response = await api.post("/v1/validate", content=CYLINDER, headers=TEXT)
@@ -270,7 +270,7 @@ async def test_cors_origins_are_configurable() -> None:
 
 
 async def test_the_same_file_is_read_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    from animsdl.api import cache
+    from animsdl.operations import cache
 
     reads = []
     real = cache.read

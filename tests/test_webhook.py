@@ -10,7 +10,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from animsdl.api.webhook import DeliveryLog, sign
+from animsdl.api.signing import DeliveryLog, sign
 from animsdl.app import create_app
 from animsdl.settings import Settings
 

@@ -1,4 +1,5 @@
-"""The FastAPI application: ``create_app()`` is what uvicorn serves (``--factory``)."""
+"""The application: the API and the page on one FastAPI app. ``create_app()`` is what uvicorn
+serves (``--factory``); ``openapi`` writes the document it publishes."""
 
 from __future__ import annotations
 
@@ -10,20 +11,13 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.utils import get_openapi
-from fastapi.staticfiles import StaticFiles
 
-from .api import problems
-from .api.context import RequestContext
-from .api.params import Offload
-from .api.problems import Problem
-from .api.routes import build_router
-from .api.webhook import build_webhook
+from . import __version__, api, web
+from .api.problems import PROBLEM_JSON, Problem
 from .settings import Settings, get_settings
-from .web.pages import STATIC, build_pages
 
-__all__ = ["VERSION", "create_app"]
+__all__ = ["create_app"]
 
-VERSION = "0.1.0"
 DESCRIPTION = """
 Checks and evaluates Alias|Wavefront Animation SDL files.
 
@@ -47,7 +41,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.ready = False
 
     app = FastAPI(
-        title="animsdl", version=VERSION, description=DESCRIPTION, lifespan=lifespan,
+        title="animsdl", version=__version__, description=DESCRIPTION, lifespan=lifespan,
         docs_url=None, redoc_url=None,
         openapi_tags=[
             {"name": "check", "description": "Validate files and read their document model."},
@@ -56,15 +50,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "operations", "description": "Health, readiness and metrics."},
         ],
     )
-    app.state.settings = settings
     app.state.ready = False
-    problems.install(app)
-    off_loop = Offload(settings.cpu_threads)
-    app.include_router(build_router(settings, off_loop))
-    app.include_router(build_webhook(settings, off_loop))
-    app.include_router(build_pages())
-    app.mount("/static", StaticFiles(directory=STATIC), name="static")
-    app.add_middleware(RequestContext)
+    api.install(app, settings)
+    web.install(app)
     origins = [o.strip() for o in settings.cors_origins.split(",") if o.strip()]
     if origins:
         app.add_middleware(
@@ -95,7 +83,7 @@ def _openapi(app: FastAPI) -> dict[str, Any]:
                 if content.get("application/json", {}).get("schema", {}).get("$ref", "").endswith("HTTPValidationError"):
                     del content["application/json"]
                     response["description"] = "Invalid request parameters"
-                content[problems.PROBLEM_JSON] = problem
+                content[PROBLEM_JSON] = problem
         for unused in ("HTTPValidationError", "ValidationError"):
             schemas.pop(unused, None)
         app.openapi_schema = schema

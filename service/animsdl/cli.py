@@ -15,13 +15,10 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from . import documents
+from . import operations
+from .documents import to_json
+from .operations import Limits, Reading, SampleRequest, SamplingError, Source
 from .render import REPORT_FORMATS, RenderContext
-from .render.samples import samples_csv, samples_json
-from .sdl.batch import FindInclude, Source, read_batch
-from .sdl.catalogue import RULES
-from .sdl.reading import Limits, Result
-from .sdl.sampling import SampleRequest, SamplingError, parse_times, prepare
 from .settings import get_settings
 
 __all__ = ["main"]
@@ -83,7 +80,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _time_list(text: str) -> tuple[float, ...]:
     try:
-        return parse_times(text)
+        return operations.parse_times(text)
     except SamplingError as error:
         raise argparse.ArgumentTypeError(str(error)) from error
 
@@ -130,30 +127,8 @@ def _expand(paths: Sequence[str]) -> list[str]:
     return list(dict.fromkeys(found))
 
 
-def _on_disk(paths: Sequence[str]) -> FindInclude:
-    """``#include`` targets beside the including file, as the C preprocessor finds them."""
-    given = {os.path.abspath(p): p for p in paths if p != "-"}
-
-    def locate(including: str, target: str) -> tuple[str | None, str | None]:
-        folder = os.path.dirname(including) if including != "-" else os.curdir
-        candidate = os.path.abspath(os.path.join(folder, target))
-        if candidate in given:
-            return given[candidate], None
-        return (candidate, None) if os.path.isfile(candidate) else (None, "missing")
-
-    return locate
-
-
-def _from_disk(path: str) -> bytes | None:
-    try:
-        with open(path, "rb") as handle:
-            return handle.read()
-    except OSError:
-        return None
-
-
-def _read_all(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Result], bool]:
-    """Read the files together (their ``#include`` lines resolve on disk); note unreadable ones."""
+def _sources(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Source], bool]:
+    """The files named (folders and globs expanded), and whether any could not be read."""
     sources: list[Source] = []
     unreadable = False
     for path in _expand(paths):
@@ -163,8 +138,12 @@ def _read_all(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Resu
             unreadable = True
             continue
         sources.append(Source(name, data))
-    results = read_batch(sources, _limits(args), locate=_on_disk([s.path for s in sources]), load=_from_disk, labels=False)
-    return results, unreadable
+    return sources, unreadable
+
+
+def _reading(args: argparse.Namespace) -> Reading:
+    """Files on the command line resolve their ``#include`` lines on disk."""
+    return Reading(_limits(args), on_disk=True)
 
 
 def _write(text: str) -> None:
@@ -173,52 +152,50 @@ def _write(text: str) -> None:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    results, unreadable = _read_all(args.files, args)
-    report = documents.validation_report(results)
-    _write(REPORT_FORMATS[args.format](report, RenderContext(get_settings().public_url)))
+    sources, unreadable = _sources(args.files, args)
+    report = operations.validate(sources, _reading(args))
+    _write(operations.render_report(report, args.format, RenderContext(get_settings().public_url)))
     if unreadable:
         return EXIT_USAGE
     return EXIT_FAILED if report.fails(args.fail_on) else EXIT_OK
 
 
 def _parse(args: argparse.Namespace) -> int:
-    results, unreadable = _read_all([args.file], args)
+    sources, unreadable = _sources([args.file], args)
     if unreadable:
         return EXIT_USAGE
-    model = documents.document_model(results[0])
-    _write(documents.to_json(model, indent=2 if args.pretty else None))
+    model = operations.parse(sources[0], _reading(args))
+    _write(to_json(model, indent=2 if args.pretty else None))
     return EXIT_OK if model.valid else EXIT_FAILED
 
 
 def _eval(args: argparse.Namespace) -> int:
-    results, unreadable = _read_all([args.file], args)
+    sources, unreadable = _sources([args.file], args)
     if unreadable:
         return EXIT_USAGE
-    result = results[0]
     request = SampleRequest(
         times=args.times, start=args.start, end=args.end, step=args.step, count=args.count,
         nodes=tuple(args.node), channels=tuple(args.channel), actions=args.actions,
     )
     try:
-        run = prepare(result, request)
+        sampling = operations.evaluate(sources[0], _reading(args), request)
     except SamplingError as error:
         print(f"animsdl: {error}", file=sys.stderr)
         return EXIT_USAGE
-    chunks = samples_csv(run) if args.format == "csv" else samples_json(run, result.source)
-    for chunk in chunks:
+    for chunk in sampling.csv_chunks() if args.format == "csv" else sampling.json_chunks():
         sys.stdout.write(chunk)
     if args.format == "json":
         sys.stdout.write("\n")
-    return EXIT_OK if result.valid else EXIT_FAILED
+    return EXIT_OK if sampling.valid else EXIT_FAILED
 
 
 def _rules(args: argparse.Namespace) -> int:
+    catalogue = operations.rules()
     if args.format == "json":
-        _write(documents.to_json(documents.RuleList(rules=documents.all_rules())))
+        _write(to_json(catalogue))
         return EXIT_OK
-    for rule in RULES.values():
-        severities = "/".join(s.value for s in rule.all_severities)
-        _write(f"{rule.code}  {severities:<13}  {rule.title}")
+    for rule in catalogue.rules:
+        _write(f"{rule.code}  {'/'.join(rule.severities):<13}  {rule.title}")
     return EXIT_OK
 
 

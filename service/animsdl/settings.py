@@ -7,7 +7,7 @@ from functools import lru_cache
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-from .sdl.reading import Limits
+from .operations import Limits
 
 __all__ = ["Settings", "get_settings"]
 

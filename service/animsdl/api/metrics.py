@@ -8,6 +8,7 @@ whichever worker answers; otherwise the process's own registry is served.
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 
 from prometheus_client import (
     CONTENT_TYPE_LATEST,
@@ -19,7 +20,9 @@ from prometheus_client import (
     multiprocess,
 )
 
-__all__ = ["CONTENT_TYPE_LATEST", "DIAGNOSTICS", "FILES", "LATENCY", "REQUESTS", "render"]
+from ..documents import Summary
+
+__all__ = ["CONTENT_TYPE_LATEST", "DIAGNOSTICS", "FILES", "LATENCY", "REQUESTS", "count_files", "render"]
 
 REQUESTS = Counter("animsdl_http_requests_total", "HTTP requests answered", ["method", "route", "status"])
 LATENCY = Histogram(
@@ -39,3 +42,12 @@ def render() -> bytes:
         multiprocess.MultiProcessCollector(registry)  # type: ignore[no-untyped-call]
         return generate_latest(registry)
     return generate_latest(REGISTRY)
+
+
+def count_files(files: Iterable[tuple[bool, Summary]]) -> None:
+    """Count checked files by outcome and their diagnostics by severity."""
+    for valid, summary in files:
+        FILES.labels("valid" if valid else "invalid").inc()
+        for severity, count in (("error", summary.errors), ("warning", summary.warnings), ("info", summary.infos)):
+            if count:
+                DIAGNOSTICS.labels(severity).inc(count)

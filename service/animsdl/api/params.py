@@ -1,24 +1,53 @@
-"""Parameters and helpers shared by the routers: report formats, levels, the CPU thread pool."""
+"""Parameters and helpers shared by the routes: the SDL body, report formats, levels, the CPU pool."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from enum import StrEnum
-from typing import TypeVar
+from typing import Annotated, Any, TypeVar
 
 import anyio.to_thread
 from anyio import CapacityLimiter
+from fastapi import Query
 from fastapi.responses import Response
 
 from ..documents import ValidationReport
 from ..render import MEDIA_TYPES, REPORT_FORMATS
 
-__all__ = ["JSON_REPORT", "FailOn", "Offload", "ReportFormat", "report_response"]
+__all__ = ["JSON_REPORT", "SDL_BODY", "FailOn", "Filename", "Offload", "ReportFormat", "report_response"]
 
 T = TypeVar("T")
 
 ReportFormat = StrEnum("ReportFormat", {name: name for name in REPORT_FORMATS})  # type: ignore[misc]
 JSON_REPORT = ReportFormat("json")
+
+_EXAMPLE = (
+    'DEFINITION\nparameter_curve walk ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = (\n'
+    "  parameter_vertex(1, 0, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0)),\n"
+    "  parameter_vertex(30, 10, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0)) ) );\n"
+    'HIERARCHY\n{ type "Dag Node" ( box ); channel "X Translate" ( walk ); }\n'
+)
+
+#: The request body of the endpoints that take SDL: raw text or multipart ``file`` parts.
+SDL_BODY: dict[str, Any] = {
+    "requestBody": {
+        "required": True,
+        "description": "The SDL file itself (name it with `?filename=`), or `file` parts of a form.",
+        "content": {
+            "text/plain": {"schema": {"type": "string"}, "example": _EXAMPLE},
+            "application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
+            "multipart/form-data": {
+                "schema": {
+                    "type": "object",
+                    "properties": {"file": {"type": "array", "items": {"type": "string", "format": "binary"}}},
+                    "required": ["file"],
+                }
+            },
+        },
+    }
+}
+
+Filename = Annotated[str | None, Query(description="names a raw body in reports (default `input.sdl`)", max_length=500)]
 
 
 class FailOn(StrEnum):

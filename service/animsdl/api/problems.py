@@ -17,6 +17,8 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from ..operations import SamplingError, TooManySamples, UnknownRule
+
 __all__ = ["PROBLEM_JSON", "TYPES", "Problem", "ProblemError", "install", "problem_response", "problem_responses"]
 
 PROBLEM_JSON = "application/problem+json"
@@ -54,6 +56,7 @@ class Problem(BaseModel):
     errors: list[dict[str, Any]] | None = Field(None, description="what was invalid, for 400 and 422")
     max_bytes: int | None = Field(None, description="with a 413: the largest body accepted, in bytes")
     max_files: int | None = Field(None, description="when too many files were sent: how many are accepted")
+    max_samples: int | None = Field(None, description="when too many samples were asked: how many are allowed")
 
 
 class ProblemError(Exception):
@@ -91,6 +94,16 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(ProblemError)
     async def _problem(request: Request, error: ProblemError) -> JSONResponse:
         return problem_response(request, error.kind, error.detail, errors=error.errors, headers=error.headers, extensions=error.extensions)
+
+    @app.exception_handler(SamplingError)
+    async def _sampling(request: Request, error: SamplingError) -> JSONResponse:
+        if isinstance(error, TooManySamples):
+            return problem_response(request, "unprocessable", f"{error} (ANIMSDL_MAX_SAMPLES)", extensions={"max_samples": error.limit})
+        return problem_response(request, "unprocessable", str(error))
+
+    @app.exception_handler(UnknownRule)
+    async def _unknown_rule(request: Request, error: UnknownRule) -> JSONResponse:
+        return problem_response(request, "not-found", str(error))
 
     @app.exception_handler(RequestValidationError)
     async def _validation(request: Request, error: RequestValidationError) -> JSONResponse:

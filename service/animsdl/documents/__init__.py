@@ -11,6 +11,7 @@ from .build import (
     rule_list,
     rule_model,
     rule_url,
+    summary,
     validation_report,
 )
 from .encode import to_json
@@ -79,6 +80,7 @@ __all__ = [
     "rule_list",
     "rule_model",
     "rule_url",
+    "summary",
     "to_json",
     "validation_report",
 ]

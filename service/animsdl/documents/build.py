@@ -62,6 +62,7 @@ __all__ = [
     "rule_list",
     "rule_model",
     "rule_url",
+    "summary",
     "validation_report",
 ]
 
@@ -115,7 +116,7 @@ def diagnostic_model(d: Diagnostic, source: SourceMap) -> DiagnosticModel:
     )
 
 
-def _summary(diagnostics: Sequence[Diagnostic]) -> Summary:
+def summary(diagnostics: Sequence[Diagnostic]) -> Summary:
     counts = {"error": 0, "warning": 0, "info": 0}
     for d in diagnostics:
         counts[d.severity.value] += 1
@@ -126,7 +127,7 @@ def file_report(result: Result) -> FileReport:
     return FileReport(
         path=result.path,
         valid=result.valid,
-        summary=_summary(result.diagnostics),
+        summary=summary(result.diagnostics),
         diagnostics=[diagnostic_model(d, result.source) for d in result.diagnostics],
     )
 
@@ -239,7 +240,7 @@ def document_model(result: Result) -> DocumentModel:
     base = DocumentModel(
         path=result.path,
         valid=result.valid,
-        summary=_summary(result.diagnostics),
+        summary=summary(result.diagnostics),
         diagnostics=[diagnostic_model(d, source) for d in result.diagnostics],
     )
     doc = result.document

@@ -20,10 +20,10 @@ import json
 import os
 import re
 from collections import Counter
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
+from .. import __version__
 from ..documents import DiagnosticModel, Range, ValidationReport
 from ..sdl.catalogue import RULES, Rule
 
@@ -43,15 +43,6 @@ _WORD = re.compile(r"[A-Za-z0-9]+")
 
 Json = dict[str, Any]
 
-
-def _tool_version() -> str:
-    try:
-        return version("animsdl")
-    except PackageNotFoundError:
-        return "0.1.0"
-
-
-_VERSION = _tool_version()
 
 
 def _rule_name(title: str) -> str:
@@ -151,7 +142,7 @@ def render_sarif(report: ValidationReport, context: RenderContext) -> str:
             results.append(_result(d, artifact, _fingerprint(artifact["uri"], d, seen)))
     driver = {
         "name": "animsdl",
-        "version": _VERSION,
+        "version": __version__,
         "informationUri": f"{public_url}/docs",
         "rules": [_rule(rule, public_url) for rule in RULES.values()],
     }

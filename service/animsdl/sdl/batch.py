@@ -20,7 +20,7 @@ from .diagnostics import Diagnostic
 from .model import Declaration
 from .reading import DEFAULT_LIMITS, Include, Limits, Result, read
 
-__all__ = ["FindInclude", "Source", "label_problem", "find_in_batch", "read_batch"]
+__all__ = ["FindInclude", "Source", "find_in_batch", "label_problem", "read_batch"]
 
 
 @dataclass(frozen=True, slots=True)

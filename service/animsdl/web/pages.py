@@ -10,10 +10,10 @@ from fastapi import APIRouter
 from fastapi.openapi.docs import get_swagger_ui_html
 from fastapi.responses import FileResponse, HTMLResponse
 
+from .. import operations
 from ..api.problems import TYPES, ProblemError
-from ..api.routes import find_rule
 
-__all__ = ["STATIC", "build_pages"]
+__all__ = ["STATIC", "router"]
 
 #: The page's files, inside the package: nothing is fetched from anywhere else.
 STATIC = Path(__file__).with_name("static")
@@ -35,42 +35,41 @@ def _page(title: str, body: str) -> HTMLResponse:
     )
 
 
-def build_pages() -> APIRouter:
-    router = APIRouter(include_in_schema=False)
+router = APIRouter(include_in_schema=False)
 
-    @router.get("/", response_class=FileResponse)
-    def page() -> FileResponse:
-        return FileResponse(STATIC / "index.html", media_type="text/html")
 
-    @router.get("/docs", response_class=HTMLResponse)
-    def docs() -> HTMLResponse:
-        """Swagger UI from the package's own copy (FastAPI's default loads it from a CDN)."""
-        return get_swagger_ui_html(
-            openapi_url="/openapi.json", title="animsdl API",
-            swagger_js_url="/static/vendor/swagger-ui/swagger-ui-bundle.js",
-            swagger_css_url="/static/vendor/swagger-ui/swagger-ui.css",
-            swagger_favicon_url="/static/favicon.svg",
-            swagger_ui_parameters={"validatorUrl": None},
-        )
+@router.get("/", response_class=FileResponse)
+def page() -> FileResponse:
+    return FileResponse(STATIC / "index.html", media_type="text/html")
 
-    @router.get("/rules/{code}", response_class=HTMLResponse)
-    def rule_page(code: str) -> HTMLResponse:
-        rule = find_rule(code)
-        severities = " ".join(f'<span class="severity {s.value}">{s.value}</span>' for s in rule.all_severities)
-        messages = "".join(f"<li><code>{escape(m)}</code></li>" for m in rule.messages.values())
-        return _page(
-            f"{rule.code}: {rule.title}",
-            f"<h1>{rule.code}: {escape(rule.title)}</h1><p>{severities}</p>"
-            f"<dl><dt>Why</dt><dd>{escape(rule.description)}</dd><dt>What to do</dt><dd>{escape(rule.help)}</dd>"
-            f"<dt>Messages</dt><dd><ul>{messages}</ul></dd></dl>"
-            f'<p><a href="/v1/rules/{rule.code}">As JSON</a> · <a href="/">animsdl</a></p>',
-        )
+@router.get("/docs", response_class=HTMLResponse)
+def docs() -> HTMLResponse:
+    """Swagger UI from the package's own copy (FastAPI's default loads it from a CDN)."""
+    return get_swagger_ui_html(
+        openapi_url="/openapi.json", title="animsdl API",
+        swagger_js_url="/static/vendor/swagger-ui/swagger-ui-bundle.js",
+        swagger_css_url="/static/vendor/swagger-ui/swagger-ui.css",
+        swagger_favicon_url="/static/favicon.svg",
+        swagger_ui_parameters={"validatorUrl": None},
+    )
 
-    @router.get("/problems/{kind}", response_class=HTMLResponse)
-    def problem_page(kind: str) -> HTMLResponse:
-        if kind not in TYPES:
-            raise ProblemError("not-found", f"no problem type {kind!r}")
-        status, title, description = TYPES[kind]
-        return _page(title, f"<h1>{status} {escape(title)}</h1><p>{escape(description)}</p>")
+@router.get("/rules/{code}", response_class=HTMLResponse)
+def rule_page(code: str) -> HTMLResponse:
+    rule = operations.rule(code)
+    severities = " ".join(f'<span class="severity {s}">{s}</span>' for s in rule.severities)
+    messages = "".join(f"<li><code>{escape(m)}</code></li>" for m in rule.messages.values())
+    return _page(
+        f"{rule.code}: {rule.title}",
+        f"<h1>{rule.code}: {escape(rule.title)}</h1><p>{severities}</p>"
+        f"<dl><dt>Why</dt><dd>{escape(rule.description)}</dd><dt>What to do</dt><dd>{escape(rule.help)}</dd>"
+        f"<dt>Messages</dt><dd><ul>{messages}</ul></dd></dl>"
+        f'<p><a href="/v1/rules/{rule.code}">As JSON</a> · <a href="/">animsdl</a></p>',
+    )
 
-    return router
+@router.get("/problems/{kind}", response_class=HTMLResponse)
+def problem_page(kind: str) -> HTMLResponse:
+    if kind not in TYPES:
+        raise ProblemError("not-found", f"no problem type {kind!r}")
+    status, title, description = TYPES[kind]
+    return _page(title, f"<h1>{status} {escape(title)}</h1><p>{escape(description)}</p>")
+

@@ -1,0 +1,6 @@
+"""Reading SDL text: the lexer, the parser and its recovery, and the fast path of bulk lists.
+
+The parser is pure functions over a ``Reader`` (``src``, position, diagnostics sink); lower
+modules never import higher ones: lexer < buffers < reader < lists, blocks < parser; ``spans``
+re-reads one list to point inside it.
+"""

@@ -17,7 +17,7 @@ from starlette.formparsers import MultiPartException, MultiPartParser
 
 from .problems import ProblemError
 
-__all__ = ["RAW_TYPES", "Upload", "read_body", "read_uploads"]
+__all__ = ["RAW_TYPES", "Upload", "media_type", "one", "read_body", "read_uploads"]
 
 RAW_TYPES = ("text/plain", "application/octet-stream")
 
@@ -46,6 +46,13 @@ async def read_body(request: Request, limit: int) -> bytes:
             raise _too_large(limit)
         chunks.append(chunk)
     return b"".join(chunks)
+
+
+def one(uploads: list[Upload]) -> Upload:
+    """The single file of an endpoint that takes one."""
+    if len(uploads) != 1:
+        raise ProblemError("malformed-request", f"this endpoint takes one file; {len(uploads)} were sent")
+    return uploads[0]
 
 
 def media_type(request: Request) -> str:

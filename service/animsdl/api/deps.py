@@ -1,0 +1,61 @@
+"""What the routes share, as typed dependencies (``ServicesDep``).
+
+The app factory builds one ``Services`` per app (settings, the CPU thread pool, how files are
+read, the webhook's delivery memory) and keeps it on ``app.state``; a handler names
+``services: ServicesDep`` and gets it. Handlers stay thin: HTTP in, one operation, HTTP out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated
+
+from fastapi import Depends, Request
+
+from ..operations import ReadCache, Reading
+from ..render import RenderContext
+from ..settings import Settings
+from .metrics import count_files
+from .params import Offload
+from .signing import DeliveryLog
+from .uploads import Upload, read_uploads
+
+__all__ = ["Services", "ServicesDep", "UploadsDep", "count_files"]
+
+
+@dataclass(frozen=True, slots=True)
+class Services:
+    settings: Settings
+    #: Runs CPU-bound work off the event loop.
+    off_loop: Offload
+    #: The limits, and the cache of small files read alone.
+    reading: Reading
+    render_context: RenderContext
+    deliveries: DeliveryLog
+
+    @classmethod
+    def from_settings(cls, settings: Settings) -> Services:
+        return cls(
+            settings=settings,
+            off_loop=Offload(settings.cpu_threads),
+            reading=Reading(settings.limits, cache=ReadCache(settings.cache_entries)),
+            render_context=RenderContext(settings.public_url.rstrip("/")),
+            deliveries=DeliveryLog(settings.state_dir),
+        )
+
+
+def _services(request: Request) -> Services:
+    services: Services = request.app.state.services
+    return services
+
+
+ServicesDep = Annotated[Services, Depends(_services)]
+
+
+async def _uploads(request: Request, services: ServicesDep) -> list[Upload]:
+    settings = services.settings
+    return await read_uploads(request, settings.max_body_bytes, settings.max_files, "input.sdl")
+
+
+#: The SDL files of a request: a raw body or multipart ``file`` parts, within the limits.
+UploadsDep = Annotated[list[Upload], Depends(_uploads)]

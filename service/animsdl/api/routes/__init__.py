@@ -1,0 +1,11 @@
+"""The API's endpoints, one router per area; ``ROUTERS`` is the order they are mounted in."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from . import check, evaluate, health, rules, webhook
+
+__all__ = ["ROUTERS"]
+
+ROUTERS: tuple[APIRouter, ...] = (check.router, evaluate.router, rules.router, health.router, webhook.router)

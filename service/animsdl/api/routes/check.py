@@ -1,0 +1,102 @@
+"""Validate and parse: SDL files in, a report or the document model out (service §3)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query
+from fastapi.responses import Response
+
+from ... import operations
+from ...documents import DocumentModel, ValidationReport, to_json
+from ...operations import Source
+from ...render import MEDIA_TYPES
+from ..deps import ServicesDep, UploadsDep, count_files
+from ..params import JSON_REPORT, SDL_BODY, FailOn, Filename, ReportFormat, report_response
+from ..problems import problem_responses
+from ..uploads import one
+
+__all__ = ["router"]
+
+router = APIRouter(tags=["check"])
+
+_POSITION = {"line": 27, "column": 61, "offset": 1061}
+_REPORT_EXAMPLE = {
+    "valid": False,
+    "files": [
+        {
+            "path": "ik-manual.sdl",
+            "valid": False,
+            "summary": {"errors": 1, "warnings": 0, "infos": 0},
+            "diagnostics": [
+                {
+                    "code": "SDL201", "severity": "error",
+                    "message": "expected ';' after the type statement, found ':'",
+                    "range": {"start": _POSITION, "end": {**_POSITION, "column": 62, "offset": 1062}},
+                    "hint": "replace ':' with ';'", "related": [], "where": "ik.1", "url": "/rules/SDL201",
+                }
+            ],
+        }
+    ],
+}
+
+
+@router.post(
+    "/v1/validate",
+    summary="Validate one or more files",
+    description=(
+        "Checks every file and answers with a validation report: per file its validity, counts by "
+        "severity and diagnostics sorted by position. A document's problems are diagnostics in a 200 "
+        "report; with `fail_on` a failing report is answered with 422 and the same body."
+    ),
+    response_model=ValidationReport,
+    responses={
+        200: {
+            "description": "The report, in the requested format",
+            "content": {
+                "application/json": {"example": _REPORT_EXAMPLE},
+                **{m.split(";")[0]: {} for m in sorted(set(MEDIA_TYPES.values()) - {"application/json"})},
+            },
+        },
+        422: {"description": "With `fail_on`: the report fails (same body), or the options are invalid", "model": ValidationReport},
+        **problem_responses(400, 413, 415),
+    },
+    openapi_extra=SDL_BODY,
+)
+async def validate(
+    services: ServicesDep,
+    uploads: UploadsDep,
+    filename: Filename = None,
+    format: Annotated[ReportFormat, Query(description="the report's format")] = JSON_REPORT,
+    fail_on: Annotated[FailOn | None, Query(description="answer 422 when anything is at or above this level")] = None,
+) -> Response:
+    sources = [Source(u.name, u.data) for u in uploads]
+
+    def work() -> tuple[ValidationReport, str]:
+        """Reading, the report and its rendering in one trip to the thread pool: each trip
+        costs a context switch that is a large part of a small file's whole answer."""
+        report = operations.validate(sources, services.reading)
+        count_files((f.valid, f.summary) for f in report.files)
+        return report, operations.render_report(report, format.value, services.render_context)
+
+    report, body = await services.off_loop(work)
+    return report_response(report, body, format, fail_on)
+
+
+@router.post(
+    "/v1/parse",
+    summary="The document model of one file",
+    description="Curves, actions, IK handles, the hierarchy with node ids, skipped declarations and the diagnostics.",
+    response_model=DocumentModel,
+    responses=problem_responses(400, 413, 415),
+    openapi_extra=SDL_BODY,
+)
+async def parse(services: ServicesDep, uploads: UploadsDep, filename: Filename = None) -> Response:
+    upload = one(uploads)
+
+    def work() -> str:
+        model = operations.parse(Source(upload.name, upload.data), services.reading)
+        count_files([(model.valid, model.summary)])
+        return to_json(model)
+
+    return Response(await services.off_loop(work), media_type="application/json")

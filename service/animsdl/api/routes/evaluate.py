@@ -1,0 +1,93 @@
+"""Evaluate: the samples of one file's channels over time, as JSON or CSV (service §3)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from enum import StrEnum
+from typing import Annotated
+
+from fastapi import APIRouter, Query
+from fastapi.responses import Response, StreamingResponse
+
+from ... import operations
+from ...documents import SamplesModel
+from ...operations import SampleRequest, Sampling, Source
+from ..deps import ServicesDep, UploadsDep, count_files
+from ..params import SDL_BODY, Filename
+from ..problems import problem_responses
+from ..uploads import one
+
+__all__ = ["router"]
+
+router = APIRouter(tags=["evaluate"])
+
+
+class SampleFormat(StrEnum):
+    json = "json"
+    csv = "csv"
+
+
+#: Samples below which a response is made whole rather than streamed.
+_WHOLE_BODY_SAMPLES = 200_000
+
+
+def _batched(chunks: Iterator[str], size: int = 1 << 20) -> Iterator[str]:
+    """The text of ``chunks`` in pieces of about ``size`` characters."""
+    pending: list[str] = []
+    length = 0
+    for chunk in chunks:
+        pending.append(chunk)
+        length += len(chunk)
+        if length >= size:
+            yield "".join(pending)
+            pending.clear()
+            length = 0
+    if pending:
+        yield "".join(pending)
+
+
+@router.post(
+    "/v1/evaluate",
+    summary="Sample the channels of one file",
+    description=(
+        "Values of every channel (and, on request, of every parameter curve on its own) at explicit "
+        "times or over a range. Without times or range: the file's range, step 1. A channel whose "
+        "actions are broken has `values: null` and the codes explaining why."
+    ),
+    response_model=SamplesModel,
+    responses={200: {"content": {"text/csv": {}}}, **problem_responses(400, 413, 415, 422)},
+    openapi_extra=SDL_BODY,
+)
+async def evaluate(
+    services: ServicesDep,
+    uploads: UploadsDep,
+    filename: Filename = None,
+    times: Annotated[str | None, Query(description="explicit times, comma-separated", examples=["1,2.5,7"])] = None,
+    start: Annotated[float | None, Query(description="first time of a range")] = None,
+    end: Annotated[float | None, Query(description="last time of a range (included when on the grid)")] = None,
+    step: Annotated[float | None, Query(description="spacing of a range (default 1)")] = None,
+    count: Annotated[int | None, Query(description="number of times from start to end, instead of step")] = None,
+    node: Annotated[list[str] | None, Query(description="only these node ids (repeatable)")] = None,
+    channel: Annotated[list[str] | None, Query(description="only these channels (repeatable)")] = None,
+    actions: Annotated[bool, Query(description="also each parameter curve on its own")] = False,
+    format: Annotated[SampleFormat, Query(description="json or csv")] = SampleFormat.json,
+) -> Response:
+    upload = one(uploads)
+    sample = SampleRequest(
+        times=operations.parse_times(times) if times is not None else None, start=start, end=end, step=step,
+        count=count, nodes=tuple(node or ()), channels=tuple(channel or ()), actions=actions,
+    )
+    max_samples = services.settings.max_samples
+
+    def work() -> Sampling:
+        sampling = operations.evaluate(Source(upload.name, upload.data), services.reading, sample, max_samples=max_samples)
+        count_files([(sampling.valid, sampling.summary)])
+        return sampling
+
+    sampling = await services.off_loop(work)
+    chunks = sampling.csv_chunks() if format is SampleFormat.csv else sampling.json_chunks()
+    media = "text/csv; charset=utf-8" if format is SampleFormat.csv else "application/json"
+    if sampling.run.count <= _WHOLE_BODY_SAMPLES:
+        return Response(await services.off_loop(lambda: "".join(chunks)), media_type=media)
+    # Each chunk of a streamed body crosses to the thread pool and back: send big ones.
+    return StreamingResponse(_batched(chunks), media_type=media)

@@ -1,0 +1,33 @@
+"""Liveness, readiness and the Prometheus metrics: what an orchestrator and a scraper ask."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request
+from fastapi.responses import Response
+
+from .. import metrics
+from ..problems import ProblemError, problem_responses
+
+__all__ = ["router"]
+
+router = APIRouter(tags=["operations"])
+
+
+@router.get("/healthz", summary="Liveness")
+async def healthz() -> dict[str, str]:
+    return {"status": "ok"}
+
+
+@router.get("/readyz", summary="Readiness", responses=problem_responses(503))
+async def readyz(request: Request) -> dict[str, str]:
+    if not getattr(request.app.state, "ready", False):
+        raise ProblemError("unavailable", "the service is starting or stopping")
+    return {"status": "ready"}
+
+
+@router.get(
+    "/metrics", summary="Prometheus metrics", response_class=Response,
+    responses={200: {"content": {metrics.CONTENT_TYPE_LATEST: {}}, "description": "The text exposition format"}},
+)
+async def prometheus() -> Response:
+    return Response(metrics.render(), media_type=metrics.CONTENT_TYPE_LATEST)

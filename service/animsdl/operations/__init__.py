@@ -1,0 +1,38 @@
+"""The operations every front door calls: validate, parse, evaluate and the catalogue, as plain
+functions from sources and options to documents.
+
+Front doors (the CLI, the HTTP API, the webhook, the page's server side) reach the core only
+through here; ``make lint`` checks it. The core types a caller needs to say what it wants
+(``Source``, ``Limits``, ``SampleRequest``) and the errors it may get back are re-exported.
+"""
+
+from __future__ import annotations
+
+from ..sdl.batch import Source
+from ..sdl.reading import DEFAULT_LIMITS, Limits
+from ..sdl.sampling import SampleRequest, SamplingError, parse_times
+from .cache import ReadCache
+from .check import parse, render_report, validate
+from .evaluate import Sampling, TooManySamples, evaluate
+from .reading import Reading
+from .rules import UnknownRule, rule, rules
+
+__all__ = [
+    "DEFAULT_LIMITS",
+    "Limits",
+    "ReadCache",
+    "Reading",
+    "SampleRequest",
+    "Sampling",
+    "SamplingError",
+    "Source",
+    "TooManySamples",
+    "UnknownRule",
+    "evaluate",
+    "parse",
+    "parse_times",
+    "render_report",
+    "rule",
+    "rules",
+    "validate",
+]

@@ -1,0 +1,31 @@
+"""Validate and parse: files in, documents out.
+
+The CLI, the HTTP routes and the webhook all call these; each adds only its own transport work
+(arguments and exit codes, bodies and status codes, signatures).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..documents import DocumentModel, ValidationReport, document_model, validation_report
+from ..render import REPORT_FORMATS, RenderContext
+from ..sdl.batch import Source
+from .reading import Reading, read_files
+
+__all__ = ["parse", "render_report", "validate"]
+
+
+def validate(sources: Sequence[Source], reading: Reading) -> ValidationReport:
+    """The validation report of files read together (their ``#include`` lines resolve)."""
+    return validation_report(read_files(sources, reading))
+
+
+def parse(source: Source, reading: Reading) -> DocumentModel:
+    """The document model of one file (with the arc length of every sound curve)."""
+    return document_model(read_files([source], reading)[0])
+
+
+def render_report(report: ValidationReport, format: str, context: RenderContext) -> str:
+    """The report in one of ``REPORT_FORMATS`` (text, json, sarif, junit, github)."""
+    return REPORT_FORMATS[format](report, context)

@@ -1,0 +1,61 @@
+"""How the files of one request are read: the limits, where ``#include`` targets are found, and
+the cache of recently read files.
+
+Every operation reads through ``read_files``, so the CLI, the API and the webhook agree on what a
+batch is: files sent together resolve their ``#include`` lines among themselves, or on disk
+beside each file when ``Reading.on_disk`` is set (the CLI).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from ..sdl.batch import FindInclude, Source, read_batch
+from ..sdl.reading import DEFAULT_LIMITS, Limits, Result
+from .cache import ReadCache
+
+__all__ = ["Reading", "read_files"]
+
+
+@dataclass(frozen=True, slots=True)
+class Reading:
+    limits: Limits = DEFAULT_LIMITS
+    #: ``#include`` targets are looked for on disk beside the including file (the C
+    #: preprocessor's rule), not only among the files sent; paths are then file paths, not labels.
+    on_disk: bool = False
+    #: Where a single file sent alone is looked up by content before it is read.
+    cache: ReadCache | None = None
+
+
+def read_files(sources: Sequence[Source], reading: Reading) -> list[Result]:
+    """One result per source, in order."""
+    if reading.on_disk:
+        finder = _on_disk([s.path for s in sources])
+        return read_batch(sources, reading.limits, locate=finder, load=_from_disk, labels=False)
+    if len(sources) == 1 and reading.cache is not None:
+        return [reading.cache.read(sources[0].data, sources[0].path, reading.limits)]
+    return read_batch(sources, reading.limits)
+
+
+def _on_disk(paths: Sequence[str]) -> FindInclude:
+    """``#include`` targets beside the including file, as the C preprocessor finds them."""
+    given = {os.path.abspath(p): p for p in paths if p != "-"}
+
+    def locate(including: str, target: str) -> tuple[str | None, str | None]:
+        folder = os.path.dirname(including) if including != "-" else os.curdir
+        candidate = os.path.abspath(os.path.join(folder, target))
+        if candidate in given:
+            return given[candidate], None
+        return (candidate, None) if os.path.isfile(candidate) else (None, "missing")
+
+    return locate
+
+
+def _from_disk(path: str) -> bytes | None:
+    try:
+        with open(path, "rb") as handle:
+            return handle.read()
+    except OSError:
+        return None
