@@ -182,6 +182,7 @@ async def test_evaluate_sample_limit_names_the_numbers() -> None:
     async with client_for(Settings(max_samples=100)) as client:
         problem = assert_problem(await client.post("/v1/evaluate?start=0&end=99", content=CYLINDER, headers=TEXT), 422, "unprocessable")
     assert str(problem["detail"]).startswith("100 times x 8 channels = 800 samples is over the limit of 100")
+    assert problem["max_samples"] == 100
 
 
 async def test_evaluate_sample_limit_refuses_a_long_range_before_making_its_times() -> None:
