@@ -35,9 +35,12 @@ test-fast: $(VENV)/.test
 test-repeat: $(VENV)/.test
 	$(BIN)/python -m tests.repeat --runs 5
 
+# Style, types and the architecture: the same checks .pre-commit-config.yaml runs.
 lint: $(VENV)/.test
 	$(BIN)/ruff check service tests bench
-	$(BIN)/mypy service
+	$(BIN)/ruff format --check service tests bench
+	$(BIN)/mypy service tests bench
+	$(BIN)/lint-imports
 	$(BIN)/hadolint Dockerfile
 
 openapi: $(VENV)/.run

@@ -42,12 +42,24 @@ CASES = {
     "GET /healthz": ("GET", "/healthz", None, False),
     "POST /v1/validate cylinder.sdl (same file)": ("POST", "/v1/validate", CYLINDER, False),
     "POST /v1/validate cylinder.sdl (every body new)": ("POST", "/v1/validate", CYLINDER, True),
-    "POST /v1/evaluate 100 frames (same file)": ("POST", "/v1/evaluate?start=1&end=100&step=1", CYLINDER, False),
-    "POST /v1/evaluate 100 frames (every body new)": ("POST", "/v1/evaluate?start=1&end=100&step=1", CYLINDER, True),
+    "POST /v1/evaluate 100 frames (same file)": (
+        "POST",
+        "/v1/evaluate?start=1&end=100&step=1",
+        CYLINDER,
+        False,
+    ),
+    "POST /v1/evaluate 100 frames (every body new)": (
+        "POST",
+        "/v1/evaluate?start=1&end=100&step=1",
+        CYLINDER,
+        True,
+    ),
 }
 
 
-async def _load(base: str, method: str, path: str, body: bytes | None, vary: bool, clients: int, seconds: float) -> tuple[float, list[float]]:
+async def _load(
+    base: str, method: str, path: str, body: bytes | None, vary: bool, clients: int, seconds: float
+) -> tuple[float, list[float]]:
     latencies: list[float] = []
     limits = httpx.Limits(max_connections=clients, max_keepalive_connections=clients)
     async with httpx.AsyncClient(base_url=base, limits=limits, timeout=30) as client:
@@ -74,14 +86,18 @@ async def _load(base: str, method: str, path: str, body: bytes | None, vary: boo
 _UNITS = {"us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
-def _wrk(base: str, method: str, path: str, body: bytes | None, vary: bool, clients: int, seconds: float) -> tuple[float, float, float]:
+def _wrk(
+    base: str, method: str, path: str, body: bytes | None, vary: bool, clients: int, seconds: float
+) -> tuple[float, float, float]:
     """Requests/s, p50 and p99 (seconds) measured by wrk."""
     with tempfile.TemporaryDirectory() as folder:
         script = Path(folder) / "request.lua"
         lines = [f'wrk.method = "{method}"', 'wrk.headers["Content-Type"] = "text/plain"']
         if body is not None:
             (Path(folder) / "body").write_bytes(body)
-            lines.append(f'local f = io.open("{Path(folder) / "body"}", "rb"); wrk.body = f:read("*a"); f:close()')
+            lines.append(
+                f'local f = io.open("{Path(folder) / "body"}", "rb"); wrk.body = f:read("*a"); f:close()'
+            )
         if vary:
             lines += [
                 "local counter = 0",
@@ -92,14 +108,16 @@ def _wrk(base: str, method: str, path: str, body: bytes | None, vary: bool, clie
         script.write_text("\n".join(lines) + "\n")
         output = subprocess.run(
             ["wrk", "-t2", f"-c{clients}", f"-d{seconds:g}s", "--latency", "-s", str(script), base + path],
-            capture_output=True, text=True, check=True,
+            capture_output=True,
+            text=True,
+            check=True,
         ).stdout
     if "Non-2xx" in output:
         raise RuntimeError(output)
-    rate = float(re.search(r"Requests/sec:\s+([\d.]+)", output).group(1))  # type: ignore[union-attr]
+    rate = float(re.search(r"Requests/sec:\s+([\d.]+)", output).group(1))
 
     def latency(percent: str) -> float:
-        value, unit = re.search(rf"^\s+{percent}%\s+([\d.]+)(us|ms|s)$", output, re.M).groups()  # type: ignore[union-attr]
+        value, unit = re.search(rf"^\s+{percent}%\s+([\d.]+)(us|ms|s)$", output, re.M).groups()
         return float(value) * _UNITS[unit]
 
     return rate, latency("50"), latency("99")
@@ -111,13 +129,19 @@ def _percentile(values: list[float], fraction: float) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--clients", type=int, default=16)
-    parser.add_argument("--client", choices=("wrk", "httpx"), default="wrk" if shutil.which("wrk") else "httpx")
+    parser.add_argument(
+        "--client", choices=("wrk", "httpx"), default="wrk" if shutil.which("wrk") else "httpx"
+    )
     args = parser.parse_args()
     print(f"{args.clients} concurrent clients ({args.client}), {args.seconds:g} s per case, loopback\n")
-    print(f"| {'workers':>7} | {'case':<44} | {'req/s':>8} | {'p50 ms':>7} | {'p99 ms':>7} | {'x healthz':>9} |")
+    print(
+        f"| {'workers':>7} | {'case':<44} | {'req/s':>8} | {'p50 ms':>7} | {'p99 ms':>7} | {'x healthz':>9} |"
+    )
     print(f"|{'-' * 9}|{'-' * 46}|{'-' * 10}|{'-' * 9}|{'-' * 9}|{'-' * 11}|")
     for workers in (1, 2):
         with running_server(workers=workers) as base:
@@ -126,11 +150,15 @@ def main() -> None:
                 if args.client == "wrk":
                     rate, p50, p99 = _wrk(base, method, path, body, vary, args.clients, args.seconds)
                 else:
-                    rate, latencies = asyncio.run(_load(base, method, path, body, vary, args.clients, args.seconds))
+                    rate, latencies = asyncio.run(
+                        _load(base, method, path, body, vary, args.clients, args.seconds)
+                    )
                     p50, p99 = statistics.median(latencies), _percentile(latencies, 0.99)
                 baseline = baseline or rate
                 p50, p99 = p50 * 1000, p99 * 1000
-                print(f"| {workers:>7} | {label:<44} | {rate:8.0f} | {p50:7.2f} | {p99:7.2f} | {rate / baseline:9.2f} |")
+                print(
+                    f"| {workers:>7} | {label:<44} | {rate:8.0f} | {p50:7.2f} | {p99:7.2f} | {rate / baseline:9.2f} |"
+                )
 
 
 if __name__ == "__main__":

@@ -26,12 +26,11 @@ import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from animsdl.documents import document_model, to_json
 from animsdl.sdl.reading import Limits, read
-from sdlgen import generate
+from bench.sdlgen import generate
 
 
 def _time(function: Callable[[], object], repeat: int) -> float:
@@ -45,7 +44,9 @@ def _time(function: Callable[[], object], repeat: int) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--megabytes", type=float, default=25.0)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
@@ -69,8 +70,10 @@ def main() -> None:
     doc = result.document
     assert doc is not None
     vertices = sum(len(getattr(d, "times", ())) for d in doc.declarations.values())
-    print(f"input: {size:.1f} MB of Animation SDL, {len(doc.declarations)} declarations, "
-          f"{vertices} vertices, {len(doc.nodes())} hierarchy nodes; as JSON {json_size:.1f} MB")
+    print(
+        f"input: {size:.1f} MB of Animation SDL, {len(doc.declarations)} declarations, "
+        f"{vertices} vertices, {len(doc.nodes())} hierarchy nodes; as JSON {json_size:.1f} MB"
+    )
     print()
     print(f"| {'run':<48} | {'seconds':>8} | {'MB/s':>7} | {'x json.loads':>12} |")
     print(f"|{'-' * 50}|{'-' * 10}|{'-' * 9}|{'-' * 14}|")

@@ -11,7 +11,17 @@ import random
 
 __all__ = ["generate"]
 
-_CHANNELS = ("X Translate", "Y Translate", "Z Translate", "X Rotate", "Y Rotate", "Z Rotate", "X Scale", "Y Scale", "Z Scale")
+_CHANNELS = (
+    "X Translate",
+    "Y Translate",
+    "Z Translate",
+    "X Rotate",
+    "Y Rotate",
+    "Z Rotate",
+    "X Scale",
+    "Y Scale",
+    "Z Scale",
+)
 
 
 def _f(value: float) -> str:
@@ -72,7 +82,9 @@ def generate(target_bytes: int, *, seed: int = 1, depth: int = 200) -> str:
     for i in range(max(1, target_bytes // 2_500_000)):
         name = f"path#{i}"
         text = _nurbs_curve(name, rng.randint(2000, 5000), rng)
-        definition.append(text + f"motion_curve {name}.motion ( {name}, in = PRE_CONSTANT, out = POST_LINEAR );\n")
+        definition.append(
+            text + f"motion_curve {name}.motion ( {name}, in = PRE_CONSTANT, out = POST_LINEAR );\n"
+        )
         paths.append(f"{name}.motion")
         size += len(text)
     curves = []

@@ -128,7 +128,8 @@ class ReferencePath:
             # Where the curve stops (zero speed) quad warns about the kink but still converges.
             warnings.simplefilter("ignore", IntegrationWarning)
             return sum(
-                quad(self.speed, a, b, epsabs=1e-13, epsrel=1e-13, limit=400)[0] for a, b in itertools.pairwise(edges)
+                quad(self.speed, a, b, epsabs=1e-13, epsrel=1e-13, limit=400)[0]
+                for a, b in itertools.pairwise(edges)
             )
 
     def at_length(self, s: float) -> np.ndarray:

@@ -31,7 +31,9 @@ def _outcomes(report: Path) -> dict[str, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("pytest_args", nargs="*", help="passed on to pytest (after --)")
     options = parser.parse_args(argv)
@@ -39,7 +41,18 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         for run in range(options.runs):
             report = Path(scratch) / f"run{run}.xml"
-            command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", MARKERS, f"--junitxml={report}", *options.pytest_args]
+            command = [
+                sys.executable,
+                "-m",
+                "pytest",
+                "-q",
+                "-p",
+                "no:cacheprovider",
+                "-m",
+                MARKERS,
+                f"--junitxml={report}",
+                *options.pytest_args,
+            ]
             code = subprocess.run(command, check=False).returncode
             if not report.exists():
                 print(f"run {run + 1}: pytest exited {code} without a report", file=sys.stderr)
@@ -50,7 +63,9 @@ def main(argv: list[str] | None = None) -> int:
     unstable = {name: row for name, row in table.items() if any(outcome != "passed" for outcome in row)}
     for name, row in sorted(unstable.items()):
         print(f"{' '.join(f'{outcome:7}' for outcome in row)}  {name}")
-    print(f"{len(table)} tests x {options.runs} runs: {len(table) - len(unstable)} passed every run, {len(unstable)} did not")
+    print(
+        f"{len(table)} tests x {options.runs} runs: {len(table) - len(unstable)} passed every run, {len(unstable)} did not"
+    )
     return 1 if unstable or not table else 0
 
 

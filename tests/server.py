@@ -24,10 +24,21 @@ def free_port() -> int:
 
 
 @contextmanager
-def running_server(*, workers: int = 1, env: dict[str, str] | None = None, timeout: float = 120.0) -> Iterator[str]:
+def running_server(
+    *, workers: int = 1, env: dict[str, str] | None = None, timeout: float = 120.0
+) -> Iterator[str]:
     """Start the server, wait until /readyz answers, yield its base URL, stop it."""
     port = free_port()
-    command = [str(Path(sys.executable).with_name("animsdl")), "serve", "--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
+    command = [
+        str(Path(sys.executable).with_name("animsdl")),
+        "serve",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--workers",
+        str(workers),
+    ]
     environment = {**os.environ, **(env or {})}
     environment.pop("PROMETHEUS_MULTIPROC_DIR", None)
     # The log goes to a file: a pipe nobody reads would block the server once it is full.

@@ -8,6 +8,7 @@ from collections.abc import AsyncIterator
 
 import httpx
 import pytest
+
 from animsdl.app import create_app
 from animsdl.sdl.catalogue import RULES
 from animsdl.settings import Settings
@@ -27,14 +28,19 @@ def anyio_backend() -> str:
 
 
 def client_for(settings: Settings) -> httpx.AsyncClient:
-    return httpx.AsyncClient(transport=httpx.ASGITransport(app=create_app(settings)), base_url="http://animsdl.test")
+    return httpx.AsyncClient(
+        transport=httpx.ASGITransport(app=create_app(settings)), base_url="http://animsdl.test"
+    )
 
 
 @pytest.fixture
 async def api() -> AsyncIterator[httpx.AsyncClient]:
     app = create_app(Settings())
     transport = httpx.ASGITransport(app=app)
-    async with app.router.lifespan_context(app), httpx.AsyncClient(transport=transport, base_url="http://animsdl.test") as client:
+    async with (
+        app.router.lifespan_context(app),
+        httpx.AsyncClient(transport=transport, base_url="http://animsdl.test") as client,
+    ):
         yield client
 
 
@@ -64,7 +70,10 @@ async def test_validate_raw_text_names_it_with_filename(api: httpx.AsyncClient) 
     assert response.status_code == 200 and report["valid"] is False
     (file,) = report["files"]
     assert file["path"] == "ik-manual.sdl"
-    assert [(d["code"], d["range"]["start"]["line"], d["where"]) for d in file["diagnostics"]] == [("SDL201", 27, "ik.1"), ("SDL201", 29, "ik.1")]
+    assert [(d["code"], d["range"]["start"]["line"], d["where"]) for d in file["diagnostics"]] == [
+        ("SDL201", 27, "ik.1"),
+        ("SDL201", 29, "ik.1"),
+    ]
 
 
 async def test_validate_octet_stream_and_no_content_type(api: httpx.AsyncClient) -> None:
@@ -76,7 +85,10 @@ async def test_validate_octet_stream_and_no_content_type(api: httpx.AsyncClient)
 async def test_validate_several_multipart_files(api: httpx.AsyncClient) -> None:
     files = [("file", ("cylinder.sdl", CYLINDER)), ("file", ("ik-manual.sdl", IK_MANUAL))]
     report = (await api.post("/v1/validate", files=files)).json()
-    assert [(f["path"], f["valid"]) for f in report["files"]] == [("cylinder.sdl", True), ("ik-manual.sdl", False)]
+    assert [(f["path"], f["valid"]) for f in report["files"]] == [
+        ("cylinder.sdl", True),
+        ("ik-manual.sdl", False),
+    ]
     assert report["valid"] is False
 
 
@@ -86,8 +98,18 @@ async def test_validate_text_format(api: httpx.AsyncClient) -> None:
     assert response.text.splitlines()[0].startswith("ik.sdl:27:61: error: ")
 
 
-@pytest.mark.parametrize(("body", "fail_on", "status"), [(CYLINDER, "error", 200), (IK_MANUAL, "error", 422), (IK_MANUAL, "warning", 422), (IK_MANUAL, None, 200)])
-async def test_fail_on_answers_422_with_the_same_report(api: httpx.AsyncClient, body: bytes, fail_on: str | None, status: int) -> None:
+@pytest.mark.parametrize(
+    ("body", "fail_on", "status"),
+    [
+        (CYLINDER, "error", 200),
+        (IK_MANUAL, "error", 422),
+        (IK_MANUAL, "warning", 422),
+        (IK_MANUAL, None, 200),
+    ],
+)
+async def test_fail_on_answers_422_with_the_same_report(
+    api: httpx.AsyncClient, body: bytes, fail_on: str | None, status: int
+) -> None:
     query = f"?fail_on={fail_on}" if fail_on else ""
     response = await api.post(f"/v1/validate{query}", content=body, headers=TEXT)
     assert response.status_code == status
@@ -102,13 +124,19 @@ async def test_fail_on_warning_fails_on_warnings_only_when_asked(api: httpx.Asyn
 
 
 async def test_unsupported_media_type(api: httpx.AsyncClient) -> None:
-    problem = assert_problem(await api.post("/v1/validate", content=b"{}", headers={"content-type": "application/json"}), 415, "unsupported-media-type")
+    problem = assert_problem(
+        await api.post("/v1/validate", content=b"{}", headers={"content-type": "application/json"}),
+        415,
+        "unsupported-media-type",
+    )
     assert "text/plain" in str(problem["detail"])
 
 
 async def test_body_over_the_limit_is_413_and_says_the_limit() -> None:
     async with client_for(Settings(max_body_bytes=1000)) as client:
-        problem = assert_problem(await client.post("/v1/validate", content=CYLINDER, headers=TEXT), 413, "body-too-large")
+        problem = assert_problem(
+            await client.post("/v1/validate", content=CYLINDER, headers=TEXT), 413, "body-too-large"
+        )
         assert "1000 bytes" in str(problem["detail"])
         assert problem["max_bytes"] == 1000
 
@@ -130,7 +158,9 @@ async def test_body_limit_stops_reading_a_stream_without_length() -> None:
 
 async def test_malformed_multipart(api: httpx.AsyncClient) -> None:
     headers = {"content-type": "multipart/form-data; boundary=xyz"}
-    assert_problem(await api.post("/v1/validate", content=b"--xyz\r\nbroken", headers=headers), 400, "malformed-request")
+    assert_problem(
+        await api.post("/v1/validate", content=b"--xyz\r\nbroken", headers=headers), 400, "malformed-request"
+    )
     response = await api.post("/v1/validate", data={"note": "no file"}, files={"other": ("a.sdl", b"x")})
     assert_problem(response, 400, "malformed-request")
 
@@ -144,9 +174,13 @@ async def test_too_many_files() -> None:
 
 
 async def test_invalid_parameters_are_problems(api: httpx.AsyncClient) -> None:
-    problem = assert_problem(await api.post("/v1/validate?format=yaml", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+    problem = assert_problem(
+        await api.post("/v1/validate?format=yaml", content=CYLINDER, headers=TEXT), 422, "unprocessable"
+    )
     assert problem["errors"] and "format" in str(problem["detail"])
-    assert_problem(await api.post("/v1/evaluate?start=abc", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+    assert_problem(
+        await api.post("/v1/evaluate?start=abc", content=CYLINDER, headers=TEXT), 422, "unprocessable"
+    )
 
 
 async def test_parse_gives_the_document_model(api: httpx.AsyncClient) -> None:
@@ -162,25 +196,41 @@ async def test_parse_takes_one_file(api: httpx.AsyncClient) -> None:
 
 
 async def test_evaluate_json_and_csv(api: httpx.AsyncClient) -> None:
-    samples = (await api.post("/v1/evaluate?times=1,15.5,40&channel=X%20Scale&actions=true", content=CYLINDER, headers=TEXT)).json()
+    samples = (
+        await api.post(
+            "/v1/evaluate?times=1,15.5,40&channel=X%20Scale&actions=true", content=CYLINDER, headers=TEXT
+        )
+    ).json()
     assert samples["channels"][0]["values"] == [1.0, 2.5, 4.0]
     assert len(samples["actions"]) == 7
-    response = await api.post("/v1/evaluate?start=1&end=2&step=0.5&node=0.0&format=csv", content=CYLINDER, headers=TEXT)
+    response = await api.post(
+        "/v1/evaluate?start=1&end=2&step=0.5&node=0.0&format=csv", content=CYLINDER, headers=TEXT
+    )
     assert response.headers["content-type"].startswith("text/csv")
     rows = [line.split(",") for line in response.text.splitlines()]
-    as_json = (await api.post("/v1/evaluate?start=1&end=2&step=0.5&node=0.0", content=CYLINDER, headers=TEXT)).json()
+    as_json = (
+        await api.post("/v1/evaluate?start=1&end=2&step=0.5&node=0.0", content=CYLINDER, headers=TEXT)
+    ).json()
     assert rows[0] == ["time", "0.0/Z Rotate"]
-    assert [[float(v) for v in row] for row in rows[1:]] == [list(p) for p in zip(as_json["times"], as_json["channels"][0]["values"], strict=True)]
+    assert [[float(v) for v in row] for row in rows[1:]] == [
+        list(p) for p in zip(as_json["times"], as_json["channels"][0]["values"], strict=True)
+    ]
 
 
 async def test_evaluate_refuses_absurd_requests(api: httpx.AsyncClient) -> None:
     for query in ("step=0", "start=5&end=1", "times=1,x", "node=9.9", "count=0", "step=1&count=3"):
-        assert_problem(await api.post(f"/v1/evaluate?{query}", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+        assert_problem(
+            await api.post(f"/v1/evaluate?{query}", content=CYLINDER, headers=TEXT), 422, "unprocessable"
+        )
 
 
 async def test_evaluate_sample_limit_names_the_numbers() -> None:
     async with client_for(Settings(max_samples=100)) as client:
-        problem = assert_problem(await client.post("/v1/evaluate?start=0&end=99", content=CYLINDER, headers=TEXT), 422, "unprocessable")
+        problem = assert_problem(
+            await client.post("/v1/evaluate?start=0&end=99", content=CYLINDER, headers=TEXT),
+            422,
+            "unprocessable",
+        )
     assert str(problem["detail"]).startswith("100 times x 8 channels = 800 samples is over the limit of 100")
     assert problem["max_samples"] == 100
 
@@ -221,7 +271,9 @@ async def test_request_id_is_echoed_or_made(api: httpx.AsyncClient) -> None:
     assert len(made.headers["x-request-id"]) == 32
 
 
-async def test_unexpected_errors_are_500_problems_without_traceback(monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
+async def test_unexpected_errors_are_500_problems_without_traceback(
+    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
     def explode(*args: object, **kwargs: object) -> None:
         raise RuntimeError("secret internals")
 
@@ -235,7 +287,9 @@ async def test_unexpected_errors_are_500_problems_without_traceback(monkeypatch:
     assert record.request_id == problem["request_id"] and record.exc_info is not None  # type: ignore[attr-defined]
 
 
-async def test_each_request_is_logged_as_one_line(api: httpx.AsyncClient, caplog: pytest.LogCaptureFixture) -> None:
+async def test_each_request_is_logged_as_one_line(
+    api: httpx.AsyncClient, caplog: pytest.LogCaptureFixture
+) -> None:
     from animsdl.api.logs import JsonFormatter
 
     with caplog.at_level(logging.INFO, logger="animsdl.access"):
@@ -258,13 +312,19 @@ async def test_metrics_count_requests_files_and_diagnostics(api: httpx.AsyncClie
     assert value(after, requests) == value(before, requests) + 1
     errors = 'animsdl_diagnostics_total{severity="error"}'
     assert value(after, errors) == value(before, errors) + 2
-    assert value(after, 'animsdl_files_total{outcome="invalid"}') == value(before, 'animsdl_files_total{outcome="invalid"}') + 1
+    assert (
+        value(after, 'animsdl_files_total{outcome="invalid"}')
+        == value(before, 'animsdl_files_total{outcome="invalid"}') + 1
+    )
     assert "animsdl_http_request_duration_seconds_bucket" in after
 
 
 async def test_cors_origins_are_configurable() -> None:
     async with client_for(Settings(cors_origins="https://studio.example")) as client:
-        allowed = await client.options("/v1/validate", headers={"origin": "https://studio.example", "access-control-request-method": "POST"})
+        allowed = await client.options(
+            "/v1/validate",
+            headers={"origin": "https://studio.example", "access-control-request-method": "POST"},
+        )
         assert allowed.headers["access-control-allow-origin"] == "https://studio.example"
         other = await client.get("/healthz", headers={"origin": "https://elsewhere.example"})
         assert "access-control-allow-origin" not in other.headers
@@ -274,11 +334,11 @@ async def test_the_same_file_is_read_once(monkeypatch: pytest.MonkeyPatch) -> No
     from animsdl.operations import cache
 
     reads = []
-    real = cache.read
+    real = cache.read  # type: ignore[attr-defined]
 
     def counting(*args: object, **kwargs: object) -> object:
         reads.append(args[1])
-        return real(*args, **kwargs)  # type: ignore[arg-type]
+        return real(*args, **kwargs)
 
     monkeypatch.setattr(cache, "read", counting)
     async with client_for(Settings()) as client:

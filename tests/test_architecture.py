@@ -25,12 +25,23 @@ CONTRACTS = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["import
 def _lint_imports_with(tmp_path: Path, module: str, line: str) -> subprocess.CompletedProcess[str]:
     """Run the project's import contracts on a copy of the package with ``line`` added to ``module``."""
     source = tmp_path / "src"
-    shutil.copytree(ROOT / "service" / "animsdl", source / "animsdl", ignore=shutil.ignore_patterns("static", "__pycache__"))
+    shutil.copytree(
+        ROOT / "service" / "animsdl",
+        source / "animsdl",
+        ignore=shutil.ignore_patterns("static", "__pycache__"),
+    )
     shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
     target = source / "animsdl" / Path(*module.split(".")[1:]).with_suffix(".py")
     target.write_text(target.read_text() + f"\n{line}  # noqa\n")
     environment = {**os.environ, "PYTHONPATH": str(source)}
-    return subprocess.run([str(LINT_IMPORTS), "--no-cache"], cwd=tmp_path, env=environment, capture_output=True, text=True, check=False)
+    return subprocess.run(
+        [str(LINT_IMPORTS), "--no-cache"],
+        cwd=tmp_path,
+        env=environment,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
 
 
 @pytest.mark.parametrize(
@@ -38,17 +49,43 @@ def _lint_imports_with(tmp_path: Path, module: str, line: str) -> subprocess.Com
     [
         ("animsdl.sdl.model", "import fastapi", "The core imports no web or serialisation library"),
         ("animsdl.sdl.evaluate.paths", "import json", "The core imports no web or serialisation library"),
-        ("animsdl.sdl.checks.scene", "from pydantic import BaseModel", "The core imports no web or serialisation library"),
-        ("animsdl.api.routes.check", "from ...sdl.reading import read", "Front doors reach the core only through the operations layer"),
-        ("animsdl.cli", "from .sdl.batch import read_batch", "Front doors reach the core only through the operations layer"),
-        ("animsdl.web.pages", "from ..sdl.catalogue import RULES", "Front doors reach the core only through the operations layer"),
-        ("animsdl.documents.build", "from ..operations import validate", "Front doors -> operations -> renderers -> documents -> core"),
+        (
+            "animsdl.sdl.checks.scene",
+            "from pydantic import BaseModel",
+            "The core imports no web or serialisation library",
+        ),
+        (
+            "animsdl.api.routes.check",
+            "from ...sdl.reading import read",
+            "Front doors reach the core only through the operations layer",
+        ),
+        (
+            "animsdl.cli",
+            "from .sdl.batch import read_batch",
+            "Front doors reach the core only through the operations layer",
+        ),
+        (
+            "animsdl.web.pages",
+            "from ..sdl.catalogue import RULES",
+            "Front doors reach the core only through the operations layer",
+        ),
+        (
+            "animsdl.documents.build",
+            "from ..operations import validate",
+            "Front doors -> operations -> renderers -> documents -> core",
+        ),
         ("animsdl.sdl.model", "from .reading import read", "The core: reading on top"),
         ("animsdl.sdl.syntax.lexer", "from .parser import parse", "Syntax: the parser over lists"),
-        ("animsdl.sdl.evaluate.nurbs", "from ..checks.actions import check_actions", "The core: reading on top"),
+        (
+            "animsdl.sdl.evaluate.nurbs",
+            "from ..checks.actions import check_actions",
+            "The core: reading on top",
+        ),
     ],
 )
-def test_make_lint_fails_on_an_import_across_the_layers(tmp_path: Path, module: str, line: str, broken: str) -> None:
+def test_make_lint_fails_on_an_import_across_the_layers(
+    tmp_path: Path, module: str, line: str, broken: str
+) -> None:
     (name,) = [c["name"] for c in CONTRACTS if c["name"].startswith(broken)]
     outcome = _lint_imports_with(tmp_path, module, line)
     report = " ".join(outcome.stdout.split())  # contract names wrap at the terminal's width
@@ -58,7 +95,9 @@ def test_make_lint_fails_on_an_import_across_the_layers(tmp_path: Path, module: 
 
 
 def test_the_contracts_hold_on_the_tree_as_it_is(tmp_path: Path) -> None:
-    outcome = subprocess.run([str(LINT_IMPORTS), "--no-cache"], cwd=ROOT, capture_output=True, text=True, check=False)
+    outcome = subprocess.run(
+        [str(LINT_IMPORTS), "--no-cache"], cwd=ROOT, capture_output=True, text=True, check=False
+    )
     assert outcome.returncode == 0, outcome.stdout
 
 
@@ -115,19 +154,38 @@ def test_the_package_facade_names_what_it_exports() -> None:
 
 
 def test_python_dash_m_runs_the_command() -> None:
-    outcome = subprocess.run([sys.executable, "-m", "animsdl", "rules"], capture_output=True, text=True, check=False)
+    outcome = subprocess.run(
+        [sys.executable, "-m", "animsdl", "rules"], capture_output=True, text=True, check=False
+    )
     assert outcome.returncode == 0 and outcome.stdout.startswith("SDL001")
 
 
 @pytest.mark.slow
 def test_the_wheel_holds_animsdl_and_nothing_named_service(tmp_path: Path) -> None:
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation", "--wheel-dir", str(tmp_path), str(ROOT)],
-        check=True, capture_output=True,
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "--wheel-dir",
+            str(tmp_path),
+            str(ROOT),
+        ],
+        check=True,
+        capture_output=True,
     )
     (wheel,) = tmp_path.glob("animsdl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     tops = {name.split("/", 1)[0] for name in names}
     assert tops == {"animsdl", f"animsdl-{animsdl.__version__}.dist-info"}, tops
-    for packaged in ("animsdl/py.typed", "animsdl/api/logging.json", "animsdl/web/static/index.html", "animsdl/web/static/js/api.js"):
+    for packaged in (
+        "animsdl/py.typed",
+        "animsdl/api/logging.json",
+        "animsdl/web/static/index.html",
+        "animsdl/web/static/js/api.js",
+    ):
         assert packaged in names

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from animsdl.sdl.evaluate.ranges import backwards_interval, default_range
 from animsdl.sdl.model import Extrapolation, ParameterCurve, Span, Tangent
 from animsdl.sdl.reading import read
@@ -19,7 +20,13 @@ def channel(action: str, name: str = "X Translate") -> str:
     return f'HIERARCHY\n{{ type "Dag Node" (); channel "{name}" ( {action} ); }}\n'
 
 
-def curve(name: str, points: list[tuple[float, float]], kind: str = "TAN_LINEAR", pre: str = "PRE_CONSTANT", post: str = "POST_CONSTANT") -> str:
+def curve(
+    name: str,
+    points: list[tuple[float, float]],
+    kind: str = "TAN_LINEAR",
+    pre: str = "PRE_CONSTANT",
+    post: str = "POST_CONSTANT",
+) -> str:
     vertices = []
     for i, (t, v) in enumerate(points):
         back = points[i - 1] if i else None
@@ -45,15 +52,21 @@ def test_timing_curve_of_a_motion_path_may_go_down() -> None:
 
 
 def test_linear_tangent_tolerance_is_relative() -> None:
-    ok = HEAD + "pc a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( pv(0, 0, TAN_LINEAR, (1, 3000), TAN_LINEAR, (1, 1000.05)), pv(1, 1000, TAN_LINEAR, (0.1, 100.003), TAN_LINEAR, (1, 0)) ) );\n"
+    ok = (
+        HEAD
+        + "pc a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( pv(0, 0, TAN_LINEAR, (1, 3000), TAN_LINEAR, (1, 1000.05)), pv(1, 1000, TAN_LINEAR, (0.1, 100.003), TAN_LINEAR, (1, 0)) ) );\n"
+    )
     assert codes(ok + channel("a")) == []
     off = ok.replace("(0.1, 100.003)", "(0.1, 100.2)")
     assert codes(off + channel("a")) == ["SDL325"]
 
 
 def test_errors_of_an_action_reach_every_channel_using_it() -> None:
-    text = HEAD + "pc a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( pv(0, 0, TAN_FLAT, (0, 0), TAN_FLAT, (1, 0)) ) );\n"
-    result = read(text + channel("a") )
+    text = (
+        HEAD
+        + "pc a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( pv(0, 0, TAN_FLAT, (0, 0), TAN_FLAT, (1, 0)) ) );\n"
+    )
+    result = read(text + channel("a"))
     assert result.document is not None
     (node,) = result.document.hierarchy
     assert node.channels[0].errors == {"SDL323"}
@@ -81,7 +94,11 @@ def test_unknown_item_type_channels_are_not_checked() -> None:
 
 
 def test_item_types_match_without_case() -> None:
-    text = HEAD + curve("a", [(0, 0), (1, 1)]) + 'HIERARCHY\n{ type "dag node" ( n ); channel "x_translate" ( a ); }\n'
+    text = (
+        HEAD
+        + curve("a", [(0, 0), (1, 1)])
+        + 'HIERARCHY\n{ type "dag node" ( n ); channel "x_translate" ( a ); }\n'
+    )
     result = read(text)
     assert result.diagnostics == []
     assert result.document is not None
@@ -90,19 +107,35 @@ def test_item_types_match_without_case() -> None:
 
 
 def test_default_range_spans_every_used_parameter_curve() -> None:
-    text = HEAD + curve("a", [(3, 0), (8, 1)]) + curve("b", [(-2, 0), (5, 1)]) + curve("unused", [(-50, 0), (90, 1)])
+    text = (
+        HEAD
+        + curve("a", [(3, 0), (8, 1)])
+        + curve("b", [(-2, 0), (5, 1)])
+        + curve("unused", [(-50, 0), (90, 1)])
+    )
     result = read(text + channel("a ( b )"))
     assert result.document is not None
     assert default_range(result.document) == (-2.0, 8.0)
-    assert default_range(read(HEAD + "scalar s = 1;\n" + channel("s")).document) == (0.0, 100.0)  # type: ignore[arg-type]
+    assert default_range(read(HEAD + "scalar s = 1;\n" + channel("s")).document) == (0.0, 100.0)
 
 
-def _warp(times: list[float], values: list[float], slopes: list[float], pre: Extrapolation, post: Extrapolation) -> ParameterCurve:
+def _warp(
+    times: list[float], values: list[float], slopes: list[float], pre: Extrapolation, post: Extrapolation
+) -> ParameterCurve:
     n = len(times)
     pairs = np.column_stack([np.ones(n), np.array(slopes, dtype=float)])
     return ParameterCurve(
-        "w", Span(0, 0), Span(0, 0), pre, post, np.array(times, float), np.array(values, float),
-        np.full(n, Tangent.FIXED, np.int8), np.full(n, Tangent.FIXED, np.int8), pairs, pairs.copy(),
+        "w",
+        Span(0, 0),
+        Span(0, 0),
+        pre,
+        post,
+        np.array(times, float),
+        np.array(values, float),
+        np.full(n, Tangent.FIXED, np.int8),
+        np.full(n, Tangent.FIXED, np.int8),
+        pairs,
+        pairs.copy(),
     )
 
 
@@ -117,7 +150,9 @@ def _warp(times: list[float], values: list[float], slopes: list[float], pre: Ext
         (Extrapolation.CYCLE, Extrapolation.CYCLE, -30, 40, None),
     ],
 )
-def test_backwards_interval_of_extrapolations(pre: Extrapolation, post: Extrapolation, low: float, high: float, expected: tuple[float, float] | None) -> None:
+def test_backwards_interval_of_extrapolations(
+    pre: Extrapolation, post: Extrapolation, low: float, high: float, expected: tuple[float, float] | None
+) -> None:
     warp = _warp([0, 10], [0, 10], [1, 1], pre, post)
     assert backwards_interval(warp, low, high) == expected
 
@@ -125,4 +160,9 @@ def test_backwards_interval_of_extrapolations(pre: Extrapolation, post: Extrapol
 def test_backwards_interval_finds_a_dip_inside_a_segment() -> None:
     warp = _warp([0, 10], [0, 10], [4, 4], Extrapolation.CONSTANT, Extrapolation.CONSTANT)
     assert backwards_interval(warp, 0, 10) == (0.0, 10.0)
-    assert backwards_interval(_warp([0, 10], [0, 10], [2.9, 2.9], Extrapolation.CONSTANT, Extrapolation.CONSTANT), 0, 10) is None
+    assert (
+        backwards_interval(
+            _warp([0, 10], [0, 10], [2.9, 2.9], Extrapolation.CONSTANT, Extrapolation.CONSTANT), 0, 10
+        )
+        is None
+    )

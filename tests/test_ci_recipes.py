@@ -36,7 +36,9 @@ def scenes(tmp_path: Path, *names: str) -> Path:
 
 def shell(command: str, where: Path, **env: str) -> subprocess.CompletedProcess[str]:
     environment = {**os.environ, "PATH": f"{BIN}:{os.environ['PATH']}", **env}
-    return subprocess.run(["bash", "-c", command], cwd=where, env=environment, capture_output=True, text=True, check=False)
+    return subprocess.run(
+        ["bash", "-c", command], cwd=where, env=environment, capture_output=True, text=True, check=False
+    )
 
 
 def test_every_recipe_is_found() -> None:
@@ -58,7 +60,9 @@ def test_github_actions_recipe(tmp_path: Path) -> None:
     assert report.returncode == 0
     sarif = json.loads((where / upload["with"]["sarif_file"]).read_text())
     jsonschema.validators.validator_for(SCHEMA)(SCHEMA).validate(sarif)
-    assert {r["locations"][0]["physicalLocation"]["artifactLocation"]["uri"] for r in sarif["runs"][0]["results"]} == {"scenes/ik-manual.sdl"}
+    assert {
+        r["locations"][0]["physicalLocation"]["artifactLocation"]["uri"] for r in sarif["runs"][0]["results"]
+    } == {"scenes/ik-manual.sdl"}
 
 
 def test_gitlab_ci_recipe(tmp_path: Path) -> None:
@@ -78,14 +82,21 @@ def test_pre_commit_recipe_names_the_hook() -> None:
 
 
 @pytest.mark.server
-@pytest.mark.parametrize(("files", "status", "expected"), [
-    (("cylinder.sdl",), 0, "1 file checked, 0 invalid"),
-    (("cylinder.sdl", "ik-manual.sdl"), 22, "scenes/ik-manual.sdl:27:61: error:"),
-])
-def test_signed_curl_recipe_against_a_live_server(tmp_path: Path, files: tuple[str, ...], status: int, expected: str) -> None:
+@pytest.mark.parametrize(
+    ("files", "status", "expected"),
+    [
+        (("cylinder.sdl",), 0, "1 file checked, 0 invalid"),
+        (("cylinder.sdl", "ik-manual.sdl"), 22, "scenes/ik-manual.sdl:27:61: error:"),
+    ],
+)
+def test_signed_curl_recipe_against_a_live_server(
+    tmp_path: Path, files: tuple[str, ...], status: int, expected: str
+) -> None:
     assert shutil.which("curl") and shutil.which("openssl"), ".ci/run installs curl and openssl"
     with running_server(env={"ANIMSDL_WEBHOOK_SECRET": "recipe-secret"}) as base:
-        done = shell(RECIPES["signed-curl"], scenes(tmp_path, *files), SECRET="recipe-secret", ANIMSDL_URL=base)
+        done = shell(
+            RECIPES["signed-curl"], scenes(tmp_path, *files), SECRET="recipe-secret", ANIMSDL_URL=base
+        )
         wrong = shell(RECIPES["signed-curl"], tmp_path, SECRET="another-secret", ANIMSDL_URL=base)
     assert done.returncode == status, done.stderr
     assert expected in done.stdout

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from animsdl.cli import main
 
 from .conftest import FIXTURES
@@ -27,7 +28,10 @@ def test_validate_text_is_one_gcc_style_line_per_diagnostic(capsys: pytest.Captu
     status, out, _ = run(capsys, "validate", IK_MANUAL, CYLINDER)
     lines = out.splitlines()
     assert status == 1
-    assert lines[0] == f"{IK_MANUAL}:27:61: error: expected ';' after the type statement, found ':' (replace ':' with ';') [SDL201]"
+    assert (
+        lines[0]
+        == f"{IK_MANUAL}:27:61: error: expected ';' after the type statement, found ':' (replace ':' with ';') [SDL201]"
+    )
     assert lines[1].startswith(f"{IK_MANUAL}:29:28: error: ")
     assert lines[-1] == "2 files checked, 1 invalid: 2 errors, 0 warnings, 0 infos"
 
@@ -46,16 +50,25 @@ def test_validate_json_is_the_report_alone(capsys: pytest.CaptureFixture[str]) -
 @pytest.mark.parametrize(
     ("path", "fail_on", "status"),
     [
-        (CYLINDER, "error", 0), (CYLINDER, "warning", 0), (IK_MANUAL, "never", 0), (IK_MANUAL, "error", 1),
-        (WARNING_ONLY, "error", 0), (WARNING_ONLY, "warning", 1), (WARNING_ONLY, "never", 0),
+        (CYLINDER, "error", 0),
+        (CYLINDER, "warning", 0),
+        (IK_MANUAL, "never", 0),
+        (IK_MANUAL, "error", 1),
+        (WARNING_ONLY, "error", 0),
+        (WARNING_ONLY, "warning", 1),
+        (WARNING_ONLY, "never", 0),
     ],
 )
-def test_exit_status_follows_fail_on(capsys: pytest.CaptureFixture[str], path: str, fail_on: str, status: int) -> None:
+def test_exit_status_follows_fail_on(
+    capsys: pytest.CaptureFixture[str], path: str, fail_on: str, status: int
+) -> None:
     for output in ("text", "json"):
         assert run(capsys, "validate", "--format", output, "--fail-on", fail_on, path)[0] == status
 
 
-def test_unreadable_file_is_status_2_and_the_rest_is_still_reported(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+def test_unreadable_file_is_status_2_and_the_rest_is_still_reported(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     status, out, err = run(capsys, "validate", "--format", "json", str(tmp_path / "missing.sdl"), CYLINDER)
     assert status == 2
     assert "cannot read" in err and "missing.sdl" in err
@@ -68,7 +81,9 @@ def test_usage_error_is_status_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert exit_info.value.code == 2
 
 
-def test_standard_input_with_a_name(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+def test_standard_input_with_a_name(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     import io
 
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(Path(IK_MANUAL).read_bytes())))
@@ -109,24 +124,49 @@ def test_rules_lists_the_catalogue(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_the_installed_command_runs() -> None:
     command = Path(sys.executable).with_name("animsdl")
-    completed = subprocess.run([str(command), "validate", CYLINDER], capture_output=True, text=True, check=False)
+    completed = subprocess.run(
+        [str(command), "validate", CYLINDER], capture_output=True, text=True, check=False
+    )
     assert completed.returncode == 0
     assert completed.stdout == "1 file checked, 0 invalid: 0 errors, 0 warnings, 0 infos\n"
 
 
 def test_eval_samples_as_json(capsys: pytest.CaptureFixture[str]) -> None:
-    status, out, _ = run(capsys, "eval", CYLINDER, "--times", "1,15.5,40", "--channel", "X Scale", "--actions")
+    status, out, _ = run(
+        capsys, "eval", CYLINDER, "--times", "1,15.5,40", "--channel", "X Scale", "--actions"
+    )
     samples = json.loads(out)
     assert status == 0
     assert samples["times"] == [1.0, 15.5, 40.0]
     assert samples["channels"] == [
-        {"node": "0", "name": "cylinder", "item_type": "Dag Node", "channel": "X Scale", "values": [1.0, 2.5, 4.0], "errors": []}
+        {
+            "node": "0",
+            "name": "cylinder",
+            "item_type": "Dag Node",
+            "channel": "X Scale",
+            "values": [1.0, 2.5, 4.0],
+            "errors": [],
+        }
     ]
     assert len(samples["actions"]) == 7
 
 
 def test_eval_samples_as_csv_over_a_range(capsys: pytest.CaptureFixture[str]) -> None:
-    status, out, _ = run(capsys, "eval", CYLINDER, "--start", "1", "--end", "2", "--count", "3", "--node", "0.0", "--format", "csv")
+    status, out, _ = run(
+        capsys,
+        "eval",
+        CYLINDER,
+        "--start",
+        "1",
+        "--end",
+        "2",
+        "--count",
+        "3",
+        "--node",
+        "0.0",
+        "--format",
+        "csv",
+    )
     assert status == 0
     assert out.splitlines()[0] == "time,0.0/Z Rotate"
     assert [line.split(",")[0] for line in out.splitlines()[1:]] == ["1.0", "1.5", "2.0"]
@@ -141,9 +181,17 @@ def test_eval_of_a_broken_file_still_samples_and_exits_1(capsys: pytest.CaptureF
 
 @pytest.mark.parametrize(
     "options",
-    [["--step", "0"], ["--start", "5", "--end", "1"], ["--node", "4.4"], ["--times", "1,x"], ["--step", "1", "--count", "2"]],
+    [
+        ["--step", "0"],
+        ["--start", "5", "--end", "1"],
+        ["--node", "4.4"],
+        ["--times", "1,x"],
+        ["--step", "1", "--count", "2"],
+    ],
 )
-def test_eval_refuses_absurd_requests_with_status_2(capsys: pytest.CaptureFixture[str], options: list[str]) -> None:
+def test_eval_refuses_absurd_requests_with_status_2(
+    capsys: pytest.CaptureFixture[str], options: list[str]
+) -> None:
     try:
         status, _, err = run(capsys, "eval", CYLINDER, *options)
     except SystemExit as exit_info:
@@ -163,7 +211,9 @@ def _tree(root: Path) -> None:
     (root / "notes.txt").write_text("not SDL")
 
 
-def test_validate_takes_folders_and_resolves_includes_on_disk(capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_validate_takes_folders_and_resolves_includes_on_disk(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     _tree(tmp_path)
     monkeypatch.chdir(tmp_path)
     status, out, _ = run(capsys, "validate", "--format", "json", ".")
@@ -174,7 +224,9 @@ def test_validate_takes_folders_and_resolves_includes_on_disk(capsys: pytest.Cap
     assert status == 1
 
 
-def test_validate_takes_glob_patterns(capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_validate_takes_glob_patterns(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     _tree(tmp_path)
     monkeypatch.chdir(tmp_path)
     status, out, _ = run(capsys, "validate", "--format", "json", "shots/*.sdl")
@@ -199,5 +251,10 @@ def test_pre_commit_hook_definition_runs_the_command() -> None:
     assert hook["id"] == "animsdl" and hook["language"] == "python"
     assert hook["entry"].split()[:2] == ["animsdl", "validate"]
     command = Path(sys.executable).with_name("animsdl")
-    completed = subprocess.run([str(command), *hook["entry"].split()[1:], CYLINDER, IK_MANUAL], capture_output=True, text=True, check=False)
+    completed = subprocess.run(
+        [str(command), *hook["entry"].split()[1:], CYLINDER, IK_MANUAL],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert completed.returncode == 1 and f"{IK_MANUAL}:27:61" in completed.stdout

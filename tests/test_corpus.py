@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 
 import pytest
+
 from animsdl.sdl.batch import Source, read_batch
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import Limits, Result, read
@@ -59,7 +60,10 @@ def _read_batch(folder: Path) -> list[Result]:
     if labels_file.exists():
         labels = json.loads(labels_file.read_text())
     else:
-        labels = {p.relative_to(folder).as_posix(): p.relative_to(folder).as_posix() for p in sorted(folder.rglob("*.sdl"))}
+        labels = {
+            p.relative_to(folder).as_posix(): p.relative_to(folder).as_posix()
+            for p in sorted(folder.rglob("*.sdl"))
+        }
     return read_batch([Source(label, (folder / name).read_bytes()) for label, name in labels.items()])
 
 
@@ -79,7 +83,9 @@ def test_batch_fixture_reports_exactly_its_expected_diagnostics(folder: Path) ->
 
 def test_every_catalogue_code_has_an_invalid_fixture() -> None:
     covered = {line.split()[1] for path in INVALID for line in _expected(path)}
-    covered |= {line.split()[2] for folder in BATCHES for line in (folder / "batch.expected").read_text().splitlines()}
+    covered |= {
+        line.split()[2] for folder in BATCHES for line in (folder / "batch.expected").read_text().splitlines()
+    }
     assert set(RULES) - covered == set()
 
 

@@ -28,7 +28,8 @@ def test_channel_actions_nest_their_warps() -> None:
     data = json.loads(to_json(model))
     channels = {c["channel"]: c["action"] for c in data["hierarchy"][0]["channels"]}
     assert channels["Y Translate"] == {
-        "name": "mp", "axis": "Y",
+        "name": "mp",
+        "axis": "Y",
         "warps": [{"name": "timing", "axis": None, "warps": [{"name": "w1", "axis": None, "warps": []}]}],
     }
     assert [w["name"] for w in channels["Z Translate"]["warps"]] == ["timing", "w1", "w2"]
@@ -49,7 +50,11 @@ def test_iterative_encoder_agrees_with_pydantic() -> None:
 
 def test_hierarchies_deeper_than_pydantic_serializes() -> None:
     depth = 900
-    text = "DEFINITION\nscalar s = 1;\nHIERARCHY\n" + "{ type \"Dag Node\" (); channel \"X Translate\" ( s );\n" * depth + "}" * depth
+    text = (
+        "DEFINITION\nscalar s = 1;\nHIERARCHY\n"
+        + '{ type "Dag Node" (); channel "X Translate" ( s );\n' * depth
+        + "}" * depth
+    )
     encoded = to_json(document_model(read(text)))
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(10_000)  # only for json.loads, which decodes recursively
@@ -64,7 +69,10 @@ def test_hierarchies_deeper_than_pydantic_serializes() -> None:
 
 
 def test_report_summary_and_validity() -> None:
-    results = [read((FIXTURES / "invalid" / "ik-manual.sdl").read_bytes(), "a"), read(b"HIERARCHY\n{ }\n", "b")]
+    results = [
+        read((FIXTURES / "invalid" / "ik-manual.sdl").read_bytes(), "a"),
+        read(b"HIERARCHY\n{ }\n", "b"),
+    ]
     report = validation_report(results)
     assert report.valid is False
     assert [f.valid for f in report.files] == [False, True]

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from animsdl.sdl.evaluate.channels import Evaluator, channels_in_order
-from animsdl.sdl.reading import read
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+from animsdl.sdl.evaluate.channels import Evaluator, channels_in_order
+from animsdl.sdl.reading import read
 
 from . import reference
 from .conftest import FIXTURES
@@ -31,7 +32,9 @@ def test_cylinder_values_of_the_reference() -> None:
     values = channel_values(CYLINDER, [1.0, 15.5, 30.0, 40.0])
     assert values["0", "X Scale"] == [1.0, 2.5, 4.0, 4.0]
     assert values["0.0", "Z Rotate"][1] == 180.0
-    path = ReferencePath(3, [0, 0, 0, 1, 1, 1], np.array([[0, 0, 0, 1], [3, 3, 3, 1], [-4, 2, -6, 1], [-3, 2, 3, 1.0]]))
+    path = ReferencePath(
+        3, [0, 0, 0, 1, 1, 1], np.array([[0, 0, 0, 1], [3, 3, 3, 1], [-4, 2, -6, 1], [-3, 2, 3, 1.0]])
+    )
     at_start, at_thirty = path.at_length(0.0), path.at_length(0.30 * path.length)
     for axis, index in (("X", 0), ("Y", 1), ("Z", 2)):
         translate = values["0", f"{axis} Translate"]
@@ -84,17 +87,37 @@ def _curve(draw: st.DrawFn) -> list[Vertex]:
     for i in range(count):
         time += draw(st.floats(0.5, 10, **_finite)) if i else 0.0
         kind = draw(st.sampled_from(["TAN_FIXED", "TAN_STEP", "TAN_SLOW"]))
-        vertices.append(Vertex(time, draw(st.floats(-20, 20, **_finite)), kind, 1.0, draw(st.floats(-2, 2, **_finite)), kind, 1.0, draw(st.floats(-2, 2, **_finite))))
+        vertices.append(
+            Vertex(
+                time,
+                draw(st.floats(-20, 20, **_finite)),
+                kind,
+                1.0,
+                draw(st.floats(-2, 2, **_finite)),
+                kind,
+                1.0,
+                draw(st.floats(-2, 2, **_finite)),
+            )
+        )
     return vertices
 
 
 @settings(max_examples=150)
 @given(
     st.lists(_curve(), min_size=3, max_size=3),
-    st.lists(st.tuples(st.sampled_from(["CONSTANT", "LINEAR", "CYCLE", "OSCILLATE", "IDENTITY"]), st.sampled_from(["CONSTANT", "LINEAR", "CYCLE", "OSCILLATE", "IDENTITY"])), min_size=3, max_size=3),
+    st.lists(
+        st.tuples(
+            st.sampled_from(["CONSTANT", "LINEAR", "CYCLE", "OSCILLATE", "IDENTITY"]),
+            st.sampled_from(["CONSTANT", "LINEAR", "CYCLE", "OSCILLATE", "IDENTITY"]),
+        ),
+        min_size=3,
+        max_size=3,
+    ),
     st.lists(st.floats(-40, 40, **_finite), min_size=1, max_size=20),
 )
-def test_warped_channels_agree_with_composed_references(curves: list[list[Vertex]], kinds: list[tuple[str, str]], times: list[float]) -> None:
+def test_warped_channels_agree_with_composed_references(
+    curves: list[list[Vertex]], kinds: list[tuple[str, str]], times: list[float]
+) -> None:
     names = ["a", "w1", "w2"]
     curve_map = dict(zip(names, curves, strict=True))
     kind_map = dict(zip(names, kinds, strict=True))
@@ -112,7 +135,12 @@ def test_warped_channels_agree_with_composed_references(curves: list[list[Vertex
     size = max(1.0, max(abs(v) for v in expected_nested))
     np.testing.assert_allclose(nested, expected_nested, rtol=0, atol=1e-9 * size)
     expected_single = [ref("a", ref("w2", t)) for t in times]
-    np.testing.assert_allclose(values["0", "Z Translate"], expected_single, rtol=0, atol=1e-9 * max(1.0, max(abs(v) for v in expected_single)))
+    np.testing.assert_allclose(
+        values["0", "Z Translate"],
+        expected_single,
+        rtol=0,
+        atol=1e-9 * max(1.0, max(abs(v) for v in expected_single)),
+    )
 
 
 def test_a_broken_channel_is_null_and_the_others_are_sampled() -> None:
@@ -128,7 +156,7 @@ def test_a_broken_channel_is_null_and_the_others_are_sampled() -> None:
 
 
 def test_scalar_channels_and_scalar_warps() -> None:
-    text = 'DEFINITION\nscalar h = 2.5;\nscalar frozen = 5;\nparameter_curve a ( in = PRE_LINEAR, out = POST_LINEAR, cvs = ( pv(0, 0, TAN_LINEAR, (1, 1), TAN_LINEAR, (1, 1)) ) );\n'
+    text = "DEFINITION\nscalar h = 2.5;\nscalar frozen = 5;\nparameter_curve a ( in = PRE_LINEAR, out = POST_LINEAR, cvs = ( pv(0, 0, TAN_LINEAR, (1, 1), TAN_LINEAR, (1, 1)) ) );\n"
     text += 'HIERARCHY\n{ type "Dag Node" (); channel "X Translate" ( h ); channel "Y Translate" ( a ( frozen ) ); }\n'
     values = channel_values(text, [0.0, 3.0])
     assert values["0", "X Translate"] == [2.5, 2.5]
@@ -139,14 +167,17 @@ def test_ik_channels_come_first() -> None:
     result = read((FIXTURES / "valid" / "ik-handles.sdl").read_bytes())
     assert result.document is not None
     assert [(r.node, r.name, r.item_type) for r in channels_in_order(result.document)] == [
-        ("ik.0", "h", "IK Handle"), ("ik.1", "h2", "IK Handle"),
+        ("ik.0", "h", "IK Handle"),
+        ("ik.1", "h2", "IK Handle"),
     ]
 
 
 def test_motion_path_with_no_warp_takes_the_frame_as_percentage() -> None:
     text = (FIXTURES / "valid" / "motion-path-and-warps.sdl").read_text()
     values = channel_values(text, [0.0, 50.0, 100.0, 150.0])
-    path = ReferencePath(3, [0, 0, 0, 1, 1, 1], np.array([[0, 0, 0, 1], [1, 2, 0, 1], [3, 2, 0, 1], [4, 0, 0, 1.0]]))
+    path = ReferencePath(
+        3, [0, 0, 0, 1, 1, 1], np.array([[0, 0, 0, 1], [1, 2, 0, 1], [3, 2, 0, 1], [4, 0, 0, 1.0]])
+    )
     expected = [path.at_length(p / 100 * path.length)[0] for p in (0, 50, 100)]
     # The path's out is POST_LINEAR: 150 % is half a length on along the end tangent.
     tangent = path.tangent(1.0)

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import pytest
+
 from animsdl.sdl.diagnostics import DiagnosticSink, SourceMap
 from animsdl.sdl.syntax.lexer import BAD, DIRECTIVE, EOF, NAME, NUMBER, PUNCT, STRING, Lexer, scan
 
 
 def tokens(src: str) -> list[tuple[str, object]]:
-    result = []
+    result: list[tuple[str, object]] = []
     pos = 0
     while True:
         token = scan(src, pos)
@@ -21,9 +22,17 @@ def tokens(src: str) -> list[tuple[str, object]]:
 def test_every_token_kind() -> None:
     src = 'curve#2 param_curve.X_Scale 1 1. .5 -0.27852 1e-3 "X Translate" ( ) { } [ ] , ; = + - * / @'
     assert tokens(src) == [
-        (NAME, "curve#2"), (NAME, "param_curve.X_Scale"), (NUMBER, 1.0), (NUMBER, 1.0), (NUMBER, 0.5),
-        (PUNCT, "-"), (NUMBER, 0.27852), (NUMBER, 0.001), (STRING, "X Translate"),
-        *[(PUNCT, c) for c in "(){}[],;=+-*/"], (BAD, "@"),
+        (NAME, "curve#2"),
+        (NAME, "param_curve.X_Scale"),
+        (NUMBER, 1.0),
+        (NUMBER, 1.0),
+        (NUMBER, 0.5),
+        (PUNCT, "-"),
+        (NUMBER, 0.27852),
+        (NUMBER, 0.001),
+        (STRING, "X Translate"),
+        *[(PUNCT, c) for c in "(){}[],;=+-*/"],
+        (BAD, "@"),
     ]
 
 
@@ -65,7 +74,7 @@ def test_number_overflow_is_invalid() -> None:
 
 
 def test_preprocessor_lines_only_at_line_start() -> None:
-    assert scan("  #include \"a.sdl\"\n", 0).kind == DIRECTIVE
+    assert scan('  #include "a.sdl"\n', 0).kind == DIRECTIVE
     assert scan("x #define", 1).kind == BAD
 
 

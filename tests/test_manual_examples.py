@@ -32,7 +32,10 @@ def test_cylinder_hierarchy_matches_the_manual() -> None:
     assert (body.id, body.item_type, body.name) == ("0.0", "Dag Node", "cyl_body")
     (rotate,) = body.channels
     assert rotate.channel == "Z Rotate"
-    assert (rotate.action.name, [w.name for w in rotate.action.warps]) == ("param_curve.Z_Rotate", ["timewarp"])
+    assert (rotate.action.name, [w.name for w in rotate.action.warps]) == (
+        "param_curve.Z_Rotate",
+        ["timewarp"],
+    )
     assert (cap_a.id, cap_a.item_type, cap_a.channels, cap_a.children) == ("0.1", None, [], [])
     assert (cap_b.id, cap_b.item_type, cap_b.channels) == ("0.2", None, [])
     (cv,) = cap_b.children
@@ -43,7 +46,12 @@ def test_cylinder_hierarchy_matches_the_manual() -> None:
 def test_cylinder_declarations() -> None:
     model = document_model(read(CYLINDER, "cylinder.sdl"))
     (curve,) = model.curves
-    assert (curve.name, curve.degree, curve.knots, curve.domain) == ("curve#2", 3, [0, 0, 0, 1, 1, 1], [0.0, 1.0])
+    assert (curve.name, curve.degree, curve.knots, curve.domain) == (
+        "curve#2",
+        3,
+        [0, 0, 0, 1, 1, 1],
+        [0.0, 1.0],
+    )
     assert [(c.x, c.y, c.z, c.w) for c in curve.cvs][2] == (-4.0, 2.0, -6.0, 1.0)
     kinds = {a.name: a.kind for a in model.actions}
     assert kinds["motion_path"] == "motion_curve"
@@ -51,7 +59,13 @@ def test_cylinder_declarations() -> None:
     timing = next(a for a in model.actions if a.name == "param_curve.Timing")
     assert (timing.pre, timing.post) == ("PRE_LINEAR", "POST_LINEAR")
     first = timing.vertices[0]
-    assert (first.time, first.value, first.in_.type, first.in_.x, first.in_.y) == (1.0, 0.0, "TAN_SMOOTH", -0.27852, -0.96043)
+    assert (first.time, first.value, first.in_.type, first.in_.x, first.in_.y) == (
+        1.0,
+        0.0,
+        "TAN_SMOOTH",
+        -0.27852,
+        -0.96043,
+    )
     assert abs(first.out.slope - 0.96043 / 0.27852) < 1e-12
 
 
@@ -76,7 +90,11 @@ def test_ik_manual_still_reads_everything_around_the_typos() -> None:
     model = document_model(read(IK_MANUAL, "ik-manual.sdl"))
     first, second = model.ik
     assert (first.id, first.solver, first.handle, first.root, first.end_effector) == (
-        "ik.0", "single chain", "ik_handle", "rootName", "endEffectorName",
+        "ik.0",
+        "single chain",
+        "ik_handle",
+        "rootName",
+        "endEffectorName",
     )
     assert [c.action.name for c in first.channels] == ["ik_handle.X_Translate", "ik_handle#2.Y_Translate"]
     assert (second.id, second.solver, second.handle) == ("ik.1", "spline", "ik_handle#2")

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
 from animsdl.sdl.model import Curve, Extrapolation, Span
-from hypothesis import assume, given, settings
-from hypothesis import strategies as st
 
 from .reference import ReferencePath
 
@@ -16,7 +17,14 @@ _finite = dict(allow_nan=False, allow_infinity=False)
 
 
 def make_curve(degree: int, knots: list[float], cvs: np.ndarray) -> Curve:
-    return Curve("c", Span(0, 0), Span(0, 0), degree=degree, knots=np.array(knots, dtype=float), cvs=np.asarray(cvs, dtype=float))
+    return Curve(
+        "c",
+        Span(0, 0),
+        Span(0, 0),
+        degree=degree,
+        knots=np.array(knots, dtype=float),
+        cvs=np.asarray(cvs, dtype=float),
+    )
 
 
 def _grid(draw: st.DrawFn, count: int, degree: int, start: float) -> list[float]:
@@ -51,7 +59,9 @@ def alias_curves(draw: st.DrawFn, max_degree: int = 8, extra: int = 8) -> tuple[
 
 @settings(max_examples=300)
 @given(alias_curves(), st.lists(st.floats(0, 1, **_finite), min_size=1, max_size=30))
-def test_points_and_tangents_agree_with_scipy(curve: tuple[int, list[float], np.ndarray], fractions: list[float]) -> None:
+def test_points_and_tangents_agree_with_scipy(
+    curve: tuple[int, list[float], np.ndarray], fractions: list[float]
+) -> None:
     degree, knots, cvs = curve
     reference = ReferencePath(degree, knots, cvs)
     nurbs = Nurbs(make_curve(degree, knots, cvs))
@@ -95,15 +105,21 @@ def test_high_degrees(degree: int) -> None:
     nurbs = Nurbs(make_curve(degree, knots, cvs))
     u = np.linspace(reference.low, reference.high, 200)
     expected = np.array([reference.point(x) for x in u])
-    np.testing.assert_allclose(nurbs.points_at(u), expected, rtol=0, atol=1e-9 * max(1.0, float(np.abs(expected).max())))
+    np.testing.assert_allclose(
+        nurbs.points_at(u), expected, rtol=0, atol=1e-9 * max(1.0, float(np.abs(expected).max()))
+    )
 
 
 @settings(max_examples=40)
 @given(alias_curves(max_degree=5, extra=5), st.lists(st.floats(0, 100, **_finite), min_size=1, max_size=6))
-def test_percentages_of_arc_length_agree_with_quadrature(curve: tuple[int, list[float], np.ndarray], percents: list[float]) -> None:
+def test_percentages_of_arc_length_agree_with_quadrature(
+    curve: tuple[int, list[float], np.ndarray], percents: list[float]
+) -> None:
     degree, knots, cvs = curve
     reference = ReferencePath(degree, knots, cvs)
-    path = PathEvaluator(Nurbs(make_curve(degree, knots, cvs)), Extrapolation.CONSTANT, Extrapolation.CONSTANT)
+    path = PathEvaluator(
+        Nurbs(make_curve(degree, knots, cvs)), Extrapolation.CONSTANT, Extrapolation.CONSTANT
+    )
     length = reference.length
     assert abs(path.length - length) <= 1e-9 * length + 1e-12
     got = path(np.array([*percents, 0.0, 100.0]))
@@ -115,7 +131,9 @@ CYLINDER = np.array([[0, 0, 0, 1], [3, 3, 3, 1], [-4, 2, -6, 1], [-3, 2, 3, 1.0]
 
 
 def cylinder_path(pre: Extrapolation, post: Extrapolation) -> tuple[PathEvaluator, ReferencePath]:
-    return PathEvaluator(Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], CYLINDER)), pre, post), ReferencePath(3, [0, 0, 0, 1, 1, 1], CYLINDER)
+    return PathEvaluator(Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], CYLINDER)), pre, post), ReferencePath(
+        3, [0, 0, 0, 1, 1, 1], CYLINDER
+    )
 
 
 def test_constant_clamps_and_identity_behaves_as_constant() -> None:
@@ -129,9 +147,21 @@ def test_constant_clamps_and_identity_behaves_as_constant() -> None:
 def test_cycle_and_oscillate_wrap_the_percentage() -> None:
     cycle, reference = cylinder_path(Extrapolation.CYCLE, Extrapolation.CYCLE)
     length = reference.length
-    np.testing.assert_allclose(cycle(np.array([130.0, -70.0, 200.0])), [reference.at_length(0.3 * length)] * 2 + [reference.point(0.0)], atol=1e-9 * length)
+    np.testing.assert_allclose(
+        cycle(np.array([130.0, -70.0, 200.0])),
+        [reference.at_length(0.3 * length)] * 2 + [reference.point(0.0)],
+        atol=1e-9 * length,
+    )
     swing, _ = cylinder_path(Extrapolation.OSCILLATE, Extrapolation.OSCILLATE)
-    np.testing.assert_allclose(swing(np.array([130.0, -30.0, 230.0])), [reference.at_length(0.7 * length), reference.at_length(0.3 * length), reference.at_length(0.3 * length)], atol=1e-9 * length)
+    np.testing.assert_allclose(
+        swing(np.array([130.0, -30.0, 230.0])),
+        [
+            reference.at_length(0.7 * length),
+            reference.at_length(0.3 * length),
+            reference.at_length(0.3 * length),
+        ],
+        atol=1e-9 * length,
+    )
 
 
 def test_linear_continues_along_the_end_tangent_at_the_same_speed() -> None:
@@ -157,6 +187,8 @@ def test_a_curve_that_stops_mid_way_keeps_its_accuracy() -> None:
 
 def test_a_curve_of_zero_length() -> None:
     cvs = np.array([[1, 2, 3, 1.0]] * 4)
-    path = PathEvaluator(Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], cvs)), Extrapolation.LINEAR, Extrapolation.LINEAR)
+    path = PathEvaluator(
+        Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], cvs)), Extrapolation.LINEAR, Extrapolation.LINEAR
+    )
     assert path.length == 0
     assert np.array_equal(path(np.array([-10.0, 0.0, 50.0, 200.0])), np.tile([1.0, 2.0, 3.0], (4, 1)))

@@ -42,8 +42,13 @@ WAIT_MS = 120_000
 expect.set_options(timeout=WAIT_MS)
 
 FLAGS = [
-    "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-    "--disable-sync", "--no-first-run", "--disable-default-apps",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-default-apps",
 ]
 
 
@@ -98,7 +103,9 @@ def test_cylinder_is_valid_with_its_tree_and_a_plot_per_channel(page: Page) -> N
     expect(article.locator(".plot.channel")).to_have_count(8)
     expect(article.locator(".plot.action")).to_have_count(7)
     expect(article.locator(".plot.channel canvas")).to_have_count(8)
-    expect(article.locator(".plot[data-channel='X Translate'] figcaption")).to_contain_text("motion_path [X] (param_curve.Timing)")
+    expect(article.locator(".plot[data-channel='X Translate'] figcaption")).to_contain_text(
+        "motion_path [X] (param_curve.Timing)"
+    )
     expect(page.locator("#status")).to_have_text("1 file checked.")
 
 
@@ -154,7 +161,9 @@ def test_each_download_is_what_the_api_returns(page: Page, server: str) -> None:
         downloaded = Path(info.value.path()).read_bytes()
         asked = button.get_attribute("data-request")
         assert asked is not None
-        direct = httpx.post(f"{server}{asked}", files={"file": ("ik-manual.sdl", IK_MANUAL.read_bytes())}).content
+        direct = httpx.post(
+            f"{server}{asked}", files={"file": ("ik-manual.sdl", IK_MANUAL.read_bytes())}
+        ).content
         kind = button.get_attribute("data-kind")
         if kind == "CSV samples":
             assert downloaded == direct and downloaded.startswith(b"time,ik.0/X Translate")
@@ -215,9 +224,16 @@ def test_a_file_over_the_limit_says_the_limit_in_words(browser: Browser, tmp_pat
 
 def test_ten_thousand_vertices_and_a_hundred_channels(page: Page, tmp_path: Path) -> None:
     lines = ["DEFINITION\nparameter_curve long ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ("]
-    lines.append(",\n".join(f"pv({t}, {(t * 7919) % 101 / 10}, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0))" for t in range(10_000)))
+    lines.append(
+        ",\n".join(
+            f"pv({t}, {(t * 7919) % 101 / 10}, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0))" for t in range(10_000)
+        )
+    )
     lines.append(") );\n")
-    lines.append("HIERARCHY\n" + "".join(f'{{ type "Dag Node" ( n{i} ); channel "X Translate" ( long ); }}\n' for i in range(100)))
+    lines.append(
+        "HIERARCHY\n"
+        + "".join(f'{{ type "Dag Node" ( n{i} ); channel "X Translate" ( long ); }}\n' for i in range(100))
+    )
     path = tmp_path / "large.sdl"
     path.write_text("".join(lines))
     page.set_input_files("#files", str(path))
@@ -232,9 +248,18 @@ def test_ten_thousand_vertices_and_a_hundred_channels(page: Page, tmp_path: Path
 
 def test_assets_are_all_served_from_the_package(server: str) -> None:
     page_html = httpx.get(f"{server}/").text
-    for asset in ("/static/app.js", "/static/app.css", "/static/vendor/uplot/uPlot.iife.min.js", "/static/vendor/uplot/uPlot.min.css", "/static/favicon.svg"):
+    for asset in (
+        "/static/app.js",
+        "/static/app.css",
+        "/static/vendor/uplot/uPlot.iife.min.js",
+        "/static/vendor/uplot/uPlot.min.css",
+        "/static/favicon.svg",
+    ):
         assert asset in page_html and httpx.get(f"{server}{asset}").status_code == 200
-    for package, names, licence in (("uplot", ("uPlot.iife.min.js", "uPlot.min.css"), "MIT"), ("swagger-ui", ("swagger-ui-bundle.js", "swagger-ui.css"), "Apache")):
+    for package, names, licence in (
+        ("uplot", ("uPlot.iife.min.js", "uPlot.min.css"), "MIT"),
+        ("swagger-ui", ("swagger-ui-bundle.js", "swagger-ui.css"), "Apache"),
+    ):
         note = (STATIC / "vendor" / package / "README.md").read_text()
         for name in names:
             digest = hashlib.sha256((STATIC / "vendor" / package / name).read_bytes()).hexdigest()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from animsdl.sdl.diagnostics import DiagnosticSink
 from animsdl.sdl.model import Extrapolation, MotionCurve, ParameterCurve, Tangent
 from animsdl.sdl.reading import read
@@ -54,15 +55,24 @@ def test_fast_and_precise_paths_read_the_same_numbers() -> None:
 
 
 def test_expressions_follow_precedence() -> None:
-    doc = parse("DEFINITION\nscalar a = 2 + 3 * 4 - -2 / (1 + 1);\nscalar b = -a * 2;\nscalar c = ((((1))));\n", DiagnosticSink())
-    values = {n: d.value for n, d in doc.declarations.items()}  # type: ignore[union-attr]
+    doc = parse(
+        "DEFINITION\nscalar a = 2 + 3 * 4 - -2 / (1 + 1);\nscalar b = -a * 2;\nscalar c = ((((1))));\n",
+        DiagnosticSink(),
+    )
+    values = {n: d.value for n, d in doc.declarations.items()}
     assert values == {"a": 15.0, "b": -30.0, "c": 1.0}
 
 
 def test_numbers_in_lists_may_be_expressions() -> None:
-    doc = parse("DEFINITION\nscalar s = 2;\n" + curve_text(["pv(s * 2, 1 + 1, TAN_FLAT, (-1, 0), TAN_FLAT, (1, -0))"]), DiagnosticSink())
+    doc = parse(
+        "DEFINITION\nscalar s = 2;\n"
+        + curve_text(["pv(s * 2, 1 + 1, TAN_FLAT, (-1, 0), TAN_FLAT, (1, -0))"]),
+        DiagnosticSink(),
+    )
     curve = doc.declarations["a"]
-    assert isinstance(curve, ParameterCurve) and curve.times.tolist() == [4.0] and curve.values.tolist() == [2.0]
+    assert (
+        isinstance(curve, ParameterCurve) and curve.times.tolist() == [4.0] and curve.values.tolist() == [2.0]
+    )
 
 
 def test_motion_curve_and_components_in_any_order() -> None:
@@ -73,7 +83,7 @@ def test_motion_curve_and_components_in_any_order() -> None:
 
 
 def test_nested_and_listed_warps_flatten_to_one_chain() -> None:
-    text = "DEFINITION\nHIERARCHY\n{ type \"Dag Node\" (); channel \"X Rotate\" ( a ( w1 ( w2 ), w3 ) ); channel \"Y Rotate\" ( a ( w1, w2, w3 ) ); }"
+    text = 'DEFINITION\nHIERARCHY\n{ type "Dag Node" (); channel "X Rotate" ( a ( w1 ( w2 ), w3 ) ); channel "Y Rotate" ( a ( w1, w2, w3 ) ); }'
     doc = parse(text, DiagnosticSink())
     nested, listed = doc.hierarchy[0].channels
     assert [r.name for r in nested.action.chain()] == ["a", "w1", "w2", "w3"]
@@ -87,7 +97,10 @@ def test_node_ids_are_paths_of_child_indices() -> None:
 
 
 def test_type_statement_arguments() -> None:
-    doc = parse('HIERARCHY\n{ type "Curve CV" ( 1 + 1, 3 ); }\n{ type "Dag Node" ( "quoted name" ); }\n', DiagnosticSink())
+    doc = parse(
+        'HIERARCHY\n{ type "Curve CV" ( 1 + 1, 3 ); }\n{ type "Dag Node" ( "quoted name" ); }\n',
+        DiagnosticSink(),
+    )
     first, second = doc.hierarchy
     assert first.arguments == [2.0, 3.0] and second.arguments == ["quoted name"]
 
@@ -99,7 +112,7 @@ def test_type_statement_arguments() -> None:
         ('channel "X Translate" ( a ) ) ;', ["SDL202"]),
         ('channel "X Translate" a );', ["SDL201"]),
         ('channel "X Translate" ( a [X );', ["SDL201"]),
-        ('channel X Translate ( a );', ["SDL201"]),
+        ("channel X Translate ( a );", ["SDL201"]),
         ('type "Dag Node" ( n ) channel "Y Translate" ( a );', ["SDL201"]),
     ],
 )
@@ -132,16 +145,27 @@ def test_a_broken_vertex_loses_only_itself(broken: str) -> None:
 
 def test_every_independent_mistake_is_reported_in_one_run() -> None:
     text = (FIXTURES / "invalid" / "several-independent-mistakes.sdl").read_text()
-    assert [c for c in codes(text) if c != "SDL420"] == ["SDL322", "SDL341", "SDL201", "SDL201", "SDL410", "SDL407"]
+    assert [c for c in codes(text) if c != "SDL420"] == [
+        "SDL322",
+        "SDL341",
+        "SDL201",
+        "SDL201",
+        "SDL410",
+        "SDL407",
+    ]
 
 
 def test_broken_declaration_is_still_declared() -> None:
-    result = read("DEFINITION\nscalar k = 1 +;\nHIERARCHY\n{ type \"Dag Node\" (); channel \"X Translate\" ( k ); }\n")
+    result = read(
+        'DEFINITION\nscalar k = 1 +;\nHIERARCHY\n{ type "Dag Node" (); channel "X Translate" ( k ); }\n'
+    )
     assert [d.code for d in result.diagnostics] == ["SDL201"]
 
 
 def test_unknown_keyword_is_skipped_with_a_hint() -> None:
-    (diagnostic,) = [d for d in read("DEFINITION\nparamter_curve a ( cvs = () );\n").diagnostics if d.code == "SDL340"]
+    (diagnostic,) = [
+        d for d in read("DEFINITION\nparamter_curve a ( cvs = () );\n").diagnostics if d.code == "SDL340"
+    ]
     assert diagnostic.hint == "did you mean 'parameter_curve'?"
 
 

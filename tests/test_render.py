@@ -9,6 +9,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from jsonschema.validators import validator_for
+
 from animsdl.cli import main
 from animsdl.documents import (
     DiagnosticModel,
@@ -25,7 +27,6 @@ from animsdl.render.junit import render_junit
 from animsdl.render.sarif import render_sarif
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import read
-from jsonschema.validators import validator_for
 
 from .conftest import FIXTURES
 
@@ -48,7 +49,9 @@ def report_of(*names: str, prefix: bytes = b"") -> ValidationReport:
 def every_fixture() -> ValidationReport:
     """Every fixture file, valid and invalid, read on its own into one report."""
     paths = sorted(FIXTURES.rglob("*.sdl"))
-    return validation_report([read(path.read_bytes(), str(path.relative_to(FIXTURES.parent))) for path in paths])
+    return validation_report(
+        [read(path.read_bytes(), str(path.relative_to(FIXTURES.parent))) for path in paths]
+    )
 
 
 def sarif(report: ValidationReport) -> dict[str, Any]:
@@ -72,7 +75,11 @@ def at(line: int, column: int, offset: int) -> Position:
 
 def diagnostic(message: str, *, line: int = 1, hint: str | None = None) -> DiagnosticModel:
     return DiagnosticModel(
-        code="SDL201", severity="error", message=message, hint=hint, url="/rules/SDL201",
+        code="SDL201",
+        severity="error",
+        message=message,
+        hint=hint,
+        url="/rules/SDL201",
         range=Range(start=at(line, 2, 10), end=at(line, 4, 12)),
     )
 
@@ -80,7 +87,9 @@ def diagnostic(message: str, *, line: int = 1, hint: str | None = None) -> Diagn
 def hand_built(path: str, *diagnostics: DiagnosticModel) -> ValidationReport:
     """A report of one file with these errors, built without reading anything."""
     file = FileReport(
-        path=path, valid=False, diagnostics=list(diagnostics),
+        path=path,
+        valid=False,
+        diagnostics=list(diagnostics),
         summary=Summary(errors=len(diagnostics), warnings=0, infos=0),
     )
     return ValidationReport(valid=False, files=[file])
@@ -94,7 +103,9 @@ def test_the_three_formats_are_registered_with_their_media_types() -> None:
     assert REPORT_FORMATS["junit"] is render_junit
     assert REPORT_FORMATS["github"] is render_github
     assert (MEDIA_TYPES["sarif"], MEDIA_TYPES["junit"], MEDIA_TYPES["github"]) == (
-        "application/sarif+json", "application/xml", "text/plain; charset=utf-8",
+        "application/sarif+json",
+        "application/xml",
+        "text/plain; charset=utf-8",
     )
     assert {"text", "json"} <= set(REPORT_FORMATS) == set(MEDIA_TYPES)
 
@@ -196,8 +207,12 @@ def test_sarif_region_of_the_first_ik_manual_error() -> None:
     (first, _) = sarif(report_of("invalid/ik-manual.sdl"))["runs"][0]["results"]
     location = first["locations"][0]
     assert location["physicalLocation"]["region"] == {
-        "startLine": 27, "startColumn": 61, "endLine": 27, "endColumn": 62,
-        "charOffset": 1061, "charLength": 1,
+        "startLine": 27,
+        "startColumn": 61,
+        "endLine": 27,
+        "endColumn": 62,
+        "charOffset": 1061,
+        "charLength": 1,
     }
     assert location["physicalLocation"]["artifactLocation"]["uri"] == IK_MANUAL
     assert location["logicalLocations"] == [{"fullyQualifiedName": "ik.1"}]
@@ -247,6 +262,7 @@ def test_sarif_fingerprints_survive_lines_inserted_above(name: str) -> None:
     before = sarif(report_of(name))["runs"][0]["results"]
     after = sarif(report_of(name, prefix=b"\n\n"))["runs"][0]["results"]
     assert [r["partialFingerprints"] for r in before] == [r["partialFingerprints"] for r in after]
+
     def start_lines(results: list[dict[str, Any]]) -> list[int]:
         return [r["locations"][0]["physicalLocation"]["region"]["startLine"] for r in results]
 
@@ -290,10 +306,14 @@ def test_junit_of_a_broken_file_has_one_failure_per_error() -> None:
 
 
 def test_junit_of_several_files_counts_files_and_errors_and_lists_the_rest() -> None:
-    root = junit(report_of(
-        "invalid/ik-manual.sdl", "valid/cylinder.sdl",
-        "invalid/sdl405-unknown-item-type.sdl", "invalid/sdl340-skipped.sdl",
-    ))
+    root = junit(
+        report_of(
+            "invalid/ik-manual.sdl",
+            "valid/cylinder.sdl",
+            "invalid/sdl405-unknown-item-type.sdl",
+            "invalid/sdl340-skipped.sdl",
+        )
+    )
     assert counts(root) == counts(root.find("testsuite")) == ("animsdl", "4", "2", "0")
     assert len(root.findall("testsuite")) == 1
     cases = root.findall("testsuite/testcase")

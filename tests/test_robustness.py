@@ -12,13 +12,14 @@ import re
 import tracemalloc
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from animsdl.documents import document_model, to_json, validation_report
 from animsdl.render.samples import samples_json
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import read
 from animsdl.sdl.sampling import SampleRequest, prepare
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from .conftest import FIXTURES
 
@@ -59,7 +60,36 @@ def mutated(draw: st.DrawFn) -> str:
         elif operation == "truncate":
             del tokens[i:]
         elif operation == "insert":
-            tokens.insert(i, draw(st.sampled_from(["(", ")", "{", "}", ";", ",", "[", "]", "=", '"', "/*", "#define x", "\n#include \"y\"\n", "-", "1e999", "é", "\x00", "TAN_STEP", "PRE_CYCLE", "channel", "type"])))
+            tokens.insert(
+                i,
+                draw(
+                    st.sampled_from(
+                        [
+                            "(",
+                            ")",
+                            "{",
+                            "}",
+                            ";",
+                            ",",
+                            "[",
+                            "]",
+                            "=",
+                            '"',
+                            "/*",
+                            "#define x",
+                            '\n#include "y"\n',
+                            "-",
+                            "1e999",
+                            "é",
+                            "\x00",
+                            "TAN_STEP",
+                            "PRE_CYCLE",
+                            "channel",
+                            "type",
+                        ]
+                    )
+                ),
+            )
         else:
             tokens[i] = draw(st.text(min_size=0, max_size=3))
     return "".join(tokens)
@@ -113,7 +143,7 @@ def _big_file(size: int) -> str:
         parts.append(block)
         total += len(block)
         i += 1
-    parts.append("HIERARCHY\n{ type \"Dag Node\" ( n ); channel \"X Translate\" ( c0.X_Translate ); }\n")
+    parts.append('HIERARCHY\n{ type "Dag Node" ( n ); channel "X Translate" ( c0.X_Translate ); }\n')
     return "".join(parts)
 
 

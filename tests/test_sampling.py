@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from animsdl.render.samples import samples_csv, samples_json, samples_model
 from animsdl.sdl.reading import read
 from animsdl.sdl.sampling import SampleRequest, SamplingError, prepare, sample_times
@@ -21,7 +22,7 @@ CYLINDER = read((FIXTURES / "valid" / "cylinder.sdl").read_bytes(), "cylinder.sd
 
 
 def times(**options: object) -> list[float]:
-    return sample_times(SampleRequest(**options), (1.0, 30.0))[0].tolist()  # type: ignore[arg-type]
+    return sample_times(SampleRequest(**options), (1.0, 30.0))[0].tolist()
 
 
 def test_range_with_a_step_includes_an_end_on_the_grid() -> None:
@@ -64,7 +65,7 @@ def test_explicit_times_keep_their_order() -> None:
 )
 def test_absurd_requests_are_refused_with_a_reason(options: dict[str, object], message: str) -> None:
     with pytest.raises(SamplingError, match=message):
-        sample_times(SampleRequest(**options), (1.0, 30.0))  # type: ignore[arg-type]
+        sample_times(SampleRequest(**options), (1.0, 30.0))
 
 
 def test_node_and_channel_filters() -> None:
@@ -118,9 +119,15 @@ def test_values_are_full_precision() -> None:
 
 
 def test_time_warp_direction_is_judged_on_the_sampled_range() -> None:
-    text = (FIXTURES / "valid" / "minimal.sdl").read_text().replace(
-        'parameter_curve a ( in = PRE_CONSTANT, out = POST_CONSTANT', 'parameter_curve a ( in = PRE_CONSTANT, out = POST_OSCILLATE'
-    ).replace('channel "X Translate" ( a );', 'channel "X Translate" ( a ( a ) );')
+    text = (
+        (FIXTURES / "valid" / "minimal.sdl")
+        .read_text()
+        .replace(
+            "parameter_curve a ( in = PRE_CONSTANT, out = POST_CONSTANT",
+            "parameter_curve a ( in = PRE_CONSTANT, out = POST_OSCILLATE",
+        )
+        .replace('channel "X Translate" ( a );', 'channel "X Translate" ( a ( a ) );')
+    )
     result = read(text)
     assert "SDL413" not in [d.code for d in result.diagnostics]
     inside = prepare(result, SampleRequest(start=1, end=10))
@@ -143,8 +150,19 @@ def test_ten_million_samples_stay_within_a_gigabyte(output: str) -> None:
     command = Path(sys.executable).with_name("animsdl")
     with open(os.devnull, "w") as sink:
         completed = subprocess.run(
-            [str(command), "eval", str(FIXTURES / "valid" / "cylinder.sdl"), "--start", "0", "--end", "1249999", "--format", output],
-            stdout=sink, check=False,
+            [
+                str(command),
+                "eval",
+                str(FIXTURES / "valid" / "cylinder.sdl"),
+                "--start",
+                "0",
+                "--end",
+                "1249999",
+                "--format",
+                output,
+            ],
+            stdout=sink,
+            check=False,
         )
     peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     assert completed.returncode == 0

@@ -23,9 +23,17 @@ CYLINDER = (FIXTURES / "valid" / "cylinder.sdl").read_bytes()
 
 def test_validate_and_evaluate_over_http() -> None:
     with running_server() as base:
-        report = httpx.post(f"{base}/v1/validate?filename=cylinder.sdl", content=CYLINDER, headers={"content-type": "text/plain"}).json()
+        report = httpx.post(
+            f"{base}/v1/validate?filename=cylinder.sdl",
+            content=CYLINDER,
+            headers={"content-type": "text/plain"},
+        ).json()
         assert report["valid"] is True and report["files"][0]["path"] == "cylinder.sdl"
-        samples = httpx.post(f"{base}/v1/evaluate?times=15.5&channel=X%20Scale", content=CYLINDER, headers={"content-type": "text/plain"}).json()
+        samples = httpx.post(
+            f"{base}/v1/evaluate?times=15.5&channel=X%20Scale",
+            content=CYLINDER,
+            headers={"content-type": "text/plain"},
+        ).json()
         assert samples["channels"][0]["values"] == [2.5]
         assert httpx.get(f"{base}/openapi.json").json()["info"]["title"] == "animsdl"
 
@@ -36,7 +44,9 @@ def _upload_until_answered(base: str, *, chunked: bool, total: int) -> tuple[int
     assert host and port
     with socket.create_connection((host, port)) as connection:
         framing = "Transfer-Encoding: chunked" if chunked else f"Content-Length: {total}"
-        connection.sendall(f"POST /v1/validate HTTP/1.1\r\nHost: {host}\r\nContent-Type: text/plain\r\n{framing}\r\n\r\n".encode())
+        connection.sendall(
+            f"POST /v1/validate HTTP/1.1\r\nHost: {host}\r\nContent-Type: text/plain\r\n{framing}\r\n\r\n".encode()
+        )
         connection.settimeout(0.0)
         sent = 0
         block = b" " * 65536
@@ -90,7 +100,12 @@ def _validate_then_probe(base: str, body: bytes) -> tuple[float, list[tuple[floa
         started = time.monotonic()
         outcome["start"] = started
         try:
-            response = httpx.post(f"{base}/v1/validate", content=body_then_signal(), headers={"content-type": "text/plain"}, timeout=600)
+            response = httpx.post(
+                f"{base}/v1/validate",
+                content=body_then_signal(),
+                headers={"content-type": "text/plain"},
+                timeout=600,
+            )
             outcome["status"] = response.status_code
         finally:
             outcome["duration"] = time.monotonic() - started
@@ -137,6 +152,10 @@ def test_metrics_add_up_across_two_workers() -> None:
         for _ in range(6):
             with httpx.Client(base_url=base) as fresh:  # new connections: any worker may answer
                 text = fresh.get("/metrics").text
-            line = next(row for row in text.splitlines() if row.startswith('animsdl_http_requests_total{method="GET",route="/healthz",status="200"}'))
+            line = next(
+                row
+                for row in text.splitlines()
+                if row.startswith('animsdl_http_requests_total{method="GET",route="/healthz",status="200"}')
+            )
             counts.append(float(line.rsplit(" ", 1)[1]))
     assert counts == [30.0] * 6

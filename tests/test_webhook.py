@@ -10,6 +10,7 @@ from pathlib import Path
 
 import httpx
 import pytest
+
 from animsdl.api.signing import DeliveryLog, sign
 from animsdl.app import create_app
 from animsdl.settings import Settings
@@ -29,16 +30,28 @@ def anyio_backend() -> str:
 
 
 def batch(*files: tuple[str, str], **extra: object) -> bytes:
-    body = {"repository": "studio/shots", "commit": "4f2c9e1", "files": [{"path": p, "content": c} for p, c in files], **extra}
+    body = {
+        "repository": "studio/shots",
+        "commit": "4f2c9e1",
+        "files": [{"path": p, "content": c} for p, c in files],
+        **extra,
+    }
     return json.dumps(body).encode()
 
 
 def client(**settings: object) -> httpx.AsyncClient:
-    app = create_app(Settings(webhook_secret=SECRET, **settings))  # type: ignore[arg-type]
+    app = create_app(Settings(webhook_secret=SECRET, **settings))
     return httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://animsdl.test")
 
 
-async def post(api: httpx.AsyncClient, body: bytes, *, query: str = "", headers: dict[str, str] | None = None, secret: str = SECRET) -> httpx.Response:
+async def post(
+    api: httpx.AsyncClient,
+    body: bytes,
+    *,
+    query: str = "",
+    headers: dict[str, str] | None = None,
+    secret: str = SECRET,
+) -> httpx.Response:
     base = {"content-type": "application/json", "x-animsdl-signature-256": sign(secret, body)}
     return await api.post(f"/v1/webhooks/ci{query}", content=body, headers={**base, **(headers or {})})
 
@@ -54,12 +67,19 @@ async def test_a_signed_batch_gets_one_report(api: httpx.AsyncClient) -> None:
     report = response.json()
     assert response.status_code == 200
     assert (report["repository"], report["commit"], report["valid"]) == ("studio/shots", "4f2c9e1", False)
-    assert [(f["path"], f["valid"]) for f in report["files"]] == [("scenes/cylinder.sdl", True), ("scenes/ik.sdl", False)]
+    assert [(f["path"], f["valid"]) for f in report["files"]] == [
+        ("scenes/cylinder.sdl", True),
+        ("scenes/ik.sdl", False),
+    ]
 
 
 async def test_github_signature_header_is_accepted(api: httpx.AsyncClient) -> None:
     body = batch(("a.sdl", CYLINDER))
-    response = await api.post("/v1/webhooks/ci", content=body, headers={"content-type": "application/json", "x-hub-signature-256": sign(SECRET, body)})
+    response = await api.post(
+        "/v1/webhooks/ci",
+        content=body,
+        headers={"content-type": "application/json", "x-hub-signature-256": sign(SECRET, body)},
+    )
     assert response.status_code == 200
 
 
@@ -75,9 +95,17 @@ async def test_unsigned_and_wrongly_signed_calls_are_401(api: httpx.AsyncClient)
     missing = await api.post("/v1/webhooks/ci", content=body, headers={"content-type": "application/json"})
     assert "missing" in _problem(missing, 401, "bad-signature")
     assert "does not match" in _problem(await post(api, body, secret="not-the-secret"), 401, "bad-signature")
-    tampered = await api.post("/v1/webhooks/ci", content=body + b" ", headers={"content-type": "application/json", "x-animsdl-signature-256": sign(SECRET, body)})
+    tampered = await api.post(
+        "/v1/webhooks/ci",
+        content=body + b" ",
+        headers={"content-type": "application/json", "x-animsdl-signature-256": sign(SECRET, body)},
+    )
     _problem(tampered, 401, "bad-signature")
-    garbage = await api.post("/v1/webhooks/ci", content=body, headers={"content-type": "application/json", "x-animsdl-signature-256": "md5=abc"})
+    garbage = await api.post(
+        "/v1/webhooks/ci",
+        content=body,
+        headers={"content-type": "application/json", "x-animsdl-signature-256": "md5=abc"},
+    )
     _problem(garbage, 401, "bad-signature")
 
 
@@ -85,8 +113,12 @@ async def test_stale_and_future_timestamps_are_refused(api: httpx.AsyncClient) -
     body = batch(("a.sdl", CYLINDER))
     now = time.time()
     assert (await post(api, body, headers={"x-animsdl-timestamp": str(int(now - 60))})).status_code == 200
-    assert "off" in _problem(await post(api, body, headers={"x-animsdl-timestamp": str(int(now - 301))}), 401, "bad-signature")
-    _problem(await post(api, body, headers={"x-animsdl-timestamp": str(int(now + 600))}), 401, "bad-signature")
+    assert "off" in _problem(
+        await post(api, body, headers={"x-animsdl-timestamp": str(int(now - 301))}), 401, "bad-signature"
+    )
+    _problem(
+        await post(api, body, headers={"x-animsdl-timestamp": str(int(now + 600))}), 401, "bad-signature"
+    )
     _problem(await post(api, body, headers={"x-animsdl-timestamp": "yesterday"}), 401, "bad-signature")
 
 
@@ -100,7 +132,10 @@ async def test_a_delivery_is_accepted_once(api: httpx.AsyncClient) -> None:
 
 def test_delivery_ids_are_shared_through_a_folder_and_expire(tmp_path: Path) -> None:
     clock = [1000.0]
-    first, second = DeliveryLog(str(tmp_path), clock=lambda: clock[0]), DeliveryLog(str(tmp_path), clock=lambda: clock[0])
+    first, second = (
+        DeliveryLog(str(tmp_path), clock=lambda: clock[0]),
+        DeliveryLog(str(tmp_path), clock=lambda: clock[0]),
+    )
     assert first.first_time("x") and not second.first_time("x")
     clock[0] += 301
     assert second.first_time("x")
@@ -176,7 +211,9 @@ async def test_a_batch_at_and_over_the_limits() -> None:
     async with client(max_files=3) as api:
         at = await post(api, batch(*[(f"f{i}.sdl", CYLINDER) for i in range(3)]))
         assert at.status_code == 200 and len(at.json()["files"]) == 3
-        assert "limit is 3" in _problem(await post(api, batch(*[(f"f{i}.sdl", CYLINDER) for i in range(4)])), 422, "unprocessable")
+        assert "limit is 3" in _problem(
+            await post(api, batch(*[(f"f{i}.sdl", CYLINDER) for i in range(4)])), 422, "unprocessable"
+        )
     body = batch(("a.sdl", CYLINDER))
     async with client(max_body_bytes=len(body)) as api:
         assert (await post(api, body)).status_code == 200

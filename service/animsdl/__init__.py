@@ -19,7 +19,18 @@ from importlib.metadata import PackageNotFoundError, version
 
 from .sdl import RULES, Diagnostic, Limits, Result, Rule, Severity, Source, read, read_batch
 
-__all__ = ["RULES", "Diagnostic", "Limits", "Result", "Rule", "Severity", "Source", "__version__", "read", "read_batch"]
+__all__ = [
+    "RULES",
+    "Diagnostic",
+    "Limits",
+    "Result",
+    "Rule",
+    "Severity",
+    "Source",
+    "__version__",
+    "read",
+    "read_batch",
+]
 
 try:
     #: The version, from the installed distribution: pyproject.toml is the one place it is written.

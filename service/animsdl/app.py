@@ -41,8 +41,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.ready = False
 
     app = FastAPI(
-        title="animsdl", version=__version__, description=DESCRIPTION, lifespan=lifespan,
-        docs_url=None, redoc_url=None,
+        title="animsdl",
+        version=__version__,
+        description=DESCRIPTION,
+        lifespan=lifespan,
+        docs_url=None,
+        redoc_url=None,
         openapi_tags=[
             {"name": "check", "description": "Validate files and read their document model."},
             {"name": "evaluate", "description": "Sample channels over time."},
@@ -56,7 +60,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     origins = [o.strip() for o in settings.cors_origins.split(",") if o.strip()]
     if origins:
         app.add_middleware(
-            CORSMiddleware, allow_origins=origins, allow_methods=["GET", "POST"], allow_headers=["*"],
+            CORSMiddleware,
+            allow_origins=origins,
+            allow_methods=["GET", "POST"],
+            allow_headers=["*"],
             expose_headers=["X-Request-ID"],
         )
     app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
@@ -67,7 +74,10 @@ def _openapi(app: FastAPI) -> dict[str, Any]:
     """FastAPI's document, with the problem-details schema every error response refers to."""
     if app.openapi_schema is None:
         schema = get_openapi(
-            title=app.title, version=app.version, description=app.description, routes=app.routes,
+            title=app.title,
+            version=app.version,
+            description=app.description,
+            routes=app.routes,
             tags=app.openapi_tags,
         )
         schemas = schema.setdefault("components", {}).setdefault("schemas", {})
@@ -80,7 +90,12 @@ def _openapi(app: FastAPI) -> dict[str, Any]:
                     continue
                 content = response.setdefault("content", {})
                 # FastAPI's own validation-error schema is replaced: those errors are problems too.
-                if content.get("application/json", {}).get("schema", {}).get("$ref", "").endswith("HTTPValidationError"):
+                if (
+                    content.get("application/json", {})
+                    .get("schema", {})
+                    .get("$ref", "")
+                    .endswith("HTTPValidationError")
+                ):
                     del content["application/json"]
                     response["description"] = "Invalid request parameters"
                 content[PROBLEM_JSON] = problem

@@ -38,11 +38,15 @@ def _parser() -> argparse.ArgumentParser:
 
     def common(sub: argparse.ArgumentParser) -> None:
         sub.add_argument("--stdin-name", default="-", metavar="NAME", help="name of '-' in reports")
-        sub.add_argument("--max-depth", type=int, default=None, metavar="N", help="nesting limit (default 1000)")
+        sub.add_argument(
+            "--max-depth", type=int, default=None, metavar="N", help="nesting limit (default 1000)"
+        )
 
     validate = commands.add_parser("validate", help="check files and report their problems")
     validate.add_argument(
-        "files", nargs="+", metavar="FILE",
+        "files",
+        nargs="+",
+        metavar="FILE",
         help="files, folders (every *.sdl below) or glob patterns; '-' reads standard input",
     )
     validate.add_argument("--format", choices=sorted(REPORT_FORMATS), default="text")
@@ -62,8 +66,12 @@ def _parser() -> argparse.ArgumentParser:
     spacing.add_argument("--step", type=float, metavar="D", help="time between samples (default 1)")
     spacing.add_argument("--count", type=int, metavar="N", help="number of samples from start to end")
     evaluate.add_argument("--times", type=_time_list, metavar="LIST", help="explicit times: 1,2.5,7")
-    evaluate.add_argument("--node", action="append", default=[], metavar="ID", help="only this node (repeatable)")
-    evaluate.add_argument("--channel", action="append", default=[], metavar="NAME", help="only this channel (repeatable)")
+    evaluate.add_argument(
+        "--node", action="append", default=[], metavar="ID", help="only this node (repeatable)"
+    )
+    evaluate.add_argument(
+        "--channel", action="append", default=[], metavar="NAME", help="only this channel (repeatable)"
+    )
     evaluate.add_argument("--actions", action="store_true", help="also each parameter curve on its own")
     evaluate.add_argument("--format", choices=("json", "csv"), default="json")
     common(evaluate)
@@ -174,8 +182,14 @@ def _eval(args: argparse.Namespace) -> int:
     if unreadable:
         return EXIT_USAGE
     request = SampleRequest(
-        times=args.times, start=args.start, end=args.end, step=args.step, count=args.count,
-        nodes=tuple(args.node), channels=tuple(args.channel), actions=args.actions,
+        times=args.times,
+        start=args.start,
+        end=args.end,
+        step=args.step,
+        count=args.count,
+        nodes=tuple(args.node),
+        channels=tuple(args.channel),
+        actions=args.actions,
     )
     try:
         sampling = operations.evaluate(sources[0], _reading(args), request)
@@ -212,14 +226,21 @@ def _serve(args: argparse.Namespace) -> int:
     # Every worker writes its metrics (and the webhook its delivery ids) in folders they share;
     # fresh ones per start, so nothing carries over from an earlier run.
     made = [
-        variable for variable in ("PROMETHEUS_MULTIPROC_DIR", "ANIMSDL_STATE_DIR") if variable not in os.environ
+        variable
+        for variable in ("PROMETHEUS_MULTIPROC_DIR", "ANIMSDL_STATE_DIR")
+        if variable not in os.environ
     ]
     for variable in made:
         os.environ[variable] = tempfile.mkdtemp(prefix="animsdl-")
     try:
         uvicorn.run(
-            "animsdl.app:create_app", factory=True, host=args.host, port=args.port,
-            workers=args.workers, log_config=uvicorn_log_config(), proxy_headers=False,
+            "animsdl.app:create_app",
+            factory=True,
+            host=args.host,
+            port=args.port,
+            workers=args.workers,
+            log_config=uvicorn_log_config(),
+            proxy_headers=False,
         )
     finally:
         for variable in made:

@@ -52,9 +52,17 @@ class RequestContext:
         try:
             await self.app(scope, receive, send_with_id)
         except Exception as error:
-            _errors.error("unexpected error", exc_info=error, extra={"request_id": request_id, "path": scope.get("path")})
+            _errors.error(
+                "unexpected error",
+                exc_info=error,
+                extra={"request_id": request_id, "path": scope.get("path")},
+            )
             if not response_started:
-                response = problem_response(Request(scope), "internal-error", "the request failed on the server; report the request id")
+                response = problem_response(
+                    Request(scope),
+                    "internal-error",
+                    "the request failed on the server; report the request id",
+                )
                 await response(scope, receive, send_with_id)
         finally:
             elapsed = time.perf_counter() - started
@@ -65,8 +73,12 @@ class RequestContext:
             _log.info(
                 "request",
                 extra={
-                    "request_id": request_id, "method": method, "path": scope.get("path"), "route": route,
-                    "status": status, "duration_ms": round(elapsed * 1000, 3),
+                    "request_id": request_id,
+                    "method": method,
+                    "path": scope.get("path"),
+                    "route": route,
+                    "status": status,
+                    "duration_ms": round(elapsed * 1000, 3),
                     "client": (scope.get("client") or ("", 0))[0],
                 },
             )

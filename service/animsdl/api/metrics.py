@@ -48,6 +48,10 @@ def count_files(files: Iterable[tuple[bool, Summary]]) -> None:
     """Count checked files by outcome and their diagnostics by severity."""
     for valid, summary in files:
         FILES.labels("valid" if valid else "invalid").inc()
-        for severity, count in (("error", summary.errors), ("warning", summary.warnings), ("info", summary.infos)):
+        for severity, count in (
+            ("error", summary.errors),
+            ("warning", summary.warnings),
+            ("info", summary.infos),
+        ):
             if count:
                 DIAGNOSTICS.labels(severity).inc(count)

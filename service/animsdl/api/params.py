@@ -22,7 +22,7 @@ ReportFormat = StrEnum("ReportFormat", {name: name for name in REPORT_FORMATS}) 
 JSON_REPORT = ReportFormat("json")
 
 _EXAMPLE = (
-    'DEFINITION\nparameter_curve walk ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = (\n'
+    "DEFINITION\nparameter_curve walk ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = (\n"
     "  parameter_vertex(1, 0, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0)),\n"
     "  parameter_vertex(30, 10, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0)) ) );\n"
     'HIERARCHY\n{ type "Dag Node" ( box ); channel "X Translate" ( walk ); }\n'
@@ -39,7 +39,9 @@ SDL_BODY: dict[str, Any] = {
             "multipart/form-data": {
                 "schema": {
                     "type": "object",
-                    "properties": {"file": {"type": "array", "items": {"type": "string", "format": "binary"}}},
+                    "properties": {
+                        "file": {"type": "array", "items": {"type": "string", "format": "binary"}}
+                    },
                     "required": ["file"],
                 }
             },
@@ -47,7 +49,9 @@ SDL_BODY: dict[str, Any] = {
     }
 }
 
-Filename = Annotated[str | None, Query(description="names a raw body in reports (default `input.sdl`)", max_length=500)]
+Filename = Annotated[
+    str | None, Query(description="names a raw body in reports (default `input.sdl`)", max_length=500)
+]
 
 
 class FailOn(StrEnum):
@@ -71,7 +75,9 @@ class Offload:
         return await anyio.to_thread.run_sync(function, limiter=self._limiter)
 
 
-def report_response(report: ValidationReport, body: str, format: ReportFormat, fail_on: FailOn | None) -> Response:
+def report_response(
+    report: ValidationReport, body: str, format: ReportFormat, fail_on: FailOn | None
+) -> Response:
     """A rendered report: 200, or 422 with the same body when ``fail_on`` is given and reached."""
     status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
     return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])

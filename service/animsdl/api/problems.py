@@ -19,22 +19,62 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ..operations import SamplingError, TooManySamples, UnknownRule
 
-__all__ = ["PROBLEM_JSON", "TYPES", "Problem", "ProblemError", "install", "problem_response", "problem_responses"]
+__all__ = [
+    "PROBLEM_JSON",
+    "TYPES",
+    "Problem",
+    "ProblemError",
+    "install",
+    "problem_response",
+    "problem_responses",
+]
 
 PROBLEM_JSON = "application/problem+json"
 
 #: Problem types: a slug each, documented at ``/problems/{slug}``.
 TYPES: dict[str, tuple[int, str, str]] = {
-    "malformed-request": (400, "Malformed request", "The request could not be read: a missing or broken body, form or parameter."),
-    "bad-signature": (401, "Bad or missing signature", "The webhook body must carry a valid HMAC-SHA256 signature of the shared secret."),
+    "malformed-request": (
+        400,
+        "Malformed request",
+        "The request could not be read: a missing or broken body, form or parameter.",
+    ),
+    "bad-signature": (
+        401,
+        "Bad or missing signature",
+        "The webhook body must carry a valid HMAC-SHA256 signature of the shared secret.",
+    ),
     "not-found": (404, "Not found", "There is nothing at this address."),
     "method-not-allowed": (405, "Method not allowed", "This address does not take that method."),
-    "replayed-delivery": (409, "Replayed delivery", "A webhook delivery id is accepted once within its five-minute window."),
-    "body-too-large": (413, "Body too large", "The request body is over the configured limit (ANIMSDL_MAX_BODY_BYTES)."),
-    "unsupported-media-type": (415, "Unsupported media type", "Send SDL as text/plain, application/octet-stream or multipart/form-data."),
-    "unprocessable": (422, "Unprocessable request", "The request was read but its options cannot be carried out."),
-    "internal-error": (500, "Internal error", "Something went wrong on the server; the request id identifies it in the logs."),
-    "unavailable": (503, "Service unavailable", "The service cannot take this request now (for the webhook: no secret is configured)."),
+    "replayed-delivery": (
+        409,
+        "Replayed delivery",
+        "A webhook delivery id is accepted once within its five-minute window.",
+    ),
+    "body-too-large": (
+        413,
+        "Body too large",
+        "The request body is over the configured limit (ANIMSDL_MAX_BODY_BYTES).",
+    ),
+    "unsupported-media-type": (
+        415,
+        "Unsupported media type",
+        "Send SDL as text/plain, application/octet-stream or multipart/form-data.",
+    ),
+    "unprocessable": (
+        422,
+        "Unprocessable request",
+        "The request was read but its options cannot be carried out.",
+    ),
+    "internal-error": (
+        500,
+        "Internal error",
+        "Something went wrong on the server; the request id identifies it in the logs.",
+    ),
+    "unavailable": (
+        503,
+        "Service unavailable",
+        "The service cannot take this request now (for the webhook: no secret is configured).",
+    ),
 }
 
 
@@ -47,7 +87,9 @@ class Problem(BaseModel):
 
     model_config = ConfigDict(extra="allow")
 
-    type: str = Field(examples=["/problems/body-too-large"], description="a URI reference naming the problem type")
+    type: str = Field(
+        examples=["/problems/body-too-large"], description="a URI reference naming the problem type"
+    )
     title: str = Field(examples=["Body too large"])
     status: int = Field(examples=[413])
     detail: str = Field(examples=["the body is over the limit of 16777216 bytes"])
@@ -56,15 +98,22 @@ class Problem(BaseModel):
     errors: list[dict[str, Any]] | None = Field(None, description="what was invalid, for 400 and 422")
     max_bytes: int | None = Field(None, description="with a 413: the largest body accepted, in bytes")
     max_files: int | None = Field(None, description="when too many files were sent: how many are accepted")
-    max_samples: int | None = Field(None, description="when too many samples were asked: how many are allowed")
+    max_samples: int | None = Field(
+        None, description="when too many samples were asked: how many are allowed"
+    )
 
 
 class ProblemError(Exception):
     """Raise to answer with a problem; ``kind`` is a key of ``TYPES``."""
 
     def __init__(
-        self, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None,
-        headers: dict[str, str] | None = None, extensions: dict[str, Any] | None = None,
+        self,
+        kind: str,
+        detail: str,
+        *,
+        errors: list[dict[str, Any]] | None = None,
+        headers: dict[str, str] | None = None,
+        extensions: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(detail)
         self.kind = kind
@@ -75,30 +124,58 @@ class ProblemError(Exception):
 
 
 def _kind_for(status: int) -> str:
-    return next((k for k, (s, _, _) in TYPES.items() if s == status), "malformed-request" if status < 500 else "internal-error")
+    return next(
+        (k for k, (s, _, _) in TYPES.items() if s == status),
+        "malformed-request" if status < 500 else "internal-error",
+    )
 
 
 def problem_response(
-    request: Request, kind: str, detail: str, *, errors: list[dict[str, Any]] | None = None,
-    headers: dict[str, str] | None = None, extensions: dict[str, Any] | None = None,
+    request: Request,
+    kind: str,
+    detail: str,
+    *,
+    errors: list[dict[str, Any]] | None = None,
+    headers: dict[str, str] | None = None,
+    extensions: dict[str, Any] | None = None,
 ) -> JSONResponse:
     status, title, _ = TYPES[kind]
     body = Problem(
-        type=f"/problems/{kind}", title=title, status=status, detail=detail, instance=request.url.path,
-        request_id=getattr(request.state, "request_id", None), errors=errors, **(extensions or {}),
+        type=f"/problems/{kind}",
+        title=title,
+        status=status,
+        detail=detail,
+        instance=request.url.path,
+        request_id=getattr(request.state, "request_id", None),
+        errors=errors,
+        **(extensions or {}),
     )
-    return JSONResponse(body.model_dump(exclude_none=True), status_code=status, media_type=PROBLEM_JSON, headers=headers)
+    return JSONResponse(
+        body.model_dump(exclude_none=True), status_code=status, media_type=PROBLEM_JSON, headers=headers
+    )
 
 
 def install(app: FastAPI) -> None:
     @app.exception_handler(ProblemError)
     async def _problem(request: Request, error: ProblemError) -> JSONResponse:
-        return problem_response(request, error.kind, error.detail, errors=error.errors, headers=error.headers, extensions=error.extensions)
+        return problem_response(
+            request,
+            error.kind,
+            error.detail,
+            errors=error.errors,
+            headers=error.headers,
+            extensions=error.extensions,
+        )
 
     @app.exception_handler(SamplingError)
     async def _sampling(request: Request, error: SamplingError) -> JSONResponse:
         if isinstance(error, TooManySamples):
-            return problem_response(request, "unprocessable", f"{error} (ANIMSDL_MAX_SAMPLES)", extensions={"max_samples": error.limit})
+            return problem_response(
+                request,
+                "unprocessable",
+                f"{error} (ANIMSDL_MAX_SAMPLES)",
+                extensions={"max_samples": error.limit},
+            )
         return problem_response(request, "unprocessable", str(error))
 
     @app.exception_handler(UnknownRule)
@@ -107,7 +184,10 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(RequestValidationError)
     async def _validation(request: Request, error: RequestValidationError) -> JSONResponse:
-        errors = [{"loc": list(e.get("loc", ())), "msg": str(e.get("msg", "")), "type": str(e.get("type", ""))} for e in error.errors()]
+        errors = [
+            {"loc": list(e.get("loc", ())), "msg": str(e.get("msg", "")), "type": str(e.get("type", ""))}
+            for e in error.errors()
+        ]
         where = ", ".join(".".join(str(p) for p in e["loc"]) for e in errors)
         kind = "unprocessable" if all(e["loc"][:1] == ["query"] for e in errors) else "malformed-request"
         return problem_response(request, kind, f"invalid request parameters: {where}", errors=errors)
@@ -115,7 +195,9 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, error: StarletteHTTPException) -> JSONResponse:
         detail = error.detail if isinstance(error.detail, str) else HTTPStatus(error.status_code).phrase
-        return problem_response(request, _kind_for(error.status_code), detail, headers=dict(error.headers or {}))
+        return problem_response(
+            request, _kind_for(error.status_code), detail, headers=dict(error.headers or {})
+        )
 
 
 def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:

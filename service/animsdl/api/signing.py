@@ -37,7 +37,9 @@ def sign(secret: str, body: bytes) -> str:
 class DeliveryLog:
     """Delivery ids seen within the window: in a folder shared by workers, or in memory."""
 
-    def __init__(self, folder: str | None, window: float = WINDOW_SECONDS, clock: Callable[[], float] = time.time) -> None:
+    def __init__(
+        self, folder: str | None, window: float = WINDOW_SECONDS, clock: Callable[[], float] = time.time
+    ) -> None:
         self.folder = Path(folder) if folder else None
         self.window = window
         self.clock = clock
@@ -79,7 +81,9 @@ class DeliveryLog:
 def authenticate(request: Request, body: bytes, secret: str, deliveries: DeliveryLog) -> None:
     given = next((request.headers[h] for h in SIGNATURE_HEADERS if h in request.headers), None)
     if given is None:
-        raise ProblemError("bad-signature", "the X-Animsdl-Signature-256 (or X-Hub-Signature-256) header is missing")
+        raise ProblemError(
+            "bad-signature", "the X-Animsdl-Signature-256 (or X-Hub-Signature-256) header is missing"
+        )
     if not hmac.compare_digest(given.strip().lower().encode(), sign(secret, body).encode()):
         raise ProblemError("bad-signature", "the signature does not match the body")
     stamp = request.headers.get("x-animsdl-timestamp")
@@ -89,7 +93,9 @@ def authenticate(request: Request, body: bytes, secret: str, deliveries: Deliver
         except ValueError as error:
             raise ProblemError("bad-signature", "X-Animsdl-Timestamp must be Unix seconds") from error
         if abs(age) > WINDOW_SECONDS:
-            raise ProblemError("bad-signature", f"the timestamp is {abs(age):.0f} s off; the window is {WINDOW_SECONDS} s")
+            raise ProblemError(
+                "bad-signature", f"the timestamp is {abs(age):.0f} s off; the window is {WINDOW_SECONDS} s"
+            )
     delivery = next((request.headers[h] for h in DELIVERY_HEADERS if h in request.headers), None)
     if delivery is not None and not deliveries.first_time(delivery):
         raise ProblemError("replayed-delivery", f"delivery {delivery!r} was already received")

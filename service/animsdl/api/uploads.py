@@ -31,7 +31,11 @@ class Upload:
 
 
 def _too_large(limit: int) -> ProblemError:
-    return ProblemError("body-too-large", f"the body is over the limit of {limit} bytes ({limit / 1048576:g} MiB)", extensions={"max_bytes": limit})
+    return ProblemError(
+        "body-too-large",
+        f"the body is over the limit of {limit} bytes ({limit / 1048576:g} MiB)",
+        extensions={"max_bytes": limit},
+    )
 
 
 async def read_body(request: Request, limit: int) -> bytes:
@@ -78,11 +82,15 @@ async def read_uploads(request: Request, limit: int, max_files: int, default_nam
 
     try:
         # One file more than allowed is parsed, so that "too many" is told apart from "broken".
-        form = await MultiPartParser(request.headers, replay(), max_files=max_files + 1, max_fields=1000).parse()
+        form = await MultiPartParser(
+            request.headers, replay(), max_files=max_files + 1, max_fields=1000
+        ).parse()
     except MultiPartException as error:
         if error.message.startswith("Too many files"):
             raise _too_many(max_files) from error
-        raise ProblemError("malformed-request", f"the multipart body cannot be read: {error.message}") from error
+        raise ProblemError(
+            "malformed-request", f"the multipart body cannot be read: {error.message}"
+        ) from error
     uploads: list[Upload] = []
     for part in form.getlist("file"):
         if isinstance(part, UploadFile):
@@ -98,4 +106,8 @@ async def read_uploads(request: Request, limit: int, max_files: int, default_nam
 
 
 def _too_many(limit: int) -> ProblemError:
-    return ProblemError("unprocessable", f"more files were sent than the limit of {limit} (ANIMSDL_MAX_FILES)", extensions={"max_files": limit})
+    return ProblemError(
+        "unprocessable",
+        f"more files were sent than the limit of {limit} (ANIMSDL_MAX_FILES)",
+        extensions={"max_files": limit},
+    )

@@ -171,21 +171,35 @@ def _parameter_curve(curve: ParameterCurve) -> ParameterCurveModel:
     in_slopes, out_slopes = (a.tolist() for a in curve.tangent_slopes())
     vertices = []
     rows = zip(
-        curve.times.tolist(), curve.values.tolist(), curve.in_types.tolist(), curve.out_types.tolist(),
-        _rows(curve.in_tangents), _rows(curve.out_tangents), in_slopes, out_slopes, strict=True,
+        curve.times.tolist(),
+        curve.values.tolist(),
+        curve.in_types.tolist(),
+        curve.out_types.tolist(),
+        _rows(curve.in_tangents),
+        _rows(curve.out_tangents),
+        in_slopes,
+        out_slopes,
+        strict=True,
     )
     for time, value, in_type, out_type, (ix, iy), (ox, oy), in_slope, out_slope in rows:
         vertices.append(
             VertexModel.model_construct(
                 time=_number(time),
                 value=_number(value),
-                in_=TangentModel.model_construct(type=_tangent_word(in_type), x=ix, y=iy, slope=_number(in_slope)),
-                out=TangentModel.model_construct(type=_tangent_word(out_type), x=ox, y=oy, slope=_number(out_slope)),
+                in_=TangentModel.model_construct(
+                    type=_tangent_word(in_type), x=ix, y=iy, slope=_number(in_slope)
+                ),
+                out=TangentModel.model_construct(
+                    type=_tangent_word(out_type), x=ox, y=oy, slope=_number(out_slope)
+                ),
             )
         )
     return ParameterCurveModel(
-        name=curve.name, pre=f"PRE_{curve.pre.name}", post=f"POST_{curve.post.name}",
-        vertices=vertices, errors=sorted(curve.errors),
+        name=curve.name,
+        pre=f"PRE_{curve.pre.name}",
+        post=f"POST_{curve.post.name}",
+        vertices=vertices,
+        errors=sorted(curve.errors),
     )
 
 
@@ -206,13 +220,19 @@ def _action_ref(ref: ActionRef) -> ActionRefModel:
 
 
 def _channel(channel: Channel) -> ChannelModel:
-    return ChannelModel(channel=channel.name, action=_action_ref(channel.action), errors=sorted(channel.errors))
+    return ChannelModel(
+        channel=channel.name, action=_action_ref(channel.action), errors=sorted(channel.errors)
+    )
 
 
 def _ik(handle: IKHandle) -> IKModel:
     return IKModel(
-        id=handle.id, solver=handle.solver, handle=handle.handle, root=handle.root,
-        end_effector=handle.end_effector, channels=[_channel(c) for c in handle.channels],
+        id=handle.id,
+        solver=handle.solver,
+        handle=handle.handle,
+        root=handle.root,
+        end_effector=handle.end_effector,
+        channels=[_channel(c) for c in handle.channels],
     )
 
 
@@ -225,12 +245,14 @@ def _hierarchy(doc: Document) -> list[NodeModel]:
 
 
 def _node(node: Node, children: list[NodeModel]) -> NodeModel:
-    arguments: list[str | float | None] = [
-        a if isinstance(a, str) else _number(a) for a in node.arguments
-    ]
+    arguments: list[str | float | None] = [a if isinstance(a, str) else _number(a) for a in node.arguments]
     return NodeModel(
-        id=node.id, item_type=node.item_type, arguments=arguments, name=node.name,
-        channels=[_channel(c) for c in node.channels], children=children,
+        id=node.id,
+        item_type=node.item_type,
+        arguments=arguments,
+        name=node.name,
+        channels=[_channel(c) for c in node.channels],
+        children=children,
     )
 
 
@@ -259,14 +281,23 @@ def document_model(result: Result) -> DocumentModel:
         elif isinstance(declaration, MotionCurve):
             actions.append(
                 MotionCurveModel(
-                    name=declaration.name, curve=declaration.curve, pre=f"PRE_{declaration.pre.name}",
-                    post=f"POST_{declaration.post.name}", errors=sorted(declaration.errors),
+                    name=declaration.name,
+                    curve=declaration.curve,
+                    pre=f"PRE_{declaration.pre.name}",
+                    post=f"POST_{declaration.post.name}",
+                    errors=sorted(declaration.errors),
                 )
             )
         elif isinstance(declaration, Scalar):
-            actions.append(ScalarModel(name=declaration.name, value=declaration.value, errors=sorted(declaration.errors)))
+            actions.append(
+                ScalarModel(name=declaration.name, value=declaration.value, errors=sorted(declaration.errors))
+            )
         elif isinstance(declaration, Triple):
-            triples.append(TripleModel(name=declaration.name, value=list(declaration.value) if declaration.value else None))
+            triples.append(
+                TripleModel(
+                    name=declaration.name, value=list(declaration.value) if declaration.value else None
+                )
+            )
     base.curves = curves
     base.actions = actions
     base.triples = triples
@@ -274,7 +305,9 @@ def document_model(result: Result) -> DocumentModel:
     base.hierarchy = _hierarchy(doc)
     base.default_range = list(measures.default_range)
     base.skipped = [
-        SkippedModel(keyword=s.keyword, name=s.name, text=s.text, range=_range(source, s.span.start, s.span.end))
+        SkippedModel(
+            keyword=s.keyword, name=s.name, text=s.text, range=_range(source, s.span.start, s.span.end)
+        )
         for s in doc.skipped
     ]
     return base

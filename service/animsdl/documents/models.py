@@ -157,9 +157,7 @@ class ScalarModel(_Model):
     errors: list[str]
 
 
-ActionModel = Annotated[
-    ParameterCurveModel | MotionCurveModel | ScalarModel, Field(discriminator="kind")
-]
+ActionModel = Annotated[ParameterCurveModel | MotionCurveModel | ScalarModel, Field(discriminator="kind")]
 
 
 class TripleModel(_Model):

@@ -50,7 +50,9 @@ class Sampling:
         return samples_csv(self.run)
 
 
-def evaluate(source: Source, reading: Reading, request: SampleRequest, *, max_samples: int | None = None) -> Sampling:
+def evaluate(
+    source: Source, reading: Reading, request: SampleRequest, *, max_samples: int | None = None
+) -> Sampling:
     """Prepare the samples of one file (raises ``SamplingError`` for a request that cannot be met,
     ``TooManySamples`` past ``max_samples``)."""
     result = read_files([source], reading)[0]

@@ -69,12 +69,18 @@ def _open(fields: dict[str, str | None]) -> str:
 
 def samples_csv(run: SampleRun) -> Iterator[str]:
     """A header ``time,<node>/<channel>,...`` (then ``action:<name>`` columns), a row per time."""
-    header = ["time", *(f"{r.node}/{r.channel.name}" for r in run.channels), *(f"action:{c.name}" for c in run.actions)]
+    header = [
+        "time",
+        *(f"{r.node}/{r.channel.name}" for r in run.channels),
+        *(f"action:{c.name}" for c in run.actions),
+    ]
     yield ",".join(_csv_field(h) for h in header) + "\n"
     columns = [run.channel_values(r) for r in run.channels] + [run.action_values(c) for c in run.actions]
     iterators = [iter(c) if c is not None else None for c in columns]
     for a, b in run.chunks():
-        block = [run.times[a:b]] + [next(it) if it is not None else np.full(b - a, np.nan) for it in iterators]
+        block = [run.times[a:b]] + [
+            next(it) if it is not None else np.full(b - a, np.nan) for it in iterators
+        ]
         # Text is made a few thousand rows at a time: strings cost far more than floats.
         for start in range(0, b - a, _CSV_ROWS):
             fields = [_fields(column[start : start + _CSV_ROWS]) for column in block]
@@ -106,8 +112,12 @@ def samples_model(run: SampleRun, source: SourceMap) -> SamplesModel:
         times=run.times.tolist(),
         channels=[
             ChannelSamples(
-                node=r.node, name=r.name, item_type=r.item_type, channel=r.channel.name,
-                values=values(run.channel_values(r)), errors=sorted(r.channel.errors),
+                node=r.node,
+                name=r.name,
+                item_type=r.item_type,
+                channel=r.channel.name,
+                values=values(run.channel_values(r)),
+                errors=sorted(r.channel.errors),
             )
             for r in run.channels
         ],

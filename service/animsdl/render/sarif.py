@@ -44,7 +44,6 @@ _WORD = re.compile(r"[A-Za-z0-9]+")
 Json = dict[str, Any]
 
 
-
 def _rule_name(title: str) -> str:
     """``"expected token missing"`` → ``"ExpectedTokenMissing"`` (acronyms stay as written)."""
     return "".join(word[:1].upper() + word[1:] for word in _WORD.findall(title))

@@ -11,4 +11,15 @@ from .catalogue import RULES, Rule, Severity
 from .diagnostics import Diagnostic
 from .reading import DEFAULT_LIMITS, Limits, Result, read
 
-__all__ = ["DEFAULT_LIMITS", "RULES", "Diagnostic", "Limits", "Result", "Rule", "Severity", "Source", "read", "read_batch"]
+__all__ = [
+    "DEFAULT_LIMITS",
+    "RULES",
+    "Diagnostic",
+    "Limits",
+    "Result",
+    "Rule",
+    "Severity",
+    "Source",
+    "read",
+    "read_batch",
+]

@@ -123,7 +123,8 @@ def _resolve(
             path = stack[-1]
             unvisited = next(
                 (
-                    found for found, _ in edges.get(path, {}).values()
+                    found
+                    for found, _ in edges.get(path, {}).values()
                     if found is not None and found not in final and found not in walking
                 ),
                 None,
@@ -142,7 +143,7 @@ def _resolve(
                 elif found in final:
                     includes[target] = Include(declarations=exported[found])
                 else:
-                    cycle = [*stack[stack.index(found):], path] if found in walking else [path]
+                    cycle = [*stack[stack.index(found) :], path] if found in walking else [path]
                     includes[target] = Include(problem="cycle", detail=" -> ".join([*cycle, found]))
             result = read(data[path], path, limits, includes) if includes else first[path]
             final[path] = result
@@ -158,4 +159,3 @@ def _with_label_warning(result: Result) -> Result:
     rule = RULES["SDL108"]
     warning = Diagnostic("SDL108", rule.severity, rule.message(path=result.path, reason=reason), 0, 0)
     return Result(result.path, result.text, result.document, [warning, *result.diagnostics])
-

@@ -99,9 +99,7 @@ class Tangent(IntEnum):
 
 
 #: Keyword → tangent type; ``TAN_IN_OUT`` is accepted and reported as ``TAN_INOUT``.
-TANGENT_WORDS: dict[str, Tangent] = {f"TAN_{t.name}": t for t in Tangent} | {
-    "TAN_IN_OUT": Tangent.INOUT
-}
+TANGENT_WORDS: dict[str, Tangent] = {f"TAN_{t.name}": t for t in Tangent} | {"TAN_IN_OUT": Tangent.INOUT}
 #: Keyword → (prefix, type) for ``PRE_CONSTANT`` ... ``POST_IDENTITY``.
 EXTRAPOLATION_WORDS: dict[str, tuple[str, Extrapolation]] = {
     f"{prefix}_{e.name}": (prefix, e) for prefix in ("PRE", "POST") for e in Extrapolation

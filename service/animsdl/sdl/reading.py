@@ -80,7 +80,10 @@ def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
 
 
 def read(
-    data: bytes | str, path: str = "-", limits: Limits = DEFAULT_LIMITS, includes: Mapping[str, Include] | None = None
+    data: bytes | str,
+    path: str = "-",
+    limits: Limits = DEFAULT_LIMITS,
+    includes: Mapping[str, Include] | None = None,
 ) -> Result:
     """Decode, parse and check one file.
 

@@ -168,7 +168,9 @@ def prepare(
     if doc is None:
         return SampleRun(result.path, times, ordered, [], [], list(result.diagnostics), None, chunk)
     channels = _select(channels_in_order(doc), request.nodes, request.channels)
-    actions = [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)] if request.actions else []
+    actions = (
+        [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)] if request.actions else []
+    )
     # SDL413 depends on the range: it is judged on the times sampled, not on the default range.
     sink = DiagnosticSink()
     report_backwards_warps(doc, sink, float(times.min()), float(times.max()))

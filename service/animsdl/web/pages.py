@@ -42,16 +42,19 @@ router = APIRouter(include_in_schema=False)
 def page() -> FileResponse:
     return FileResponse(STATIC / "index.html", media_type="text/html")
 
+
 @router.get("/docs", response_class=HTMLResponse)
 def docs() -> HTMLResponse:
     """Swagger UI from the package's own copy (FastAPI's default loads it from a CDN)."""
     return get_swagger_ui_html(
-        openapi_url="/openapi.json", title="animsdl API",
+        openapi_url="/openapi.json",
+        title="animsdl API",
         swagger_js_url="/static/vendor/swagger-ui/swagger-ui-bundle.js",
         swagger_css_url="/static/vendor/swagger-ui/swagger-ui.css",
         swagger_favicon_url="/static/favicon.svg",
         swagger_ui_parameters={"validatorUrl": None},
     )
+
 
 @router.get("/rules/{code}", response_class=HTMLResponse)
 def rule_page(code: str) -> HTMLResponse:
@@ -66,10 +69,10 @@ def rule_page(code: str) -> HTMLResponse:
         f'<p><a href="/v1/rules/{rule.code}">As JSON</a> · <a href="/">animsdl</a></p>',
     )
 
+
 @router.get("/problems/{kind}", response_class=HTMLResponse)
 def problem_page(kind: str) -> HTMLResponse:
     if kind not in TYPES:
         raise ProblemError("not-found", f"no problem type {kind!r}")
     status, title, description = TYPES[kind]
     return _page(title, f"<h1>{status} {escape(title)}</h1><p>{escape(description)}</p>")
-

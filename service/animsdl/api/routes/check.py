@@ -30,10 +30,14 @@ _REPORT_EXAMPLE = {
             "summary": {"errors": 1, "warnings": 0, "infos": 0},
             "diagnostics": [
                 {
-                    "code": "SDL201", "severity": "error",
+                    "code": "SDL201",
+                    "severity": "error",
                     "message": "expected ';' after the type statement, found ':'",
                     "range": {"start": _POSITION, "end": {**_POSITION, "column": 62, "offset": 1062}},
-                    "hint": "replace ':' with ';'", "related": [], "where": "ik.1", "url": "/rules/SDL201",
+                    "hint": "replace ':' with ';'",
+                    "related": [],
+                    "where": "ik.1",
+                    "url": "/rules/SDL201",
                 }
             ],
         }
@@ -58,7 +62,10 @@ _REPORT_EXAMPLE = {
                 **{m.split(";")[0]: {} for m in sorted(set(MEDIA_TYPES.values()) - {"application/json"})},
             },
         },
-        422: {"description": "With `fail_on`: the report fails (same body), or the options are invalid", "model": ValidationReport},
+        422: {
+            "description": "With `fail_on`: the report fails (same body), or the options are invalid",
+            "model": ValidationReport,
+        },
         **problem_responses(400, 413, 415),
     },
     openapi_extra=SDL_BODY,
@@ -68,7 +75,9 @@ async def validate(
     uploads: UploadsDep,
     filename: Filename = None,
     format: Annotated[ReportFormat, Query(description="the report's format")] = JSON_REPORT,
-    fail_on: Annotated[FailOn | None, Query(description="answer 422 when anything is at or above this level")] = None,
+    fail_on: Annotated[
+        FailOn | None, Query(description="answer 422 when anything is at or above this level")
+    ] = None,
 ) -> Response:
     sources = [Source(u.name, u.data) for u in uploads]
 

@@ -62,11 +62,17 @@ async def evaluate(
     services: ServicesDep,
     uploads: UploadsDep,
     filename: Filename = None,
-    times: Annotated[str | None, Query(description="explicit times, comma-separated", examples=["1,2.5,7"])] = None,
+    times: Annotated[
+        str | None, Query(description="explicit times, comma-separated", examples=["1,2.5,7"])
+    ] = None,
     start: Annotated[float | None, Query(description="first time of a range")] = None,
-    end: Annotated[float | None, Query(description="last time of a range (included when on the grid)")] = None,
+    end: Annotated[
+        float | None, Query(description="last time of a range (included when on the grid)")
+    ] = None,
     step: Annotated[float | None, Query(description="spacing of a range (default 1)")] = None,
-    count: Annotated[int | None, Query(description="number of times from start to end, instead of step")] = None,
+    count: Annotated[
+        int | None, Query(description="number of times from start to end, instead of step")
+    ] = None,
     node: Annotated[list[str] | None, Query(description="only these node ids (repeatable)")] = None,
     channel: Annotated[list[str] | None, Query(description="only these channels (repeatable)")] = None,
     actions: Annotated[bool, Query(description="also each parameter curve on its own")] = False,
@@ -74,13 +80,21 @@ async def evaluate(
 ) -> Response:
     upload = one(uploads)
     sample = SampleRequest(
-        times=operations.parse_times(times) if times is not None else None, start=start, end=end, step=step,
-        count=count, nodes=tuple(node or ()), channels=tuple(channel or ()), actions=actions,
+        times=operations.parse_times(times) if times is not None else None,
+        start=start,
+        end=end,
+        step=step,
+        count=count,
+        nodes=tuple(node or ()),
+        channels=tuple(channel or ()),
+        actions=actions,
     )
     max_samples = services.settings.max_samples
 
     def work() -> Sampling:
-        sampling = operations.evaluate(Source(upload.name, upload.data), services.reading, sample, max_samples=max_samples)
+        sampling = operations.evaluate(
+            Source(upload.name, upload.data), services.reading, sample, max_samples=max_samples
+        )
         count_files([(sampling.valid, sampling.summary)])
         return sampling
 

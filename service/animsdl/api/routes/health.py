@@ -26,8 +26,12 @@ async def readyz(request: Request) -> dict[str, str]:
 
 
 @router.get(
-    "/metrics", summary="Prometheus metrics", response_class=Response,
-    responses={200: {"content": {metrics.CONTENT_TYPE_LATEST: {}}, "description": "The text exposition format"}},
+    "/metrics",
+    summary="Prometheus metrics",
+    response_class=Response,
+    responses={
+        200: {"content": {metrics.CONTENT_TYPE_LATEST: {}}, "description": "The text exposition format"}
+    },
 )
 async def prometheus() -> Response:
     return Response(metrics.render(), media_type=metrics.CONTENT_TYPE_LATEST)

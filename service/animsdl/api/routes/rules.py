@@ -18,6 +18,8 @@ async def rules() -> RuleList:
     return operations.rules()
 
 
-@router.get("/v1/rules/{code}", summary="One diagnostic", response_model=RuleModel, responses=problem_responses(404))
+@router.get(
+    "/v1/rules/{code}", summary="One diagnostic", response_model=RuleModel, responses=problem_responses(404)
+)
 async def rule(code: str) -> RuleModel:
     return operations.rule(code)

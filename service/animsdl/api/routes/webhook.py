@@ -30,7 +30,9 @@ router = APIRouter()
 
 
 class WebhookFile(BaseModel):
-    path: str = Field(description="a label for reports and #include lines; never opened", examples=["scenes/walk.sdl"])
+    path: str = Field(
+        description="a label for reports and #include lines; never opened", examples=["scenes/walk.sdl"]
+    )
     content: str | None = Field(None, description="the file as text")
     content_base64: str | None = Field(None, description="the file's bytes, base64 (instead of content)")
 
@@ -46,7 +48,9 @@ class WebhookFile(BaseModel):
         try:
             return base64.b64decode(self.content_base64 or "", validate=True)
         except (binascii.Error, ValueError) as error:
-            raise ProblemError("malformed-request", f"content_base64 of {self.path!r} is not base64") from error
+            raise ProblemError(
+                "malformed-request", f"content_base64 of {self.path!r} is not base64"
+            ) from error
 
 
 class WebhookBatch(BaseModel):
@@ -71,13 +75,20 @@ class BatchReport(ValidationReport):
     ),
     response_model=BatchReport,
     responses={
-        422: {"description": "With `fail_on`: the report fails (same body); or too many files", "model": BatchReport},
+        422: {
+            "description": "With `fail_on`: the report fails (same body); or too many files",
+            "model": BatchReport,
+        },
         **problem_responses(400, 401, 409, 413, 415, 503),
     },
     openapi_extra={
         "requestBody": {
             "required": True,
-            "content": {"application/json": {"schema": WebhookBatch.model_json_schema(ref_template="#/components/schemas/{model}")}},
+            "content": {
+                "application/json": {
+                    "schema": WebhookBatch.model_json_schema(ref_template="#/components/schemas/{model}")
+                }
+            },
         }
     },
 )
@@ -85,7 +96,9 @@ async def webhook(
     request: Request,
     services: ServicesDep,
     format: Annotated[ReportFormat, Query(description="the report's format")] = JSON_REPORT,
-    fail_on: Annotated[FailOn | None, Query(description="answer 422 when anything is at or above this level")] = None,
+    fail_on: Annotated[
+        FailOn | None, Query(description="answer 422 when anything is at or above this level")
+    ] = None,
 ) -> Response:
     settings = services.settings
     if not settings.webhook_secret:
@@ -101,7 +114,8 @@ async def webhook(
         raise ProblemError("malformed-request", "the body is not a webhook batch", errors=errors) from error
     if len(batch.files) > settings.max_files:
         raise ProblemError(
-            "unprocessable", f"{len(batch.files)} files; the limit is {settings.max_files} (ANIMSDL_MAX_FILES)",
+            "unprocessable",
+            f"{len(batch.files)} files; the limit is {settings.max_files} (ANIMSDL_MAX_FILES)",
             extensions={"max_files": settings.max_files},
         )
     sources = [Source(f.path, f.data()) for f in batch.files]
@@ -109,9 +123,10 @@ async def webhook(
     def work() -> tuple[BatchReport, str]:
         """Files sent together are read together, never from the cache: paths are labels."""
         checked = operations.validate(sources, Reading(settings.limits))
-        report = BatchReport(repository=batch.repository, commit=batch.commit, valid=checked.valid, files=checked.files)
+        report = BatchReport(
+            repository=batch.repository, commit=batch.commit, valid=checked.valid, files=checked.files
+        )
         return report, operations.render_report(report, format.value, services.render_context)
 
     report, text = await services.off_loop(work)
     return report_response(report, text, format, fail_on)
-

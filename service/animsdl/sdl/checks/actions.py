@@ -47,7 +47,16 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
     if degree is not None and curve.cvs_span is not None and curve.knots_span is not None:
         if n < degree + 1:
             span = curve.cvs_span
-            sink.add("SDL313", span.start, span.end, name=curve.name, count=n, degree=degree, needed=degree + 1, where=where)
+            sink.add(
+                "SDL313",
+                span.start,
+                span.end,
+                name=curve.name,
+                count=n,
+                degree=degree,
+                needed=degree + 1,
+                where=where,
+            )
         alias, full = n + degree - 1, n + degree + 1
         if n < degree + 1:
             pass  # the knot count follows from the CV count, which is already reported
@@ -59,8 +68,15 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
             span = curve.knots_span
             expected = f"{alias} (or {full} in the textbook form)"
             sink.add(
-                "SDL311", span.start, span.end, name=curve.name, count=len(knots), cvs=n,
-                degree=degree, expected=expected, where=where,
+                "SDL311",
+                span.start,
+                span.end,
+                name=curve.name,
+                count=len(knots),
+                cvs=n,
+                degree=degree,
+                expected=expected,
+                where=where,
             )
         else:
             counts_ok = n >= degree + 1
@@ -70,13 +86,26 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
             ordered = False
             span = locator.item(curve.knots_span, int(i))
             sink.add(
-                "SDL312", span.start, span.end, index=int(i), value=_fmt(knots[i]),
-                previous=_fmt(knots[i - 1]), where=where,
+                "SDL312",
+                span.start,
+                span.end,
+                index=int(i),
+                value=_fmt(knots[i]),
+                previous=_fmt(knots[i - 1]),
+                where=where,
             )
     if curve.cvs_span is not None:
         for i in np.flatnonzero(cvs[:, 3] <= 0):
             span = locator.argument(curve.cvs_span, int(i), 1)
-            sink.add("SDL314", span.start, span.end, index=int(i), name=curve.name, weight=_fmt(cvs[i, 3]), where=where)
+            sink.add(
+                "SDL314",
+                span.start,
+                span.end,
+                index=int(i),
+                name=curve.name,
+                weight=_fmt(cvs[i, 3]),
+                where=where,
+            )
     if degree is not None and counts_ok and ordered and curve.knots_span is not None:
         _check_domain(curve, degree, sink, where)
     curve.errors |= sink.errors_since(mark)
@@ -96,8 +125,13 @@ def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -
     values, multiplicity = np.unique(inside, return_counts=True)
     for value, count in zip(values[multiplicity > degree], multiplicity[multiplicity > degree], strict=True):
         sink.add(
-            "SDL316", span.start, span.end, value=_fmt(float(value)), multiplicity=int(count),
-            degree=degree, where=where,
+            "SDL316",
+            span.start,
+            span.end,
+            value=_fmt(float(value)),
+            multiplicity=int(count),
+            degree=degree,
+            where=where,
         )
 
 
@@ -110,7 +144,13 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
     listed = [c for c in curves if c.cvs_span is not None]
     for curve in listed:
         if len(curve.times) == 0:
-            sink.add("SDL320", curve.name_span.start, curve.name_span.end, name=curve.name, where=f"action:{curve.name}")
+            sink.add(
+                "SDL320",
+                curve.name_span.start,
+                curve.name_span.end,
+                name=curve.name,
+                where=f"action:{curve.name}",
+            )
             curve.errors.add("SDL320")
     listed = [c for c in listed if len(c.times)]
     if not listed:
@@ -144,8 +184,15 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
             values_here: dict[str, Any] = {k: _fmt(float(v[row])) for k, v in columns.items()}
             plain: dict[str, Any] = {k: v for k, v in fields.items() if k not in columns}
             sink.add(
-                code, at.start, at.end, variant=variant, where=f"action:{curve.name}",
-                index=index, name=curve.name, **plain, **values_here,
+                code,
+                at.start,
+                at.end,
+                variant=variant,
+                where=f"action:{curve.name}",
+                index=index,
+                name=curve.name,
+                **plain,
+                **values_here,
             )
             if code in _BREAKING or (code == "SDL321" and variant == "default"):
                 curve.errors.add(code)
@@ -182,7 +229,9 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
     report("SDL326", step_in, 2)
 
 
-_SMOOTH, _LINEAR, _FLAT, _STEP = (int(t) for t in (Tangent.SMOOTH, Tangent.LINEAR, Tangent.FLAT, Tangent.STEP))
+_SMOOTH, _LINEAR, _FLAT, _STEP = (
+    int(t) for t in (Tangent.SMOOTH, Tangent.LINEAR, Tangent.FLAT, Tangent.STEP)
+)
 #: Errors that leave a curve without a defined shape (equal times are worked around).
 _BREAKING = frozenset({"SDL323"})
 
@@ -202,10 +251,19 @@ def _check_motion_curve(path: MotionCurve, doc: Document, sink: DiagnosticSink) 
     target = doc.find(path.curve)
     if target is None:
         curves = [n for n, d in doc.declarations.items() if isinstance(d, Curve)]
-        sink.add("SDL302", span.start, span.end, name=path.curve, hint=did_you_mean(path.curve, curves), where=where)
+        sink.add(
+            "SDL302",
+            span.start,
+            span.end,
+            name=path.curve,
+            hint=did_you_mean(path.curve, curves),
+            where=where,
+        )
         path.errors.add("SDL302")
     elif not isinstance(target, Curve):
-        sink.add("SDL333", span.start, span.end, name=path.name, target=path.curve, kind=target.kind, where=where)
+        sink.add(
+            "SDL333", span.start, span.end, name=path.name, target=path.curve, kind=target.kind, where=where
+        )
         path.errors.add("SDL333")
     elif target.name_span.start > span.start:
         line = SourceMap(doc.text).position(target.name_span.start).line

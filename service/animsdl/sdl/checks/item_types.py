@@ -8,9 +8,15 @@ from dataclasses import dataclass
 __all__ = ["DAG_CHANNELS", "IK_SOLVERS", "ITEM_TYPES", "ItemType", "channel_key", "find_item_type"]
 
 DAG_CHANNELS = (
-    "X Translate", "Y Translate", "Z Translate",
-    "X Rotate", "Y Rotate", "Z Rotate",
-    "X Scale", "Y Scale", "Z Scale",
+    "X Translate",
+    "Y Translate",
+    "Z Translate",
+    "X Rotate",
+    "Y Rotate",
+    "Z Rotate",
+    "X Scale",
+    "Y Scale",
+    "Z Scale",
     "Visibility",
 )
 _CV_CHANNELS = ("X Position", "Y Position", "Z Position", "Weight")
@@ -49,7 +55,11 @@ ITEM_TYPES: tuple[ItemType, ...] = (
     ItemType("Dag Node", DAG_CHANNELS, True, (0, 1), False, "an optional name"),
     ItemType("Surface CV", _CV_CHANNELS, True, (2,), True, "two indices u, v (integers >= 0)"),
     ItemType(
-        "Curve CV", _CV_CHANNELS, True, (1, 2), True,
+        "Curve CV",
+        _CV_CHANNELS,
+        True,
+        (1, 2),
+        True,
         "a CV index, or a curve and a CV index (integers >= 0)",
     ),
     ItemType("Polyset Vertex", _VERTEX_CHANNELS, True, (1,), True, "a vertex index (integer >= 0)"),

@@ -45,7 +45,9 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
         for name, declaration in doc.declarations.items():
             if isinstance(declaration, _ACTIONS) and name not in doc.mentioned:
                 span = declaration.name_span
-                sink.add("SDL420", span.start, span.end, kind=declaration.kind, name=name, where=f"action:{name}")
+                sink.add(
+                    "SDL420", span.start, span.end, kind=declaration.kind, name=name, where=f"action:{name}"
+                )
 
 
 class _Scene:
@@ -80,14 +82,21 @@ class _Scene:
             if item_type is None:
                 names = [t.name for t in ITEM_TYPES]
                 hint = did_you_mean(node.item_type_written, names, key=channel_key)
-                self.sink.add("SDL405", span.start, span.end, type=node.item_type_written, hint=hint, where=where)
+                self.sink.add(
+                    "SDL405", span.start, span.end, type=node.item_type_written, hint=hint, where=where
+                )
             else:
                 node.item_type = item_type.name
                 if not item_type.check_arguments(node.arguments):
                     at = node.arguments_span or span
                     self.sink.add(
-                        "SDL406", at.start, at.end, type=item_type.name, expected=item_type.arguments,
-                        found=_describe_arguments(node.arguments), where=where,
+                        "SDL406",
+                        at.start,
+                        at.end,
+                        type=item_type.name,
+                        expected=item_type.arguments,
+                        found=_describe_arguments(node.arguments),
+                        where=where,
                     )
                 elif item_type.name == "Dag Node" and node.arguments:
                     node.name = str(node.arguments[0])
@@ -104,8 +113,14 @@ class _Scene:
                     hint = did_you_mean(channel.written, item_type.channels, key=channel_key)
                     span = channel.name_span
                     self.sink.add(
-                        "SDL407", span.start, span.end, channel=channel.written, type=item_type.name,
-                        severity=severity, hint=hint, where=where,
+                        "SDL407",
+                        span.start,
+                        span.end,
+                        channel=channel.written,
+                        type=item_type.name,
+                        severity=severity,
+                        hint=hint,
+                        where=where,
                     )
                 else:
                     channel.name = canonical
@@ -114,7 +129,9 @@ class _Scene:
             if first is not None:
                 span = channel.name_span
                 related = [Related("first given here", first.name_span.start, first.name_span.end)]
-                self.sink.add("SDL408", span.start, span.end, channel=channel.name, related=related, where=where)
+                self.sink.add(
+                    "SDL408", span.start, span.end, channel=channel.name, related=related, where=where
+                )
             seen[key] = channel
             self.action(channel, where)
 
@@ -133,7 +150,9 @@ class _Scene:
                 errors.add("SDL302")
                 continue
             if not isinstance(declaration, _ACTIONS):
-                self.sink.add("SDL421", span.start, span.end, name=ref.name, kind=declaration.kind, where=where)
+                self.sink.add(
+                    "SDL421", span.start, span.end, name=ref.name, kind=declaration.kind, where=where
+                )
                 errors.add("SDL421")
                 continue
             errors |= declaration.errors
@@ -142,7 +161,9 @@ class _Scene:
             else:
                 self._warp(ref, declaration, errors, where)
 
-    def _base(self, ref: ActionRef, action: ParameterCurve | MotionCurve | Scalar, errors: set[str], where: str) -> None:
+    def _base(
+        self, ref: ActionRef, action: ParameterCurve | MotionCurve | Scalar, errors: set[str], where: str
+    ) -> None:
         if isinstance(action, MotionCurve):
             if ref.axis is None:
                 self.sink.add("SDL409", ref.span.start, ref.span.end, name=ref.name, where=where)
@@ -159,8 +180,14 @@ class _Scene:
             return
         if axis in ("x", "y", "z"):
             self.sink.add(
-                "SDL411", span.start, span.end, variant="lower", severity=Severity.WARNING,
-                axis=axis, upper=axis.upper(), where=where,
+                "SDL411",
+                span.start,
+                span.end,
+                variant="lower",
+                severity=Severity.WARNING,
+                axis=axis,
+                upper=axis.upper(),
+                where=where,
             )
             ref.axis = axis.upper()
             return
@@ -214,8 +241,13 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
             if interval is not None:
                 start, end = interval
                 sink.add(
-                    "SDL413", ref.span.start, ref.span.end, name=ref.name, first=f"{start:g}",
-                    last=f"{end:g}", where=where,
+                    "SDL413",
+                    ref.span.start,
+                    ref.span.end,
+                    name=ref.name,
+                    first=f"{start:g}",
+                    last=f"{end:g}",
+                    where=where,
                 )
 
 
@@ -224,4 +256,3 @@ def _describe_arguments(arguments: list[str | float]) -> str:
         return "no arguments"
     shown = ", ".join(a if isinstance(a, str) else f"{a:g}" for a in arguments[:5])
     return f"({shown}{', ...' if len(arguments) > 5 else ''})"
-

@@ -62,7 +62,9 @@ def _path(degree: int, knots: bytes, cvs: bytes, pre: Extrapolation, post: Extra
     service answering repeated requests, a page replotting another range) reuses it.
     """
     points = np.frombuffer(cvs, dtype=np.float64).reshape(-1, 4)
-    curve = Curve("", _NOWHERE, _NOWHERE, degree=degree, knots=np.frombuffer(knots, dtype=np.float64), cvs=points)
+    curve = Curve(
+        "", _NOWHERE, _NOWHERE, degree=degree, knots=np.frombuffer(knots, dtype=np.float64), cvs=points
+    )
     return PathEvaluator(Nurbs(curve), pre, post)
 
 
@@ -93,7 +95,11 @@ class Evaluator:
                 curve = self.doc.find(declaration.curve)
                 assert isinstance(curve, Curve) and curve.degree is not None
                 found = _path(
-                    curve.degree, curve.knots.tobytes(), curve.cvs.tobytes(), declaration.pre, declaration.post
+                    curve.degree,
+                    curve.knots.tobytes(),
+                    curve.cvs.tobytes(),
+                    declaration.pre,
+                    declaration.post,
                 )
             else:
                 assert isinstance(declaration, Scalar) and declaration.value is not None

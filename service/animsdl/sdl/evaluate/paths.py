@@ -202,4 +202,3 @@ class PathEvaluator:
                 beyond = (p[mask] - end) / 100.0 * self.arc.length
                 points[mask] = self._ends[index] + beyond[:, None] * self._directions[index]
         return points
-

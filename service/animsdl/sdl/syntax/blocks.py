@@ -102,8 +102,12 @@ def read_hierarchy(r: Reader) -> None:
         innermost = stack[-1]
         related = [Related("enclosing block opened here", n.span.start, n.span.start + 1) for n in stack[:-1]]
         r.report(
-            "SDL202", innermost.span.start, innermost.span.start + 1, open="{",
-            where=innermost.id, related=related[-3:],
+            "SDL202",
+            innermost.span.start,
+            innermost.span.start + 1,
+            open="{",
+            where=innermost.id,
+            related=related[-3:],
         )
     if blocks == 0:
         title = doc.sections[-1][1]
@@ -131,7 +135,9 @@ def _stray(r: Reader, token: Token, section: str) -> None:
         hint = "statements belong inside a brace block"
     else:
         hint = None
-    r.report("SDL203", token.start, token.end, variant="unknown", found=describe(token), section=section, hint=hint)
+    r.report(
+        "SDL203", token.start, token.end, variant="unknown", found=describe(token), section=section, hint=hint
+    )
     if token.kind == PUNCT and not token.punct_in("(["):
         lex.advance()
         return
@@ -163,8 +169,14 @@ def _statement(r: Reader, target: Node | IKHandle, where: str) -> None:
             section = "IK" if isinstance(target, IKHandle) else "HIERARCHY"
             if token.kind == NAME or token.kind == STRING:
                 r.report(
-                    "SDL203", token.start, token.end, variant="unknown", found=describe(token),
-                    section=section, hint=hint, where=where,
+                    "SDL203",
+                    token.start,
+                    token.end,
+                    variant="unknown",
+                    found=describe(token),
+                    section=section,
+                    hint=hint,
+                    where=where,
                 )
             else:
                 r.unexpected("a type or channel statement")

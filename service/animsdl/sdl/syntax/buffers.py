@@ -47,8 +47,28 @@ def _tokens(*parts: str) -> str:
 
 
 VERTEX_ITEM = _tokens(
-    r"(?:parameter_vertex|pv)", r"\(", _NUM, ",", _NUM, ",", _TAN, ",", r"\(", _NUM, ",", _NUM,
-    r"\)", ",", _TAN, ",", r"\(", _NUM, ",", _NUM, r"\)", r"\)",
+    r"(?:parameter_vertex|pv)",
+    r"\(",
+    _NUM,
+    ",",
+    _NUM,
+    ",",
+    _TAN,
+    ",",
+    r"\(",
+    _NUM,
+    ",",
+    _NUM,
+    r"\)",
+    ",",
+    _TAN,
+    ",",
+    r"\(",
+    _NUM,
+    ",",
+    _NUM,
+    r"\)",
+    r"\)",
 )
 #: A bare knot must be followed by its separator: ``1+2`` is an expression, read precisely.
 KNOT_ITEM = _NUM + f"(?={_WS}[,)])"
@@ -116,7 +136,9 @@ class _Runs:
                 parts = " ".join(batch).translate(_BLANK_PUNCTUATION).split()
                 stride = spec.stride
                 items = len(parts) // stride
-                number_blocks.append(np.array([parts[c::stride] for c in spec.number_columns], dtype=np.float64))
+                number_blocks.append(
+                    np.array([parts[c::stride] for c in spec.number_columns], dtype=np.float64)
+                )
                 kinds = [[TANGENT_WORDS[w] for w in parts[c::stride]] for c in spec.word_columns]
                 word_blocks.append(np.array(kinds, dtype=np.int8).reshape(spec.words, items))
                 batch.clear()
@@ -164,5 +186,3 @@ class Buffers:
             else:
                 assign(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
         self._lists.clear()
-
-

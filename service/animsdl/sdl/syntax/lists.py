@@ -52,7 +52,13 @@ def read_list(r: Reader, spec: ListSpec, assign: Assign) -> Span:
 
 
 def _items(
-    r: Reader, spec: ListSpec, parts: list[Part], numbers: list[float], words: list[int], start: int, list_depth: int
+    r: Reader,
+    spec: ListSpec,
+    parts: list[Part],
+    numbers: list[float],
+    words: list[int],
+    start: int,
+    list_depth: int,
 ) -> Span:
     lex = r.lex
     while True:
@@ -168,12 +174,32 @@ def _starts_number(token: Token) -> bool:
 
 
 VERTICES = ListSpec(
-    "vertex", 9, (1, 2, 4, 5, 7, 8), (3, 6), run_pattern(VERTEX_ITEM),
-    lambda src, start, end: src.count("(", start, end) // 3, _vertex, _starts_vertex,
+    "vertex",
+    9,
+    (1, 2, 4, 5, 7, 8),
+    (3, 6),
+    run_pattern(VERTEX_ITEM),
+    lambda src, start, end: src.count("(", start, end) // 3,
+    _vertex,
+    _starts_vertex,
 )
 CVS = ListSpec(
-    "CV", 5, (1, 2, 3, 4), (), run_pattern(CV_ITEM), lambda src, start, end: src.count("(", start, end) // 2, _cv, _starts_cv,
+    "CV",
+    5,
+    (1, 2, 3, 4),
+    (),
+    run_pattern(CV_ITEM),
+    lambda src, start, end: src.count("(", start, end) // 2,
+    _cv,
+    _starts_cv,
 )
 KNOTS = ListSpec(
-    "knot", 1, (0,), (), run_pattern(KNOT_ITEM), lambda src, start, end: src.count(",", start, end) + 1, _knot, _starts_number,
+    "knot",
+    1,
+    (0,),
+    (),
+    run_pattern(KNOT_ITEM),
+    lambda src, start, end: src.count(",", start, end) + 1,
+    _knot,
+    _starts_number,
 )

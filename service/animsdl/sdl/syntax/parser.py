@@ -189,9 +189,7 @@ def _declare(r: Reader, declaration: Declaration) -> None:
     r.doc.declarations[declaration.name] = declaration
 
 
-def _declaration(
-    r: Reader, declaration: Declaration, body: Callable[[], None], statement: str
-) -> None:
+def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], statement: str) -> None:
     """Read a declaration's body, then register it, broken or not, and read its ``;``.
 
     A broken declaration is registered too, so that names using it are not reported undefined
@@ -320,7 +318,11 @@ def _read_parameter_curve(r: Reader) -> None:
     def body() -> None:
         if not given:
             r.open_paren(f"'(' after the parameter_curve name '{curve.name}'")
-        handlers = {"in": _extrapolation_of(r, curve, "in"), "out": _extrapolation_of(r, curve, "out"), "cvs": cvs}
+        handlers = {
+            "in": _extrapolation_of(r, curve, "in"),
+            "out": _extrapolation_of(r, curve, "out"),
+            "cvs": cvs,
+        }
         seen = _components(r, "parameter_curve", curve.name, handlers, given=given)
         _defaults(r, curve, seen)
         if "cvs" not in seen:
@@ -504,9 +506,7 @@ def _is_assignment(r: Reader) -> bool:
     return following.kind == PUNCT and following.value == "="
 
 
-def _extrapolation_of(
-    r: Reader, target: ParameterCurve | MotionCurve, component: str
-) -> Callable[[], None]:
+def _extrapolation_of(r: Reader, target: ParameterCurve | MotionCurve, component: str) -> Callable[[], None]:
     """The reader of ``in`` or ``out``; IDENTITY on a motion path is SDL332 (used as CONSTANT)."""
 
     def read() -> None:
@@ -534,7 +534,9 @@ def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
     given, value = found
     if given != prefix:
         hint = f"use {prefix}_{value.name}"
-        r.report("SDL331", token.start, token.end, word=word, prefix=f"{given}_", component=component, hint=hint)
+        r.report(
+            "SDL331", token.start, token.end, word=word, prefix=f"{given}_", component=component, hint=hint
+        )
         return None
     return value
 
@@ -544,15 +546,23 @@ def _defaults(r: Reader, declaration: ParameterCurve | MotionCurve, seen: set[st
         if component not in seen:
             span = declaration.name_span
             r.report(
-                "SDL304", span.start, span.end, variant="defaulted", severity=Severity.WARNING,
-                kind=declaration.kind, name=declaration.name, component=component,
+                "SDL304",
+                span.start,
+                span.end,
+                variant="defaulted",
+                severity=Severity.WARNING,
+                kind=declaration.kind,
+                name=declaration.name,
+                component=component,
                 value=f"{prefix}_CONSTANT",
             )
 
 
 def _missing(r: Reader, declaration: Declaration, component: str) -> None:
     span = declaration.name_span
-    r.report("SDL304", span.start, span.end, kind=declaration.kind, name=declaration.name, component=component)
+    r.report(
+        "SDL304", span.start, span.end, kind=declaration.kind, name=declaration.name, component=component
+    )
 
 
 def _report_undefined(r: Reader) -> None:
@@ -574,5 +584,3 @@ def _scalar_names(doc: Document) -> list[str]:
 
 def _num(value: float) -> str:
     return f"{value:g}"
-
-

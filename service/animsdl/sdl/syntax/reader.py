@@ -34,8 +34,17 @@ class Reader:
     """Cursor, diagnostics and document under construction for one parse."""
 
     __slots__ = (
-        "buffers", "doc", "fast_paths", "first_sections", "lex", "max_depth", "sink", "source", "src",
-        "undefined", "where",
+        "buffers",
+        "doc",
+        "fast_paths",
+        "first_sections",
+        "lex",
+        "max_depth",
+        "sink",
+        "source",
+        "src",
+        "undefined",
+        "where",
     )
 
     def __init__(self, src: str, sink: DiagnosticSink, max_depth: int, fast_paths: bool = True) -> None:
@@ -163,7 +172,11 @@ class Reader:
             return
         if self.on_new_line(token) or self.at_boundary(token):
             self.report(
-                "SDL201", lex.prev_end, lex.prev_end, expected=expected, found=describe(token),
+                "SDL201",
+                lex.prev_end,
+                lex.prev_end,
+                expected=expected,
+                found=describe(token),
                 hint="insert ';' at the end of the statement",
             )
             return
@@ -222,7 +235,9 @@ class Reader:
                     return
             elif token.kind == PUNCT and token.value == ")" and lex.depth == list_depth:
                 following = lex.peek()
-                if not (following.kind == PUNCT and following.value == "," and starts_item(lex.peek(following))):
+                if not (
+                    following.kind == PUNCT and following.value == "," and starts_item(lex.peek(following))
+                ):
                     return
             lex.advance()
             lex.depth = max(lex.depth, list_depth)
