@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
 from .. import __version__
-from ..documents import DiagnosticModel, Range, ValidationReport
+from ..documents import DiagnosticModel, Range, ValidationReport, rule_url
 from ..sdl.catalogue import RULES, Rule
 
 if TYPE_CHECKING:
@@ -50,7 +50,7 @@ def _rule_name(title: str) -> str:
 
 
 def _rule(rule: Rule, public_url: str) -> Json:
-    help_uri = f"{public_url}/rules/{rule.code}"
+    help_uri = public_url + rule_url(rule.code)
     return {
         "id": rule.code,
         "name": _rule_name(rule.title),

@@ -46,30 +46,13 @@ def _tokens(*parts: str) -> str:
     return _WS.join(parts)
 
 
+# The item patterns read as the items are written, one token a word.
+# fmt: off
 VERTEX_ITEM = _tokens(
-    r"(?:parameter_vertex|pv)",
-    r"\(",
-    _NUM,
-    ",",
-    _NUM,
-    ",",
-    _TAN,
-    ",",
-    r"\(",
-    _NUM,
-    ",",
-    _NUM,
-    r"\)",
-    ",",
-    _TAN,
-    ",",
-    r"\(",
-    _NUM,
-    ",",
-    _NUM,
-    r"\)",
-    r"\)",
+    r"(?:parameter_vertex|pv)", r"\(", _NUM, ",", _NUM, ",", _TAN, ",", r"\(", _NUM, ",", _NUM,
+    r"\)", ",", _TAN, ",", r"\(", _NUM, ",", _NUM, r"\)", r"\)",
 )
+# fmt: on
 #: A bare knot must be followed by its separator: ``1+2`` is an expression, read precisely.
 KNOT_ITEM = _NUM + f"(?={_WS}[,)])"
 CV_ITEM = _tokens(r"cv", r"\(", r"\(", _NUM, ",", _NUM, ",", _NUM, r"\)", ",", _NUM, r"\)")
