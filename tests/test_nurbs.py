@@ -71,9 +71,11 @@ def test_points_and_tangents_agree_with_scipy(
     size = max(1.0, float(np.abs(cvs[:, :3]).max())) * max(1.0, float(cvs[:, 3].max() / cvs[:, 3].min()))
     expected = reference.points(u)
     np.testing.assert_allclose(nurbs.points_at(u), expected, rtol=0, atol=1e-9 * size)
-    # Low degrees are evaluated as span polynomials; the recurrence must agree too.
+    # Spans are evaluated as polynomials or Bézier curves; the recurrence must agree too (the
+    # homogeneous points are in multiples of the curve's unit).
     homogeneous = nurbs.de_boor(u)
-    np.testing.assert_allclose(homogeneous[:, :3] / homogeneous[:, 3:4], expected, rtol=0, atol=1e-9 * size)
+    recurrence = homogeneous[:, :3] / homogeneous[:, 3:4] * nurbs.unit
+    np.testing.assert_allclose(recurrence, expected, rtol=0, atol=1e-9 * size)
     inner = u[(u > reference.low) & (u < reference.high) & ~np.isin(u, knots)]
     if len(inner):
         _, tangents = nurbs.tangents(inner)
@@ -192,3 +194,57 @@ def test_a_curve_of_zero_length() -> None:
     )
     assert path.length == 0
     assert np.array_equal(path(np.array([-10.0, 0.0, 50.0, 200.0])), np.tile([1.0, 2.0, 3.0], (4, 1)))
+
+
+@pytest.mark.parametrize("magnitude", [1e300, 1e-300, 1e150])
+@pytest.mark.parametrize("weight", [1.0, 1e300])
+def test_a_path_is_measured_alike_at_any_magnitude(magnitude: float, weight: float) -> None:
+    """CVs near the ends of the double range (or weights there) are measured in the curve's own
+    unit: the same table as at unit scale, the same work, results scaled back (no overflow to
+    inf, no quadrature splitting to its cap)."""
+    cvs = CYLINDER.copy()
+    evaluations: list[int] = []
+    real = Nurbs.unit_speed
+
+    def counted(self: Nurbs, u: np.ndarray) -> np.ndarray:
+        evaluations[-1] += len(u)
+        return real(self, u)
+
+    def path(cvs: np.ndarray) -> PathEvaluator:
+        evaluations.append(0)
+        Nurbs.unit_speed = counted  # type: ignore[method-assign]
+        try:
+            curve = make_curve(3, [0, 0, 0, 1, 1, 1], cvs)
+            return PathEvaluator(Nurbs(curve), Extrapolation.CONSTANT, Extrapolation.LINEAR)
+        finally:
+            Nurbs.unit_speed = real  # type: ignore[method-assign]
+
+    unit = path(cvs)
+    cvs[:, :3] *= magnitude
+    cvs[:, 3] *= weight
+    scaled = path(cvs)
+    assert np.isfinite(scaled.length) and scaled.length == pytest.approx(unit.length * magnitude, rel=1e-12)
+    assert evaluations[1] == evaluations[0]
+    percents = np.array([0.0, 12.5, 50.0, 99.0, 100.0, 130.0])
+    np.testing.assert_allclose(scaled(percents), unit(percents) * magnitude, rtol=1e-9, atol=0)
+
+
+def test_a_degree_33_path_agrees_with_the_recurrence_and_quadrature() -> None:
+    """One Bézier curve of degree 33 (34 CVs): evaluated in its Bernstein form, measured and
+    inverted to the reference tolerance."""
+    rng = np.random.default_rng(33)
+    cvs = np.column_stack([rng.uniform(-5, 5, (34, 3)), rng.uniform(0.5, 2, 34)])
+    knots = [0.0] * 33 + [1.0] * 33
+    nurbs = Nurbs(make_curve(33, knots, cvs))
+    reference = ReferencePath(33, knots, cvs)
+    u = np.linspace(0, 1, 257)
+    homogeneous = nurbs.de_boor(u)
+    np.testing.assert_allclose(
+        nurbs.points_at(u), homogeneous[:, :3] / homogeneous[:, 3:4] * nurbs.unit, atol=1e-10
+    )
+    np.testing.assert_allclose(nurbs.points_at(u), reference.points(u), atol=1e-9)
+    path = PathEvaluator(nurbs, Extrapolation.CONSTANT, Extrapolation.CONSTANT)
+    assert abs(path.length - reference.length) <= 1e-9 * reference.length
+    for percent in (10.0, 50.0, 90.0):
+        expected = reference.at_length(percent / 100 * reference.length)
+        np.testing.assert_allclose(path(np.array([percent]))[0], expected, atol=1e-9 * reference.length)

@@ -6,9 +6,15 @@ Alias list, ``[K[d], K[n]]`` of the textbook one, which is not ``[K[0], K[-1]]``
 are not clamped. A CV ``cv((x, y, z), w)`` holds Cartesian coordinates and its weight: the curve
 is the B-spline of ``(w·x, w·y, w·z, w)`` divided by its last coordinate.
 
-Basis functions come from the Cox–de Boor recurrence (The NURBS Book, A2.2) run on arrays, one
-row per parameter; the first derivative is the B-spline of the derivative control points, of one
-degree less, and the quotient rule.
+Coordinates and weights are scaled once so that the largest of each is 1 (``unit`` holds the
+coordinates' scale): a curve whose CVs lie near 1e300 or 1e-300 is then evaluated, measured and
+inverted like any other, and only the results are scaled back.
+
+Low degrees are evaluated as each span's polynomial (``_PowerForm``), high ones as each span's
+Bézier curve (``_BezierForm``: its Bernstein coefficients from blossoms, evaluated in ``O(degree)``
+array operations); the Cox–de Boor recurrence (The NURBS Book, A2.2) remains the reference and
+the source of the spans' coefficients. The first derivative is the B-spline of the derivative
+control points, of one degree less, and the quotient rule.
 """
 
 from __future__ import annotations
@@ -22,33 +28,53 @@ __all__ = ["Nurbs"]
 _IntArray = np.ndarray
 #: Basis values computed at once (parameters x (degree + 1)).
 _CHUNK_VALUES = 1 << 18
-#: Up to this degree spans are evaluated as polynomials in their local parameter.
+#: Up to this degree spans are evaluated as polynomials in their local parameter; above it, as
+#: Bézier curves (monomial coefficients of high degree cancel too much for 1e-9).
 _POWER_FORM_DEGREE = 7
 
 
 class Nurbs:
     """A sound NURBS curve compiled for evaluation."""
 
-    __slots__ = ("_derivative", "_last_span", "_power", "degree", "high", "knots", "low", "points")
+    __slots__ = (
+        "_bezier",
+        "_derivative",
+        "_last_span",
+        "_power",
+        "degree",
+        "high",
+        "knots",
+        "low",
+        "points",
+        "unit",
+    )
 
     def __init__(self, curve: Curve) -> None:
         assert curve.degree is not None
         degree = curve.degree
         alias = curve.alias_knots()
+        coordinates, weights = curve.cvs[:, :3], curve.cvs[:, 3:4]
+        unit = float(np.abs(coordinates).max()) if len(coordinates) else 0.0
+        unit = unit if 0.0 < unit < np.inf else 1.0
+        heaviest = float(weights.max()) if len(weights) else 0.0
+        weights = weights / heaviest if 0.0 < heaviest < np.inf else weights
         self._setup(
             degree,
             np.concatenate(([alias[0]], alias, [alias[-1]])),
-            np.column_stack([curve.cvs[:, :3] * curve.cvs[:, 3:4], curve.cvs[:, 3]]),
+            np.column_stack([coordinates / unit * weights, weights[:, 0]]),
+            unit,
         )
 
     @classmethod
-    def from_homogeneous(cls, degree: int, knots: FloatArray, points: FloatArray) -> Nurbs:
-        """A curve from textbook knots and homogeneous control points ``(w·x, w·y, w·z, w)``."""
+    def from_homogeneous(cls, degree: int, knots: FloatArray, points: FloatArray, unit: float = 1.0) -> Nurbs:
+        """A curve from textbook knots and homogeneous control points ``(w·x, w·y, w·z, w)``,
+        the coordinates in multiples of ``unit``."""
         nurbs = cls.__new__(cls)
-        nurbs._setup(degree, knots, points)
+        nurbs._setup(degree, knots, points, unit)
         return nurbs
 
-    def _setup(self, degree: int, knots: FloatArray, points: FloatArray) -> None:
+    def _setup(self, degree: int, knots: FloatArray, points: FloatArray, unit: float) -> None:
+        self.unit = unit
         self.degree = degree
         self.knots = np.ascontiguousarray(knots, dtype=np.float64)
         self.points = np.ascontiguousarray(points, dtype=np.float64)
@@ -58,6 +84,7 @@ class Nurbs:
         self._last_span = int(spans[-1]) if len(spans) else degree
         self._derivative: Nurbs | None = None
         self._power: _PowerForm | None = None
+        self._bezier: _BezierForm | None = None
 
     def spans(self) -> list[tuple[float, float]]:
         """The knot intervals of positive length within the domain."""
@@ -91,17 +118,20 @@ class Nurbs:
         return span, values
 
     def homogeneous(self, u: FloatArray) -> FloatArray:
-        """The B-spline of the homogeneous control points: ``(N, 4)``.
+        """The B-spline of the homogeneous control points: ``(N, 4)``, in ``unit``s.
 
-        Low degrees use each span's polynomial (``_PowerForm``), high ones the Cox–de Boor
-        recurrence, which stays accurate where monomials would not. Either way the parameters
-        are worked through in chunks, so the intermediate arrays stay within a few megabytes.
+        Low degrees use each span's polynomial (``_PowerForm``), high ones each span's Bézier
+        curve (``_BezierForm``), which stays accurate where monomials would not. Either way the
+        parameters are worked through in chunks, so the intermediate arrays stay within a few
+        megabytes.
         """
         if self.degree <= _POWER_FORM_DEGREE:
             if self._power is None:
                 self._power = _PowerForm(self)
             return self._power(u)
-        return self.de_boor(u)
+        if self._bezier is None:
+            self._bezier = _BezierForm(self)
+        return self._bezier(u)
 
     def de_boor(self, u: FloatArray) -> FloatArray:
         """``homogeneous`` by the Cox–de Boor recurrence, for any degree."""
@@ -119,7 +149,8 @@ class Nurbs:
     def points_at(self, u: FloatArray) -> FloatArray:
         """Cartesian points ``(N, 3)`` at parameters within the domain."""
         h = self.homogeneous(np.asarray(u, dtype=np.float64))
-        return h[:, :3] / h[:, 3:4]
+        points: FloatArray = h[:, :3] / h[:, 3:4] * self.unit
+        return points
 
     def derivative(self) -> Nurbs:
         """The homogeneous curve's derivative, a B-spline of one degree less (cached); a degree
@@ -129,11 +160,11 @@ class Nurbs:
             span = (k[d + 1 : d + len(p)] - k[1 : len(p)])[:, None]
             with np.errstate(divide="ignore", invalid="ignore"):
                 q = np.where(span > 0, d * (p[1:] - p[:-1]) / span, 0.0)
-            self._derivative = Nurbs.from_homogeneous(d - 1, k[1:-1], q)
+            self._derivative = Nurbs.from_homogeneous(d - 1, k[1:-1], q, self.unit)
         return self._derivative
 
-    def tangents(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Points and first derivatives ``dC/du``, both ``(N, 3)``."""
+    def unit_tangents(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``tangents`` in ``unit``s: finite for any curve whose CVs are."""
         u = np.asarray(u, dtype=np.float64)
         h = self.homogeneous(u)
         dh = self.derivative().homogeneous(u)
@@ -141,9 +172,19 @@ class Nurbs:
         point = h[:, :3] / w
         return point, (dh[:, :3] - dh[:, 3:4] * point) / w
 
+    def tangents(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Points and first derivatives ``dC/du``, both ``(N, 3)``."""
+        point, tangent = self.unit_tangents(u)
+        return point * self.unit, tangent * self.unit
+
+    def unit_speed(self, u: FloatArray) -> FloatArray:
+        """``|dC/du|`` in ``unit``s: finite for any curve whose CVs are, however large they are."""
+        speed: FloatArray = np.sqrt((self.unit_tangents(u)[1] ** 2).sum(axis=1))
+        return speed
+
     def speed(self, u: FloatArray) -> FloatArray:
         """``|dC/du|``."""
-        speed: FloatArray = np.sqrt((self.tangents(u)[1] ** 2).sum(axis=1))
+        speed: FloatArray = self.unit_speed(u) * self.unit
         return speed
 
 
@@ -189,3 +230,91 @@ class _PowerForm:
                 acc += c[:, order, :]
             result[start : start + len(part)] = acc
         return result
+
+
+class _BezierForm:
+    """Each span as a Bézier curve of the same degree, evaluated in ``O(degree)`` array operations.
+
+    The Bernstein coefficients of span ``[a, b]`` are the blossom values ``f(a, ..., a, b, ..., b)``
+    (``degree - i`` times ``a``, ``i`` times ``b``), each one de Boor's algorithm with the
+    parameter of level ``r`` set to ``a`` or ``b``; all the coefficients of a span come from one
+    triangle. A point is then a span search and a Horner-like evaluation in ``s = t / (1 - t)``
+    (or ``(1 - t) / t`` past the middle), whose rounding is bounded like de Casteljau's.
+    """
+
+    __slots__ = ("scale", "starts", "weighted")
+
+    def __init__(self, nurbs: Nurbs) -> None:
+        k, n, d = nurbs.knots, len(nurbs.points), nurbs.degree
+        spans = np.flatnonzero(k[d:n] < k[d + 1 : n + 1]) + d
+        self.starts = k[spans]
+        self.scale = 1.0 / (k[spans + 1] - k[spans])
+        binomials = np.array([float(_binomial(d, i)) for i in range(d + 1)])[None, :, None]
+        #: Each span's Bernstein coefficients times the binomials ``C(d, i)``.
+        self.weighted = np.empty((len(spans), d + 1, 4))
+        per_chunk = max(1, _CHUNK_VALUES // ((d + 1) ** 2 * 4))
+        for first in range(0, len(spans), per_chunk):
+            part = spans[first : first + per_chunk]
+            self.weighted[first : first + len(part)] = _blossoms(nurbs, part) * binomials
+
+    def __call__(self, u: FloatArray) -> FloatArray:
+        result = np.empty((len(u), 4))
+        d = self.weighted.shape[1] - 1
+        for start in range(0, len(u), _CHUNK_VALUES // 4):
+            part = u[start : start + _CHUNK_VALUES // 4]
+            index = np.searchsorted(self.starts, part, side="right") - 1
+            np.clip(index, 0, len(self.starts) - 1, out=index)
+            t = np.clip((part - self.starts[index]) * self.scale[index], 0.0, 1.0)
+            out = result[start : start + len(part)]
+            early = t <= 0.5
+            for mask, late in ((early, False), (~early, True)):
+                if mask.all():
+                    out[:] = self._horner(index, t, late, d)
+                elif mask.any():
+                    out[mask] = self._horner(index[mask], t[mask], late, d)
+        return result
+
+    def _horner(self, index: _IntArray, t: FloatArray, late: bool, d: int) -> FloatArray:
+        """``Σ C(d,i) Q_i t^i (1-t)^(d-i)`` as ``(1-t)^d Σ C(d,i) Q_i s^i`` with ``s = t/(1-t)``
+        (before the middle), or from the other end after it: ``s`` never exceeds 1."""
+        ratio = ((1 - t) / t if late else t / (1 - t))[:, None]
+        order = range(1, d + 1) if late else range(d - 1, -1, -1)
+        if len(self.starts) == 1:  # the usual high-degree path: one Bézier curve, no gathering
+            rows = self.weighted[0]
+            acc = np.repeat(rows[0 if late else d][None, :], len(t), axis=0)
+            for i in order:
+                acc *= ratio
+                acc += rows[i]
+        else:
+            acc = self.weighted[index, 0 if late else d]
+            for i in order:
+                acc *= ratio
+                acc += self.weighted[index, i]
+        acc *= ((t if late else 1 - t) ** d)[:, None]
+        return acc
+
+
+def _binomial(n: int, k: int) -> int:
+    result = 1
+    for i in range(1, k + 1):
+        result = result * (n - k + i) // i
+    return result
+
+
+def _blossoms(nurbs: Nurbs, spans: _IntArray) -> FloatArray:
+    """The Bernstein coefficients ``(len(spans), degree + 1, 4)`` of the given knot spans."""
+    k, d, p = nurbs.knots, nurbs.degree, nurbs.points
+    a, b = k[spans][:, None], k[spans + 1][:, None]
+    which = np.arange(d + 1)[None, :]
+    # triangle[s, i, j]: the j-th point of de Boor's triangle for coefficient i of span s.
+    local = p[spans[:, None] - d + np.arange(d + 1)[None, :]]
+    triangle = np.repeat(local[:, None, :, :], d + 1, axis=1)
+    for level in range(1, d + 1):
+        argument = np.where(level <= d - which, a, b)
+        for j in range(d, level - 1, -1):
+            left = k[spans - d + j][:, None]
+            right = k[spans + 1 + j - level][:, None]
+            alpha = ((argument - left) / (right - left))[:, :, None]
+            triangle[:, :, j] = (1 - alpha) * triangle[:, :, j - 1] + alpha * triangle[:, :, j]
+    coefficients: FloatArray = triangle[:, :, d]
+    return coefficients

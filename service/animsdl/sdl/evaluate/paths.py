@@ -12,6 +12,11 @@ Arc length is tabulated once per path, in two steps:
 
 A sample is then a search in the table, a cubic, and one NURBS evaluation, so a million
 percentages cost a few dozen array operations.
+
+Both steps work in the curve's ``unit`` (its largest coordinate), so every intermediate value is
+finite whatever the magnitude of the CVs, and both are bounded: an interval whose rule gives no
+finite answer is not split further, and neither step splits past ``_MAX_PIECES`` pieces or
+``_MAX_ROUNDS`` rounds, so a path costs a bounded amount of work to set up whatever it holds.
 """
 
 from __future__ import annotations
@@ -34,12 +39,12 @@ def _integrate(nurbs: Nurbs, a: FloatArray, b: FloatArray) -> FloatArray:
     """16-point Gauss–Legendre integral of the speed over each ``[a, b]``."""
     half = (b - a) / 2
     u = ((a + b) / 2)[:, None] + half[:, None] * _NODES[None, :]
-    integral: FloatArray = (nurbs.speed(u.ravel()).reshape(u.shape) * _WEIGHTS).sum(axis=1) * half
+    integral: FloatArray = (nurbs.unit_speed(u.ravel()).reshape(u.shape) * _WEIGHTS).sum(axis=1) * half
     return integral
 
 
 def _quadrature(nurbs: Nurbs) -> tuple[FloatArray, FloatArray]:
-    """Breakpoints ``u_j`` of the domain and the cumulative arc length ``S_j`` at each."""
+    """Breakpoints ``u_j`` of the domain and the cumulative arc length ``S_j`` at each, in units."""
     spans = nurbs.spans()
     if not spans:
         return np.array([nurbs.low, nurbs.high]), np.zeros(2)
@@ -54,7 +59,8 @@ def _quadrature(nurbs: Nurbs) -> tuple[FloatArray, FloatArray]:
         middle = (a + b) / 2
         whole = _integrate(nurbs, a, b)
         halves = _integrate(nurbs, a, middle) + _integrate(nurbs, middle, b)
-        good = np.abs(whole - halves) <= 1e-13 * max(estimate, 1e-300) + 1e-300
+        disagreement = np.abs(whole - halves)
+        good = ~(disagreement > 1e-13 * max(estimate, 1e-300) + 1e-300)
         if len(a) > _MAX_PIECES:
             good[:] = True
         done_a.append(a[good])
@@ -72,29 +78,31 @@ def _quadrature(nurbs: Nurbs) -> tuple[FloatArray, FloatArray]:
 
 def curve_length(nurbs: Nurbs) -> float:
     """The arc length over the domain (the quadrature alone, without the inverse table)."""
-    return float(_quadrature(nurbs)[1][-1])
+    return float(_quadrature(nurbs)[1][-1]) * nurbs.unit
 
 
 class ArcLength:
     """The arc length of a NURBS curve over its domain, and its inverse."""
 
-    __slots__ = ("_b0", "_b1", "_b2", "_b3", "_s", "_scale", "_u", "length", "nurbs")
+    __slots__ = ("_b0", "_b1", "_b2", "_b3", "_s", "_scale", "_u", "length", "nurbs", "unit_length")
 
     def __init__(self, nurbs: Nurbs) -> None:
         self.nurbs = nurbs
         breaks, cumulative = _quadrature(nurbs)
-        self.length = float(cumulative[-1])
+        #: The length in the curve's units (the table's), and in the file's.
+        self.unit_length = float(cumulative[-1])
+        self.length = self.unit_length * nurbs.unit
         self._invert(breaks, cumulative)
 
     def _invert(self, u: FloatArray, s: FloatArray) -> None:
         """Split pieces until each one's interpolant lands within tolerance; a piece that has
         passed is never tested again (its ends, hence its cubic, do not change)."""
-        tolerance = TOLERANCE * self.length
-        speed = self.nurbs.speed(u)
+        tolerance = TOLERANCE * self.unit_length
+        speed = self.nurbs.unit_speed(u)
         pending = np.ones(len(u) - 1, dtype=bool)
         for _ in range(_MAX_ROUNDS):
             self._table(u, s, speed)
-            if self.length == 0 or len(u) > _MAX_PIECES:
+            if self.unit_length == 0 or len(u) > _MAX_PIECES:
                 return
             pieces = np.flatnonzero(pending)
             bad = np.zeros(len(pieces), dtype=bool)
@@ -102,7 +110,7 @@ class ArcLength:
                 target = s[pieces] + fraction * (s[pieces + 1] - s[pieces])
                 landed = self._parameters(target, pieces)
                 reached = s[pieces] + _integrate(self.nurbs, u[pieces], landed)
-                bad |= np.abs(reached - target) > tolerance
+                bad |= np.abs(reached - target) > tolerance  # NaN is never bad: nothing to gain
             split = pieces[bad]
             if not len(split):
                 return
@@ -110,7 +118,7 @@ class ArcLength:
             s_middle = s[split] + _integrate(self.nurbs, u[split], middle)
             u = np.insert(u, split + 1, middle)
             s = np.insert(s, split + 1, s_middle)
-            speed = np.insert(speed, split + 1, self.nurbs.speed(middle))
+            speed = np.insert(speed, split + 1, self.nurbs.unit_speed(middle))
             pending = np.zeros(len(u) - 1, dtype=bool)
             halves = split + np.arange(len(split))
             pending[halves] = pending[halves + 1] = True
@@ -120,7 +128,7 @@ class ArcLength:
         ds, du = np.diff(s), np.diff(u)
         with np.errstate(divide="ignore", invalid="ignore"):
             secant = np.where(ds > 0, du / ds, 0.0)
-            tiny = speed <= 1e-12 * max(self.length, 1e-300) / max(u[-1] - u[0], 1e-300)
+            tiny = speed <= 1e-12 * max(self.unit_length, 1e-300) / max(u[-1] - u[0], 1e-300)
             slope = np.where(tiny, np.nan, 1.0 / speed)
         m0 = np.where(np.isnan(slope[:-1]), secant, slope[:-1]) * ds
         m1 = np.where(np.isnan(slope[1:]), secant, slope[1:]) * ds
@@ -139,7 +147,7 @@ class ArcLength:
         return clipped
 
     def parameters(self, s: FloatArray) -> FloatArray:
-        """The curve parameters at arc lengths ``s`` in ``[0, length]``."""
+        """The curve parameters at arc lengths ``s`` in ``[0, unit_length]`` (in units)."""
         if len(self._s) < 2:
             return np.full(np.shape(s), self.nurbs.low)
         piece = np.searchsorted(self._s, s, side="right") - 1
@@ -159,19 +167,19 @@ class PathEvaluator:
         self.pre = Extrapolation.CONSTANT if pre is Extrapolation.IDENTITY else pre
         self.post = Extrapolation.CONSTANT if post is Extrapolation.IDENTITY else post
         ends = np.array([nurbs.low, nurbs.high])
-        points, tangents = nurbs.tangents(ends)
-        self._ends = points
+        points, tangents = nurbs.unit_tangents(ends)
+        self._ends = points * nurbs.unit
         self._directions = np.array([self._direction(points[i], tangents[i], i) for i in (0, 1)])
 
     def _direction(self, point: FloatArray, tangent: FloatArray, end: int) -> FloatArray:
         """The unit tangent at an end; where the curve stops there (zero speed), the direction
-        of the last bit of curve before it instead."""
+        of the last bit of curve before it instead. ``point`` and ``tangent`` are in units."""
         norm = float(np.linalg.norm(tangent))
         if norm > 0:
             return tangent / norm
         low, high = self.nurbs.low, self.nurbs.high
         inner = low + 1e-6 * (high - low) if end == 0 else high - 1e-6 * (high - low)
-        chord = point - self.nurbs.points_at(np.array([inner]))[0]
+        chord = point - self.nurbs.unit_tangents(np.array([inner]))[0][0]
         chord = -chord if end == 0 else chord
         norm = float(np.linalg.norm(chord))
         return chord / norm if norm > 0 else np.zeros(3)
@@ -196,7 +204,7 @@ class PathEvaluator:
                     mapped[mask] = np.where(np.mod(cycles, 2) == 1, 100.0 - phase, phase)
                 else:
                     mapped[mask] = end
-        points = self.nurbs.points_at(self.arc.parameters(mapped / 100.0 * self.arc.length))
+        points = self.nurbs.points_at(self.arc.parameters(mapped / 100.0 * self.arc.unit_length))
         for mask, kind, end, index in ((below, self.pre, 0.0, 0), (above, self.post, 100.0, 1)):
             if kind is Extrapolation.LINEAR and mask.any():
                 beyond = (p[mask] - end) / 100.0 * self.arc.length
