@@ -8,7 +8,7 @@ PIP := $(BIN)/python -m pip
 HOST ?= 127.0.0.1
 PORT ?= 8000
 
-.PHONY: run test test-fast test-repeat lint bench openapi clean
+.PHONY: run test test-fast test-repeat fuzz lint bench openapi clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,10 @@ test-fast: $(VENV)/.test
 test-repeat: $(VENV)/.test
 	$(BIN)/python -m tests.repeat --runs 5
 
+# A long fuzzing round; the smallest input of each failure is kept in tests/fixtures/fuzz/.
+fuzz: $(VENV)/.test
+	ANIMSDL_FUZZ_EXAMPLES=$${ANIMSDL_FUZZ_EXAMPLES:-100000} ANIMSDL_FUZZ_KEEP=1 $(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz.py
+
 # Style, types and the architecture: the same checks .pre-commit-config.yaml runs.
 lint: $(VENV)/.test
 	$(BIN)/ruff check service tests bench
@@ -50,6 +54,7 @@ bench: $(VENV)/.test
 	$(BIN)/python bench/parse.py
 	$(BIN)/python bench/evaluate.py
 	$(BIN)/python bench/http.py
+	$(BIN)/python bench/hardening.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -1,0 +1,214 @@
+"""Work and memory that the input decides: the worst cost per MB and per byte that was found.
+
+    python bench/hardening.py [--scale 1.0] [--only NAME]
+
+Each case is an input built to be expensive (what the hardening issue and the fuzzers found,
+and what a hostile client would try) and an operation that the CLI and the API run on it:
+``validate`` (read, report, SARIF), ``parse`` (the document model as JSON) and ``evaluate``
+(every channel over the default range, as JSON, with the service's sample limit). Every case
+runs in a fresh child process, so its CPU time and its peak resident memory (``ru_maxrss``, less
+that of a child that only imports animsdl: the baseline measured in the same run) are its own.
+
+Prints one row per case: input size, CPU seconds, seconds per MB, extra memory and memory per
+input byte, then the worst of each with the case that gives it, against the targets (1 s per MB,
+20 bytes of memory per input byte; below 64 KiB a fixed allowance of 0.05 s and 64 MiB counts
+instead, since start-up costs are not proportional to anything). Asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from bench.sdlgen import generate  # noqa: E402
+
+MB = 1 << 20
+TARGET_SECONDS_PER_MB = 1.0
+TARGET_BYTES_PER_BYTE = 20.0
+SMALL = 64 * 1024
+SMALL_SECONDS, SMALL_MEMORY = 0.05, 64 * MB
+
+_PATH_TIMING = (
+    "parameter_curve t ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( "
+    "pv(1, 0, TAN_LINEAR, (1, 3.4482758620689653), TAN_LINEAR, (1, 3.4482758620689653)), "
+    "pv(30, 100, TAN_LINEAR, (1, 3.4482758620689653), TAN_LINEAR, (1, 3.4482758620689653)) ) );\n"
+)
+
+
+def _paths(count: int, degree: int, cvs: int, magnitude: float = 1.0) -> dict[str, bytes]:
+    """``count`` motion paths of ``degree`` with ``cvs`` CVs each (one CV differs per path, so no
+    cache can help), each driving a channel."""
+    knots = (
+        [0.0] * (degree - 1)
+        + [float(k) for k in range(cvs - degree + 1)]
+        + [float(cvs - degree)] * (degree - 1)
+    )
+    parts = ["DEFINITION\n", _PATH_TIMING]
+    hierarchy = ["HIERARCHY\n"]
+    for p in range(count):
+        points = ", ".join(
+            f"cv(({(i + p / 1000) * magnitude!r}, {((i * 7) % 5) * magnitude!r}, {((i * 3) % 4) * magnitude!r}), 1)"
+            for i in range(cvs)
+        )
+        parts.append(
+            f"curve p{p} ( degree = {degree}, knots = ( {', '.join(map(repr, knots))} ), cvs = ( {points} ) );\n"
+        )
+        parts.append(f"motion_curve m{p} ( p{p}, in = PRE_CONSTANT, out = POST_CONSTANT );\n")
+        hierarchy.append(f'{{ type "Dag Node" ( n{p} ); channel "X Translate" ( m{p} [X] ( t ) ); }}\n')
+    return {"paths.sdl": ("".join(parts) + "".join(hierarchy)).encode()}
+
+
+def _errors_per_line(size: int) -> dict[str, bytes]:
+    return {"errors.sdl": ("DEFINITION\n" + "scalar = ;\n" * (size // 11)).encode()}
+
+
+def _empty_blocks(size: int) -> dict[str, bytes]:
+    return {"blocks.sdl": ("HIERARCHY\n" + "{}\n" * (size // 3)).encode()}
+
+
+def _deep(depth: int) -> dict[str, bytes]:
+    chain = "".join(f'{{ type "Dag Node" ( n{i} ); ' for i in range(depth)) + "}" * depth
+    return {"deep.sdl": ("HIERARCHY\n" + chain + "\n").encode()}
+
+
+def _include_chain(files: int, declarations: int) -> dict[str, bytes]:
+    batch = {}
+    for i in range(files):
+        include = f'#include "f{i + 1}.sdl"\n' if i + 1 < files else ""
+        body = "".join(f"scalar s{i}_{j} = {j};\n" for j in range(declarations))
+        batch[f"f{i}.sdl"] = (include + "DEFINITION\n" + body).encode()
+    return batch
+
+
+def _scene(size: int) -> dict[str, bytes]:
+    return {"scene.sdl": generate(size, depth=300).encode()}
+
+
+def _no_channel_huge_count() -> dict[str, bytes]:
+    return {"nochannel.sdl": b"DEFINITION\nscalar s = 1;\n"}
+
+
+#: name -> (inputs, operation, extra arguments of the operation)
+CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, object]]] = {
+    "scene 4 MB, validate": (lambda k: _scene(int(4 * MB * k)), "validate", {}),
+    "scene 4 MB, parse": (lambda k: _scene(int(4 * MB * k)), "parse", {}),
+    "scene 4 MB, evaluate": (lambda k: _scene(int(4 * MB * k)), "evaluate", {}),
+    "an error per line 2 MB, validate": (lambda k: _errors_per_line(int(2 * MB * k)), "validate", {}),
+    "an error per line 2 MB, parse": (lambda k: _errors_per_line(int(2 * MB * k)), "parse", {}),
+    "'{}' lines 2 MB, parse": (lambda k: _empty_blocks(int(2 * MB * k)), "parse", {}),
+    "'{}' lines 2 MB, validate": (lambda k: _empty_blocks(int(2 * MB * k)), "validate", {}),
+    "1,000-deep hierarchy, parse": (lambda k: _deep(1000), "parse", {}),
+    "500 files chained by #include, validate": (
+        lambda k: _include_chain(int(500 * k) or 1, 200),
+        "validate",
+        {},
+    ),
+    "degree-33 paths x 20, evaluate": (lambda k: _paths(max(1, int(20 * k)), 33, 34), "evaluate", {}),
+    "degree-33 paths x 20, parse": (lambda k: _paths(max(1, int(20 * k)), 33, 34), "parse", {}),
+    "CVs near 1e300 x 20, evaluate": (lambda k: _paths(max(1, int(20 * k)), 3, 40, 1e300), "evaluate", {}),
+    "no channel, count=5,000,000, evaluate": (
+        lambda k: _no_channel_huge_count(),
+        "evaluate",
+        {"count": 5_000_000},
+    ),
+}
+
+_CHILD = r"""
+import json, resource, sys, time
+from pathlib import Path
+from animsdl import operations
+from animsdl.documents import to_json
+from animsdl.operations import Reading, SampleRequest, SamplingError, Source
+from animsdl.render import RenderContext
+
+folder, operation, options = Path(sys.argv[1]), sys.argv[2], json.loads(sys.argv[3])
+sources = [Source(p.name, p.read_bytes()) for p in sorted(folder.iterdir())]
+first = [s for s in sources if s.path == "f0.sdl"] or sources[:1]
+started = time.process_time()
+outcome = "ok"
+size = 0
+if operation == "validate":
+    report = operations.validate(sources, Reading())
+    size = len(operations.render_report(report, "json", RenderContext())) + len(operations.render_report(report, "sarif", RenderContext()))
+elif operation == "parse":
+    size = len(to_json(operations.parse(first[0], Reading())))
+else:
+    try:
+        sampling = operations.evaluate(first[0], Reading(), SampleRequest(**options), max_samples=5_000_000)
+        size = sum(len(chunk) for chunk in sampling.json_chunks())
+    except SamplingError as error:
+        outcome = "refused: " + str(error)[:60]
+seconds = time.process_time() - started
+print(json.dumps({"seconds": seconds, "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, "output": size, "outcome": outcome}))
+"""
+_BASELINE = "import json, resource; import animsdl.operations; print(json.dumps({'rss': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}))"
+
+
+def _run(code: str, *args: str) -> dict[str, object]:
+    environment = {**os.environ, "PYTHONPATH": str(ROOT)}
+    done = subprocess.run(
+        [sys.executable, "-c", code, *args], capture_output=True, text=True, check=True, env=environment
+    )
+    result: dict[str, object] = json.loads(done.stdout.strip().splitlines()[-1])
+    return result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scale", type=float, default=1.0, help="multiply every input's size")
+    parser.add_argument("--only", help="run the cases whose name contains this")
+    options = parser.parse_args()
+    baseline = int(_run(_BASELINE)["rss"])  # type: ignore[call-overload]
+    print(f"baseline: a child that imports animsdl peaks at {baseline / MB:.0f} MB (subtracted below)\n")
+    print(
+        f"| {'case':<42} | {'input':>9} | {'cpu s':>7} | {'s/MB':>7} | {'memory':>9} | {'bytes/byte':>10} | outcome |"
+    )
+    print(f"|{'-' * 44}|{'-' * 11}|{'-' * 9}|{'-' * 9}|{'-' * 11}|{'-' * 12}|---------|")
+    worst_time: tuple[float, str] = (0.0, "")
+    worst_memory: tuple[float, str] = (0.0, "")
+    over: list[str] = []
+    for name, (make, operation, extra) in CASES.items():
+        if options.only and options.only not in name:
+            continue
+        inputs = make(options.scale)
+        size = sum(len(v) for v in inputs.values())
+        with tempfile.TemporaryDirectory() as folder:
+            for file, data in inputs.items():
+                (Path(folder) / file).write_bytes(data)
+            row = _run(_CHILD, folder, operation, json.dumps(extra))
+        seconds = float(row["seconds"])  # type: ignore[arg-type]
+        memory = max(0, int(row["rss"]) - baseline)  # type: ignore[call-overload]
+        per_mb = seconds / (size / MB)
+        per_byte = memory / size
+        worst_time = max(worst_time, (per_mb, name))
+        worst_memory = max(worst_memory, (per_byte, name))
+        small = size < SMALL
+        if (seconds > SMALL_SECONDS if small else per_mb > TARGET_SECONDS_PER_MB) or (
+            memory > SMALL_MEMORY if small else per_byte > TARGET_BYTES_PER_BYTE
+        ):
+            over.append(name)
+        print(
+            f"| {name:<42} | {size / MB:>7.2f}MB | {seconds:>7.2f} | {per_mb:>7.2f} | {memory / MB:>7.1f}MB | "
+            f"{per_byte:>10.1f} | {row['outcome']} |",
+            flush=True,
+        )
+    print(
+        f"\nworst time:   {worst_time[0]:.2f} s per MB ({worst_time[1]}); target {TARGET_SECONDS_PER_MB} s per MB"
+    )
+    print(
+        f"worst memory: {worst_memory[0]:.1f} bytes per input byte ({worst_memory[1]}); target {TARGET_BYTES_PER_BYTE}"
+    )
+    print("over the targets: " + (", ".join(over) if over else "none"))
+
+
+if __name__ == "__main__":
+    main()
