@@ -185,7 +185,7 @@ def main() -> None:
             for file, data in inputs.items():
                 (Path(folder) / file).write_bytes(data)
             row = _run(_CHILD, folder, operation, json.dumps(extra))
-        seconds = float(row["seconds"])  # type: ignore[arg-type]
+        seconds = float(row["seconds"])
         memory = max(0, int(row["rss"]) - baseline)  # type: ignore[call-overload]
         per_mb = seconds / (size / MB)
         per_byte = memory / size
