@@ -1,9 +1,10 @@
 """Run the timing-prone tests several times in a row and fail on any difference between runs.
 
-``make test-repeat`` calls this: the server, page and slow tests (the ones that start processes,
-drive a browser or push large inputs) run ``--runs`` times, each in a fresh pytest process. Every
-test's outcome is recorded from pytest's JUnit XML; the table printed at the end has one row per
-test whose outcome was not "passed" in every run, and the exit status is 1 when there is any.
+``make test-repeat`` calls this: the server, Redis, page and slow tests (the ones that start
+processes, drive a browser or push large inputs) run ``--runs`` times, each in a fresh pytest
+process. Every test's outcome is recorded from pytest's JUnit XML; the table printed at the end
+has one row per test whose outcome was not "passed" in every run, and the exit status is 1 when
+there is any.
 
     python -m tests.repeat --runs 5 [-- extra pytest arguments]
 """
@@ -18,7 +19,7 @@ import xml.etree.ElementTree as ElementTree
 from collections import defaultdict
 from pathlib import Path
 
-MARKERS = "slow or server or browser"
+MARKERS = "slow or server or browser or redis"
 
 
 def _outcomes(report: Path) -> dict[str, str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import dataclasses
 import json
 import time
 from collections.abc import AsyncIterator
@@ -11,49 +12,22 @@ from pathlib import Path
 import httpx
 import pytest
 
-from animsdl.api.signing import DeliveryLog, sign
+from animsdl import operations
+from animsdl.api.deliveries import Deliveries, MemoryIds, StoreUnavailable
+from animsdl.api.problems import ProblemError
+from animsdl.api.signing import parse_timestamp, sign
 from animsdl.app import create_app
 from animsdl.settings import Settings
 
-from .conftest import FIXTURES
+from .signed import CYLINDER, IK_MANUAL, SECRET, Gate, batch, client, gate, post, race
+from .signed import problem as _problem
 
 pytestmark = pytest.mark.anyio
-
-SECRET = "s3cret-for-tests"
-CYLINDER = (FIXTURES / "valid" / "cylinder.sdl").read_text()
-IK_MANUAL = (FIXTURES / "invalid" / "ik-manual.sdl").read_text()
 
 
 @pytest.fixture
 def anyio_backend() -> str:
     return "asyncio"
-
-
-def batch(*files: tuple[str, str], **extra: object) -> bytes:
-    body = {
-        "repository": "studio/shots",
-        "commit": "4f2c9e1",
-        "files": [{"path": p, "content": c} for p, c in files],
-        **extra,
-    }
-    return json.dumps(body).encode()
-
-
-def client(**settings: object) -> httpx.AsyncClient:
-    app = create_app(Settings(webhook_secret=SECRET, **settings))
-    return httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://animsdl.test")
-
-
-async def post(
-    api: httpx.AsyncClient,
-    body: bytes,
-    *,
-    query: str = "",
-    headers: dict[str, str] | None = None,
-    secret: str = SECRET,
-) -> httpx.Response:
-    base = {"content-type": "application/json", "x-animsdl-signature-256": sign(secret, body)}
-    return await api.post(f"/v1/webhooks/ci{query}", content=body, headers={**base, **(headers or {})})
 
 
 @pytest.fixture
@@ -81,13 +55,6 @@ async def test_github_signature_header_is_accepted(api: httpx.AsyncClient) -> No
         headers={"content-type": "application/json", "x-hub-signature-256": sign(SECRET, body)},
     )
     assert response.status_code == 200
-
-
-def _problem(response: httpx.Response, status: int, kind: str) -> str:
-    assert response.status_code == status, response.text
-    assert response.headers["content-type"] == "application/problem+json"
-    assert response.json()["type"] == f"/problems/{kind}"
-    return str(response.json()["detail"])
 
 
 async def test_unsigned_and_wrongly_signed_calls_are_401(api: httpx.AsyncClient) -> None:
@@ -128,21 +95,6 @@ async def test_a_delivery_is_accepted_once(api: httpx.AsyncClient) -> None:
     _problem(await post(api, body, headers={"x-animsdl-delivery": "d-1"}), 409, "replayed-delivery")
     _problem(await post(api, body, headers={"x-github-delivery": "d-1"}), 409, "replayed-delivery")
     assert (await post(api, body, headers={"x-github-delivery": "d-2"})).status_code == 200
-
-
-def test_delivery_ids_are_shared_through_a_folder_and_expire(tmp_path: Path) -> None:
-    clock = [1000.0]
-    first, second = (
-        DeliveryLog(str(tmp_path), clock=lambda: clock[0]),
-        DeliveryLog(str(tmp_path), clock=lambda: clock[0]),
-    )
-    assert first.first_time("x") and not second.first_time("x")
-    clock[0] += 301
-    assert second.first_time("x")
-    memory = DeliveryLog(None, clock=lambda: clock[0])
-    assert memory.first_time("y") and not memory.first_time("y")
-    clock[0] += 301
-    assert memory.first_time("y")
 
 
 async def test_no_secret_configured_is_503() -> None:
@@ -218,3 +170,205 @@ async def test_a_batch_at_and_over_the_limits() -> None:
     async with client(max_body_bytes=len(body)) as api:
         assert (await post(api, body)).status_code == 200
         _problem(await post(api, batch(("a.sdl", CYLINDER + " "))), 413, "body-too-large")
+
+
+# Timestamps: whole Unix seconds only. Before, float() took nan (which passed the window, every
+# comparison with it being false), 1_797…, 1.5 and +5.
+
+NOW = int(time.time())
+
+
+@pytest.mark.parametrize(
+    ("stamp", "why"),
+    [
+        ("nan", "ASCII digits"),
+        ("NaN", "ASCII digits"),
+        ("inf", "ASCII digits"),
+        ("-inf", "ASCII digits"),
+        (f"{NOW:_}", "ASCII digits"),
+        (f"{NOW}.5", "ASCII digits"),
+        (f"{NOW}.0", "ASCII digits"),
+        (f"+{NOW}", "ASCII digits"),
+        (f"-{NOW}", "ASCII digits"),
+        (f"{NOW // 1000} {NOW % 1000:03d}", "ASCII digits"),
+        (f"{NOW:e}", "ASCII digits"),
+        (hex(NOW), "ASCII digits"),
+        ("", "ASCII digits"),
+        ("0" * 13, "13 digits"),
+        ("1" * 5000, "5000 digits"),
+        ("x" * 5000, "ASCII digits"),
+    ],
+)
+async def test_a_timestamp_must_be_whole_unix_seconds(api: httpx.AsyncClient, stamp: str, why: str) -> None:
+    response = await post(api, batch(("a.sdl", CYLINDER)), headers={"x-animsdl-timestamp": stamp})
+    detail = _problem(response, 401, "bad-signature")
+    assert "X-Animsdl-Timestamp" in detail and why in detail
+    assert len(detail) < 200  # a long value is not echoed back whole
+
+
+def test_timestamp_digits_are_ascii_and_optional_white_space_is_allowed() -> None:
+    assert parse_timestamp(f" {NOW}\t") == NOW
+    assert parse_timestamp("001797000000") == 1_797_000_000  # twelve digits, leading zeros
+    for value in ("١٧٩٧٠٠٠٠٠٠", "1797000000²", "１７９７"):  # digits beyond ASCII
+        with pytest.raises(ProblemError, match="ASCII digits"):
+            parse_timestamp(value)
+
+
+async def test_a_timestamp_at_the_window_s_edges(api: httpx.AsyncClient) -> None:
+    body = batch(("a.sdl", CYLINDER))
+    for stamp in (str(int(time.time()) - 250), str(int(time.time()) + 250), f"  {int(time.time())}"):
+        assert (await post(api, body, headers={"x-animsdl-timestamp": stamp})).status_code == 200
+
+
+# Delivery ids: spent only by a 2xx answer. Before, the id was spent before the body was read,
+# so a rejected delivery could not be sent again for five minutes.
+
+
+async def _server_error(
+    api: httpx.AsyncClient, headers: dict[str, str], monkeypatch: pytest.MonkeyPatch
+) -> httpx.Response:
+    def broken(*_: object) -> None:
+        raise RuntimeError("a bug")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(operations, "validate", broken)
+        return await post(api, batch(("a.sdl", CYLINDER)), headers=headers)
+
+
+REJECTIONS: dict[str, tuple[int, bytes, str]] = {
+    "400 not json": (400, b"{not json", ""),
+    "400 not a batch": (400, b'{"files": 3}', ""),
+    "400 duplicate path": (400, batch(("a.sdl", CYLINDER), ("./a.sdl", CYLINDER)), ""),
+    "413 body too large": (413, batch(("a.sdl", CYLINDER * 3)), ""),
+    "422 fail_on": (422, batch(("ik.sdl", IK_MANUAL)), "?fail_on=error"),
+    "422 too many files": (422, batch(*[(f"f{i}.sdl", "DEFINITION\n") for i in range(3)]), ""),
+    "422 bad query": (422, batch(("a.sdl", CYLINDER)), "?format=pdf"),
+}
+
+
+@pytest.mark.parametrize("rejection", sorted(REJECTIONS))
+async def test_a_rejected_delivery_can_be_sent_again(rejection: str) -> None:
+    status, body, query = REJECTIONS[rejection]
+    headers = {"x-github-delivery": f"redeliver-{rejection}"}
+    async with client(max_files=2, max_body_bytes=3 * len(CYLINDER)) as api:
+        assert (await post(api, body, query=query, headers=headers)).status_code == status
+        fixed = await post(api, batch(("a.sdl", CYLINDER)), query="?fail_on=error", headers=headers)
+        assert fixed.status_code == 200, fixed.text
+        _problem(await post(api, batch(("a.sdl", CYLINDER)), headers=headers), 409, "replayed-delivery")
+
+
+async def test_rejections_before_the_body_is_read_spend_nothing(api: httpx.AsyncClient) -> None:
+    body, headers = batch(("a.sdl", CYLINDER)), {"x-animsdl-delivery": "early"}
+    _problem(await post(api, body, headers=headers, secret="wrong"), 401, "bad-signature")
+    stale = {**headers, "x-animsdl-timestamp": "nan"}
+    _problem(await post(api, body, headers=stale), 401, "bad-signature")
+    plain = {**headers, "content-type": "text/plain"}
+    _problem(await post(api, body, headers=plain), 415, "unsupported-media-type")
+    assert (await post(api, body, headers=headers)).status_code == 200
+
+
+async def test_a_server_error_spends_nothing(api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch) -> None:
+    headers = {"x-animsdl-delivery": "crash"}
+    _problem(await _server_error(api, headers, monkeypatch), 500, "internal-error")
+    assert (await post(api, batch(("a.sdl", CYLINDER)), headers=headers)).status_code == 200
+
+
+async def test_a_replay_is_refused_before_any_work(
+    api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    headers = {"x-animsdl-delivery": "once"}
+    assert (await post(api, batch(("a.sdl", CYLINDER)), headers=headers)).status_code == 200
+    # A replay whose body would be a 400, or whose work would fail, is still the 409: its body
+    # is never read and nothing is validated.
+    _problem(await post(api, b"{not json", headers=headers), 409, "replayed-delivery")
+    _problem(await _server_error(api, headers, monkeypatch), 409, "replayed-delivery")
+
+
+async def test_without_a_delivery_id_nothing_is_remembered(api: httpx.AsyncClient) -> None:
+    body = batch(("a.sdl", CYLINDER))
+    assert [(await post(api, body)).status_code for _ in range(3)] == [200, 200, 200]
+
+
+async def test_of_concurrent_deliveries_of_one_id_exactly_one_succeeds() -> None:
+    shared = Gate(3)
+    app = gate(create_app(Settings(webhook_secret=SECRET)), shared)
+    async with client(app) as api:
+        statuses = await race([api, api, api], shared, "twice-at-once")
+    assert shared.arrived == 3  # all three passed the replay check before any was spent
+    assert sorted(statuses) == [200, 409, 409]
+
+
+async def test_workers_sharing_a_folder_refuse_each_other_s_replays(tmp_path: Path) -> None:
+    shared = Gate(2)
+    first, second = (
+        gate(create_app(Settings(webhook_secret=SECRET, state_dir=str(tmp_path))), shared) for _ in range(2)
+    )
+    async with client(first) as one, client(second) as two:
+        assert sorted(await race([one, two], shared, "both-workers")) == [200, 409]
+        assert shared.arrived == 2
+        body, headers = batch(("a.sdl", CYLINDER)), {"x-animsdl-delivery": "sequential"}
+        assert (await post(one, body, headers=headers)).status_code == 200
+        _problem(await post(two, body, headers=headers), 409, "replayed-delivery")
+
+
+class _Flaky(MemoryIds):
+    """Spent ids that can stop answering, as an unreachable Redis does."""
+
+    down = False
+
+    def is_spent(self, delivery: str) -> bool:
+        if self.down:
+            raise StoreUnavailable("Redis cannot be reached (ConnectionError)")
+        return super().is_spent(delivery)
+
+    def spend(self, delivery: str) -> bool:
+        if self.down:
+            raise StoreUnavailable("Redis cannot be reached (ConnectionError)")
+        return super().spend(delivery)
+
+
+async def test_an_unavailable_store_is_a_503_never_an_accept() -> None:
+    app = create_app(Settings(webhook_secret=SECRET))
+    store = _Flaky()
+    app.state.services = dataclasses.replace(app.state.services, deliveries=Deliveries(store))
+    async with client(app) as api:
+        body, headers = batch(("a.sdl", CYLINDER)), {"x-animsdl-delivery": "while-down"}
+        store.down = True
+        assert "cannot be consulted" in _problem(await post(api, body, headers=headers), 503, "unavailable")
+        store.down = False
+        assert (await post(api, body, headers=headers)).status_code == 200
+        store.down = True
+        _problem(await post(api, body, headers=headers), 503, "unavailable")
+        assert (await post(api, body)).status_code == 200  # no id: nothing to look up
+
+
+# Batches: two files with one path. Before, the last replaced the others and was reported for
+# each, so an invalid file passed fail_on=error with 200.
+
+
+@pytest.mark.parametrize(
+    ("first", "second", "path"),
+    [
+        ("a.sdl", "a.sdl", "a.sdl"),
+        ("a.sdl", "./a.sdl", "a.sdl"),
+        ("shot/a.sdl", "shot//a.sdl", "shot/a.sdl"),
+        ("shot/a.sdl", "shot\\a.sdl", "shot/a.sdl"),
+        ("shot/a.sdl", ".\\shot\\.\\a.sdl", "shot/a.sdl"),
+        ("shot/a.sdl", "shot/lib/../a.sdl", "shot/a.sdl"),
+        ("/abs/a.sdl", "//abs/a.sdl", "/abs/a.sdl"),
+    ],
+)
+async def test_two_files_with_one_path_are_a_400_naming_it(
+    api: httpx.AsyncClient, first: str, second: str, path: str
+) -> None:
+    body = batch((first, IK_MANUAL), ("other.sdl", CYLINDER), (second, CYLINDER))
+    response = await post(api, body, query="?fail_on=error")
+    detail = _problem(response, 400, "malformed-request")
+    assert response.json()["path"] == path
+    assert repr(path) in detail and repr(first) in detail
+
+
+async def test_paths_that_only_look_alike_are_distinct(api: httpx.AsyncClient) -> None:
+    body = batch(("a.sdl", CYLINDER), ("A.sdl", CYLINDER), ("shot/a.sdl", CYLINDER), ("a.sdl.sdl", CYLINDER))
+    report = (await post(api, body)).json()
+    assert [f["path"] for f in report["files"]] == ["a.sdl", "A.sdl", "shot/a.sdl", "a.sdl.sdl"]

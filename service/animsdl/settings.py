@@ -27,6 +27,12 @@ class Settings(BaseSettings):
     public_url: str = Field("http://127.0.0.1:8000", description="base of rule links in SARIF")
     cache_entries: int = Field(256, ge=0, description="small files whose results are kept (0: none)")
     state_dir: str | None = Field(None, description="folder the workers share for webhook delivery ids")
+    redis_url: str | None = Field(
+        None, description="Redis that several hosts share for webhook delivery ids (over state_dir)"
+    )
+    redis_timeout: float = Field(
+        2.0, gt=0, le=60, description="seconds to connect to Redis or wait for its answer"
+    )
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
 
     @property

@@ -15,9 +15,9 @@ from fastapi import Depends, Request
 from ..operations import ReadCache, Reading
 from ..render import RenderContext
 from ..settings import Settings
+from .deliveries import Deliveries
 from .metrics import count_files
 from .params import Offload
-from .signing import DeliveryLog
 from .uploads import Upload, read_uploads
 
 __all__ = ["Services", "ServicesDep", "UploadsDep", "count_files"]
@@ -31,7 +31,7 @@ class Services:
     #: The limits, and the cache of small files read alone.
     reading: Reading
     render_context: RenderContext
-    deliveries: DeliveryLog
+    deliveries: Deliveries
 
     @classmethod
     def from_settings(cls, settings: Settings) -> Services:
@@ -40,7 +40,7 @@ class Services:
             off_loop=Offload(settings.cpu_threads),
             reading=Reading(settings.limits, cache=ReadCache(settings.cache_entries)),
             render_context=RenderContext(settings.public_url.rstrip("/")),
-            deliveries=DeliveryLog(settings.state_dir),
+            deliveries=Deliveries.from_settings(settings),
         )
 
 

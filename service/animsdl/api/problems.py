@@ -17,7 +17,7 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from ..operations import SamplingError, TooManySamples, UnknownRule
+from ..operations import DuplicatePath, SamplingError, TooManySamples, UnknownRule
 
 __all__ = [
     "PROBLEM_JSON",
@@ -101,6 +101,9 @@ class Problem(BaseModel):
     max_samples: int | None = Field(
         None, description="when too many samples were asked: how many are allowed"
     )
+    path: str | None = Field(
+        None, description="when two files of one request have the same path: that path, normalised"
+    )
 
 
 class ProblemError(Exception):
@@ -177,6 +180,10 @@ def install(app: FastAPI) -> None:
                 extensions={"max_samples": error.limit},
             )
         return problem_response(request, "unprocessable", str(error))
+
+    @app.exception_handler(DuplicatePath)
+    async def _duplicate_path(request: Request, error: DuplicatePath) -> JSONResponse:
+        return problem_response(request, "malformed-request", str(error), extensions={"path": error.path})
 
     @app.exception_handler(UnknownRule)
     async def _unknown_rule(request: Request, error: UnknownRule) -> JSONResponse:

@@ -1,32 +1,41 @@
-"""Signed deliveries: the HMAC-SHA256 signature of a body, its timestamp window, and the memory
-of delivery ids that makes a replay a 409.
+"""Signed deliveries: the HMAC-SHA256 signature of a body and its timestamp window.
 
 The signature is compared in constant time before anything in the body is looked at. An
-``X-Animsdl-Timestamp`` (Unix seconds) more than five minutes off is refused, and a delivery id
-(``X-Animsdl-Delivery`` or ``X-GitHub-Delivery``) is accepted once within that window: several
-workers share that memory through a folder (``ANIMSDL_STATE_DIR``; ``animsdl serve`` makes one),
-each id an exclusively created file.
+``X-Animsdl-Timestamp`` must be whole Unix seconds in ASCII digits: Python's ``float`` would take
+``nan`` (which compares false with everything, so it passed any window), ``inf``, ``1_797…`` or
+``1.5``, none of which a sender means. More than five minutes off is refused. The delivery id is
+only read here; whether it was already spent is ``deliveries``' business.
 """
 
 from __future__ import annotations
 
 import hashlib
 import hmac
-import os
-import threading
-import time
-from collections.abc import Callable
-from pathlib import Path
+import re
 
 from fastapi import Request
 
 from .problems import ProblemError
 
-__all__ = ["DELIVERY_HEADERS", "SIGNATURE_HEADERS", "WINDOW_SECONDS", "DeliveryLog", "authenticate", "sign"]
+__all__ = [
+    "DELIVERY_HEADERS",
+    "MAX_TIMESTAMP_DIGITS",
+    "SIGNATURE_HEADERS",
+    "WINDOW_SECONDS",
+    "authenticate",
+    "parse_timestamp",
+    "sign",
+]
 
 WINDOW_SECONDS = 300
 SIGNATURE_HEADERS = ("x-animsdl-signature-256", "x-hub-signature-256")
 DELIVERY_HEADERS = ("x-animsdl-delivery", "x-github-delivery")
+#: Twelve digits reach the year 33658; anything longer is not a clock's reading.
+MAX_TIMESTAMP_DIGITS = 12
+
+_DIGITS = re.compile(r"[0-9]+")
+#: How much of a refused value a message quotes back.
+_QUOTED = 40
 
 
 def sign(secret: str, body: bytes) -> str:
@@ -34,51 +43,31 @@ def sign(secret: str, body: bytes) -> str:
     return "sha256=" + hmac.new(secret.encode(), body, hashlib.sha256).hexdigest()
 
 
-class DeliveryLog:
-    """Delivery ids seen within the window: in a folder shared by workers, or in memory."""
+def parse_timestamp(value: str) -> int:
+    """Whole Unix seconds from the header's value, or a 401 ``bad-signature`` saying why not.
 
-    def __init__(
-        self, folder: str | None, window: float = WINDOW_SECONDS, clock: Callable[[], float] = time.time
-    ) -> None:
-        self.folder = Path(folder) if folder else None
-        self.window = window
-        self.clock = clock
-        self._memory: dict[str, float] = {}
-        self._lock = threading.Lock()
-        if self.folder is not None:
-            self.folder.mkdir(parents=True, exist_ok=True)
-
-    def first_time(self, delivery: str) -> bool:
-        """Record ``delivery``; False when it was already seen within the window."""
-        now = self.clock()
-        key = hashlib.sha256(delivery.encode()).hexdigest()
-        if self.folder is None:
-            with self._lock:
-                self._memory = {k: t for k, t in self._memory.items() if now - t < self.window}
-                if key in self._memory:
-                    return False
-                self._memory[key] = now
-                return True
-        self._prune(now)
-        try:
-            descriptor = os.open(self.folder / key, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-        except FileExistsError:
-            return False
-        os.close(descriptor)
-        os.utime(self.folder / key, (now, now))  # the file's age is measured on the same clock
-        return True
-
-    def _prune(self, now: float) -> None:
-        assert self.folder is not None
-        for entry in self.folder.iterdir():
-            try:
-                if now - entry.stat().st_mtime >= self.window:
-                    entry.unlink()
-            except FileNotFoundError:
-                pass
+    Only the optional white space HTTP allows around a field value is ignored; ``[0-9]`` is
+    matched rather than ``str.isdigit``, which also takes ``²`` and Arabic-Indic digits.
+    """
+    text = value.strip(" \t")
+    if not _DIGITS.fullmatch(text):
+        quoted = text if len(text) <= _QUOTED else text[:_QUOTED] + "…"
+        raise ProblemError(
+            "bad-signature",
+            f"X-Animsdl-Timestamp must be whole Unix seconds in ASCII digits (like 1797000000); "
+            f"{quoted!r} is not",
+        )
+    if len(text) > MAX_TIMESTAMP_DIGITS:
+        raise ProblemError(
+            "bad-signature",
+            f"X-Animsdl-Timestamp has {len(text)} digits; whole Unix seconds have at most "
+            f"{MAX_TIMESTAMP_DIGITS}",
+        )
+    return int(text)
 
 
-def authenticate(request: Request, body: bytes, secret: str, deliveries: DeliveryLog) -> None:
+def authenticate(request: Request, body: bytes, secret: str, now: float) -> str | None:
+    """Check the signature and the timestamp; the delivery id, if the request names one."""
     given = next((request.headers[h] for h in SIGNATURE_HEADERS if h in request.headers), None)
     if given is None:
         raise ProblemError(
@@ -88,14 +77,9 @@ def authenticate(request: Request, body: bytes, secret: str, deliveries: Deliver
         raise ProblemError("bad-signature", "the signature does not match the body")
     stamp = request.headers.get("x-animsdl-timestamp")
     if stamp is not None:
-        try:
-            age = deliveries.clock() - float(stamp)
-        except ValueError as error:
-            raise ProblemError("bad-signature", "X-Animsdl-Timestamp must be Unix seconds") from error
-        if abs(age) > WINDOW_SECONDS:
+        off = abs(now - parse_timestamp(stamp))
+        if off > WINDOW_SECONDS:
             raise ProblemError(
-                "bad-signature", f"the timestamp is {abs(age):.0f} s off; the window is {WINDOW_SECONDS} s"
+                "bad-signature", f"the timestamp is {off:.0f} s off; the window is {WINDOW_SECONDS} s"
             )
-    delivery = next((request.headers[h] for h in DELIVERY_HEADERS if h in request.headers), None)
-    if delivery is not None and not deliveries.first_time(delivery):
-        raise ProblemError("replayed-delivery", f"delivery {delivery!r} was already received")
+    return next((request.headers[h] for h in DELIVERY_HEADERS if h in request.headers), None)

@@ -14,11 +14,13 @@ from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .cache import ReadCache
 from .check import parse, render_report, validate
 from .evaluate import Sampling, TooManySamples, evaluate
+from .paths import DuplicatePath
 from .reading import Reading
 from .rules import UnknownRule, rule, rules
 
 __all__ = [
     "DEFAULT_LIMITS",
+    "DuplicatePath",
     "Limits",
     "ReadCache",
     "Reading",

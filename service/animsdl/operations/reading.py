@@ -2,8 +2,9 @@
 the cache of recently read files.
 
 Every operation reads through ``read_files``, so the CLI, the API and the webhook agree on what a
-batch is: files sent together resolve their ``#include`` lines among themselves, or on disk
-beside each file when ``Reading.on_disk`` is set (the CLI).
+batch is: files sent together have distinct paths and resolve their ``#include`` lines among
+themselves, or on disk beside each file when ``Reading.on_disk`` is set (the CLI), each file
+read once however it is named.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 from ..sdl.batch import FindInclude, Source, read_batch
 from ..sdl.reading import DEFAULT_LIMITS, Limits, Result
 from .cache import ReadCache
+from .paths import distinct_labels, once_on_disk
 
 __all__ = ["Reading", "read_files"]
 
@@ -30,10 +32,13 @@ class Reading:
 
 
 def read_files(sources: Sequence[Source], reading: Reading) -> list[Result]:
-    """One result per source, in order."""
+    """One result per source, in order: per file on disk, or ``DuplicatePath`` for sent files
+    with the same path (``paths``)."""
     if reading.on_disk:
-        finder = _on_disk([s.path for s in sources])
-        return read_batch(sources, reading.limits, locate=finder, load=_from_disk, labels=False)
+        files = once_on_disk(sources)
+        finder = _on_disk([s.path for s in files])
+        return read_batch(files, reading.limits, locate=finder, load=_from_disk, labels=False)
+    distinct_labels(sources)
     if len(sources) == 1 and reading.cache is not None:
         return [reading.cache.read(sources[0].data, sources[0].path, reading.limits)]
     return read_batch(sources, reading.limits)

@@ -2,13 +2,16 @@
 
 The raw body must carry ``X-Animsdl-Signature-256: sha256=<hex>`` (or GitHub's
 ``X-Hub-Signature-256``), the HMAC-SHA256 of the body with the shared secret (``signing``). File
-paths are labels: never opened, ``#include`` resolving among the batch only.
+paths are labels: never opened, ``#include`` resolving among the batch only. A delivery id is
+refused when already spent, before any work, and spent only once the answer is a 2xx
+(``deliveries``): a rejected delivery can be sent again with the same id.
 """
 
 from __future__ import annotations
 
 import base64
 import binascii
+import time
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request
@@ -106,7 +109,8 @@ async def webhook(
     if media_type(request) not in ("application/json", ""):
         raise ProblemError("unsupported-media-type", "the webhook takes application/json")
     body = await read_body(request, settings.max_body_bytes)
-    authenticate(request, body, settings.webhook_secret, services.deliveries)
+    delivery = authenticate(request, body, settings.webhook_secret, time.time())
+    await services.deliveries.refuse_replay(delivery)
     try:
         batch = WebhookBatch.model_validate_json(body)
     except ValidationError as error:
@@ -129,4 +133,7 @@ async def webhook(
         return report, operations.render_report(report, format.value, services.render_context)
 
     report, text = await services.off_loop(work)
-    return report_response(report, text, format, fail_on)
+    response = report_response(report, text, format, fail_on)
+    if 200 <= response.status_code < 300:
+        await services.deliveries.spend(delivery)
+    return response
