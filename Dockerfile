@@ -1,6 +1,10 @@
 # animsdl: the HTTP API and the browser page.
 #   docker build -t animsdl .
 #   docker run --rm -p 8000:8000 -e WEB_CONCURRENCY=4 animsdl
+# The webhook's spent delivery ids are kept in ANIMSDL_STATE_DIR, shared by this container's
+# workers only. With several hosts (containers) behind one address, give each the same Redis so
+# that a delivery replayed to another host is refused too:
+#   docker run --rm -p 8000:8000 -e ANIMSDL_REDIS_URL=redis://redis.internal:6379/0 animsdl
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \

@@ -48,7 +48,7 @@ TYPES: dict[str, tuple[int, str, str]] = {
     "replayed-delivery": (
         409,
         "Replayed delivery",
-        "A webhook delivery id is accepted once within its five-minute window.",
+        "A webhook delivery id is spent by a 2xx answer, and refused again within five minutes.",
     ),
     "body-too-large": (
         413,
@@ -73,7 +73,8 @@ TYPES: dict[str, tuple[int, str, str]] = {
     "unavailable": (
         503,
         "Service unavailable",
-        "The service cannot take this request now (for the webhook: no secret is configured).",
+        "The service cannot take this request now (for the webhook: no secret is configured, or "
+        "the spent delivery ids cannot be consulted).",
     ),
 }
 
