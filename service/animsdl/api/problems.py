@@ -17,7 +17,7 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from ..operations import SamplingError, TooManySamples, UnknownRule
+from ..operations import DuplicatePath, SamplingError, TooManySamples, UnknownRule
 
 __all__ = [
     "PROBLEM_JSON",
@@ -48,7 +48,7 @@ TYPES: dict[str, tuple[int, str, str]] = {
     "replayed-delivery": (
         409,
         "Replayed delivery",
-        "A webhook delivery id is accepted once within its five-minute window.",
+        "A webhook delivery id is spent by a 2xx answer, and refused again within five minutes.",
     ),
     "body-too-large": (
         413,
@@ -73,7 +73,8 @@ TYPES: dict[str, tuple[int, str, str]] = {
     "unavailable": (
         503,
         "Service unavailable",
-        "The service cannot take this request now (for the webhook: no secret is configured).",
+        "The service cannot take this request now (for the webhook: no secret is configured, or "
+        "the spent delivery ids cannot be consulted).",
     ),
 }
 
@@ -100,6 +101,9 @@ class Problem(BaseModel):
     max_files: int | None = Field(None, description="when too many files were sent: how many are accepted")
     max_samples: int | None = Field(
         None, description="when too many samples were asked: how many are allowed"
+    )
+    path: str | None = Field(
+        None, description="when two files of one request have the same path: that path, normalised"
     )
 
 
@@ -177,6 +181,10 @@ def install(app: FastAPI) -> None:
                 extensions={"max_samples": error.limit},
             )
         return problem_response(request, "unprocessable", str(error))
+
+    @app.exception_handler(DuplicatePath)
+    async def _duplicate_path(request: Request, error: DuplicatePath) -> JSONResponse:
+        return problem_response(request, "malformed-request", str(error), extensions={"path": error.path})
 
     @app.exception_handler(UnknownRule)
     async def _unknown_rule(request: Request, error: UnknownRule) -> JSONResponse:
