@@ -96,32 +96,51 @@ class ArcLength:
 
     def _invert(self, u: FloatArray, s: FloatArray) -> None:
         """Split pieces until each one's interpolant lands within tolerance; a piece that has
-        passed is never tested again (its ends, hence its cubic, do not change)."""
+        passed is never tested again (its ends, hence its cubic, do not change).
+
+        The first pieces (the quadrature's, of any shape) are tested at a quarter, a half and
+        three quarters; a piece made by splitting is small enough for the interpolant's error to
+        be its leading term, ``τ²(1-τ)²`` times a constant, largest at the middle, where it is
+        tested. A failing piece is split into as many parts as that error says it needs (it
+        falls as the fourth power of their length), so that few pieces are tested twice.
+        """
         tolerance = TOLERANCE * self.unit_length
         speed = self.nurbs.unit_speed(u)
         pending = np.ones(len(u) - 1, dtype=bool)
+        fractions: tuple[float, ...] = (0.25, 0.5, 0.75)
         for _ in range(_MAX_ROUNDS):
             self._table(u, s, speed)
             if self.unit_length == 0 or len(u) > _MAX_PIECES:
                 return
             pieces = np.flatnonzero(pending)
-            bad = np.zeros(len(pieces), dtype=bool)
-            for fraction in (0.25, 0.5, 0.75):
+            error = np.zeros(len(pieces))
+            for fraction in fractions:
                 target = s[pieces] + fraction * (s[pieces + 1] - s[pieces])
                 landed = self._parameters(target, pieces)
                 reached = s[pieces] + _integrate(self.nurbs, u[pieces], landed)
-                bad |= np.abs(reached - target) > tolerance  # NaN is never bad: nothing to gain
+                # NaN is never an error: splitting cannot make it a number.
+                error = np.fmax(error, np.nan_to_num(np.abs(reached - target), nan=0.0))
+            fractions = (0.5,)
+            bad = error > tolerance
             split = pieces[bad]
             if not len(split):
                 return
-            middle = (u[split] + u[split + 1]) / 2
-            s_middle = s[split] + _integrate(self.nurbs, u[split], middle)
-            u = np.insert(u, split + 1, middle)
-            s = np.insert(s, split + 1, s_middle)
-            speed = np.insert(speed, split + 1, self.nurbs.unit_speed(middle))
+            with np.errstate(over="ignore"):
+                parts = np.clip(np.ceil(1.2 * (error[bad] / tolerance) ** 0.25), 2, 64).astype(np.intp)
+            owner = np.repeat(split, parts - 1)
+            step = np.concatenate([np.arange(1, k) / k for k in parts.tolist()])
+            inner = u[owner] + step * (u[owner + 1] - u[owner])
+            s_inner = s[owner] + _integrate(self.nurbs, u[owner], inner)
+            u = np.insert(u, owner + 1, inner)
+            s = np.insert(s, owner + 1, s_inner)
+            speed = np.insert(speed, owner + 1, self.nurbs.unit_speed(inner))
+            # The new pieces are those of the split ones: each piece j of the old table is now
+            # piece j + (inner points inserted before it), followed by its parts - 1 new ones.
+            shift = np.concatenate(([0], np.cumsum(np.bincount(owner, minlength=len(s) - len(inner) - 1))))
             pending = np.zeros(len(u) - 1, dtype=bool)
-            halves = split + np.arange(len(split))
-            pending[halves] = pending[halves + 1] = True
+            for offset in range(int(parts.max())):
+                chosen = parts > offset
+                pending[split[chosen] + shift[split[chosen]] + offset] = True
 
     def _table(self, u: FloatArray, s: FloatArray, speed: FloatArray) -> None:
         """Hermite coefficients of ``u(s)`` per piece, in ``τ = (s - S_j) / ΔS_j``."""
