@@ -309,12 +309,14 @@ def _blossoms(nurbs: Nurbs, spans: _IntArray) -> FloatArray:
     # triangle[s, i, j]: the j-th point of de Boor's triangle for coefficient i of span s.
     local = p[spans[:, None] - d + np.arange(d + 1)[None, :]]
     triangle = np.repeat(local[:, None, :, :], d + 1, axis=1)
+    columns = np.arange(d + 1)
     for level in range(1, d + 1):
-        argument = np.where(level <= d - which, a, b)
-        for j in range(d, level - 1, -1):
-            left = k[spans - d + j][:, None]
-            right = k[spans + 1 + j - level][:, None]
-            alpha = ((argument - left) / (right - left))[:, :, None]
-            triangle[:, :, j] = (1 - alpha) * triangle[:, :, j - 1] + alpha * triangle[:, :, j]
+        argument = np.where(level <= d - which, a, b)[:, :, None]
+        j = columns[level:]
+        # One level of the triangle at once: each point from the two below it.
+        left = k[spans[:, None] - d + j[None, :]][:, None, :]
+        right = k[spans[:, None] + 1 + j[None, :] - level][:, None, :]
+        alpha = ((argument - left) / (right - left))[..., None]
+        triangle[:, :, level:] = (1 - alpha) * triangle[:, :, level - 1 : d] + alpha * triangle[:, :, level:]
     coefficients: FloatArray = triangle[:, :, d]
     return coefficients
