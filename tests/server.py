@@ -25,9 +25,17 @@ def free_port() -> int:
 
 @contextmanager
 def running_server(
-    *, workers: int = 1, env: dict[str, str] | None = None, timeout: float = 120.0
+    *,
+    workers: int = 1,
+    env: dict[str, str] | None = None,
+    timeout: float = 120.0,
+    log_path: Path | None = None,
 ) -> Iterator[str]:
-    """Start the server, wait until /readyz answers, yield its base URL, stop it."""
+    """Start the server, wait until /readyz answers, yield its base URL, stop it.
+
+    ``log_path``: where the server's log (JSON lines on standard error) is written, for a test to
+    read; by default a temporary file.
+    """
     port = free_port()
     command = [
         str(Path(sys.executable).with_name("animsdl")),
@@ -42,7 +50,7 @@ def running_server(
     environment = {**os.environ, **(env or {})}
     environment.pop("PROMETHEUS_MULTIPROC_DIR", None)
     # The log goes to a file: a pipe nobody reads would block the server once it is full.
-    log = tempfile.TemporaryFile()  # noqa: SIM115 - closed once the server has stopped
+    log = open(log_path, "w+b") if log_path else tempfile.TemporaryFile()  # noqa: SIM115 - closed once the server has stopped
     process = subprocess.Popen(command, env=environment, stdout=subprocess.DEVNULL, stderr=log)
     base = f"http://127.0.0.1:{port}"
     try:

@@ -28,6 +28,12 @@ class Settings(BaseSettings):
     cache_entries: int = Field(256, ge=0, description="small files whose results are kept (0: none)")
     state_dir: str | None = Field(None, description="folder the workers share for webhook delivery ids")
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
+    max_request_seconds: float = Field(
+        30.0, gt=0, description="longest a request may take, from its arrival to its answer's last byte"
+    )
+    body_timeout_seconds: float = Field(
+        10.0, gt=0, description="longest wait for the next piece of a request body"
+    )
 
     @property
     def limits(self) -> Limits:

@@ -1,7 +1,8 @@
 """The HTTP API: JSON documents and report formats, problem+json for request errors.
 
-``install`` puts it on an app: the shared services, the problem handlers, the routers and the
-per-request context (request id, access log, metrics, the last-resort 500).
+``install`` puts it on an app: the shared services, the problem handlers, the routers, the
+transport checks (framing, the deadline and body timeouts) and, around them, the per-request
+context (request id, access log, metrics, the last-resort 500).
 """
 
 from __future__ import annotations
@@ -12,7 +13,9 @@ from ..settings import Settings
 from . import problems
 from .context import RequestContext
 from .deps import Services
+from .framing import RefuseAmbiguousFraming
 from .routes import ROUTERS
+from .timeouts import RequestTimeouts
 
 __all__ = ["install"]
 
@@ -23,4 +26,11 @@ def install(app: FastAPI, settings: Settings) -> None:
     problems.install(app)
     for router in ROUTERS:
         app.include_router(router)
+    # The last added is the outermost: the context sees what the transport checks answer.
+    app.add_middleware(
+        RequestTimeouts,
+        max_request_seconds=settings.max_request_seconds,
+        body_timeout_seconds=settings.body_timeout_seconds,
+    )
+    app.add_middleware(RefuseAmbiguousFraming)
     app.add_middleware(RequestContext)

@@ -1,8 +1,13 @@
 """Per-request context: a request id, one JSON log line, metrics, and the last-resort 500.
 
-A pure ASGI middleware, innermost of the app's own: it sees the route that matched (for metric
-labels that stay few), the status that went out, and any exception that escaped a handler, which
-it logs with the request id and answers with a problem that says nothing of the code.
+A pure ASGI middleware, outside the app's transport checks (``framing``, ``timeouts``) so that
+their answers are logged and counted too: it sees the route that matched (for metric labels that
+stay few), the status that went out, and any exception that escaped a handler, which it logs with
+the request id and answers with a problem that says nothing of the code.
+
+A client that goes away before its body has arrived is no server error: nothing can be answered,
+and the request is logged (one line, no traceback) and counted with status 499, nginx's "client
+closed request".
 """
 
 from __future__ import annotations
@@ -12,17 +17,20 @@ import re
 import time
 import uuid
 
-from starlette.requests import Request
+from starlette.requests import ClientDisconnect, Request
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from . import metrics
 from .problems import problem_response
 
-__all__ = ["RequestContext"]
+__all__ = ["CLIENT_CLOSED_REQUEST", "RequestContext"]
 
 _log = logging.getLogger("animsdl.access")
 _errors = logging.getLogger("animsdl.api")
 _ACCEPTABLE_ID = re.compile(r"[A-Za-z0-9._:-]{1,128}")
+
+#: The status logged and counted for a client that closed its connection before the answer.
+CLIENT_CLOSED_REQUEST = 499
 
 
 class RequestContext:
@@ -51,6 +59,9 @@ class RequestContext:
 
         try:
             await self.app(scope, receive, send_with_id)
+        except ClientDisconnect:
+            status = CLIENT_CLOSED_REQUEST
+            scope["state"]["outcome"] = "client closed request"
         except Exception as error:
             _errors.error(
                 "unexpected error",
@@ -70,9 +81,11 @@ class RequestContext:
             method = scope.get("method", "")
             metrics.REQUESTS.labels(method, route, str(status)).inc()
             metrics.LATENCY.labels(method, route, str(status)).observe(elapsed)
+            outcome = scope["state"].get("outcome")
             _log.info(
                 "request",
                 extra={
+                    **({"outcome": outcome} if outcome else {}),
                     "request_id": request_id,
                     "method": method,
                     "path": scope.get("path"),

@@ -12,7 +12,7 @@ from typing import Annotated
 
 from fastapi import Depends, Request
 
-from ..operations import ReadCache, Reading
+from ..operations import Deadline, ReadCache, Reading
 from ..render import RenderContext
 from ..settings import Settings
 from .metrics import count_files
@@ -20,7 +20,7 @@ from .params import Offload
 from .signing import DeliveryLog
 from .uploads import Upload, read_uploads
 
-__all__ = ["Services", "ServicesDep", "UploadsDep", "count_files"]
+__all__ = ["DeadlineDep", "Services", "ServicesDep", "UploadsDep", "count_files"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,3 +59,12 @@ async def _uploads(request: Request, services: ServicesDep) -> list[Upload]:
 
 #: The SDL files of a request: a raw body or multipart ``file`` parts, within the limits.
 UploadsDep = Annotated[list[Upload], Depends(_uploads)]
+
+
+def _deadline(request: Request) -> Deadline | None:
+    deadline: Deadline | None = getattr(request.state, "deadline", None)
+    return deadline
+
+
+#: The request's deadline (``timeouts.RequestTimeouts`` sets it), for the operations to check.
+DeadlineDep = Annotated[Deadline | None, Depends(_deadline)]

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import asyncio
+import contextvars
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from enum import StrEnum
 from typing import Annotated, Any, TypeVar
 
-import anyio.to_thread
-from anyio import CapacityLimiter
 from fastapi import Query
 from fastapi.responses import Response
 
@@ -64,15 +65,21 @@ class Offload:
 
     Many threads fighting over the GIL make every request (and ``/healthz``) wait on one
     another's time slices; a small pool per worker keeps latency even under load.
+
+    A request cancelled while it waits (its deadline passed, see ``timeouts``) stops waiting at
+    once: work still queued is dropped, and work already running (which no thread can be made to
+    stop) keeps its thread until it ends or reaches its own deadline check, so the pool never
+    runs more than ``threads`` at a time.
     """
 
-    __slots__ = ("_limiter",)
+    __slots__ = ("_pool",)
 
     def __init__(self, threads: int) -> None:
-        self._limiter = CapacityLimiter(threads)
+        self._pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="animsdl-cpu")
 
     async def __call__(self, function: Callable[[], T]) -> T:
-        return await anyio.to_thread.run_sync(function, limiter=self._limiter)
+        context = contextvars.copy_context()
+        return await asyncio.wrap_future(self._pool.submit(context.run, function))
 
 
 def report_response(

@@ -50,15 +50,22 @@ TYPES: dict[str, tuple[int, str, str]] = {
         "Replayed delivery",
         "A webhook delivery id is accepted once within its five-minute window.",
     ),
+    "request-timeout": (
+        408,
+        "Request timeout",
+        "The request body did not arrive in time: nothing came for ANIMSDL_BODY_TIMEOUT_SECONDS, "
+        "or it was still arriving after ANIMSDL_MAX_REQUEST_SECONDS.",
+    ),
     "body-too-large": (
         413,
         "Body too large",
-        "The request body is over the configured limit (ANIMSDL_MAX_BODY_BYTES).",
+        "The request body, or what it decodes to, is over the configured limit (ANIMSDL_MAX_BODY_BYTES).",
     ),
     "unsupported-media-type": (
         415,
         "Unsupported media type",
-        "Send SDL as text/plain, application/octet-stream or multipart/form-data.",
+        "Send SDL as text/plain, application/octet-stream or multipart/form-data, with no content "
+        "coding or gzip.",
     ),
     "unprocessable": (
         422,
@@ -74,6 +81,12 @@ TYPES: dict[str, tuple[int, str, str]] = {
         503,
         "Service unavailable",
         "The service cannot take this request now (for the webhook: no secret is configured).",
+    ),
+    "deadline-exceeded": (
+        503,
+        "Deadline exceeded",
+        "The request took longer than the server gives one (ANIMSDL_MAX_REQUEST_SECONDS) and was "
+        "stopped; Retry-After says when the work that was holding the server has stopped too.",
     ),
 }
 
@@ -100,6 +113,12 @@ class Problem(BaseModel):
     max_files: int | None = Field(None, description="when too many files were sent: how many are accepted")
     max_samples: int | None = Field(
         None, description="when too many samples were asked: how many are allowed"
+    )
+    max_request_seconds: float | None = Field(
+        None, description="with a 503 or 408 past the deadline: the time a request may take, in seconds"
+    )
+    body_timeout_seconds: float | None = Field(
+        None, description="with a 408: the longest wait for the next piece of the body, in seconds"
     )
 
 

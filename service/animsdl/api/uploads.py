@@ -2,8 +2,10 @@
 
 The limit is enforced while the body streams in: a ``Content-Length`` over it is refused before
 anything is read, and a body without one is refused as soon as the bytes read pass the limit,
-so a 2 GB upload costs at most the limit. Multipart bodies are parsed only once they are known
-to fit, with Starlette's parser.
+so a 2 GB upload costs at most the limit. A gzip body (``Content-Encoding``) is decoded as it
+arrives and the limit applies to the decoded bytes too (``encodings``). Multipart bodies are
+parsed only once they are known to fit, with Starlette's parser. How long a body may take to
+arrive is ``timeouts``' business.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from fastapi import Request
 from starlette.datastructures import UploadFile
 from starlette.formparsers import MultiPartException, MultiPartParser
 
+from .encodings import decoder_for, too_large
 from .problems import ProblemError
 
 __all__ = ["RAW_TYPES", "Upload", "media_type", "one", "read_body", "read_uploads"]
@@ -30,25 +33,20 @@ class Upload:
     data: bytes
 
 
-def _too_large(limit: int) -> ProblemError:
-    return ProblemError(
-        "body-too-large",
-        f"the body is over the limit of {limit} bytes ({limit / 1048576:g} MiB)",
-        extensions={"max_bytes": limit},
-    )
-
-
 async def read_body(request: Request, limit: int) -> bytes:
+    """The body, decoded, within ``limit`` bytes both as sent and as decoded."""
+    decoder = decoder_for(request.headers, limit)
     length = request.headers.get("content-length", "")
     if length.isdigit() and int(length) > limit:
-        raise _too_large(limit)
+        raise too_large(limit)
     chunks: list[bytes] = []
     size = 0
     async for chunk in request.stream():
         size += len(chunk)
         if size > limit:
-            raise _too_large(limit)
-        chunks.append(chunk)
+            raise too_large(limit)
+        chunks.extend(decoder.feed(chunk))
+    decoder.finish()
     return b"".join(chunks)
 
 

@@ -13,12 +13,15 @@ from ..sdl.reading import DEFAULT_LIMITS, Limits
 from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .cache import ReadCache
 from .check import parse, render_report, validate
+from .deadline import Deadline, DeadlineExceeded
 from .evaluate import Sampling, TooManySamples, evaluate
 from .reading import Reading
 from .rules import UnknownRule, rule, rules
 
 __all__ = [
     "DEFAULT_LIMITS",
+    "Deadline",
+    "DeadlineExceeded",
     "Limits",
     "ReadCache",
     "Reading",

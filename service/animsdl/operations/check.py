@@ -11,19 +11,23 @@ from collections.abc import Sequence
 from ..documents import DocumentModel, ValidationReport, document_model, validation_report
 from ..render import REPORT_FORMATS, RenderContext
 from ..sdl.batch import Source
+from .deadline import Deadline
 from .reading import Reading, read_files
 
 __all__ = ["parse", "render_report", "validate"]
 
 
-def validate(sources: Sequence[Source], reading: Reading) -> ValidationReport:
-    """The validation report of files read together (their ``#include`` lines resolve)."""
-    return validation_report(read_files(sources, reading))
+def validate(
+    sources: Sequence[Source], reading: Reading, *, deadline: Deadline | None = None
+) -> ValidationReport:
+    """The validation report of files read together (their ``#include`` lines resolve); past
+    ``deadline``, ``DeadlineExceeded`` before the next file is read."""
+    return validation_report(read_files(sources, reading, deadline))
 
 
-def parse(source: Source, reading: Reading) -> DocumentModel:
+def parse(source: Source, reading: Reading, *, deadline: Deadline | None = None) -> DocumentModel:
     """The document model of one file (with the arc length of every sound curve)."""
-    return document_model(read_files([source], reading)[0])
+    return document_model(read_files([source], reading, deadline)[0])
 
 
 def render_report(report: ValidationReport, format: str, context: RenderContext) -> str:

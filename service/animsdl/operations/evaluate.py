@@ -10,6 +10,7 @@ from ..render.samples import samples_csv, samples_json
 from ..sdl.batch import Source
 from ..sdl.reading import Result
 from ..sdl.sampling import SampleRequest, SampleRun, SamplingError, prepare
+from .deadline import Deadline, until
 from .reading import Reading, read_files
 
 __all__ = ["Sampling", "TooManySamples", "evaluate"]
@@ -32,6 +33,8 @@ class Sampling:
 
     result: Result
     run: SampleRun
+    #: Checked before each piece the writers make: past it they raise ``DeadlineExceeded``.
+    deadline: Deadline | None = None
 
     @property
     def valid(self) -> bool:
@@ -43,20 +46,25 @@ class Sampling:
 
     def json_chunks(self) -> Iterator[str]:
         """The samples document (service §1 Samples), in pieces."""
-        return samples_json(self.run, self.result.source)
+        return until(self.deadline, samples_json(self.run, self.result.source))
 
     def csv_chunks(self) -> Iterator[str]:
         """One row per time, one column per channel (and per action when asked), in pieces."""
-        return samples_csv(self.run)
+        return until(self.deadline, samples_csv(self.run))
 
 
 def evaluate(
-    source: Source, reading: Reading, request: SampleRequest, *, max_samples: int | None = None
+    source: Source,
+    reading: Reading,
+    request: SampleRequest,
+    *,
+    max_samples: int | None = None,
+    deadline: Deadline | None = None,
 ) -> Sampling:
     """Prepare the samples of one file (raises ``SamplingError`` for a request that cannot be met,
-    ``TooManySamples`` past ``max_samples``)."""
-    result = read_files([source], reading)[0]
+    ``TooManySamples`` past ``max_samples``); ``deadline`` also bounds the writing of the samples."""
+    result = read_files([source], reading, deadline)[0]
     run = prepare(result, request) if max_samples is None else prepare(result, request, max_times=max_samples)
     if max_samples is not None and run.count > max_samples:
         raise TooManySamples(run, max_samples)
-    return Sampling(result, run)
+    return Sampling(result, run, deadline)

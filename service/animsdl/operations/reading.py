@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from ..sdl.batch import FindInclude, Source, read_batch
 from ..sdl.reading import DEFAULT_LIMITS, Limits, Result
 from .cache import ReadCache
+from .deadline import Deadline
 
 __all__ = ["Reading", "read_files"]
 
@@ -29,14 +30,20 @@ class Reading:
     cache: ReadCache | None = None
 
 
-def read_files(sources: Sequence[Source], reading: Reading) -> list[Result]:
-    """One result per source, in order."""
+def read_files(sources: Sequence[Source], reading: Reading, deadline: Deadline | None = None) -> list[Result]:
+    """One result per source, in order; past ``deadline`` the batch stops before its next file
+    (``DeadlineExceeded``)."""
+    between = deadline.check if deadline is not None else None
     if reading.on_disk:
         finder = _on_disk([s.path for s in sources])
-        return read_batch(sources, reading.limits, locate=finder, load=_from_disk, labels=False)
+        return read_batch(
+            sources, reading.limits, locate=finder, load=_from_disk, labels=False, between=between
+        )
     if len(sources) == 1 and reading.cache is not None:
+        if deadline is not None:
+            deadline.check()
         return [reading.cache.read(sources[0].data, sources[0].path, reading.limits)]
-    return read_batch(sources, reading.limits)
+    return read_batch(sources, reading.limits, between=between)
 
 
 def _on_disk(paths: Sequence[str]) -> FindInclude:

@@ -75,11 +75,20 @@ def read_batch(
     locate: FindInclude | None = None,
     load: Load | None = None,
     labels: bool = True,
+    between: Callable[[], None] | None = None,
 ) -> list[Result]:
-    """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones)."""
+    """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones).
+
+    ``between`` is called before each file is read (and read again with its includes): it may
+    raise to stop a long batch there, which is how a caller's deadline stops it.
+    """
     locate = locate or find_in_batch([s.path for s in sources])
+    step = between or _nothing
     data = {s.path: s.data for s in sources}
-    first = {path: read(content, path, limits) for path, content in data.items()}
+    first: dict[str, Result] = {}
+    for path in data:
+        step()
+        first[path] = read(data[path], path, limits)
     edges: dict[str, dict[str, tuple[str | None, str | None]]] = {}
     pending = list(first)
     while pending:
@@ -95,10 +104,11 @@ def read_batch(
                     found, problem = None, "missing"
                 else:
                     data[found] = content
+                    step()
                     first[found] = read(content, found, limits)
                     pending.append(found)
             edges[path][target] = (found, problem)
-    final = _resolve(first, edges, data, limits)
+    final = _resolve(first, edges, data, limits, step)
     results = [final[s.path] for s in sources]
     if labels:
         results = [_with_label_warning(r) for r in results]
@@ -110,6 +120,7 @@ def _resolve(
     edges: dict[str, dict[str, tuple[str | None, str | None]]],
     data: dict[str, bytes],
     limits: Limits,
+    step: Callable[[], None],
 ) -> dict[str, Result]:
     """Re-read files with includes after what they include (an iterative depth-first walk)."""
     final: dict[str, Result] = {}
@@ -145,11 +156,17 @@ def _resolve(
                 else:
                     cycle = [*stack[stack.index(found) :], path] if found in walking else [path]
                     includes[target] = Include(problem="cycle", detail=" -> ".join([*cycle, found]))
+            if includes:
+                step()
             result = read(data[path], path, limits, includes) if includes else first[path]
             final[path] = result
             doc = result.document
             exported[path] = {**doc.included, **doc.declarations} if doc else {}
     return final
+
+
+def _nothing() -> None:
+    pass
 
 
 def _with_label_warning(result: Result) -> Result:

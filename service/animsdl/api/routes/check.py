@@ -11,7 +11,7 @@ from ... import operations
 from ...documents import DocumentModel, ValidationReport, to_json
 from ...operations import Source
 from ...render import MEDIA_TYPES
-from ..deps import ServicesDep, UploadsDep, count_files
+from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
 from ..params import JSON_REPORT, SDL_BODY, FailOn, Filename, ReportFormat, report_response
 from ..problems import problem_responses
 from ..uploads import one
@@ -73,6 +73,7 @@ _REPORT_EXAMPLE = {
 async def validate(
     services: ServicesDep,
     uploads: UploadsDep,
+    deadline: DeadlineDep,
     filename: Filename = None,
     format: Annotated[ReportFormat, Query(description="the report's format")] = JSON_REPORT,
     fail_on: Annotated[
@@ -84,7 +85,7 @@ async def validate(
     def work() -> tuple[ValidationReport, str]:
         """Reading, the report and its rendering in one trip to the thread pool: each trip
         costs a context switch that is a large part of a small file's whole answer."""
-        report = operations.validate(sources, services.reading)
+        report = operations.validate(sources, services.reading, deadline=deadline)
         count_files((f.valid, f.summary) for f in report.files)
         return report, operations.render_report(report, format.value, services.render_context)
 
@@ -100,11 +101,13 @@ async def validate(
     responses=problem_responses(400, 413, 415),
     openapi_extra=SDL_BODY,
 )
-async def parse(services: ServicesDep, uploads: UploadsDep, filename: Filename = None) -> Response:
+async def parse(
+    services: ServicesDep, uploads: UploadsDep, deadline: DeadlineDep, filename: Filename = None
+) -> Response:
     upload = one(uploads)
 
     def work() -> str:
-        model = operations.parse(Source(upload.name, upload.data), services.reading)
+        model = operations.parse(Source(upload.name, upload.data), services.reading, deadline=deadline)
         count_files([(model.valid, model.summary)])
         return to_json(model)
 

@@ -12,7 +12,7 @@ from fastapi.responses import Response, StreamingResponse
 from ... import operations
 from ...documents import SamplesModel
 from ...operations import SampleRequest, Sampling, Source
-from ..deps import ServicesDep, UploadsDep, count_files
+from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
 from ..params import SDL_BODY, Filename
 from ..problems import problem_responses
 from ..uploads import one
@@ -61,6 +61,7 @@ def _batched(chunks: Iterator[str], size: int = 1 << 20) -> Iterator[str]:
 async def evaluate(
     services: ServicesDep,
     uploads: UploadsDep,
+    deadline: DeadlineDep,
     filename: Filename = None,
     times: Annotated[
         str | None, Query(description="explicit times, comma-separated", examples=["1,2.5,7"])
@@ -93,7 +94,11 @@ async def evaluate(
 
     def work() -> Sampling:
         sampling = operations.evaluate(
-            Source(upload.name, upload.data), services.reading, sample, max_samples=max_samples
+            Source(upload.name, upload.data),
+            services.reading,
+            sample,
+            max_samples=max_samples,
+            deadline=deadline,
         )
         count_files([(sampling.valid, sampling.summary)])
         return sampling
