@@ -351,3 +351,37 @@ async def test_the_same_file_is_read_once(monkeypatch: pytest.MonkeyPatch) -> No
         await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
         await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
     assert reads == ["a.sdl", "b.sdl", "a.sdl", "a.sdl"]
+
+
+@pytest.mark.parametrize(
+    ("path", "query", "name"),
+    [
+        ("/v1/validate", "format=json&format=text", "format"),
+        ("/v1/validate", "fail_on=error&fail_on=error", "fail_on"),
+        ("/v1/evaluate", "start=1&start=2", "start"),
+        ("/v1/parse", "filename=a.sdl&filename=b.sdl", "filename"),
+    ],
+)
+async def test_a_single_valued_parameter_given_twice_is_a_422(
+    api: httpx.AsyncClient, path: str, query: str, name: str
+) -> None:
+    problem = assert_problem(
+        await api.post(f"{path}?{query}", content=CYLINDER, headers=TEXT), 422, "unprocessable"
+    )
+    assert problem["errors"] == [
+        {"loc": ["query", name], "msg": "given 2 times; it takes one value", "type": "repeated_parameter"}
+    ]
+
+
+async def test_repeatable_parameters_may_repeat(api: httpx.AsyncClient) -> None:
+    response = await api.post(
+        "/v1/evaluate?times=1&channel=X%20Scale&channel=Y%20Translate&node=0&node=0.0",
+        content=CYLINDER,
+        headers=TEXT,
+    )
+    assert [c["channel"] for c in response.json()["channels"]] == ["Y Translate", "X Scale"]
+
+
+async def test_a_missing_body_is_an_empty_file(api: httpx.AsyncClient) -> None:
+    report = (await api.post("/v1/validate")).json()
+    assert [d["code"] for d in report["files"][0]["diagnostics"]] == ["SDL002"]

@@ -70,6 +70,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     return app
 
 
+def _hoist_definitions(schema: dict[str, Any], schemas: dict[str, Any]) -> None:
+    """Move the ``$defs`` of a request body's schema (pydantic's, for a body read by hand) to
+    ``components/schemas``, where its ``$ref``s point."""
+    for name, definition in schema.pop("$defs", {}).items():
+        if schemas.setdefault(name, definition) != definition:
+            raise ValueError(f"two different schemas are named {name!r}")
+
+
 def _openapi(app: FastAPI) -> dict[str, Any]:
     """FastAPI's document, with the problem-details schema every error response refers to."""
     if app.openapi_schema is None:
@@ -85,6 +93,8 @@ def _openapi(app: FastAPI) -> dict[str, Any]:
         problem = {"schema": {"$ref": "#/components/schemas/Problem"}}
         for path in schema.get("paths", {}).values():
             for operation in path.values():
+                for body in operation.get("requestBody", {}).get("content", {}).values():
+                    _hoist_definitions(body.get("schema", {}), schemas)
                 response = operation.get("responses", {}).get("422")
                 if response is None:
                     continue

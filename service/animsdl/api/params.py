@@ -3,19 +3,35 @@
 from __future__ import annotations
 
 import asyncio
+import collections.abc
 import contextvars
-from collections.abc import Callable
+import types
+import typing
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from enum import StrEnum
 from typing import Annotated, Any, TypeVar
 
-from fastapi import Query
+from fastapi import Query, Request
+from fastapi.dependencies.models import Dependant
 from fastapi.responses import Response
 
 from ..documents import ValidationReport
 from ..render import MEDIA_TYPES, REPORT_FORMATS
+from .problems import ProblemError
 
-__all__ = ["JSON_REPORT", "SDL_BODY", "FailOn", "Filename", "Offload", "ReportFormat", "report_response"]
+__all__ = [
+    "JSON_REPORT",
+    "SDL_BODY",
+    "SDL_ONE_FILE_BODY",
+    "FailOn",
+    "Filename",
+    "Offload",
+    "ReportFormat",
+    "report_content",
+    "report_response",
+    "single_valued_query",
+]
 
 T = TypeVar("T")
 
@@ -29,26 +45,62 @@ _EXAMPLE = (
     'HIERARCHY\n{ type "Dag Node" ( box ); channel "X Translate" ( walk ); }\n'
 )
 
-#: The request body of the endpoints that take SDL: raw text or multipart ``file`` parts.
-SDL_BODY: dict[str, Any] = {
-    "requestBody": {
-        "required": True,
-        "description": "The SDL file itself (name it with `?filename=`), or `file` parts of a form.",
-        "content": {
-            "text/plain": {"schema": {"type": "string"}, "example": _EXAMPLE},
-            "application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
-            "multipart/form-data": {
-                "schema": {
-                    "type": "object",
-                    "properties": {
-                        "file": {"type": "array", "items": {"type": "string", "format": "binary"}}
-                    },
-                    "required": ["file"],
-                }
+_BINARY = {"type": "string", "format": "binary"}
+
+
+def _sdl_body(file: dict[str, Any], description: str) -> dict[str, Any]:
+    """The request body of an endpoint that takes SDL: raw text, or multipart ``file`` parts.
+
+    Not required: an empty body is an empty file (SDL002), answered like any other.
+    """
+    return {
+        "requestBody": {
+            "required": False,
+            "description": description,
+            "content": {
+                "text/plain": {"schema": {"type": "string"}, "example": _EXAMPLE},
+                "application/octet-stream": {"schema": _BINARY},
+                "multipart/form-data": {
+                    "schema": {"type": "object", "properties": {"file": file}, "required": ["file"]}
+                },
             },
-        },
+        }
     }
-}
+
+
+#: The body of the endpoints that take several files: raw text, or one or more ``file`` parts.
+SDL_BODY: dict[str, Any] = _sdl_body(
+    {
+        "description": "one part per file, named by its filename (at most ANIMSDL_MAX_FILES)",
+        "anyOf": [_BINARY, {"type": "array", "items": _BINARY, "minItems": 1}],
+    },
+    "The SDL file itself (name it with `?filename=`; gzip with `Content-Encoding: gzip`), or one or "
+    "more `file` parts of a form. An empty body is an empty file.",
+)
+
+#: The body of the endpoints that take one file: raw text, or exactly one ``file`` part.
+SDL_ONE_FILE_BODY: dict[str, Any] = _sdl_body(
+    {**_BINARY, "description": "the file, named by its filename; a second `file` part is a 400"},
+    "The SDL file itself (name it with `?filename=`; gzip with `Content-Encoding: gzip`), or exactly "
+    "one `file` part of a form. An empty body is an empty file.",
+)
+
+
+def report_content(model: str, example: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The media types a validation report is answered in (``format=``), for OpenAPI ``content``."""
+    content: dict[str, Any] = {}
+    for name, media in MEDIA_TYPES.items():
+        key = media.split(";", 1)[0]
+        if name == "json":
+            content[key] = {"schema": {"$ref": f"#/components/schemas/{model}"}}
+            if example is not None:
+                content[key]["example"] = example
+        elif name == "sarif":
+            content[key] = {"schema": {"type": "object", "description": "SARIF 2.1.0"}}
+        else:
+            content.setdefault(key, {"schema": {"type": "string"}})
+    return content
+
 
 Filename = Annotated[
     str | None, Query(description="names a raw body in reports (default `input.sdl`)", max_length=500)
@@ -88,3 +140,51 @@ def report_response(
     """A rendered report: 200, or 422 with the same body when ``fail_on`` is given and reached."""
     status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
     return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
+
+
+_SEQUENCES = (list, tuple, set, frozenset, collections.abc.Sequence)
+
+
+def _is_sequence(annotation: Any) -> bool:
+    """Whether a parameter's annotation takes several values (``list[str] | None`` does)."""
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType, typing.Annotated):
+        return any(_is_sequence(argument) for argument in typing.get_args(annotation))
+    return origin in _SEQUENCES or annotation in _SEQUENCES
+
+
+def _scalar_query_names(dependant: Dependant) -> Iterator[str]:
+    pending = [dependant]
+    while pending:
+        current = pending.pop()
+        for field in current.query_params:
+            if not _is_sequence(field.field_info.annotation):
+                yield field.alias
+        pending.extend(current.dependencies)
+
+
+async def single_valued_query(request: Request) -> None:
+    """Refuse a query parameter that takes one value but was given several (``?format=json&format=text``).
+
+    FastAPI would keep the last silently, so a client that meant the first gets what it did not
+    ask for. Parameters that repeat by design (``node``, ``channel``) are lists and pass.
+    """
+    dependant = getattr(request.scope.get("route"), "dependant", None)
+    if dependant is None:
+        return
+    repeated = sorted(
+        {name for name in _scalar_query_names(dependant) if len(request.query_params.getlist(name)) > 1}
+    )
+    if repeated:
+        raise ProblemError(
+            "unprocessable",
+            "invalid request parameters: " + ", ".join(f"query.{name}" for name in repeated),
+            errors=[
+                {
+                    "loc": ["query", name],
+                    "msg": f"given {len(request.query_params.getlist(name))} times; it takes one value",
+                    "type": "repeated_parameter",
+                }
+                for name in repeated
+            ],
+        )

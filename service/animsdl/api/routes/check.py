@@ -10,9 +10,17 @@ from fastapi.responses import Response
 from ... import operations
 from ...documents import DocumentModel, ValidationReport, to_json
 from ...operations import Source
-from ...render import MEDIA_TYPES
 from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
-from ..params import JSON_REPORT, SDL_BODY, FailOn, Filename, ReportFormat, report_response
+from ..params import (
+    JSON_REPORT,
+    SDL_BODY,
+    SDL_ONE_FILE_BODY,
+    FailOn,
+    Filename,
+    ReportFormat,
+    report_content,
+    report_response,
+)
 from ..problems import problem_responses
 from ..uploads import one
 
@@ -57,16 +65,13 @@ _REPORT_EXAMPLE = {
     responses={
         200: {
             "description": "The report, in the requested format",
-            "content": {
-                "application/json": {"example": _REPORT_EXAMPLE},
-                **{m.split(";")[0]: {} for m in sorted(set(MEDIA_TYPES.values()) - {"application/json"})},
-            },
+            "content": report_content("ValidationReport", _REPORT_EXAMPLE),
         },
         422: {
-            "description": "With `fail_on`: the report fails (same body), or the options are invalid",
-            "model": ValidationReport,
+            "description": "With `fail_on`: the report fails (same body, same format), or the options are invalid",
+            "content": report_content("ValidationReport"),
         },
-        **problem_responses(400, 413, 415),
+        **problem_responses(400, 408, 413, 415, 503),
     },
     openapi_extra=SDL_BODY,
 )
@@ -98,8 +103,8 @@ async def validate(
     summary="The document model of one file",
     description="Curves, actions, IK handles, the hierarchy with node ids, skipped declarations and the diagnostics.",
     response_model=DocumentModel,
-    responses=problem_responses(400, 413, 415),
-    openapi_extra=SDL_BODY,
+    responses=problem_responses(400, 408, 413, 415, 503),
+    openapi_extra=SDL_ONE_FILE_BODY,
 )
 async def parse(
     services: ServicesDep, uploads: UploadsDep, deadline: DeadlineDep, filename: Filename = None

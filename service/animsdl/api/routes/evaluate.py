@@ -13,7 +13,7 @@ from ... import operations
 from ...documents import SamplesModel
 from ...operations import SampleRequest, Sampling, Source
 from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
-from ..params import SDL_BODY, Filename
+from ..params import SDL_ONE_FILE_BODY, Filename
 from ..problems import problem_responses
 from ..uploads import one
 
@@ -55,8 +55,11 @@ def _batched(chunks: Iterator[str], size: int = 1 << 20) -> Iterator[str]:
         "actions are broken has `values: null` and the codes explaining why."
     ),
     response_model=SamplesModel,
-    responses={200: {"content": {"text/csv": {}}}, **problem_responses(400, 413, 415, 422)},
-    openapi_extra=SDL_BODY,
+    responses={
+        200: {"content": {"text/csv": {"schema": {"type": "string"}}}},
+        **problem_responses(400, 408, 413, 415, 422, 503),
+    },
+    openapi_extra=SDL_ONE_FILE_BODY,
 )
 async def evaluate(
     services: ServicesDep,
@@ -70,9 +73,9 @@ async def evaluate(
     end: Annotated[
         float | None, Query(description="last time of a range (included when on the grid)")
     ] = None,
-    step: Annotated[float | None, Query(description="spacing of a range (default 1)")] = None,
+    step: Annotated[float | None, Query(description="spacing of a range (default 1)", gt=0)] = None,
     count: Annotated[
-        int | None, Query(description="number of times from start to end, instead of step")
+        int | None, Query(description="number of times from start to end, instead of step", ge=1)
     ] = None,
     node: Annotated[list[str] | None, Query(description="only these node ids (repeatable)")] = None,
     channel: Annotated[list[str] | None, Query(description="only these channels (repeatable)")] = None,

@@ -13,13 +13,13 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import Response
-from pydantic import BaseModel, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ... import operations
 from ...documents import ValidationReport
 from ...operations import Reading, Source
 from ..deps import ServicesDep
-from ..params import JSON_REPORT, FailOn, ReportFormat, report_response
+from ..params import JSON_REPORT, FailOn, ReportFormat, report_content, report_response
 from ..problems import ProblemError, problem_responses
 from ..signing import authenticate
 from ..uploads import media_type, read_body
@@ -30,11 +30,29 @@ router = APIRouter()
 
 
 class WebhookFile(BaseModel):
+    # Exactly one of the two is a string (the other absent or null), as ``_one_content`` checks.
+    model_config = ConfigDict(
+        json_schema_extra={
+            "oneOf": [
+                {"properties": {"content": {"type": "string"}}, "required": ["content"]},
+                {"properties": {"content_base64": {"type": "string"}}, "required": ["content_base64"]},
+            ]
+        }
+    )
+
     path: str = Field(
         description="a label for reports and #include lines; never opened", examples=["scenes/walk.sdl"]
     )
     content: str | None = Field(None, description="the file as text")
-    content_base64: str | None = Field(None, description="the file's bytes, base64 (instead of content)")
+    content_base64: str | None = Field(
+        None,
+        description="the file's bytes, base64 (instead of content)",
+        # What ``base64.b64decode(validate=True)`` takes: the standard alphabet, padded.
+        json_schema_extra={
+            "contentEncoding": "base64",
+            "pattern": "^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/]{2}==|[A-Za-z0-9+/]{3}=)?$",
+        },
+    )
 
     @model_validator(mode="after")
     def _one_content(self) -> WebhookFile:
@@ -75,11 +93,12 @@ class BatchReport(ValidationReport):
     ),
     response_model=BatchReport,
     responses={
+        200: {"description": "The report, in the requested format", "content": report_content("BatchReport")},
         422: {
-            "description": "With `fail_on`: the report fails (same body); or too many files",
-            "model": BatchReport,
+            "description": "With `fail_on`: the report fails (same body, same format); or too many files",
+            "content": report_content("BatchReport"),
         },
-        **problem_responses(400, 401, 409, 413, 415, 503),
+        **problem_responses(400, 401, 408, 409, 413, 415, 503),
     },
     openapi_extra={
         "requestBody": {

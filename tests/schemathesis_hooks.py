@@ -1,0 +1,39 @@
+"""Schemathesis hooks for ``test_schemathesis``: the webhook's requests are signed.
+
+Schemathesis cannot compute an HMAC of the body it sends, so a ``before_call`` hook hands
+``requests`` an auth object that signs the prepared body, exactly the bytes that go out. Loaded
+by ``st run`` through ``SCHEMATHESIS_HOOKS``; the secret comes from ``ANIMSDL_WEBHOOK_SECRET``,
+the same variable the server reads.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import schemathesis
+from requests import PreparedRequest
+from requests.auth import AuthBase
+
+from animsdl.api.signing import sign
+
+WEBHOOK = "/v1/webhooks/ci"
+
+
+class Signed(AuthBase):
+    def __init__(self, secret: str) -> None:
+        self.secret = secret
+
+    def __call__(self, request: PreparedRequest) -> PreparedRequest:
+        body = request.body or b""
+        request.headers["X-Animsdl-Signature-256"] = sign(
+            self.secret, body.encode() if isinstance(body, str) else body
+        )
+        return request
+
+
+@schemathesis.hook
+def before_call(context: Any, case: Any, kwargs: dict[str, Any]) -> None:
+    secret = os.environ.get("ANIMSDL_WEBHOOK_SECRET")
+    if secret and case.operation.path == WEBHOOK:
+        kwargs["auth"] = Signed(secret)
