@@ -257,3 +257,55 @@ async def test_other_errors_pass_through() -> None:
 
     with pytest.raises(ValueError, match="not ours"):
         await _run(app, _never)
+
+
+async def test_samples_streaming_past_the_deadline_are_cut_and_their_thread_stops(
+    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    """The deadline passes (on a clock the test moves) once a few pieces of a streamed body are out."""
+    import sys
+
+    from animsdl.operations import Deadline
+
+    now = [0.0]
+
+    def clock() -> float:
+        return now[0]
+
+    monkeypatch.setattr(
+        Deadline, "after", classmethod(lambda cls, seconds: cls(clock() + seconds, seconds, clock))
+    )
+    evaluate = sys.modules["animsdl.operations.evaluate"]
+    real = evaluate.samples_json
+    pieces: list[int] = []
+
+    def late(*args: Any) -> Any:
+        for index, piece in enumerate(real(*args)):
+            pieces.append(index)
+            if index == 3:
+                now[0] = 1e9
+            yield piece
+
+    monkeypatch.setattr(evaluate, "samples_json", late)
+    messages = [{"type": "http.request", "body": CYLINDER, "more_body": False}]
+
+    async def receive() -> Message:
+        if messages:
+            return messages.pop(0)
+        await anyio.sleep_forever()
+        raise AssertionError("unreachable")
+
+    sent: list[Message] = []
+
+    async def send(message: Message) -> None:
+        sent.append(message)
+
+    headers = [(b"content-type", b"text/plain"), (b"content-length", str(len(CYLINDER)).encode())]
+    scope = {**_scope("/v1/evaluate", headers), "query_string": b"start=0&end=600000"}
+    with caplog.at_level(logging.INFO, logger="animsdl"):
+        await create_app(Settings())(scope, receive, send)
+    assert sent[0]["status"] == 200
+    assert all(m.get("more_body") for m in sent[1:]), "the body was ended as if it were whole"
+    assert pieces == [0, 1, 2, 3]
+    (line,) = [r for r in caplog.records if r.name == "animsdl.access"]
+    assert (line.status, line.outcome) == (200, "response cut at the deadline")  # type: ignore[attr-defined]
