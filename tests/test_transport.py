@@ -74,7 +74,8 @@ def log(tmp_path: Path) -> Path:
 
 @pytest.fixture
 def short_timeouts(log: Path) -> Iterator[str]:
-    env = {"ANIMSDL_BODY_TIMEOUT_SECONDS": "1", "ANIMSDL_MAX_REQUEST_SECONDS": "3"}
+    """A short body timeout; a long deadline, so that only the body timeout can decide."""
+    env = {"ANIMSDL_BODY_TIMEOUT_SECONDS": "1", "ANIMSDL_MAX_REQUEST_SECONDS": "60"}
     with running_server(env=env, log_path=log) as base:
         yield base
 
@@ -105,9 +106,18 @@ def test_a_chunked_body_that_stalls_is_a_408(short_timeouts: str) -> None:
     assert (status, problem["instance"]) == (408, "/v1/parse")
 
 
-def test_a_body_trickling_past_the_deadline_is_a_408(short_timeouts: str, log: Path) -> None:
-    """Each byte comes well within the body timeout, but the whole is still arriving at the deadline."""
-    with _connect(short_timeouts) as connection:
+def test_a_body_trickling_past_the_deadline_is_a_408(log: Path) -> None:
+    """Each byte comes well within the body timeout, but the whole is still arriving at the deadline.
+
+    The body timeout is long, so that only the deadline can decide.
+    """
+    env = {"ANIMSDL_BODY_TIMEOUT_SECONDS": "60", "ANIMSDL_MAX_REQUEST_SECONDS": "3"}
+    with running_server(env=env, log_path=log) as base:
+        _trickle(base, log)
+
+
+def _trickle(base: str, log: Path) -> None:
+    with _connect(base) as connection:
         connection.sendall(_head("/v1/validate", "Content-Type: text/plain", "Content-Length: 100000"))
         connection.settimeout(0.2)
         answer = b""
