@@ -34,6 +34,12 @@ class Settings(BaseSettings):
         2.0, gt=0, le=60, description="seconds to connect to Redis or wait for its answer"
     )
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
+    max_request_seconds: float = Field(
+        30.0, gt=0, description="longest a request may take, from its arrival to its answer's last byte"
+    )
+    body_timeout_seconds: float = Field(
+        10.0, gt=0, description="longest wait for the next piece of a request body"
+    )
 
     @property
     def limits(self) -> Limits:

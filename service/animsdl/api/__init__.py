@@ -1,18 +1,22 @@
 """The HTTP API: JSON documents and report formats, problem+json for request errors.
 
-``install`` puts it on an app: the shared services, the problem handlers, the routers and the
-per-request context (request id, access log, metrics, the last-resort 500).
+``install`` puts it on an app: the shared services, the problem handlers, the routers, the
+transport checks (framing, the deadline and body timeouts) and, around them, the per-request
+context (request id, access log, metrics, the last-resort 500).
 """
 
 from __future__ import annotations
 
-from fastapi import FastAPI
+from fastapi import Depends, FastAPI
 
 from ..settings import Settings
 from . import problems
 from .context import RequestContext
 from .deps import Services
+from .framing import RefuseAmbiguousFraming
+from .params import single_valued_query
 from .routes import ROUTERS
+from .timeouts import RequestTimeouts
 
 __all__ = ["install"]
 
@@ -22,5 +26,12 @@ def install(app: FastAPI, settings: Settings) -> None:
     app.state.services = Services.from_settings(settings)
     problems.install(app)
     for router in ROUTERS:
-        app.include_router(router)
+        app.include_router(router, dependencies=[Depends(single_valued_query)])
+    # The last added is the outermost: the context sees what the transport checks answer.
+    app.add_middleware(
+        RequestTimeouts,
+        max_request_seconds=settings.max_request_seconds,
+        body_timeout_seconds=settings.body_timeout_seconds,
+    )
+    app.add_middleware(RefuseAmbiguousFraming)
     app.add_middleware(RequestContext)

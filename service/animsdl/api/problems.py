@@ -50,15 +50,22 @@ TYPES: dict[str, tuple[int, str, str]] = {
         "Replayed delivery",
         "A webhook delivery id is spent by a 2xx answer, and refused again within five minutes.",
     ),
+    "request-timeout": (
+        408,
+        "Request timeout",
+        "The request body did not arrive in time: nothing came for ANIMSDL_BODY_TIMEOUT_SECONDS, "
+        "or it was still arriving after ANIMSDL_MAX_REQUEST_SECONDS.",
+    ),
     "body-too-large": (
         413,
         "Body too large",
-        "The request body is over the configured limit (ANIMSDL_MAX_BODY_BYTES).",
+        "The request body, or what it decodes to, is over the configured limit (ANIMSDL_MAX_BODY_BYTES).",
     ),
     "unsupported-media-type": (
         415,
         "Unsupported media type",
-        "Send SDL as text/plain, application/octet-stream or multipart/form-data.",
+        "Send SDL as text/plain, application/octet-stream or multipart/form-data, with no content "
+        "coding or gzip.",
     ),
     "unprocessable": (
         422,
@@ -75,6 +82,12 @@ TYPES: dict[str, tuple[int, str, str]] = {
         "Service unavailable",
         "The service cannot take this request now (for the webhook: no secret is configured, or "
         "the spent delivery ids cannot be consulted).",
+    ),
+    "deadline-exceeded": (
+        503,
+        "Deadline exceeded",
+        "The request took longer than the server gives one (ANIMSDL_MAX_REQUEST_SECONDS) and was "
+        "stopped; Retry-After says when the work that was holding the server has stopped too.",
     ),
 }
 
@@ -104,6 +117,12 @@ class Problem(BaseModel):
     )
     path: str | None = Field(
         None, description="when two files of one request have the same path: that path, normalised"
+    )
+    max_request_seconds: float | None = Field(
+        None, description="with a 503 or 408 past the deadline: the time a request may take, in seconds"
+    )
+    body_timeout_seconds: float | None = Field(
+        None, description="with a 408: the longest wait for the next piece of the body, in seconds"
     )
 
 

@@ -13,6 +13,7 @@ from ..sdl.reading import DEFAULT_LIMITS, Limits
 from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .cache import ReadCache
 from .check import parse, render_report, validate
+from .deadline import Deadline, DeadlineExceeded
 from .evaluate import Sampling, TooManySamples, evaluate
 from .paths import DuplicatePath
 from .reading import Reading
@@ -20,6 +21,8 @@ from .rules import UnknownRule, rule, rules
 
 __all__ = [
     "DEFAULT_LIMITS",
+    "Deadline",
+    "DeadlineExceeded",
     "DuplicatePath",
     "Limits",
     "ReadCache",

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from ..sdl.batch import FindInclude, Source, read_batch
 from ..sdl.reading import DEFAULT_LIMITS, Limits, Result
 from .cache import ReadCache
+from .deadline import Deadline
 from .paths import distinct_labels, once_on_disk
 
 __all__ = ["Reading", "read_files"]
@@ -31,17 +32,23 @@ class Reading:
     cache: ReadCache | None = None
 
 
-def read_files(sources: Sequence[Source], reading: Reading) -> list[Result]:
+def read_files(sources: Sequence[Source], reading: Reading, deadline: Deadline | None = None) -> list[Result]:
     """One result per source, in order: per file on disk, or ``DuplicatePath`` for sent files
-    with the same path (``paths``)."""
+    with the same path (``paths``); past ``deadline`` the batch stops before its next file
+    (``DeadlineExceeded``)."""
+    between = deadline.check if deadline is not None else None
     if reading.on_disk:
         files = once_on_disk(sources)
         finder = _on_disk([s.path for s in files])
-        return read_batch(files, reading.limits, locate=finder, load=_from_disk, labels=False)
+        return read_batch(
+            files, reading.limits, locate=finder, load=_from_disk, labels=False, between=between
+        )
     distinct_labels(sources)
     if len(sources) == 1 and reading.cache is not None:
+        if deadline is not None:
+            deadline.check()
         return [reading.cache.read(sources[0].data, sources[0].path, reading.limits)]
-    return read_batch(sources, reading.limits)
+    return read_batch(sources, reading.limits, between=between)
 
 
 def _on_disk(paths: Sequence[str]) -> FindInclude:

@@ -12,8 +12,8 @@ from fastapi.responses import Response, StreamingResponse
 from ... import operations
 from ...documents import SamplesModel
 from ...operations import SampleRequest, Sampling, Source
-from ..deps import ServicesDep, UploadsDep, count_files
-from ..params import SDL_BODY, Filename
+from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
+from ..params import SDL_ONE_FILE_BODY, Filename
 from ..problems import problem_responses
 from ..uploads import one
 
@@ -55,12 +55,16 @@ def _batched(chunks: Iterator[str], size: int = 1 << 20) -> Iterator[str]:
         "actions are broken has `values: null` and the codes explaining why."
     ),
     response_model=SamplesModel,
-    responses={200: {"content": {"text/csv": {}}}, **problem_responses(400, 413, 415, 422)},
-    openapi_extra=SDL_BODY,
+    responses={
+        200: {"content": {"text/csv": {"schema": {"type": "string"}}}},
+        **problem_responses(400, 408, 413, 415, 422, 503),
+    },
+    openapi_extra=SDL_ONE_FILE_BODY,
 )
 async def evaluate(
     services: ServicesDep,
     uploads: UploadsDep,
+    deadline: DeadlineDep,
     filename: Filename = None,
     times: Annotated[
         str | None, Query(description="explicit times, comma-separated", examples=["1,2.5,7"])
@@ -69,9 +73,9 @@ async def evaluate(
     end: Annotated[
         float | None, Query(description="last time of a range (included when on the grid)")
     ] = None,
-    step: Annotated[float | None, Query(description="spacing of a range (default 1)")] = None,
+    step: Annotated[float | None, Query(description="spacing of a range (default 1)", gt=0)] = None,
     count: Annotated[
-        int | None, Query(description="number of times from start to end, instead of step")
+        int | None, Query(description="number of times from start to end, instead of step", ge=1)
     ] = None,
     node: Annotated[list[str] | None, Query(description="only these node ids (repeatable)")] = None,
     channel: Annotated[list[str] | None, Query(description="only these channels (repeatable)")] = None,
@@ -93,7 +97,11 @@ async def evaluate(
 
     def work() -> Sampling:
         sampling = operations.evaluate(
-            Source(upload.name, upload.data), services.reading, sample, max_samples=max_samples
+            Source(upload.name, upload.data),
+            services.reading,
+            sample,
+            max_samples=max_samples,
+            deadline=deadline,
         )
         count_files([(sampling.valid, sampling.summary)])
         return sampling
