@@ -143,8 +143,9 @@ def test_healthz_answers_while_a_large_file_is_validated() -> None:
             assert all(end - start < duration / 4 for start, end in probes), (duration, probes)
 
 
-def test_metrics_add_up_across_two_workers() -> None:
-    with running_server(workers=2) as base:
+@pytest.mark.parametrize("workers", [1, 2])
+def test_metrics_add_up_across_workers(workers: int) -> None:
+    with running_server(workers=workers) as base:
         with httpx.Client(base_url=base) as client:
             for _ in range(30):
                 client.get("/healthz")

@@ -219,8 +219,6 @@ def _serve(args: argparse.Namespace) -> int:
 
     import uvicorn
 
-    from .api.logs import uvicorn_log_config
-
     if args.workers < 1:
         _usage("--workers must be at least 1")
     # Every worker writes its metrics (and the webhook its delivery ids) in folders they share;
@@ -232,6 +230,10 @@ def _serve(args: argparse.Namespace) -> int:
     ]
     for variable in made:
         os.environ[variable] = tempfile.mkdtemp(prefix="animsdl-")
+    # Only now: importing the API creates the metrics, which must see PROMETHEUS_MULTIPROC_DIR
+    # (with one worker, uvicorn serves the app from this very process).
+    from .api.logs import uvicorn_log_config
+
     try:
         uvicorn.run(
             "animsdl.app:create_app",
