@@ -186,7 +186,8 @@ async def test_invalid_parameters_are_problems(api: httpx.AsyncClient) -> None:
 async def test_parse_gives_the_document_model(api: httpx.AsyncClient) -> None:
     model = (await api.post("/v1/parse?filename=cylinder.sdl", content=CYLINDER, headers=TEXT)).json()
     assert model["path"] == "cylinder.sdl" and model["valid"] is True
-    assert model["hierarchy"][0]["children"][2]["children"][0]["id"] == "0.2.0"
+    cv = model["hierarchy"][4]
+    assert (cv["id"], cv["parent"], cv["depth"], cv["children"]) == ("0.2.0", "0.2", 2, [])
     assert model["curves"][0]["length"] == pytest.approx(9.922803609911758, rel=1e-12)
 
 

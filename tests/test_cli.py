@@ -95,7 +95,8 @@ def test_parse_prints_the_document_model(capsys: pytest.CaptureFixture[str]) -> 
     status, out, _ = run(capsys, "parse", "--pretty", CYLINDER)
     model = json.loads(out)
     assert status == 0 and out.startswith("{\n  ")
-    assert model["hierarchy"][0]["children"][2]["children"][0]["id"] == "0.2.0"
+    cv = model["hierarchy"][4]
+    assert (cv["id"], cv["parent"], cv["depth"], cv["children"]) == ("0.2.0", "0.2", 2, [])
     assert {a["kind"] for a in model["actions"]} == {"parameter_curve", "motion_curve"}
 
 

@@ -1,13 +1,26 @@
-"""The JSON documents: field names of the contract, deep nesting, undefined values."""
+"""The JSON documents: field names of the contract, the flat hierarchy, what it costs, undefined values."""
 
 from __future__ import annotations
 
 import json
-import sys
+import shutil
+import subprocess
+import tracemalloc
+from collections.abc import Sequence
 
-from animsdl.documents import document_model, to_json, validation_report
-from animsdl.documents.encode import _encode
-from animsdl.sdl.reading import read
+import pytest
+from pydantic import BaseModel
+
+from animsdl.documents import (
+    DocumentModel,
+    ParameterCurveModel,
+    Written,
+    document_model,
+    to_json,
+    validation_report,
+)
+from animsdl.sdl.reading import DEFAULT_LIMITS, read
+from bench.sdlgen import generate
 
 from .conftest import FIXTURES
 
@@ -23,16 +36,66 @@ def test_vertex_fields_and_keyword_spelling() -> None:
     assert vertex["out"]["type"] == "TAN_INOUT"
 
 
-def test_channel_actions_nest_their_warps() -> None:
+def test_channel_warps_are_flattened_in_document_order() -> None:
     model = document_model(read((FIXTURES / "valid" / "motion-path-and-warps.sdl").read_bytes()))
     data = json.loads(to_json(model))
     channels = {c["channel"]: c["action"] for c in data["hierarchy"][0]["channels"]}
     assert channels["Y Translate"] == {
         "name": "mp",
         "axis": "Y",
-        "warps": [{"name": "timing", "axis": None, "warps": [{"name": "w1", "axis": None, "warps": []}]}],
+        "warps": [{"name": "timing", "axis": None}, {"name": "w1", "axis": None}],
     }
     assert [w["name"] for w in channels["Z Translate"]["warps"]] == ["timing", "w1", "w2"]
+    assert [w["name"] for w in channels["Z Rotate"]["warps"]] == ["w1", "w2"]
+    assert channels["X Rotate"] == {"name": "mp", "axis": "X", "warps": []}
+
+
+def test_nested_and_listed_warps_give_the_same_channel() -> None:
+    text = (
+        "DEFINITION\nscalar a = 1;\nscalar b = 2;\nscalar c = 3;\nscalar d = 4;\nHIERARCHY\n"
+        '{ type "Dag Node" (); channel "X Translate" ( a ( b ( c ), d ) ); channel "Y Translate" ( a ( b, c, d ) ); }\n'
+    )
+    (node,) = json.loads(to_json(document_model(read(text))))["hierarchy"]
+    nested, listed = (c["action"] for c in node["channels"])
+    assert nested == listed and [w["name"] for w in nested["warps"]] == ["b", "c", "d"]
+
+
+def test_hierarchy_is_flat_in_document_order_with_parents_depths_and_children() -> None:
+    text = generate(300_000, depth=30)
+    result = read(text, "scene.sdl")
+    data = json.loads(to_json(document_model(result)))
+    nodes = data["hierarchy"]
+    assert result.document is not None
+    assert [n["id"] for n in nodes] == [n.id for n in result.document.nodes()]
+    assert set(nodes[0]) == {
+        "id",
+        "parent",
+        "depth",
+        "item_type",
+        "arguments",
+        "name",
+        "channels",
+        "children",
+    }
+    by_id = {n["id"]: n for n in nodes}
+    for node in nodes:
+        parent = by_id.get(node["parent"]) if node["parent"] is not None else None
+        assert node["depth"] == (0 if parent is None else parent["depth"] + 1)
+        assert parent is None or node["id"] in parent["children"]
+        assert node["children"] == [n["id"] for n in nodes if n["parent"] == node["id"]]
+        assert node["depth"] == node["id"].count(".")
+    assert max(n["depth"] for n in nodes) >= 5 and sum(n["parent"] is None for n in nodes) > 1
+
+
+def test_ik_channels_have_the_same_shape_as_node_channels() -> None:
+    model = document_model(read((FIXTURES / "invalid" / "ik-manual.sdl").read_bytes()))
+    data = json.loads(to_json(model))
+    channel = data["ik"][0]["channels"][0]
+    assert channel == {
+        "channel": channel["channel"],
+        "action": {"name": "ik_handle.X_Translate", "axis": None, "warps": []},
+        "errors": channel["errors"],
+    }
 
 
 def test_broken_values_are_null_not_nan() -> None:
@@ -42,30 +105,135 @@ def test_broken_values_are_null_not_nan() -> None:
     assert data["actions"][0]["errors"] == ["SDL341"]
 
 
-def test_iterative_encoder_agrees_with_pydantic() -> None:
-    for path in sorted((FIXTURES / "valid").glob("*.sdl")):
-        model = document_model(read(path.read_bytes(), path.name))
-        assert json.loads(_encode(model)) == json.loads(model.model_dump_json(by_alias=True)), path.name
+def _documents() -> list[tuple[str, DocumentModel]]:
+    files = sorted((FIXTURES / "valid").glob("*.sdl")) + sorted((FIXTURES / "invalid").glob("*.sdl"))
+    found = [(p.name, document_model(read(p.read_bytes(), p.name))) for p in files]
+    return [*found, ("generated", document_model(read(generate(200_000, depth=12), "generated.sdl")))]
 
 
-def test_hierarchies_deeper_than_pydantic_serializes() -> None:
-    depth = 900
-    text = (
-        "DEFINITION\nscalar s = 1;\nHIERARCHY\n"
-        + '{ type "Dag Node" (); channel "X Translate" ( s );\n' * depth
-        + "}" * depth
+def test_written_lists_give_what_their_models_give() -> None:
+    """Each item written straight from the core is exactly its model's JSON, and the whole
+    document is what pydantic gives once every list is read back into models."""
+    for name, model in _documents():
+        lists: list[Sequence[BaseModel]] = [model.hierarchy, *(h.channels for h in model.ik)]
+        lists += [c.cvs for c in model.curves]
+        lists += [a.vertices for a in model.actions if isinstance(a, ParameterCurveModel)]
+        for written in lists:
+            if not isinstance(written, Written):  # a file with no document at all
+                assert written == [] and model.hierarchy == [], name
+                continue
+            for index, text in enumerate(written.texts()):
+                assert written[index].model_dump_json(by_alias=True) == text, (name, index)
+        for indent in (None, 2):
+            assert to_json(model, indent=indent) == model.model_dump_json(by_alias=True, indent=indent), name
+
+
+def test_documents_read_back_into_the_same_model() -> None:
+    for name, model in _documents():
+        again = DocumentModel.model_validate_json(to_json(model))
+        assert again == model, name
+        assert to_json(again) == to_json(model), name
+
+
+def _nesting(value: object) -> int:
+    """How deeply ``value`` nests (a scalar is 0), without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        item, level = stack.pop()
+        if isinstance(item, dict):
+            item = list(item.values())
+        if isinstance(item, list):
+            deepest = max(deepest, level + 1)
+            stack.extend((v, level + 1) for v in item)
+    return deepest
+
+
+#: Read with JavaScript's JSON.parse: the deepest node's depth and its channel's warps.
+_NODE_READER = """
+const doc = JSON.parse(require("fs").readFileSync(0, "utf8"));
+const deepest = doc.hierarchy[doc.hierarchy.length - 1];
+console.log(JSON.stringify([doc.hierarchy.length, deepest.depth, deepest.channels[0].action.warps.length]));
+"""
+
+
+def _at_the_depth_limit(depth: int, warps: int) -> str:
+    """A hierarchy ``depth`` blocks deep whose deepest block has a chain of ``warps`` warps."""
+    curve = (
+        "parameter_curve w ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( "
+        "parameter_vertex(0, 0, TAN_LINEAR, (-1, -1), TAN_LINEAR, (1, 1)), "
+        "parameter_vertex(10, 10, TAN_LINEAR, (-1, -1), TAN_LINEAR, (1, 1)) ) );\n"
     )
-    encoded = to_json(document_model(read(text)))
-    limit = sys.getrecursionlimit()
-    sys.setrecursionlimit(10_000)  # only for json.loads, which decodes recursively
+    chain = "w(" * warps + "w" + ")" * warps
+    return (
+        f"DEFINITION\n{curve}HIERARCHY\n"
+        + '{ type "Dag Node" ();\n' * (depth - 1)
+        + f'{{ type "Dag Node" (); channel "X Translate" ( {chain} );\n'
+        + "}" * depth
+        + "\n"
+    )
+
+
+def test_a_document_at_the_depth_limit_is_read_by_every_standard_reader() -> None:
+    """1,000 nested blocks and a chain of 1,000 actions (the deepest the limit lets through)
+    make a document a few levels deep: json.loads, pydantic and JSON.parse all read it."""
+    limit = DEFAULT_LIMITS.max_depth
+    assert limit == 1000
+    assert "SDL208" in {d.code for d in read(_at_the_depth_limit(limit + 1, limit - 1)).diagnostics}
+    assert "SDL208" in {d.code for d in read(_at_the_depth_limit(limit, limit)).diagnostics}
+    result = read(_at_the_depth_limit(limit, limit - 1))
+    assert result.diagnostics == []
+    text = to_json(document_model(result))
+
+    data = json.loads(text)  # at the interpreter's own recursion limit
+    assert _nesting(data) <= 8
+    deepest = data["hierarchy"][-1]
+    assert (len(data["hierarchy"]), deepest["depth"], deepest["id"]) == (
+        limit,
+        limit - 1,
+        ".".join(["0"] * limit),
+    )
+    assert len(deepest["channels"][0]["action"]["warps"]) == limit - 1
+
+    model = DocumentModel.model_validate_json(text)
+    assert model.hierarchy[-1].depth == limit - 1
+    assert len(model.hierarchy[-1].channels[0].action.warps) == limit - 1
+
+    node = shutil.which("node")
+    if node is None:
+        pytest.fail("node is missing: every machine of this project has Node.js (apt-get install nodejs)")
+    done = subprocess.run([node, "-e", _NODE_READER], input=text, capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == [limit, limit - 1, limit - 1]
+
+
+def test_the_hierarchy_costs_its_json_text_and_no_object_per_node() -> None:
+    """Empty blocks are the most a file can say in the fewest bytes (3 per node); the model
+    holds their JSON text, not a pydantic object (hundreds of bytes) for each."""
+    data = ("HIERARCHY\n" + "{}\n" * 30_000).encode()
+    result = read(data)
+    tracemalloc.start()
     try:
-        data = json.loads(encoded)
+        before, _ = tracemalloc.get_traced_memory()
+        model = document_model(result)
+        held, _ = tracemalloc.get_traced_memory()
     finally:
-        sys.setrecursionlimit(limit)
-    node, level = data["hierarchy"][0], 1
-    while node["children"]:
-        node, level = node["children"][0], level + 1
-    assert level == depth and node["id"] == ".".join(["0"] * depth)
+        tracemalloc.stop()
+    text = to_json(model)
+    assert len(model.hierarchy) == 30_000
+    assert held - before < 1.25 * len(text)
+
+
+def test_a_generated_scene_costs_at_most_twenty_times_the_file() -> None:
+    """Reading, the document model and its JSON together, at their peak."""
+    data = generate(4_000_000).encode()
+    tracemalloc.start()
+    try:
+        text = to_json(document_model(read(data, "scene.sdl")))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(text) < 3 * len(data)
+    assert peak < 20 * len(data)
 
 
 def test_report_summary_and_validity() -> None:

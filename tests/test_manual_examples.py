@@ -19,27 +19,35 @@ def test_cylinder_produces_no_diagnostic_at_all() -> None:
 
 def test_cylinder_hierarchy_matches_the_manual() -> None:
     model = document_model(read(CYLINDER, "cylinder.sdl"))
-    (root,) = model.hierarchy
-    assert (root.id, root.item_type, root.name) == ("0", "Dag Node", "cylinder")
+    nodes = {n.id: n for n in model.hierarchy}
+    assert [(n.id, n.parent, n.depth) for n in model.hierarchy] == [
+        ("0", None, 0),
+        ("0.0", "0", 1),
+        ("0.1", "0", 1),
+        ("0.2", "0", 1),
+        ("0.2.0", "0.2", 2),
+    ]
+    root = nodes["0"]
+    assert (root.item_type, root.name, root.children) == ("Dag Node", "cylinder", ["0.0", "0.1", "0.2"])
     channels = {c.channel: c.action for c in root.channels}
     assert list(channels) == ["X Translate", "Y Translate", "Z Translate", "X Scale"]
     for axis in "XYZ":
         action = channels[f"{axis} Translate"]
         assert (action.name, action.axis) == ("motion_path", axis)
-        assert [w.name for w in action.warps] == ["param_curve.Timing"]
+        assert [(w.name, w.axis) for w in action.warps] == [("param_curve.Timing", None)]
     assert channels["X Scale"].name == "param_curve.X_Scale"
-    body, cap_a, cap_b = root.children
-    assert (body.id, body.item_type, body.name) == ("0.0", "Dag Node", "cyl_body")
+    body, cap_a, cap_b = (nodes[i] for i in root.children)
+    assert (body.item_type, body.name) == ("Dag Node", "cyl_body")
     (rotate,) = body.channels
     assert rotate.channel == "Z Rotate"
     assert (rotate.action.name, [w.name for w in rotate.action.warps]) == (
         "param_curve.Z_Rotate",
         ["timewarp"],
     )
-    assert (cap_a.id, cap_a.item_type, cap_a.channels, cap_a.children) == ("0.1", None, [], [])
-    assert (cap_b.id, cap_b.item_type, cap_b.channels) == ("0.2", None, [])
-    (cv,) = cap_b.children
-    assert (cv.id, cv.item_type, cv.arguments) == ("0.2.0", "Surface CV", [2.0, 4.0])
+    assert (cap_a.item_type, cap_a.channels, cap_a.children) == (None, [], [])
+    assert (cap_b.item_type, cap_b.channels, cap_b.children) == (None, [], ["0.2.0"])
+    cv = nodes["0.2.0"]
+    assert (cv.item_type, cv.arguments, cv.children) == ("Surface CV", [2.0, 4.0], [])
     assert [c.channel for c in cv.channels] == ["X Position", "Y Position", "Z Position"]
 
 
@@ -99,4 +107,5 @@ def test_ik_manual_still_reads_everything_around_the_typos() -> None:
     assert [c.action.name for c in first.channels] == ["ik_handle.X_Translate", "ik_handle#2.Y_Translate"]
     assert (second.id, second.solver, second.handle) == ("ik.1", "spline", "ik_handle#2")
     assert [c.action.name for c in second.channels] == ["ik_handle#2.X_Translate"]
-    assert [n.name for n in model.hierarchy[0].children] == ["endEffectorName"]
+    root, joint = model.hierarchy
+    assert (root.children, joint.parent, joint.name) == ([joint.id], root.id, "endEffectorName")

@@ -1,5 +1,6 @@
-"""The JSON documents: pydantic models (``models``), built from the core's results (``build``)
-and written as JSON (``encode``). Front doors and renderers import from here."""
+"""The JSON documents: pydantic models (``models``), built from the core's results (``build``,
+with the long lists written as text by ``text`` and kept as ``written`` lists) and written as
+JSON (``encode``). Front doors and renderers import from here."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from .build import (
     summary,
     validation_report,
 )
-from .encode import to_json
+from .encode import json_chunks, to_json
 from .models import (
     ActionModel,
     ActionRefModel,
@@ -43,7 +44,9 @@ from .models import (
     TripleModel,
     ValidationReport,
     VertexModel,
+    WarpModel,
 )
+from .written import Written
 
 __all__ = [
     "ActionModel",
@@ -73,10 +76,13 @@ __all__ = [
     "TripleModel",
     "ValidationReport",
     "VertexModel",
+    "WarpModel",
+    "Written",
     "all_rules",
     "diagnostic_model",
     "document_model",
     "file_report",
+    "json_chunks",
     "rule_list",
     "rule_model",
     "rule_url",

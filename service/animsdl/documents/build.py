@@ -2,12 +2,15 @@
 
 What a document reports that the file does not say outright (arc lengths, the default range,
 curve domains, tangent slopes) is asked of the core; this module only copies it into the models.
+The lists that grow with the file (hierarchy nodes, channels, vertices, CVs) are written as JSON
+text by ``text`` and kept as ``Written`` lists: a model per item would cost hundreds of bytes per
+byte of the file.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -15,21 +18,15 @@ from ..sdl.catalogue import RULES, Rule
 from ..sdl.diagnostics import Diagnostic, SourceMap
 from ..sdl.evaluate.measures import measure
 from ..sdl.model import (
-    ActionRef,
-    Channel,
     Curve,
-    Document,
     IKHandle,
     MotionCurve,
-    Node,
     ParameterCurve,
     Scalar,
-    Tangent,
     Triple,
 )
 from ..sdl.reading import Result
 from .models import (
-    ActionRefModel,
     ChannelModel,
     CurveModel,
     CVModel,
@@ -48,11 +45,12 @@ from .models import (
     ScalarModel,
     SkippedModel,
     Summary,
-    TangentModel,
     TripleModel,
     ValidationReport,
     VertexModel,
 )
+from .text import channel_text, cv_texts, node_texts, vertex_texts
+from .written import Written
 
 __all__ = [
     "all_rules",
@@ -137,10 +135,6 @@ def validation_report(results: Sequence[Result]) -> ValidationReport:
     return ValidationReport(valid=all(f.valid for f in files), files=files)
 
 
-def _number(value: float) -> float | None:
-    return value if math.isfinite(value) else None
-
-
 def _numbers(values: np.ndarray) -> list[float | None]:
     return [v if math.isfinite(v) else None for v in values.tolist()]
 
@@ -151,77 +145,20 @@ def _curve(curve: Curve, length: float | None) -> CurveModel:
         name=curve.name,
         degree=curve.degree,
         knots=_numbers(curve.knots),
-        cvs=[CVModel.model_construct(x=x, y=y, z=z, w=w) for x, y, z, w in _rows(curve.cvs)],
+        cvs=Written(CVModel, cv_texts(curve.cvs)),
         domain=list(domain) if domain is not None else None,
         length=length,
         errors=sorted(curve.errors),
     )
 
 
-def _rows(array: np.ndarray) -> Iterator[list[float | None]]:
-    for row in array.tolist():
-        yield [v if math.isfinite(v) else None for v in row]
-
-
-def _tangent_word(kind: int) -> str | None:
-    return f"TAN_{Tangent(kind).name}" if kind >= 0 else None
-
-
 def _parameter_curve(curve: ParameterCurve) -> ParameterCurveModel:
-    in_slopes, out_slopes = (a.tolist() for a in curve.tangent_slopes())
-    vertices = []
-    rows = zip(
-        curve.times.tolist(),
-        curve.values.tolist(),
-        curve.in_types.tolist(),
-        curve.out_types.tolist(),
-        _rows(curve.in_tangents),
-        _rows(curve.out_tangents),
-        in_slopes,
-        out_slopes,
-        strict=True,
-    )
-    for time, value, in_type, out_type, (ix, iy), (ox, oy), in_slope, out_slope in rows:
-        vertices.append(
-            VertexModel.model_construct(
-                time=_number(time),
-                value=_number(value),
-                in_=TangentModel.model_construct(
-                    type=_tangent_word(in_type), x=ix, y=iy, slope=_number(in_slope)
-                ),
-                out=TangentModel.model_construct(
-                    type=_tangent_word(out_type), x=ox, y=oy, slope=_number(out_slope)
-                ),
-            )
-        )
     return ParameterCurveModel(
         name=curve.name,
         pre=f"PRE_{curve.pre.name}",
         post=f"POST_{curve.post.name}",
-        vertices=vertices,
+        vertices=Written(VertexModel, vertex_texts(curve)),
         errors=sorted(curve.errors),
-    )
-
-
-def _action_ref(ref: ActionRef) -> ActionRefModel:
-    """Built bottom-up without recursion: warp chains can nest as deep as the limit allows."""
-    order: list[ActionRef] = []
-    stack = [ref]
-    while stack:
-        current = stack.pop()
-        order.append(current)
-        stack.extend(current.warps)
-    built: dict[int, ActionRefModel] = {}
-    for current in reversed(order):
-        built[id(current)] = ActionRefModel(
-            name=current.name, axis=current.axis, warps=[built[id(w)] for w in current.warps]
-        )
-    return built[id(ref)]
-
-
-def _channel(channel: Channel) -> ChannelModel:
-    return ChannelModel(
-        channel=channel.name, action=_action_ref(channel.action), errors=sorted(channel.errors)
     )
 
 
@@ -232,27 +169,7 @@ def _ik(handle: IKHandle) -> IKModel:
         handle=handle.handle,
         root=handle.root,
         end_effector=handle.end_effector,
-        channels=[_channel(c) for c in handle.channels],
-    )
-
-
-def _hierarchy(doc: Document) -> list[NodeModel]:
-    nodes = doc.nodes()
-    built: dict[int, NodeModel] = {}
-    for node in reversed(nodes):
-        built[id(node)] = _node(node, [built[id(c)] for c in node.children])
-    return [built[id(n)] for n in doc.hierarchy]
-
-
-def _node(node: Node, children: list[NodeModel]) -> NodeModel:
-    arguments: list[str | float | None] = [a if isinstance(a, str) else _number(a) for a in node.arguments]
-    return NodeModel(
-        id=node.id,
-        item_type=node.item_type,
-        arguments=arguments,
-        name=node.name,
-        channels=[_channel(c) for c in node.channels],
-        children=children,
+        channels=Written(ChannelModel, map(channel_text, handle.channels)),
     )
 
 
@@ -302,7 +219,7 @@ def document_model(result: Result) -> DocumentModel:
     base.actions = actions
     base.triples = triples
     base.ik = [_ik(h) for h in doc.ik]
-    base.hierarchy = _hierarchy(doc)
+    base.hierarchy = Written(NodeModel, node_texts(doc.hierarchy))
     base.default_range = list(measures.default_range)
     base.skipped = [
         SkippedModel(

@@ -7,9 +7,12 @@ be added, never renamed. Nothing here computes: ``build`` fills these from the c
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
+from .written import AS_WRITTEN
 
 __all__ = [
     "ActionModel",
@@ -39,6 +42,7 @@ __all__ = [
     "TripleModel",
     "ValidationReport",
     "VertexModel",
+    "WarpModel",
 ]
 
 SeverityName = Literal["error", "warning", "info"]
@@ -112,7 +116,7 @@ class CurveModel(_Model):
     name: str
     degree: int | None
     knots: list[float | None] = Field(description="as written")
-    cvs: list[CVModel]
+    cvs: Annotated[Sequence[CVModel], AS_WRITTEN]
     domain: list[float] | None = Field(description="[k[degree-1], k[n-1]] of the Alias knots")
     length: float | None = Field(None, description="arc length over the domain")
     errors: list[str] = Field(description="codes of the errors that make the curve unusable")
@@ -137,7 +141,7 @@ class ParameterCurveModel(_Model):
     name: str
     pre: str
     post: str
-    vertices: list[VertexModel]
+    vertices: Annotated[Sequence[VertexModel], AS_WRITTEN]
     errors: list[str]
 
 
@@ -165,10 +169,20 @@ class TripleModel(_Model):
     value: list[float] | None
 
 
+class WarpModel(_Model):
+    """One time warp of a channel's action; a warp's own warps follow it in the flat list."""
+
+    name: str
+    axis: str | None
+
+
 class ActionRefModel(_Model):
     name: str
     axis: str | None
-    warps: list[ActionRefModel]
+    warps: list[WarpModel] = Field(
+        description="every time warp, flattened in document order: A(W1(W2), W3) lists W1, W2, W3, "
+        "and the last is applied first"
+    )
 
 
 class ChannelModel(_Model):
@@ -183,16 +197,20 @@ class IKModel(_Model):
     handle: str | None
     root: str | None
     end_effector: str | None
-    channels: list[ChannelModel]
+    channels: Annotated[Sequence[ChannelModel], AS_WRITTEN]
 
 
 class NodeModel(_Model):
+    """One block of the hierarchy; the hierarchy lists every block, in document (pre-)order."""
+
     id: str = Field(examples=["0.2.0"])
+    parent: str | None = Field(description="the parent's id; null at the top", examples=["0.2"])
+    depth: int = Field(description="0 at the top")
     item_type: str | None = Field(description="null for an empty placeholder block")
     arguments: list[str | float | None]
     name: str | None
     channels: list[ChannelModel]
-    children: list[NodeModel]
+    children: list[str] = Field(description="the ids of the children, in order", examples=[["0.2.0"]])
 
 
 class SkippedModel(_Model):
@@ -211,7 +229,9 @@ class DocumentModel(_Model):
     actions: list[ActionModel] = []
     triples: list[TripleModel] = []
     ik: list[IKModel] = []
-    hierarchy: list[NodeModel] = []
+    hierarchy: Annotated[Sequence[NodeModel], AS_WRITTEN] = Field(
+        [], description="every node, flat, in document (pre-)order; children and parent are ids"
+    )
     skipped: list[SkippedModel] = []
     default_range: list[float] | None = Field(
         None, description="[start, end] that samples span when no times are asked (service §1 Samples)"

@@ -1,0 +1,99 @@
+"""JSON text straight from the core's objects, for the lists of a document that grow with the file.
+
+Hierarchy nodes, channels, parameter-curve vertices and CVs are written here, each item as the
+compact JSON its model (``models``) would give, with the fields in the model's order; ``build``
+keeps them as ``Written`` lists. One string per item and no object in between: the hierarchy of
+a 16 MiB file may hold five million nodes. ``tests/test_documents.py`` holds every item to its
+model.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from json.encoder import encode_basestring
+
+from ..sdl.model import Channel, FloatArray, Node, ParameterCurve, Tangent
+
+__all__ = ["channel_text", "cv_texts", "node_texts", "vertex_texts"]
+
+#: A tangent type as its JSON string (``TAN_IN_OUT`` is reported as ``TAN_INOUT``); -1 is unknown.
+_TANGENT_WORDS = {t.value: f'"TAN_{t.name}"' for t in Tangent} | {-1: "null"}
+
+
+def _string(value: str | None) -> str:
+    return "null" if value is None else encode_basestring(value)
+
+
+def _number(value: float) -> str:
+    """Full precision (``repr``); JSON has no NaN or infinity, so those are ``null``."""
+    return repr(float(value)) if math.isfinite(value) else "null"
+
+
+def _strings(values: Sequence[str]) -> str:
+    return "[" + ",".join(map(encode_basestring, values)) + "]"
+
+
+def _argument(value: str | float) -> str:
+    return encode_basestring(value) if isinstance(value, str) else _number(value)
+
+
+def channel_text(channel: Channel) -> str:
+    """A ``ChannelModel``: the action with its warps flattened in document order."""
+    base, *warps = channel.action.chain()
+    listed = ",".join(f'{{"name":{encode_basestring(w.name)},"axis":{_string(w.axis)}}}' for w in warps)
+    return (
+        f'{{"channel":{encode_basestring(channel.name)},'
+        f'"action":{{"name":{encode_basestring(base.name)},"axis":{_string(base.axis)},"warps":[{listed}]}},'
+        f'"errors":{_strings(sorted(channel.errors))}}}'
+    )
+
+
+def node_texts(roots: Sequence[Node]) -> Iterator[str]:
+    """Every node under ``roots`` as a ``NodeModel``, in document (pre-)order, without recursion."""
+    stack: list[tuple[Node, str, int]] = [(node, "null", 0) for node in reversed(roots)]
+    while stack:
+        node, parent, depth = stack.pop()
+        own = encode_basestring(node.id)
+        children = node.children
+        arguments = ",".join(map(_argument, node.arguments)) if node.arguments else ""
+        channels = ",".join(map(channel_text, node.channels)) if node.channels else ""
+        listed = ",".join([encode_basestring(c.id) for c in children]) if children else ""
+        yield (
+            f'{{"id":{own},"parent":{parent},"depth":{depth},"item_type":{_string(node.item_type)},'
+            f'"arguments":[{arguments}],"name":{_string(node.name)},"channels":[{channels}],'
+            f'"children":[{listed}]}}'
+        )
+        if children:
+            stack.extend([(child, own, depth + 1) for child in reversed(children)])
+
+
+def _tangent(kind: int, x: float, y: float, slope: float) -> str:
+    return f'{{"type":{_TANGENT_WORDS[kind]},"x":{_number(x)},"y":{_number(y)},"slope":{_number(slope)}}}'
+
+
+def vertex_texts(curve: ParameterCurve) -> Iterator[str]:
+    """Every vertex of ``curve`` as a ``VertexModel``, with the slopes the core gives."""
+    in_slopes, out_slopes = (a.tolist() for a in curve.tangent_slopes())
+    rows = zip(
+        curve.times.tolist(),
+        curve.values.tolist(),
+        curve.in_types.tolist(),
+        curve.out_types.tolist(),
+        curve.in_tangents.tolist(),
+        curve.out_tangents.tolist(),
+        in_slopes,
+        out_slopes,
+        strict=True,
+    )
+    for time, value, in_type, out_type, (ix, iy), (ox, oy), in_slope, out_slope in rows:
+        yield (
+            f'{{"time":{_number(time)},"value":{_number(value)},'
+            f'"in":{_tangent(in_type, ix, iy, in_slope)},"out":{_tangent(out_type, ox, oy, out_slope)}}}'
+        )
+
+
+def cv_texts(cvs: FloatArray) -> Iterator[str]:
+    """Every row ``(x, y, z, w)`` of a curve's CVs as a ``CVModel``."""
+    for x, y, z, w in cvs.tolist():
+        yield f'{{"x":{_number(x)},"y":{_number(y)},"z":{_number(z)},"w":{_number(w)}}}'
