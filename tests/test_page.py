@@ -278,3 +278,22 @@ def test_generated_scenes_render(page: Page, tmp_path: Path) -> None:
     path.write_text(generate(200_000, depth=12))
     page.set_input_files("#files", str(path))
     expect(page.locator("article.file .verdict")).to_have_text("valid")
+
+
+@pytest.mark.parametrize("depth", [300, 1000])
+def test_a_deep_hierarchy_stays_as_wide_as_the_page(page: Page, tmp_path: Path, depth: int) -> None:
+    """Nested a dozen levels, then listed in order with their level: 1,000 levels (the depth
+    limit) neither widen the page nor nest thousands of elements deep."""
+    path = tmp_path / f"deep-{depth}.sdl"
+    path.write_text("HIERARCHY\n" + '{ type "Dag Node" ();\n' * depth + "}\n" * depth)
+    page.set_input_files("#files", str(path))
+    article = page.locator("article.file")
+    expect(article.locator(".verdict")).to_have_text("valid")
+    expect(article.locator(".tree [data-node]")).to_have_count(depth)
+    deepest_id = ".".join(["0"] * depth)
+    deepest = article.locator(f"[data-node='{deepest_id}']")
+    expect(deepest.locator(".level")).to_have_text(f"level {depth - 1}")
+    expect(deepest.locator(".id")).to_have_attribute("title", deepest_id)
+    assert page.evaluate("document.documentElement.scrollWidth - window.innerWidth") <= 1
+    article.locator("[data-node='0'] > details > summary").click()
+    expect(deepest).to_be_hidden()

@@ -58,12 +58,7 @@ function figure(kind, title, subtitle, data, errors, label) {
 function channelsOf(doc) {
   const found = new Map();
   for (const handle of doc.ik) for (const c of handle.channels) found.set(`${handle.id}/${c.channel}`, c);
-  const stack = [...doc.hierarchy];
-  while (stack.length) {
-    const node = stack.pop();
-    for (const c of node.channels) found.set(`${node.id}/${c.channel}`, c);
-    stack.push(...node.children);
-  }
+  for (const node of doc.hierarchy) for (const c of node.channels) found.set(`${node.id}/${c.channel}`, c);
   return found;
 }
 
