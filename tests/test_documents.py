@@ -112,8 +112,9 @@ def _documents() -> list[tuple[str, DocumentModel]]:
 
 
 def test_written_lists_give_what_their_models_give() -> None:
-    """Each item written straight from the core is exactly its model's JSON, and the whole
-    document is what pydantic gives once every list is read back into models."""
+    """Each item written straight from the core is its model's JSON (the same text, since no
+    number here is one that pydantic spells differently from ``repr``, as ``1e-05``), and the
+    whole document, compact or indented, is what pydantic gives once every list is read back."""
     for name, model in _documents():
         lists: list[Sequence[BaseModel]] = [model.hierarchy, *(h.channels for h in model.ik)]
         lists += [c.cvs for c in model.curves]
@@ -126,6 +127,27 @@ def test_written_lists_give_what_their_models_give() -> None:
                 assert written[index].model_dump_json(by_alias=True) == text, (name, index)
         for indent in (None, 2):
             assert to_json(model, indent=indent) == model.model_dump_json(by_alias=True, indent=indent), name
+
+
+def test_odd_strings_and_numbers_are_written_as_their_models_write_them() -> None:
+    text = (
+        "DEFINITION\n"
+        "parameter_curve a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( "
+        "pv(1, 0.000075, TAN_WRONG, (1, 0), TAN_FLAT, (1e-7, 0)) ) );\n"
+        "HIERARCHY\n"
+        '{ type "Dag Node" ( "\u00e9 \\"quoted\\" back\\\\slash\ttab" ); channel "Weird Ch\u00e4nnel" ( a ( b ) );\n'
+        '  { type "Surface CV" ( 1/0, 2e-6 ); channel "X Position" ( a [X] ); } }\n'
+    )
+    model = document_model(read(text))
+    data = json.loads(to_json(model))
+    assert data == json.loads(model.model_dump_json(by_alias=True))
+    top, cv = data["hierarchy"]
+    assert top["name"] == '\u00e9 "quoted" back\\slash\ttab'
+    assert top["channels"][0]["channel"] == "Weird Ch\u00e4nnel"
+    assert top["channels"][0]["errors"] == ["SDL302", "SDL322"]
+    assert cv["arguments"] == [None, 2e-6]
+    vertex = data["actions"][0]["vertices"][0]
+    assert (vertex["value"], vertex["in"]["type"], vertex["out"]["x"]) == (0.000075, None, 1e-7)
 
 
 def test_documents_read_back_into_the_same_model() -> None:

@@ -36,7 +36,10 @@ def _check(data: bytes | str) -> None:
         position = result.source.position(d.start)
         assert position.line >= 1 and position.column >= 1
     to_json(validation_report([result]))
-    to_json(document_model(result))
+    # The lists written straight from the core say what their models say (numbers may be
+    # spelled differently: ``1e-05`` and pydantic's ``1e-5``).
+    model = document_model(result)
+    assert json.loads(to_json(model)) == json.loads(model.model_dump_json(by_alias=True))
     # Every sound channel of whatever came out can be sampled.
     run = prepare(result, SampleRequest(count=7, actions=True))
     json.loads("".join(samples_json(run, result.source)))

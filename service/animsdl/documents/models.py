@@ -3,6 +3,9 @@
 The API, the command line and the browser page all send these same models, so a document never
 depends on the door it came through. Field names in the contract are read by others: fields may
 be added, never renamed. Nothing here computes: ``build`` fills these from the core's results.
+The lists that grow with the file (``AS_WRITTEN``: hierarchy nodes, channels of IK handles,
+vertices, CVs) hold ``Written`` lists when built from a file and plain lists when read back from
+JSON; either is a sequence of the models, and their schema is the plain list's.
 """
 
 from __future__ import annotations
