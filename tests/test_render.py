@@ -330,7 +330,7 @@ def test_junit_is_the_whole_document_and_escapes_what_xml_cannot_hold() -> None:
     root = ET.fromstring(text)
     (case,) = root.findall("testsuite/testcase")
     assert case.get("name") == "odd<&>.sdl"
-    assert case.findtext("failure") == 'odd<&>.sdl:1:2: error: a <b> & "c"U+0001 U+D800 end [SDL201]'
+    assert case.findtext("failure") == 'odd<&>.sdl:1:2: error: a <b> & "c"\\x01 \\ud800 end [SDL201]'
     assert text.encode("utf-8")
 
 

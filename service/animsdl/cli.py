@@ -11,6 +11,7 @@ import argparse
 import dataclasses
 import glob
 import os
+import re
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
@@ -251,8 +252,38 @@ def _serve(args: argparse.Namespace) -> int:
 _COMMANDS = {"validate": _validate, "parse": _parse, "eval": _eval, "rules": _rules, "serve": _serve}
 
 
+#: Options whose value is a number or a list of numbers, which may start with a minus sign.
+_NUMERIC_OPTIONS = frozenset({"--times", "--start", "--end", "--step", "--count"})
+#: A value, not an option: no option starts with a minus sign and then a digit or a dot.
+_NEGATIVE_VALUE = re.compile(r"-\.?[0-9]")
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--times -72,-70.5`` as ``--times=-72,-70.5``.
+
+    argparse takes an argument that starts with ``-`` for an option unless it is one plain
+    negative number, so a list of negative times (or ``-1e3``) would need the ``=`` form.
+    Everything after ``--`` is left alone.
+    """
+    joined: list[str] = []
+    index = 0
+    while index < len(argv):
+        argument = argv[index]
+        if argument == "--":
+            joined.extend(argv[index:])
+            break
+        following = argv[index + 1] if index + 1 < len(argv) else None
+        if argument in _NUMERIC_OPTIONS and following is not None and _NEGATIVE_VALUE.match(following):
+            joined.append(f"{argument}={following}")
+            index += 2
+            continue
+        joined.append(argument)
+        index += 1
+    return joined
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    args = _parser().parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     try:
         return _COMMANDS[args.command](args)
     except BrokenPipeError:

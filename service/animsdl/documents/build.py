@@ -7,11 +7,11 @@ curve domains, tangent slopes) is asked of the core; this module only copies it 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 
 import numpy as np
 
-from ..sdl.catalogue import RULES, Rule
+from ..sdl.catalogue import RULES, Rule, Severity
 from ..sdl.diagnostics import Diagnostic, SourceMap
 from ..sdl.evaluate.measures import measure
 from ..sdl.model import (
@@ -116,18 +116,22 @@ def diagnostic_model(d: Diagnostic, source: SourceMap) -> DiagnosticModel:
     )
 
 
-def summary(diagnostics: Sequence[Diagnostic]) -> Summary:
-    counts = {"error": 0, "warning": 0, "info": 0}
+def summary(diagnostics: Sequence[Diagnostic], unlisted: Mapping[Severity, int] | None = None) -> Summary:
+    """Counts by severity of every diagnostic of a file: those listed and those past the listing
+    limit (``unlisted``, which the closing SDL209 only numbers)."""
+    counts = {severity.value: n for severity, n in (unlisted or {}).items()}
     for d in diagnostics:
-        counts[d.severity.value] += 1
-    return Summary(errors=counts["error"], warnings=counts["warning"], infos=counts["info"])
+        counts[d.severity.value] = counts.get(d.severity.value, 0) + 1
+    return Summary(
+        errors=counts.get("error", 0), warnings=counts.get("warning", 0), infos=counts.get("info", 0)
+    )
 
 
 def file_report(result: Result) -> FileReport:
     return FileReport(
         path=result.path,
         valid=result.valid,
-        summary=summary(result.diagnostics),
+        summary=summary(result.diagnostics, result.unlisted),
         diagnostics=[diagnostic_model(d, result.source) for d in result.diagnostics],
     )
 
@@ -262,7 +266,7 @@ def document_model(result: Result) -> DocumentModel:
     base = DocumentModel(
         path=result.path,
         valid=result.valid,
-        summary=summary(result.diagnostics),
+        summary=summary(result.diagnostics, result.unlisted),
         diagnostics=[diagnostic_model(d, source) for d in result.diagnostics],
     )
     doc = result.document

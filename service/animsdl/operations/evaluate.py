@@ -9,21 +9,10 @@ from ..documents import Summary, summary
 from ..render.samples import samples_csv, samples_json
 from ..sdl.batch import Source
 from ..sdl.reading import Result
-from ..sdl.sampling import SampleRequest, SampleRun, SamplingError, prepare
+from ..sdl.sampling import SampleRequest, SampleRun, TooManySamples, prepare
 from .reading import Reading, read_files
 
 __all__ = ["Sampling", "TooManySamples", "evaluate"]
-
-
-class TooManySamples(SamplingError):
-    """More samples asked than the caller allows; ``limit`` is that allowance."""
-
-    def __init__(self, run: SampleRun, limit: int) -> None:
-        columns = len(run.channels) + len(run.actions)
-        super().__init__(
-            f"{len(run.times)} times x {columns} channels = {run.count} samples is over the limit of {limit}"
-        )
-        self.limit = limit
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,7 +28,7 @@ class Sampling:
 
     @property
     def summary(self) -> Summary:
-        return summary(self.result.diagnostics)
+        return summary(self.result.diagnostics, self.result.unlisted)
 
     def json_chunks(self) -> Iterator[str]:
         """The samples document (service §1 Samples), in pieces."""
@@ -56,7 +45,4 @@ def evaluate(
     """Prepare the samples of one file (raises ``SamplingError`` for a request that cannot be met,
     ``TooManySamples`` past ``max_samples``)."""
     result = read_files([source], reading)[0]
-    run = prepare(result, request) if max_samples is None else prepare(result, request, max_times=max_samples)
-    if max_samples is not None and run.count > max_samples:
-        raise TooManySamples(run, max_samples)
-    return Sampling(result, run)
+    return Sampling(result, prepare(result, request, max_samples=max_samples))

@@ -4,15 +4,20 @@ Contract: one ``::error``/``::warning``/``::notice`` line per diagnostic (by its
 info → notice), carrying the file, the range and the code as title; the hint follows the message
 in parentheses. Values are escaped the way GitHub's toolkit escapes them (``%``, CR and LF in the
 message; additionally ``:`` and ``,`` in properties), so nothing in a path or message can end the
-command early or inject another. The path is written as the report has it: the runner itself
-turns an absolute path inside the workspace into a repository path. A clean report is empty.
+command early or inject another. Any other control or invisible character is written as an
+escape first (``\\x00``, ``\\u0085``: the one escaping messages use too), since a runner reads a
+NUL or a NEXT LINE no better than a terminal. The path is otherwise written as the report has
+it: the runner itself turns an absolute path inside the workspace into a repository path. A clean
+report is empty.
 """
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING
 
 from ..documents import DiagnosticModel, ValidationReport
+from ..sdl.escapes import escape_text
 
 if TYPE_CHECKING:
     from . import RenderContext
@@ -24,8 +29,13 @@ _DATA_ESCAPES = {"%": "%25", "\r": "%0D", "\n": "%0A"}
 _PROPERTY_ESCAPES = {**_DATA_ESCAPES, ":": "%3A", ",": "%2C"}
 
 
+_LINE = re.compile(r"[^\r\n]+")
+
+
 def _escape(text: str, escapes: dict[str, str]) -> str:
-    return "".join(escapes.get(char, char) for char in text)
+    """The toolkit's escapes, after every invisible character but CR and LF is made visible."""
+    visible = _LINE.sub(lambda m: escape_text(m.group()), text)
+    return "".join(escapes.get(char, char) for char in visible)
 
 
 def _command(path: str, d: DiagnosticModel) -> str:

@@ -4,17 +4,18 @@ Contract: one ``<testsuite name="animsdl">`` inside ``<testsuites>``; each check
 ``<testcase>`` (named by its path), and each *error* is one ``<failure>`` of it, typed by the code,
 so a file passes exactly when it is valid. Warnings and infos do not fail a test case: they are
 listed in its ``<system-out>``. ``tests`` counts files and ``failures`` counts failure elements, on
-both the suites and the suite. ElementTree does the escaping; characters XML 1.0 cannot hold at
-all (control characters, lone surrogates) are written as ``U+hhhh`` (hex) so the document always parses.
+both the suites and the suite. ElementTree does the XML escaping; characters XML 1.0 cannot hold
+at all (control characters, lone surrogates) are written as the escapes every output uses
+(``\\x00``, ``\\udc80``: every character that is not printable), so the document always parses.
 """
 
 from __future__ import annotations
 
-import re
 import xml.etree.ElementTree as ET
 from typing import TYPE_CHECKING
 
 from ..documents import DiagnosticModel, FileReport, ValidationReport
+from ..sdl.escapes import escape_text
 from .text import diagnostic_line
 
 if TYPE_CHECKING:
@@ -22,12 +23,12 @@ if TYPE_CHECKING:
 
 __all__ = ["render_junit"]
 
-_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 _DECLARATION = '<?xml version="1.0" encoding="UTF-8"?>\n'
 
 
 def _xml_text(text: str) -> str:
-    return _NOT_XML.sub(lambda m: f"U+{ord(m.group()):04X}", text)
+    """One line as text XML 1.0 can hold: every character it refuses is not printable."""
+    return escape_text(text)
 
 
 def _position(path: str, d: DiagnosticModel) -> str:

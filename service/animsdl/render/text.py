@@ -1,8 +1,13 @@
-"""gcc-style text: ``path:line:column: severity: message [CODE]``, then a summary."""
+"""gcc-style text: ``path:line:column: severity: message [CODE]``, then a summary.
+
+One line per diagnostic whatever the path holds: its control and other invisible characters are
+written as escapes (``\\x00``, ``\\u0085``), as messages already write what they quote.
+"""
 
 from __future__ import annotations
 
 from ..documents import DiagnosticModel, ValidationReport
+from ..sdl.escapes import escape_text
 
 __all__ = ["diagnostic_line", "render_text"]
 
@@ -11,7 +16,7 @@ def diagnostic_line(path: str, d: DiagnosticModel) -> str:
     """``path:line:column: severity: message (hint) [CODE]``."""
     start = d.range.start
     hint = f" ({d.hint})" if d.hint else ""
-    return f"{path}:{start.line}:{start.column}: {d.severity}: {d.message}{hint} [{d.code}]"
+    return escape_text(f"{path}:{start.line}:{start.column}: {d.severity}: {d.message}{hint} [{d.code}]")
 
 
 def render_text(report: ValidationReport) -> str:

@@ -4,9 +4,14 @@ Every file is first read on its own, which finds its ``#include`` lines exactly 
 comments or strings). The include graph is then walked without recursion: a target that does
 not resolve is SDL106, an ``#include`` closing a cycle is SDL107, and each file that includes
 others is read again, after them, with their declarations (and those they include) visible.
-Where targets are looked for is the caller's choice (``FindInclude``): among the batch's own paths
-(the API and the CI webhook, where paths are labels only) or on disk beside the including file
-(the command line).
+Those declarations are shared (``scope``), never copied, so a chain of files costs memory in
+proportion to its length. Where targets are looked for is the caller's choice (``FindInclude``):
+among the batch's own paths (the API and the CI webhook, where paths are labels only) or on disk
+beside the including file (the command line).
+
+A file is known by its path with ``./`` parts and separators normalised, so ``./a.sdl`` and
+``a.sdl`` are one file whichever comes first; of two files sent under one such path the first
+stands for every ``#include`` (the API refuses such a batch before it gets here).
 """
 
 from __future__ import annotations
@@ -15,10 +20,8 @@ import posixpath
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .catalogue import RULES
-from .diagnostics import Diagnostic
-from .model import Declaration
-from .reading import DEFAULT_LIMITS, Include, Limits, Result, read
+from .reading import DEFAULT_LIMITS, Include, Limits, Result, label_problem, read
+from .scope import Exports, Library, Visible
 
 __all__ = ["FindInclude", "Source", "find_in_batch", "label_problem", "read_batch"]
 
@@ -36,18 +39,16 @@ FindInclude = Callable[[str, str], tuple[str | None, str | None]]
 Load = Callable[[str], bytes | None]
 
 
-def label_problem(path: str) -> str | None:
-    """Why a path cannot be a relative label inside the batch (SDL108), or None."""
-    if path.startswith(("/", "\\")) or (len(path) > 1 and path[1] == ":"):
-        return "is absolute"
-    if ".." in path.replace("\\", "/").split("/"):
-        return "climbs out with '..'"
-    return None
+def file_key(path: str) -> str:
+    """The name a file is known by in a batch: ``./`` and repeated separators normalised."""
+    return posixpath.normpath(path.replace("\\", "/"))
 
 
 def find_in_batch(paths: Sequence[str]) -> FindInclude:
     """Targets relative to the including file's folder, then to the batch's root; never outside."""
-    known = {posixpath.normpath(p.replace("\\", "/")): p for p in paths}
+    known: dict[str, str] = {}
+    for path in paths:
+        known.setdefault(file_key(path), path)
 
     def locate(including: str, target: str) -> tuple[str | None, str | None]:
         target = target.replace("\\", "/")
@@ -68,6 +69,19 @@ def find_in_batch(paths: Sequence[str]) -> FindInclude:
     return locate
 
 
+#: What one ``#include`` target of a file leads to: the file (by number) or why not.
+_Edge = tuple[str, int | None, str | None]
+
+
+@dataclass(slots=True)
+class _File:
+    path: str
+    data: bytes
+    #: The read without includes, while it may still be the final one.
+    first: Result | None = None
+    edges: tuple[_Edge, ...] = ()
+
+
 def read_batch(
     sources: Sequence[Source],
     limits: Limits = DEFAULT_LIMITS,
@@ -78,84 +92,72 @@ def read_batch(
 ) -> list[Result]:
     """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones)."""
     locate = locate or find_in_batch([s.path for s in sources])
-    data = {s.path: s.data for s in sources}
-    first = {path: read(content, path, limits) for path, content in data.items()}
-    edges: dict[str, dict[str, tuple[str | None, str | None]]] = {}
-    pending = list(first)
+    files = [_File(s.path, s.data) for s in sources]
+    numbers: dict[str, int] = {}
+    for number, file in enumerate(files):
+        numbers.setdefault(file_key(file.path), number)
+    pending = list(range(len(files)))
     while pending:
-        path = pending.pop()
-        result = first[path]
+        file = files[pending.pop()]
+        result = read(file.data, file.path, limits, labels=labels)
         targets = [d.target for d in (result.document.directives if result.document else []) if d.target]
-        edges[path] = {}
-        for target in targets:
-            found, problem = locate(path, target)
-            if found is not None and found not in data:
+        # A file that includes others is read again with them; this read only finds the targets.
+        file.first = None if targets else result
+        edges: list[_Edge] = []
+        for target in dict.fromkeys(targets):
+            found, problem = locate(file.path, target)
+            known = None if found is None else numbers.get(file_key(found))
+            if found is not None and known is None:
                 content = load(found) if load is not None else None
                 if content is None:
-                    found, problem = None, "missing"
+                    problem = "missing"
                 else:
-                    data[found] = content
-                    first[found] = read(content, found, limits)
-                    pending.append(found)
-            edges[path][target] = (found, problem)
-    final = _resolve(first, edges, data, limits)
-    results = [final[s.path] for s in sources]
-    if labels:
-        results = [_with_label_warning(r) for r in results]
-    return results
+                    known = numbers[file_key(found)] = len(files)
+                    files.append(_File(found, content))
+                    pending.append(known)
+            edges.append((target, known, problem))
+        file.edges = tuple(edges)
+    final = _resolve(files, limits, labels)
+    return [final[number] for number in range(len(sources))]
 
 
-def _resolve(
-    first: dict[str, Result],
-    edges: dict[str, dict[str, tuple[str | None, str | None]]],
-    data: dict[str, bytes],
-    limits: Limits,
-) -> dict[str, Result]:
-    """Re-read files with includes after what they include (an iterative depth-first walk)."""
-    final: dict[str, Result] = {}
-    exported: dict[str, dict[str, Declaration]] = {}
-    for root in first:
+def _resolve(files: list[_File], limits: Limits, labels: bool) -> dict[int, Result]:
+    """Read files with includes after what they include (an iterative depth-first walk)."""
+    library = Library()
+    final: dict[int, Result] = {}
+    exported: dict[int, Exports] = {}
+    for root in range(len(files)):
         if root in final:
             continue
         stack = [root]  # the walk from the root to the file at hand, for cycles
         walking = {root}
         while stack:
-            path = stack[-1]
+            number = stack[-1]
+            file = files[number]
             unvisited = next(
-                (
-                    found
-                    for found, _ in edges.get(path, {}).values()
-                    if found is not None and found not in final and found not in walking
-                ),
-                None,
+                (n for _, n, _ in file.edges if n is not None and n not in final and n not in walking), None
             )
             if unvisited is not None:
                 stack.append(unvisited)
                 walking.add(unvisited)
                 continue
             stack.pop()
-            walking.discard(path)
+            walking.discard(number)
             includes: dict[str, Include] = {}
-            for target, (found, problem) in edges.get(path, {}).items():
+            for target, found, problem in file.edges:
                 if found is None:
                     kind, _, detail = (problem or "missing").partition(": ")
                     includes[target] = Include(problem=kind, detail=detail)
                 elif found in final:
                     includes[target] = Include(declarations=exported[found])
                 else:
-                    cycle = [*stack[stack.index(found) :], path] if found in walking else [path]
-                    includes[target] = Include(problem="cycle", detail=" -> ".join([*cycle, found]))
-            result = read(data[path], path, limits, includes) if includes else first[path]
-            final[path] = result
+                    cycle = [*stack[stack.index(found) :], number] if found in walking else [number]
+                    chain = " -> ".join(files[n].path for n in [*cycle, found])
+                    includes[target] = Include(problem="cycle", detail=chain)
+            result = file.first or read(file.data, file.path, limits, includes, labels=labels)
+            file.first = None
+            final[number] = result
             doc = result.document
-            exported[path] = {**doc.included, **doc.declarations} if doc else {}
+            seen = doc.included if doc is not None and isinstance(doc.included, Visible) else Visible()
+            exported[number] = library.export(doc.declarations if doc is not None else {}, seen)
     return final
-
-
-def _with_label_warning(result: Result) -> Result:
-    reason = label_problem(result.path)
-    if reason is None:
-        return result
-    rule = RULES["SDL108"]
-    warning = Diagnostic("SDL108", rule.severity, rule.message(path=result.path, reason=reason), 0, 0)
-    return Result(result.path, result.text, result.document, [warning, *result.diagnostics])

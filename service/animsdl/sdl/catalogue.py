@@ -13,6 +13,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 
+from .escapes import escape_text
+
 __all__ = ["RULES", "Rule", "Severity"]
 
 
@@ -34,7 +36,9 @@ class Rule:
     severities: tuple[Severity, ...] = ()
 
     def message(self, variant: str = "default", **fields: object) -> str:
-        return self.messages[variant].format(**fields)
+        """The message of ``variant``; text fields (which quote the file) are escaped."""
+        escaped = {name: escape_text(v) if isinstance(v, str) else v for name, v in fields.items()}
+        return self.messages[variant].format(**escaped)
 
     @property
     def all_severities(self) -> tuple[Severity, ...]:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .catalogue import RULES, Severity
+from .escapes import escape_text
 
 __all__ = [
     "DEFAULT_MAX_DIAGNOSTICS",
@@ -94,6 +95,8 @@ class DiagnosticSink:
     limit: int = DEFAULT_MAX_DIAGNOSTICS
     items: list[Diagnostic] = field(default_factory=list)
     dropped: int = 0
+    #: The diagnostics past the limit, by severity: a file's summary counts them too.
+    unlisted: dict[Severity, int] = field(default_factory=lambda: dict.fromkeys(Severity, 0))
     #: The code of every error recorded, kept even past the limit: a reader compares its length
     #: before and after a construct to learn which errors make that construct unusable.
     error_codes: list[str] = field(default_factory=list)
@@ -117,6 +120,7 @@ class DiagnosticSink:
             self.error_codes.append(code)
         if len(self.items) >= self.limit:
             self.dropped += 1
+            self.unlisted[severity] += 1
             return
         self.items.append(
             Diagnostic(
@@ -125,11 +129,16 @@ class DiagnosticSink:
                 rule.message(variant, **fields),
                 start,
                 max(end, start),
-                hint,
+                None if hint is None else escape_text(hint),
                 tuple(related),
                 where,
             )
         )
+
+    @property
+    def full(self) -> bool:
+        """Whether a further diagnostic would only be counted: costly details need not be made."""
+        return len(self.items) >= self.limit
 
     def note(self, codes: Iterable[str]) -> None:
         """Count ``codes`` as errors of the construct being read, without a diagnostic here.
@@ -149,6 +158,7 @@ class DiagnosticSink:
                 self.error_codes.append(diagnostic.code)
             if len(self.items) >= self.limit:
                 self.dropped += 1
+                self.unlisted[diagnostic.severity] += 1
             else:
                 self.items.append(diagnostic)
 

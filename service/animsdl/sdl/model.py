@@ -8,6 +8,7 @@ from this model by ``documents``; nothing here knows about JSON.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import TypeAlias
@@ -305,8 +306,9 @@ class Document:
     sections: list[tuple[str, int]] = field(default_factory=list)
     #: Names a broken channel statement mentioned: they count as used (no SDL420 cascade).
     mentioned: set[str] = field(default_factory=set)
-    #: Declarations brought in by resolved ``#include`` lines (declared in other files).
-    included: dict[str, Declaration] = field(default_factory=dict)
+    #: Declarations brought in by resolved ``#include`` lines (declared in other files): a
+    #: read-only view shared with the files included (``scope.Visible``), never a copy.
+    included: Mapping[str, Declaration] = field(default_factory=dict)
 
     def find(self, name: str) -> Declaration | None:
         """A declaration of this file or of a file it includes."""

@@ -2,23 +2,33 @@
 
 ``read`` is the core's one entry point for a file; it never raises for any content. Binary or
 undecodable input stops at SDL001 with no document; everything else is parsed and checked in
-full, however broken it is.
+full, however broken it is. Text given as a ``str`` is read as the UTF-8 bytes it stands for, so
+a NUL or a lone surrogate (an undecodable byte kept by Python's ``surrogateescape``) is SDL001
+as it would be in a file.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from .catalogue import Severity
 from .checks.actions import check_actions
 from .checks.scene import check_scene
 from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
-from .model import Declaration, Document
+from .escapes import escape_text
+from .model import Document
+from .scope import Exports, Visible
 from .syntax.lexer import EOF, scan
 from .syntax.parser import DEFAULT_MAX_DEPTH, parse
 from .syntax.spans import ItemSpans
 
-__all__ = ["Limits", "Result", "decode", "read"]
+__all__ = ["Limits", "Result", "decode", "label_problem", "read"]
+
+#: What a ``str`` holds that text from a file cannot: a NUL, or a surrogate (never valid alone).
+_NOT_TEXT = re.compile("[\x00\ud800-\udfff]")
+_SURROGATE = re.compile("[\ud800-\udfff]")
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,7 +48,7 @@ DEFAULT_LIMITS = Limits()
 class Include:
     """What one ``#include`` target resolved to: the declarations it brings, or why none."""
 
-    declarations: Mapping[str, Declaration] | None = None
+    declarations: Exports | None = None
     #: ``"missing"``, ``"unsafe"`` or ``"cycle"`` when nothing is brought in.
     problem: str | None = None
     detail: str = ""
@@ -52,14 +62,25 @@ class Result:
     text: str
     document: Document | None
     diagnostics: list[Diagnostic]
-    source: SourceMap = field(init=False)
+    #: Diagnostics past the listing limit, by severity (the closing SDL209 gives their number).
+    unlisted: Mapping[Severity, int] = field(default_factory=dict)
+    #: Positions in ``text``; the parser's own when it made one (its line index is kept).
+    source: SourceMap = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        self.source = SourceMap(self.text)
+        if self.source is None:
+            self.source = SourceMap(self.text)
 
     @property
     def valid(self) -> bool:
-        return not any(d.is_error for d in self.diagnostics)
+        return not any(d.is_error for d in self.diagnostics) and not self.unlisted.get(Severity.ERROR)
+
+    def counts(self) -> dict[Severity, int]:
+        """Every diagnostic of the file by severity, those past the listing limit included."""
+        counts = {severity: self.unlisted.get(severity, 0) for severity in Severity}
+        for diagnostic in self.diagnostics:
+            counts[diagnostic.severity] += 1
+        return counts
 
 
 def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
@@ -84,36 +105,79 @@ def read(
     path: str = "-",
     limits: Limits = DEFAULT_LIMITS,
     includes: Mapping[str, Include] | None = None,
+    *,
+    labels: bool = True,
 ) -> Result:
     """Decode, parse and check one file.
 
     ``includes`` tells what each ``#include`` target resolved to (``batch`` works it out for a
-    set of files); a target it does not name is reported unresolved (SDL106).
+    set of files); a target it does not name is reported unresolved (SDL106). ``labels``: the
+    path only names the file (it is never opened), so one that is absolute or climbs out with
+    ``..`` cannot mean what it says (SDL108); off for paths that are files on disk.
     """
+    path = _SURROGATE.sub(lambda m: escape_text(m.group()), path)
     sink = DiagnosticSink(limit=limits.max_diagnostics)
+    reason = label_problem(path) if labels else None
+    if reason is not None:
+        sink.add("SDL108", 0, 0, path=path, reason=reason)
+    if isinstance(data, str) and _NOT_TEXT.search(data):
+        data = _as_bytes(data)
     if isinstance(data, bytes):
         text, ok = decode(data, sink)
         if not ok:
-            return Result(path, text, None, sink.finish(len(text)))
+            return _result(path, text, None, sink)
     else:
         text = data
     if not text.strip(" \t\n\r\f\v\ufeff"):
         sink.add("SDL002", 0, len(text), variant="blank" if text else "default")
-        return Result(path, text, None, sink.finish(len(text)))
+        return _result(path, text, None, sink)
     first = scan(text, 1 if text.startswith("\ufeff") else 0)
     if first.kind == EOF and first.problem is None:
         sink.add("SDL002", 0, len(text), variant="comments")
-        return Result(path, text, None, sink.finish(len(text)))
+        return _result(path, text, None, sink)
     includes = includes or {}
-    included: dict[str, Declaration] = {}
-    for outcome in includes.values():
-        for name, declaration in (outcome.declarations or {}).items():
-            included.setdefault(name, declaration)
-    document = parse(text, sink, max_depth=limits.max_depth, fast_paths=limits.fast_paths, included=included)
+    included = Visible([outcome.declarations for outcome in includes.values() if outcome.declarations])
+    source = SourceMap(text)
+    document = parse(
+        text, sink, max_depth=limits.max_depth, fast_paths=limits.fast_paths, included=included, source=source
+    )
     _report_includes(document, sink, includes)
-    check_actions(document, sink, ItemSpans(text))
+    check_actions(document, sink, ItemSpans(text), source)
     check_scene(document, sink)
-    return Result(path, text, document, sink.finish(len(text)))
+    return _result(path, text, document, sink, source)
+
+
+def label_problem(path: str) -> str | None:
+    """Why a path cannot be a relative label inside a batch (SDL108), or None."""
+    if path.startswith(("/", "\\")) or (len(path) > 1 and path[1] == ":"):
+        return "is absolute"
+    if ".." in path.replace("\\", "/").split("/"):
+        return "climbs out with '..'"
+    return None
+
+
+def _result(
+    path: str, text: str, document: Document | None, sink: DiagnosticSink, source: SourceMap | None = None
+) -> Result:
+    diagnostics = sink.finish(len(text))
+    unlisted = {severity: n for severity, n in sink.unlisted.items() if n}
+    return Result(path, text, document, diagnostics, unlisted, source or SourceMap(text))
+
+
+def _as_bytes(text: str) -> bytes:
+    """The UTF-8 bytes a ``str`` stands for: U+DC80 to U+DCFF are the undecodable bytes 0x80 to
+    0xFF that ``surrogateescape`` keeps; any other surrogate becomes its three bytes, which no
+    UTF-8 decoder accepts either."""
+    parts: list[bytes] = []
+    last = 0
+    for match in _SURROGATE.finditer(text):
+        parts.append(text[last : match.start()].encode("utf-8"))
+        code = ord(match.group())
+        escaped = 0xDC80 <= code <= 0xDCFF
+        parts.append(bytes([code - 0xDC00]) if escaped else match.group().encode("utf-8", "surrogatepass"))
+        last = match.end()
+    parts.append(text[last:].encode("utf-8"))
+    return b"".join(parts)
 
 
 def _report_includes(document: Document, sink: DiagnosticSink, includes: Mapping[str, Include]) -> None:

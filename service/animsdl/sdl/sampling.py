@@ -10,7 +10,7 @@ message meant for the person who sent it.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,7 +23,16 @@ from .evaluate.ranges import default_range
 from .model import FloatArray, ParameterCurve
 from .reading import Result
 
-__all__ = ["CHUNK", "SampleRequest", "SampleRun", "SamplingError", "parse_times", "prepare", "sample_times"]
+__all__ = [
+    "CHUNK",
+    "SampleRequest",
+    "SampleRun",
+    "SamplingError",
+    "TooManySamples",
+    "parse_times",
+    "prepare",
+    "sample_times",
+]
 
 #: Times evaluated at once.
 CHUNK = 1 << 18
@@ -63,6 +72,24 @@ def _finite(name: str, value: float | None) -> float | None:
     return value
 
 
+class TooManySamples(SamplingError):
+    """More samples asked than the caller allows; ``limit`` is that allowance.
+
+    Samples are times × columns (channels and actions), and at least the times: a request that
+    selects no channel still makes and writes every time.
+    """
+
+    def __init__(self, times: int, columns: int, limit: int) -> None:
+        if columns:
+            asked = f"{times} times x {columns} channels = {times * columns} samples"
+        else:
+            asked = f"{times} times (no channel selected: each time counts as a sample)"
+        super().__init__(f"{asked} is over the limit of {limit}")
+        self.times = times
+        self.columns = columns
+        self.limit = limit
+
+
 def sample_times(
     request: SampleRequest, default: tuple[float, float], max_times: int = MAX_TIMES
 ) -> tuple[FloatArray, bool]:
@@ -73,18 +100,30 @@ def sample_times(
     (the file's default range), a missing step is 1. More than ``max_times`` times is refused
     before any is made, so that a caller's limit also bounds the memory of a request.
     """
+    return _plan_times(request, default, max_times).make()
+
+
+@dataclass(frozen=True, slots=True)
+class _Times:
+    """How many times a request asks for, and how to make them (once the number is allowed)."""
+
+    count: int
+    make: Callable[[], tuple[FloatArray, bool]]
+
+
+def _plan_times(request: SampleRequest, default: tuple[float, float], max_times: int) -> _Times:
     ranged = any(v is not None for v in (request.start, request.end, request.step, request.count))
     if request.times is not None:
         if ranged:
             raise SamplingError("give either times or a range (start, end, step or count), not both")
-        times = np.array(request.times, dtype=np.float64)
-        if len(times) == 0:
+        if len(request.times) == 0:
             raise SamplingError("times is empty: give at least one time")
-        if len(times) > max_times:
-            raise SamplingError(f"{len(times)} times is more than {max_times}")
-        if not np.all(np.isfinite(times)):
+        if len(request.times) > max_times:
+            raise SamplingError(f"{len(request.times)} times is more than {max_times}")
+        if not all(math.isfinite(t) for t in request.times):
             raise SamplingError("every time must be a finite number")
-        return times, bool(np.all(times[1:] >= times[:-1]))
+        given = request.times
+        return _Times(len(given), lambda: _explicit(given))
     start = _finite("start", request.start)
     end = _finite("end", request.end)
     step = _finite("step", request.step)
@@ -99,7 +138,8 @@ def sample_times(
             raise SamplingError(f"count must be at least 1, not {request.count}")
         if request.count > max_times:
             raise SamplingError(f"count {request.count} is more than {max_times} times")
-        return np.linspace(start, end, request.count), True
+        count = request.count
+        return _Times(count, lambda: (np.linspace(start, end, count), True))
     step = 1.0 if step is None else step
     if step <= 0:
         raise SamplingError(f"step must be positive, not {step:g}")
@@ -107,7 +147,13 @@ def sample_times(
     if not math.isfinite(steps) or steps + 1 > max_times:
         raise SamplingError(f"a step of {step:g} from {start:g} to {end:g} is more than {max_times} times")
     count = math.floor(steps + _ON_GRID) + 1
-    return start + step * np.arange(count, dtype=np.float64), True
+    first, spacing = start, step
+    return _Times(count, lambda: (first + spacing * np.arange(count, dtype=np.float64), True))
+
+
+def _explicit(given: tuple[float, ...]) -> tuple[FloatArray, bool]:
+    times = np.array(given, dtype=np.float64)
+    return times, bool(np.all(times[1:] >= times[:-1]))
 
 
 @dataclass(slots=True)
@@ -126,8 +172,8 @@ class SampleRun:
 
     @property
     def count(self) -> int:
-        """Samples asked for: times × (channels + actions)."""
-        return len(self.times) * (len(self.channels) + len(self.actions))
+        """Samples asked for: times × (channels + actions), and at least the times."""
+        return len(self.times) * max(1, len(self.channels) + len(self.actions))
 
     def chunks(self) -> list[tuple[int, int]]:
         if not self._spans:
@@ -159,18 +205,33 @@ class SampleRun:
 
 
 def prepare(
-    result: Result, request: SampleRequest, *, chunk: int = CHUNK, max_times: int = MAX_TIMES
+    result: Result,
+    request: SampleRequest,
+    *,
+    chunk: int = CHUNK,
+    max_times: int = MAX_TIMES,
+    max_samples: int | None = None,
 ) -> SampleRun:
-    """Resolve a request against a read file (raises ``SamplingError``)."""
+    """Resolve a request against a read file (raises ``SamplingError``).
+
+    ``max_samples`` bounds times × columns (``TooManySamples``); like ``max_times`` it is
+    applied before any time is made, so a refused request allocates nothing.
+    """
     doc = result.document
     default = default_range(doc) if doc is not None else (0.0, 100.0)
-    times, ordered = sample_times(request, default, max_times)
+    plan = _plan_times(request, default, max_times if max_samples is None else min(max_times, max_samples))
+    channels: list[ChannelRef] = []
+    actions: list[ParameterCurve] = []
+    if doc is not None:
+        channels = _select(channels_in_order(doc), request.nodes, request.channels)
+        if request.actions:
+            actions = [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)]
+    columns = len(channels) + len(actions)
+    if max_samples is not None and plan.count * max(1, columns) > max_samples:
+        raise TooManySamples(plan.count, columns, max_samples)
+    times, ordered = plan.make()
     if doc is None:
         return SampleRun(result.path, times, ordered, [], [], list(result.diagnostics), None, chunk)
-    channels = _select(channels_in_order(doc), request.nodes, request.channels)
-    actions = (
-        [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)] if request.actions else []
-    )
     # SDL413 depends on the range: it is judged on the times sampled, not on the default range.
     sink = DiagnosticSink()
     report_backwards_warps(doc, sink, float(times.min()), float(times.max()))

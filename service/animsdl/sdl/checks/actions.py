@@ -14,7 +14,7 @@ import numpy as np
 
 from ..diagnostics import DiagnosticSink, SourceMap
 from ..model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
-from ..suggest import did_you_mean
+from ..suggest import Vocabulary
 from ..syntax.spans import ItemSpans
 
 __all__ = ["SLOPE_TOLERANCE", "check_actions"]
@@ -23,15 +23,16 @@ __all__ = ["SLOPE_TOLERANCE", "check_actions"]
 SLOPE_TOLERANCE = 1e-4
 
 
-def check_actions(doc: Document, sink: DiagnosticSink, locator: ItemSpans) -> None:
+def check_actions(doc: Document, sink: DiagnosticSink, locator: ItemSpans, source: SourceMap) -> None:
     for declaration in doc.declarations.values():
         if isinstance(declaration, Curve):
             _check_curve(declaration, sink, locator)
     curves = [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)]
     _check_parameter_curves(curves, sink, locator)
+    paths = _Paths(doc, sink, source)
     for declaration in doc.declarations.values():
         if isinstance(declaration, MotionCurve):
-            _check_motion_curve(declaration, doc, sink)
+            paths.check(declaration)
 
 
 def _fmt(value: float) -> str:
@@ -106,7 +107,9 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
                 weight=_fmt(cvs[i, 3]),
                 where=where,
             )
-    if degree is not None and counts_ok and ordered and curve.knots_span is not None:
+    # An unknown knot (an invalid number, reported where it is written) leaves no domain to judge.
+    known = bool(np.isfinite(knots).all())
+    if degree is not None and counts_ok and ordered and known and curve.knots_span is not None:
         _check_domain(curve, degree, sink, where)
     curve.errors |= sink.errors_since(mark)
 
@@ -243,31 +246,47 @@ def _agree(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.asarray(np.abs(a - b) <= SLOPE_TOLERANCE * scale)
 
 
-def _check_motion_curve(path: MotionCurve, doc: Document, sink: DiagnosticSink) -> None:
-    if path.curve is None or path.curve_span is None:
-        return
-    span = path.curve_span
-    where = f"action:{path.name}"
-    target = doc.find(path.curve)
-    if target is None:
-        curves = [n for n, d in doc.declarations.items() if isinstance(d, Curve)]
-        sink.add(
-            "SDL302",
-            span.start,
-            span.end,
-            name=path.curve,
-            hint=did_you_mean(path.curve, curves),
-            where=where,
-        )
-        path.errors.add("SDL302")
-    elif not isinstance(target, Curve):
-        sink.add(
-            "SDL333", span.start, span.end, name=path.name, target=path.curve, kind=target.kind, where=where
-        )
-        path.errors.add("SDL333")
-    elif target.name_span.start > span.start:
-        line = SourceMap(doc.text).position(target.name_span.start).line
-        sink.add("SDL302", span.start, span.end, variant="later", name=path.curve, line=line, where=where)
-        path.errors.add("SDL302")
-    else:
-        path.errors |= target.errors
+class _Paths:
+    """Motion curves against the curves they follow; what every check shares is made once."""
+
+    __slots__ = ("_curves", "doc", "sink", "source")
+
+    def __init__(self, doc: Document, sink: DiagnosticSink, source: SourceMap) -> None:
+        self.doc = doc
+        self.sink = sink
+        self.source = source
+        self._curves: Vocabulary | None = None
+
+    def check(self, path: MotionCurve) -> None:
+        if path.curve is None or path.curve_span is None:
+            return
+        doc, sink = self.doc, self.sink
+        span = path.curve_span
+        where = f"action:{path.name}"
+        target = doc.find(path.curve)
+        if target is None:
+            hint = None if sink.full else self._curve_names().did_you_mean(path.curve)
+            sink.add("SDL302", span.start, span.end, name=path.curve, hint=hint, where=where)
+            path.errors.add("SDL302")
+        elif not isinstance(target, Curve):
+            sink.add(
+                "SDL333",
+                span.start,
+                span.end,
+                name=path.name,
+                target=path.curve,
+                kind=target.kind,
+                where=where,
+            )
+            path.errors.add("SDL333")
+        elif target.name_span.start > span.start:
+            line = self.source.position(target.name_span.start).line
+            sink.add("SDL302", span.start, span.end, variant="later", name=path.curve, line=line, where=where)
+            path.errors.add("SDL302")
+        else:
+            path.errors |= target.errors
+
+    def _curve_names(self) -> Vocabulary:
+        if self._curves is None:
+            self._curves = Vocabulary(n for n, d in self.doc.declarations.items() if isinstance(d, Curve))
+        return self._curves

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -35,15 +36,21 @@ class ItemType:
     arguments: str
 
     def check_arguments(self, arguments: Sequence[str | float]) -> bool:
+        """Whether the arguments fit. An index whose value is unknown (NaN: an invalid number,
+        already reported) is not judged again; an infinite one is not an integer."""
         if len(arguments) not in self.counts:
             return False
         if self.indices:
-            return all(isinstance(a, float) and a >= 0 and a == int(a) for a in arguments)
+            return all(isinstance(a, float) and (math.isnan(a) or _is_index(a)) for a in arguments)
         return all(isinstance(a, str) for a in arguments)
 
     def channel(self, written: str) -> str | None:
         """The canonical spelling of a channel name, or None when the type lacks it."""
         return _CANONICAL[self.name].get(channel_key(written))
+
+
+def _is_index(value: float) -> bool:
+    return math.isfinite(value) and value >= 0 and value == int(value)
 
 
 def channel_key(name: str) -> str:

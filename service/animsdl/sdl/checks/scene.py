@@ -20,7 +20,7 @@ from ..model import (
     ParameterCurve,
     Scalar,
 )
-from ..suggest import closest, did_you_mean
+from ..suggest import Vocabulary, did_you_mean, phrase
 from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
 
 __all__ = ["check_scene", "report_backwards_warps"]
@@ -56,7 +56,7 @@ class _Scene:
     def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
         self.doc = doc
         self.sink = sink
-        self._actions: list[str] | None = None
+        self._actions: Vocabulary | None = None
 
     def ik_handle(self, handle: IKHandle) -> None:
         where = handle.id
@@ -141,8 +141,8 @@ class _Scene:
             declaration = self.doc.find(ref.name)
             span = ref.span
             if declaration is None:
-                suggestion = closest(ref.name, self._action_names())
-                hint = None if suggestion is None else f"did you mean '{suggestion}'?"
+                suggestion = self._action_names().closest(ref.name)
+                hint = phrase(suggestion)
                 if suggestion is not None:
                     # The action this typo meant is not "unused" (no SDL420 cascade).
                     self.doc.mentioned.add(suggestion)
@@ -213,10 +213,13 @@ class _Scene:
             value = "an unknown time" if action.value is None else f"{action.value:g}"
             self.sink.add("SDL414", span.start, span.end, name=ref.name, value=value, where=where)
 
-    def _action_names(self) -> list[str]:
+    def _action_names(self) -> Vocabulary:
+        """Every action the file sees, indexed once for all the names it misspells."""
         if self._actions is None:
-            everything = {**self.doc.included, **self.doc.declarations}
-            self._actions = [n for n, d in everything.items() if isinstance(d, _ACTIONS)]
+            visible = (self.doc.included, self.doc.declarations)
+            self._actions = Vocabulary(
+                n for names in visible for n, d in names.items() if isinstance(d, _ACTIONS)
+            )
         return self._actions
 
 

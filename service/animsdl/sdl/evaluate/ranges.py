@@ -15,12 +15,16 @@ FALLBACK_RANGE = (0.0, 100.0)
 
 
 def used_parameter_curves(doc: Document) -> list[ParameterCurve]:
-    """Parameter curves some channel uses (as base or warp), in declaration order."""
-    names: set[str] = set()
+    """Parameter curves some channel uses (as base or warp), in the order channels first use them.
+
+    Looked up by name: a file sees every declaration of the files it includes, and going through
+    all of them for each file of a long ``#include`` chain would cost the square of its length.
+    """
+    names: dict[str, None] = {}
     for channel in [c for h in doc.ik for c in h.channels] + [c for n in doc.nodes() for c in n.channels]:
-        names.update(ref.name for ref in channel.action.chain())
-    everything = {**doc.included, **doc.declarations}
-    return [d for n, d in everything.items() if n in names and isinstance(d, ParameterCurve)]
+        names.update(dict.fromkeys(ref.name for ref in channel.action.chain()))
+    found = (doc.find(name) for name in names)
+    return [d for d in found if isinstance(d, ParameterCurve)]
 
 
 def default_range(doc: Document) -> tuple[float, float]:

@@ -193,9 +193,12 @@ def _statement(r: Reader, target: Node | IKHandle, where: str) -> None:
 _WS = r"[ \t\n\r\f\v]*+"
 _NAME = r"[A-Za-z_][A-Za-z0-9_#.]*"
 _STRING = r'"([^"\\\r\n]*)"'
+#: An index as Alias writes it; at most 200 digits, so it is always finite (a longer one is read
+#: precisely and reported, SDL104).
+_INDEX = r"[0-9]{1,200}+"
 #: Type and channel statements as Alias writes them, each read in one match (the fast path).
 _PLAIN_TYPE = re.compile(
-    rf"type{_WS}({_STRING}){_WS}(\({_WS}(?:({_NAME})|([0-9]+)(?:{_WS},{_WS}([0-9]+))?)?{_WS}\)){_WS};"
+    rf"type{_WS}({_STRING}){_WS}(\({_WS}(?:({_NAME})|({_INDEX})(?:{_WS},{_WS}({_INDEX}))?)?{_WS}\)){_WS};"
 )
 _PLAIN_CHANNEL = re.compile(
     rf"channel{_WS}({_STRING}){_WS}\({_WS}({_NAME})(?:{_WS}\[{_WS}([XYZ]){_WS}\])?"

@@ -13,6 +13,7 @@ import re
 from typing import Any, Final, NamedTuple
 
 from ..diagnostics import DiagnosticSink
+from ..escapes import escape_text
 from ..model import Directive
 
 __all__ = [
@@ -130,6 +131,8 @@ def _number(src: str, start: int, end: int) -> Token:
 
 def _at_line_start(src: str, pos: int) -> bool:
     line_start = max(src.rfind("\n", 0, pos), src.rfind("\r", 0, pos)) + 1
+    if line_start == 0 and src.startswith("\ufeff"):
+        line_start = 1  # the byte order mark is not part of the first line
     return not src[line_start:pos].strip(" \t\f\v")
 
 
@@ -166,7 +169,7 @@ def describe_char(char: str) -> str:
 
 def describe_run(text: str) -> str:
     """``'::'``, or ``'“x”' (U+201C U+201D)`` when some characters are not plain ASCII."""
-    shown = "".join(c if c.isprintable() else " " for c in text[:40])
+    shown = escape_text(text[:40])
     codes = [f"U+{ord(c):04X}" for c in text[:40] if not (c.isascii() and c.isprintable())]
     return f"'{shown}'" + (f" ({' '.join(codes[:8])})" if codes else "")
 

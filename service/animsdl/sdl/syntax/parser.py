@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 
 from ..catalogue import Severity
-from ..diagnostics import DiagnosticSink, Related
+from ..diagnostics import DiagnosticSink, Related, SourceMap
 from ..model import (
     EXTRAPOLATION_WORDS,
     Curve,
@@ -28,7 +28,7 @@ from ..model import (
     Span,
     Triple,
 )
-from ..suggest import did_you_mean
+from ..suggest import Vocabulary, did_you_mean
 from .blocks import read_hierarchy, read_ik
 from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
 from .lists import CVS, KNOTS, VERTICES, read_list
@@ -49,14 +49,16 @@ def parse(
     max_depth: int = DEFAULT_MAX_DEPTH,
     fast_paths: bool = True,
     included: Mapping[str, Declaration] | None = None,
+    source: SourceMap | None = None,
 ) -> Document:
     """Read ``text``; every problem found goes to ``sink``.
 
     ``included`` are the declarations of the files its ``#include`` lines bring in (resolved
-    by the caller, see ``batch``): visible to every name of this file.
+    by the caller, see ``batch``): visible to every name of this file. ``source``: the caller's
+    positions in ``text``, if it has them (one line index per text).
     """
-    r = Reader(text, sink, max_depth, fast_paths)
-    r.doc.included = dict(included or {})
+    r = Reader(text, sink, max_depth, fast_paths, source)
+    r.doc.included = included if included is not None else {}
     lex = r.lex
     section: str | None = None
     while True:
@@ -568,18 +570,23 @@ def _missing(r: Reader, declaration: Declaration, component: str) -> None:
 def _report_undefined(r: Reader) -> None:
     """SDL302 for names used in expressions, now that every declaration is known."""
     source = r.source
+    scalars: Vocabulary | None = None
     for name, span in r.undefined:
         later = r.doc.declarations.get(name)
         if later is not None and later.name_span.start > span.start:
             line = source.position(later.name_span.start).line
             r.report("SDL302", span.start, span.end, variant="later", name=name, line=line)
-        else:
-            hint = did_you_mean(name, _scalar_names(r.doc))
-            r.report("SDL302", span.start, span.end, name=name, hint=hint)
+            continue
+        hint = None
+        if not r.sink.full:  # a hint only matters to a diagnostic that is listed
+            scalars = scalars or Vocabulary(_scalar_names(r.doc))
+            hint = scalars.did_you_mean(name)
+        r.report("SDL302", span.start, span.end, name=name, hint=hint)
 
 
-def _scalar_names(doc: Document) -> list[str]:
-    return [n for n, d in {**doc.included, **doc.declarations}.items() if isinstance(d, Scalar)]
+def _scalar_names(doc: Document) -> Iterator[str]:
+    for names in (doc.included, doc.declarations):
+        yield from (n for n, d in names.items() if isinstance(d, Scalar))
 
 
 def _num(value: float) -> str:

@@ -47,7 +47,14 @@ class Reader:
         "where",
     )
 
-    def __init__(self, src: str, sink: DiagnosticSink, max_depth: int, fast_paths: bool = True) -> None:
+    def __init__(
+        self,
+        src: str,
+        sink: DiagnosticSink,
+        max_depth: int,
+        fast_paths: bool = True,
+        source: SourceMap | None = None,
+    ) -> None:
         self.src = src
         #: Fast paths read a few fixed levels of nesting at once; with a tiny depth limit
         #: everything goes the precise way so that SDL208 is reported exactly where it belongs.
@@ -63,7 +70,7 @@ class Reader:
         #: The logical location being read (``ik.1``, ``action:x``), attached to diagnostics.
         self.where: str | None = None
         #: Line numbers for messages that name another line ("first at line 3").
-        self.source = SourceMap(src)
+        self.source = source or SourceMap(src)
         #: Offset of the first occurrence of each section title.
         self.first_sections: dict[str, int] = {}
 

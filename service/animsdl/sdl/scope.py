@@ -1,0 +1,124 @@
+"""What a file sees through its ``#include`` lines: other files' declarations, shared, not copied.
+
+In a chain of files each including the next, every file sees every declaration below it; a copy
+of them in each file would cost the square of the chain's length in memory (500 files of 4 KB
+took 1.8 GB). Instead each file that others include is registered once in its batch's
+``Library`` as ``Exports`` (its own declarations and what it sees itself), and a file's
+``Visible`` declarations are a view over the ``Exports`` it includes, in include order. Memory
+is then linear in the batch. A lookup goes through the library's index of names with the set of
+files the view reaches (a bit set), so it costs about what a lookup in a copy would; only a name
+declared in several reachable files walks the includes to find the one that stands (the first in
+include order, depth first, as a copy made include by include would keep).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+
+from .model import Declaration
+
+__all__ = ["Exports", "Library", "Visible"]
+
+
+class Library:
+    """The files of one batch that others include, and an index of the names they declare."""
+
+    __slots__ = ("_index", "_size")
+
+    def __init__(self) -> None:
+        self._index: dict[str, list[tuple[int, Declaration]]] = {}
+        self._size = 0
+
+    def export(self, own: Mapping[str, Declaration], seen: Visible) -> Exports:
+        """Register a file read in full: ``own`` its declarations, ``seen`` what it includes."""
+        number = self._size
+        self._size += 1
+        for name, declaration in own.items():
+            self._index.setdefault(name, []).append((number, declaration))
+        return Exports(self, number, own, seen)
+
+    def candidates(self, name: str) -> list[tuple[int, Declaration]]:
+        return self._index.get(name, [])
+
+
+class Exports:
+    """What one file brings to a file that includes it: what it sees, then its own declarations."""
+
+    __slots__ = ("library", "number", "own", "seen")
+
+    def __init__(self, library: Library, number: int, own: Mapping[str, Declaration], seen: Visible) -> None:
+        self.library = library
+        self.number = number
+        self.own = own
+        self.seen = seen
+
+
+class Visible(Mapping[str, Declaration]):
+    """The declarations brought in by a file's ``#include`` lines, read-only and shared."""
+
+    __slots__ = ("_library", "_parts", "_reach")
+
+    def __init__(self, parts: Sequence[Exports] = ()) -> None:
+        self._parts: tuple[Exports, ...] = tuple(parts)
+        self._library = self._parts[0].library if self._parts else None
+        reach = 0
+        for part in self._parts:
+            if part.library is not self._library:
+                raise ValueError("the files a file includes belong to one library")
+            reach |= (1 << part.number) | part.seen._reach
+        #: Bit ``n`` is set when the ``n``-th exported file is reachable from here.
+        self._reach: int = reach
+
+    def find(self, name: str) -> Declaration | None:
+        """The declaration of ``name`` that stands, or None."""
+        if self._library is None:
+            return None
+        reach = self._reach
+        hits = [d for number, d in self._library.candidates(name) if reach >> number & 1]
+        if len(hits) <= 1:
+            return hits[0] if hits else None
+        for own in self._walk():
+            found = own.get(name)
+            if found is not None:
+                return found
+        return None  # pragma: no cover - every hit is on the walk
+
+    def __getitem__(self, name: str) -> Declaration:
+        found = self.find(name)
+        if found is None:
+            raise KeyError(name)
+        return found
+
+    def get(self, name: str, default: object = None) -> Declaration | None:  # type: ignore[override]
+        found = self.find(name)
+        return found if found is not None else default  # type: ignore[return-value]
+
+    def __contains__(self, name: object) -> bool:
+        return isinstance(name, str) and self.find(name) is not None
+
+    def __iter__(self) -> Iterator[str]:
+        seen: set[str] = set()
+        for own in self._walk():
+            for name in own:
+                if name not in seen:
+                    seen.add(name)
+                    yield name
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+    def _walk(self) -> Iterator[Mapping[str, Declaration]]:
+        """Each reachable file's own declarations, in the order a copy would have taken them:
+        each include depth first (what it sees before its own), each file once."""
+        visited: set[int] = set()
+        stack: list[Exports | Mapping[str, Declaration]] = list(reversed(self._parts))
+        while stack:
+            top = stack.pop()
+            if not isinstance(top, Exports):
+                yield top
+                continue
+            if top.number in visited:
+                continue
+            visited.add(top.number)
+            stack.append(top.own)
+            stack.extend(reversed(top.seen._parts))
