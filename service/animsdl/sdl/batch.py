@@ -1,11 +1,11 @@
 """Several files read together, their ``#include`` lines resolved against one another.
 
-Every file is first read on its own, which finds its ``#include`` lines exactly (not inside
-comments or strings). The include graph is then walked without recursion: a target that does
-not resolve is SDL106, an ``#include`` closing a cycle is SDL107, and each file that includes
-others is read again, after them, with their declarations (and those they include) visible.
-Those declarations are shared (``scope``), never copied, so a chain of files costs memory in
-proportion to its length. Where targets are looked for is the caller's choice (``FindInclude``):
+Every file's ``#include`` lines are found first, exactly as the parser finds them (not inside
+comments or strings) but without parsing. The include graph is then walked without recursion: a
+target that does not resolve is SDL106, an ``#include`` closing a cycle is SDL107, and each file
+is read once, after the files it includes, with their declarations (and those they include)
+visible. Those declarations are shared (``scope``), never copied, so a chain of files costs time
+and memory in proportion to its length. Where targets are looked for is the caller's choice (``FindInclude``):
 among the batch's own paths (the API and the CI webhook, where paths are labels only) or on disk
 beside the including file (the command line).
 
@@ -20,7 +20,7 @@ import posixpath
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .reading import DEFAULT_LIMITS, Include, Limits, Result, label_problem, read
+from .reading import DEFAULT_LIMITS, Include, Limits, Result, include_targets, label_problem, read
 from .scope import Exports, Library, Visible
 
 __all__ = ["FindInclude", "Source", "find_in_batch", "label_problem", "read_batch"]
@@ -77,8 +77,6 @@ _Edge = tuple[str, int | None, str | None]
 class _File:
     path: str
     data: bytes
-    #: The read without includes, while it may still be the final one.
-    first: Result | None = None
     edges: tuple[_Edge, ...] = ()
 
 
@@ -99,12 +97,8 @@ def read_batch(
     pending = list(range(len(files)))
     while pending:
         file = files[pending.pop()]
-        result = read(file.data, file.path, limits, labels=labels)
-        targets = [d.target for d in (result.document.directives if result.document else []) if d.target]
-        # A file that includes others is read again with them; this read only finds the targets.
-        file.first = None if targets else result
         edges: list[_Edge] = []
-        for target in dict.fromkeys(targets):
+        for target in dict.fromkeys(include_targets(file.data)):
             found, problem = locate(file.path, target)
             known = None if found is None else numbers.get(file_key(found))
             if found is not None and known is None:
@@ -154,8 +148,7 @@ def _resolve(files: list[_File], limits: Limits, labels: bool) -> dict[int, Resu
                     cycle = [*stack[stack.index(found) :], number] if found in walking else [number]
                     chain = " -> ".join(files[n].path for n in [*cycle, found])
                     includes[target] = Include(problem="cycle", detail=chain)
-            result = file.first or read(file.data, file.path, limits, includes, labels=labels)
-            file.first = None
+            result = read(file.data, file.path, limits, includes, labels=labels)
             final[number] = result
             doc = result.document
             seen = doc.included if doc is not None and isinstance(doc.included, Visible) else Visible()

@@ -7,11 +7,12 @@ severities and message templates come from ``catalogue``: this module only assem
 
 from __future__ import annotations
 
-import bisect
-import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 from .catalogue import RULES, Severity
 from .escapes import escape_text
@@ -28,8 +29,6 @@ __all__ = [
 
 #: A file may hold millions of independent mistakes; past this many the rest are counted, not kept.
 DEFAULT_MAX_DIAGNOSTICS = 10_000
-
-_LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,21 +66,47 @@ class Diagnostic:
 
 
 class SourceMap:
-    """Turns character offsets into positions; line starts are indexed on first use."""
+    """Turns character offsets into positions; line starts are indexed on first use.
+
+    The index is an array of 8 bytes a line (a list of Python integers would take 36), found a
+    million characters at a time with numpy: a file of a million short lines each with a
+    problem needs every line's start.
+    """
 
     __slots__ = ("_starts", "_text")
 
     def __init__(self, text: str) -> None:
         self._text = text
-        self._starts: list[int] | None = None
+        self._starts: npt.NDArray[np.int64] | None = None
 
     def position(self, offset: int) -> Position:
         if self._starts is None:
-            self._starts = [0, *(m.end() for m in _LINE_BREAK.finditer(self._text))]
+            self._starts = _line_starts(self._text)
         offset = max(0, min(offset, len(self._text)))
-        line = bisect.bisect_right(self._starts, offset) - 1
+        line = int(np.searchsorted(self._starts, offset, side="right")) - 1
         # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
-        return Position(line + 1, offset - self._starts[line] + 1, offset)
+        return Position(line + 1, offset - int(self._starts[line]) + 1, offset)
+
+
+def _line_starts(text: str) -> npt.NDArray[np.int64]:
+    """Offsets where lines start: 0, and after every LF, CRLF or lone CR."""
+    found = [np.zeros(1, np.int64)]
+    for base in range(0, len(text), _LINES_CHUNK):
+        # One character more than the chunk, to see whether its last CR is followed by LF.
+        codes = np.frombuffer(
+            text[base : base + _LINES_CHUNK + 1].encode("utf-32-le", "surrogatepass"), np.uint32
+        )
+        size = min(_LINES_CHUNK, len(text) - base)
+        following = np.zeros(size, np.uint32)
+        following[: len(codes) - 1] = codes[1 : size + 1]
+        chars = codes[:size]
+        ends = (chars == 10) | ((chars == 13) & (following != 10))
+        found.append(np.flatnonzero(ends).astype(np.int64) + (base + 1))
+    return np.concatenate(found)
+
+
+#: Characters indexed at once for line starts (4 MB of UTF-32 at a time).
+_LINES_CHUNK = 1 << 20
 
 
 @dataclass(slots=True)
@@ -114,14 +139,13 @@ class DiagnosticSink:
         variant: str = "default",
         **fields: Any,
     ) -> None:
+        if len(self.items) >= self.limit:
+            self.count(code, severity)
+            return
         rule = RULES[code]
         severity = severity or rule.severity
         if severity is Severity.ERROR:
             self.error_codes.append(code)
-        if len(self.items) >= self.limit:
-            self.dropped += 1
-            self.unlisted[severity] += 1
-            return
         self.items.append(
             Diagnostic(
                 code,
@@ -134,6 +158,14 @@ class DiagnosticSink:
                 where,
             )
         )
+
+    def count(self, code: str, severity: Severity | None = None) -> None:
+        """Record a diagnostic past the limit: only its code (if an error) and its severity."""
+        severity = severity or RULES[code].severity
+        if severity is Severity.ERROR:
+            self.error_codes.append(code)
+        self.dropped += 1
+        self.unlisted[severity] += 1
 
     @property
     def full(self) -> bool:

@@ -8,7 +8,8 @@ from this model by ``documents``; nothing here knows about JSON.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import functools
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import TypeAlias
@@ -18,6 +19,7 @@ import numpy.typing as npt
 
 __all__ = [
     "EXTRAPOLATION_WORDS",
+    "NO_ERRORS",
     "TANGENT_WORDS",
     "VERTICAL_SLOPE",
     "Action",
@@ -38,10 +40,27 @@ __all__ = [
     "Tangent",
     "Triple",
     "slopes",
+    "with_errors",
 ]
 
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 IntArray: TypeAlias = npt.NDArray[np.int8]
+
+
+#: The errors of a sound declaration or channel: none (one shared empty set).
+NO_ERRORS: frozenset[str] = frozenset()
+
+
+@functools.lru_cache(maxsize=4096)
+def _union(errors: frozenset[str], codes: frozenset[str]) -> frozenset[str]:
+    return errors | codes
+
+
+def with_errors(errors: frozenset[str], codes: Iterable[str]) -> frozenset[str]:
+    """``errors`` with ``codes`` added, as a shared set: files with a million broken declarations
+    have a handful of distinct sets of codes, and an empty set costs more than its declaration."""
+    codes = frozenset(codes)
+    return errors if codes <= errors else _union(errors, codes)
 
 
 #: Slope of a vertical tangent: Alias clamps tangent angles at 89.99999 degrees.
@@ -72,12 +91,42 @@ class Directive:
     target: str | None
 
 
-@dataclass(frozen=True, slots=True)
-class Span:
-    """Character offsets ``[start, end)`` in the document's text."""
+class Span(int):
+    """Character offsets ``[start, end)`` in the document's text.
 
-    start: int
-    end: int
+    Packed in one integer: every declaration, channel and node holds a few spans, and a pair of
+    offsets in an object of its own costs over 100 bytes (three objects), a file of a million
+    short declarations 10 times its size. A span is immutable, equal to a span with the same
+    offsets, and always true.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, start: int, end: int) -> Span:
+        if end >> _OFFSET_BITS:
+            raise ValueError(f"offset {end} is beyond what a span holds (files up to 4 GiB)")
+        return _new_int(cls, (start << _OFFSET_BITS) | end)
+
+    @property
+    def start(self) -> int:
+        return int(self) >> _OFFSET_BITS
+
+    @property
+    def end(self) -> int:
+        return int(self) & _OFFSET_MASK
+
+    def __bool__(self) -> bool:
+        return True
+
+    def __repr__(self) -> str:
+        return f"Span(start={self.start}, end={self.end})"
+
+
+_new_int = int.__new__
+#: Bits of a span's end offset: files up to 4 GiB (the service takes 16 MiB), and a span of a
+#: file up to 16 MiB fits in two 30-bit digits (48 bytes).
+_OFFSET_BITS = 32
+_OFFSET_MASK = (1 << _OFFSET_BITS) - 1
 
 
 class Extrapolation(IntEnum):
@@ -121,8 +170,9 @@ class Curve:
     #: The list spans, for diagnostics about a knot or a CV (items found by re-reading).
     knots_span: Span | None = None
     cvs_span: Span | None = None
-    #: Codes of the errors that make the curve unusable; empty when it can be evaluated.
-    errors: set[str] = field(default_factory=set)
+    #: Codes of the errors that make the curve unusable; empty when it can be evaluated. Sets
+    #: of codes are frozen and shared (a file of a million broken declarations holds a few).
+    errors: frozenset[str] = NO_ERRORS
 
     kind = "curve"
 
@@ -158,7 +208,7 @@ class ParameterCurve:
     in_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     out_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     cvs_span: Span | None = None
-    errors: set[str] = field(default_factory=set)
+    errors: frozenset[str] = NO_ERRORS
     _slopes: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
 
     kind = "parameter_curve"
@@ -179,7 +229,7 @@ class MotionCurve:
     curve_span: Span | None = None
     pre: Extrapolation = Extrapolation.CONSTANT
     post: Extrapolation = Extrapolation.CONSTANT
-    errors: set[str] = field(default_factory=set)
+    errors: frozenset[str] = NO_ERRORS
 
     kind = "motion_curve"
 
@@ -190,7 +240,7 @@ class Scalar:
     span: Span
     name_span: Span
     value: float | None = None
-    errors: set[str] = field(default_factory=set)
+    errors: frozenset[str] = NO_ERRORS
 
     kind = "scalar"
 
@@ -201,7 +251,7 @@ class Triple:
     span: Span
     name_span: Span
     value: tuple[float, float, float] | None = None
-    errors: set[str] = field(default_factory=set)
+    errors: frozenset[str] = NO_ERRORS
 
     kind = "triple"
 
@@ -215,7 +265,7 @@ class Skipped:
     span: Span
     name_span: Span
     text: str
-    errors: set[str] = field(default_factory=set)
+    errors: frozenset[str] = NO_ERRORS
 
     kind = "skipped declaration"
 
@@ -258,7 +308,7 @@ class Channel:
     name_span: Span
     action: ActionRef
     #: Codes explaining why the channel cannot be evaluated (set by the checks); empty if sound.
-    errors: set[str] = field(default_factory=set)
+    errors: frozenset[str] = NO_ERRORS
 
 
 @dataclass(slots=True, eq=False)

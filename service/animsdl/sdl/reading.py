@@ -20,11 +20,11 @@ from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, So
 from .escapes import escape_text
 from .model import Document
 from .scope import Exports, Visible
-from .syntax.lexer import EOF, scan
+from .syntax.lexer import EOF, scan, scan_directives
 from .syntax.parser import DEFAULT_MAX_DEPTH, parse
 from .syntax.spans import ItemSpans
 
-__all__ = ["Limits", "Result", "decode", "label_problem", "read"]
+__all__ = ["Limits", "Result", "decode", "include_targets", "label_problem", "read"]
 
 #: What a ``str`` holds that text from a file cannot: a NUL, or a surrogate (never valid alone).
 _NOT_TEXT = re.compile("[\x00\ud800-\udfff]")
@@ -145,6 +145,15 @@ def read(
     check_actions(document, sink, ItemSpans(text), source)
     check_scene(document, sink)
     return _result(path, text, document, sink, source)
+
+
+def include_targets(data: bytes) -> list[str]:
+    """The targets of a file's ``#include`` lines, found without reading the file: exactly those
+    ``read`` would find (none when it is not text)."""
+    text, ok = decode(data, DiagnosticSink(limit=0))
+    if not ok:
+        return []
+    return [d.target for d in scan_directives(text) if d.name == "include" and d.target is not None]
 
 
 def label_problem(path: str) -> str | None:

@@ -23,22 +23,31 @@ __all__ = ["Exports", "Library", "Visible"]
 class Library:
     """The files of one batch that others include, and an index of the names they declare."""
 
-    __slots__ = ("_index", "_size")
+    __slots__ = ("_exports", "_first", "_more")
 
     def __init__(self) -> None:
-        self._index: dict[str, list[tuple[int, Declaration]]] = {}
-        self._size = 0
+        self._exports: list[Exports] = []
+        #: Name -> the first file declaring it; ``_more`` the further ones (rare).
+        self._first: dict[str, int] = {}
+        self._more: dict[str, list[int]] = {}
 
     def export(self, own: Mapping[str, Declaration], seen: Visible) -> Exports:
         """Register a file read in full: ``own`` its declarations, ``seen`` what it includes."""
-        number = self._size
-        self._size += 1
-        for name, declaration in own.items():
-            self._index.setdefault(name, []).append((number, declaration))
-        return Exports(self, number, own, seen)
+        number = len(self._exports)
+        first = self._first
+        for name in own:
+            if first.setdefault(name, number) != number:
+                self._more.setdefault(name, []).append(number)
+        exports = Exports(self, number, own, seen)
+        self._exports.append(exports)
+        return exports
 
-    def candidates(self, name: str) -> list[tuple[int, Declaration]]:
-        return self._index.get(name, [])
+    def candidates(self, name: str) -> list[Exports]:
+        """The files declaring ``name``, in the order they were registered."""
+        first = self._first.get(name)
+        if first is None:
+            return []
+        return [self._exports[n] for n in (first, *self._more.get(name, ()))]
 
 
 class Exports:
@@ -74,9 +83,9 @@ class Visible(Mapping[str, Declaration]):
         if self._library is None:
             return None
         reach = self._reach
-        hits = [d for number, d in self._library.candidates(name) if reach >> number & 1]
+        hits = [e for e in self._library.candidates(name) if reach >> e.number & 1]
         if len(hits) <= 1:
-            return hits[0] if hits else None
+            return hits[0].own.get(name) if hits else None
         for own in self._walk():
             found = own.get(name)
             if found is not None:

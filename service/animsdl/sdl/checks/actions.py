@@ -13,7 +13,16 @@ from typing import Any
 import numpy as np
 
 from ..diagnostics import DiagnosticSink, SourceMap
-from ..model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
+from ..model import (
+    VERTICAL_SLOPE,
+    Curve,
+    Document,
+    MotionCurve,
+    ParameterCurve,
+    Tangent,
+    slopes,
+    with_errors,
+)
 from ..suggest import Vocabulary
 from ..syntax.spans import ItemSpans
 
@@ -111,7 +120,7 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
     known = bool(np.isfinite(knots).all())
     if degree is not None and counts_ok and ordered and known and curve.knots_span is not None:
         _check_domain(curve, degree, sink, where)
-    curve.errors |= sink.errors_since(mark)
+    curve.errors = with_errors(curve.errors, sink.errors_since(mark))
 
 
 def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -> None:
@@ -154,7 +163,7 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
                 name=curve.name,
                 where=f"action:{curve.name}",
             )
-            curve.errors.add("SDL320")
+            curve.errors = with_errors(curve.errors, ("SDL320",))
     listed = [c for c in listed if len(c.times)]
     if not listed:
         return
@@ -198,7 +207,7 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
                 **values_here,
             )
             if code in _BREAKING or (code == "SDL321" and variant == "default"):
-                curve.errors.add(code)
+                curve.errors = with_errors(curve.errors, (code,))
 
     previous_time = np.roll(times, 1)
     steps = np.where(has_previous, times - previous_time, np.inf)
@@ -267,7 +276,7 @@ class _Paths:
         if target is None:
             hint = None if sink.full else self._curve_names().did_you_mean(path.curve)
             sink.add("SDL302", span.start, span.end, name=path.curve, hint=hint, where=where)
-            path.errors.add("SDL302")
+            path.errors = with_errors(path.errors, ("SDL302",))
         elif not isinstance(target, Curve):
             sink.add(
                 "SDL333",
@@ -278,13 +287,13 @@ class _Paths:
                 kind=target.kind,
                 where=where,
             )
-            path.errors.add("SDL333")
+            path.errors = with_errors(path.errors, ("SDL333",))
         elif target.name_span.start > span.start:
             line = self.source.position(target.name_span.start).line
             sink.add("SDL302", span.start, span.end, variant="later", name=path.curve, line=line, where=where)
-            path.errors.add("SDL302")
+            path.errors = with_errors(path.errors, ("SDL302",))
         else:
-            path.errors |= target.errors
+            path.errors = with_errors(path.errors, target.errors)
 
     def _curve_names(self) -> Vocabulary:
         if self._curves is None:

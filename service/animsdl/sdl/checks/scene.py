@@ -19,6 +19,7 @@ from ..model import (
     Node,
     ParameterCurve,
     Scalar,
+    with_errors,
 )
 from ..suggest import Vocabulary, did_you_mean, phrase
 from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
@@ -136,7 +137,11 @@ class _Scene:
             self.action(channel, where)
 
     def action(self, channel: Channel, where: str) -> None:
-        errors = channel.errors
+        errors = set(channel.errors)
+        self._chain(channel, errors, where)
+        channel.errors = with_errors(channel.errors, errors)
+
+    def _chain(self, channel: Channel, errors: set[str], where: str) -> None:
         for index, ref in enumerate(channel.action.chain()):
             declaration = self.doc.find(ref.name)
             span = ref.span

@@ -31,6 +31,7 @@ __all__ = [
     "describe_char",
     "describe_run",
     "scan",
+    "scan_directives",
 ]
 
 NAME: Final = "name"
@@ -85,21 +86,29 @@ class Token(NamedTuple):
         return self.kind == PUNCT and isinstance(self.value, str) and self.value in chars
 
 
+#: Makes a token from its five fields without the Python-level ``__new__`` of a NamedTuple
+#: (the common tokens are made millions of times).
+_token = tuple.__new__
+
+
+_NAME_GROUP, _NUMBER_GROUP, _PUNCT_GROUP = (_SKIP_TOKEN.groupindex[g] for g in ("name", "number", "punct"))
+
+
 def scan(src: str, pos: int) -> Token:
     """The token that starts at or after ``pos``, skipping white space and comments."""
     m = _SKIP_TOKEN.match(src, pos)
     assert m is not None
-    kind = m.lastgroup
-    if kind is not None:
-        start, end = m.span(kind)
-        if kind == "name":
-            return Token(NAME, start, end, m.group(kind))
-        if kind == "punct":
+    group = m.lastindex
+    if group is not None:
+        start, end = m.span(group)
+        if group == _NAME_GROUP:
+            return _token(Token, (NAME, start, end, m.group(group), None))
+        if group == _PUNCT_GROUP:
             if src.startswith("/*", start):
                 problem = Problem("SDL102", "default", start, start + 2)
                 return Token(EOF, len(src), len(src), None, problem)
-            return Token(PUNCT, start, end, m.group(kind))
-        if kind == "number":
+            return _token(Token, (PUNCT, start, end, m.group(group), None))
+        if group == _NUMBER_GROUP:
             return _number(src, start, end)
         return Token(STRING, start, end, _ESCAPE.sub(r"\1", src[start + 1 : end - 1]))
     pos = m.end()
@@ -203,22 +212,30 @@ class Lexer:
         return self.token.kind
 
     def is_punct(self, char: str) -> bool:
-        return self.token.kind == PUNCT and self.token.value == char
+        token = self.token
+        return token.kind == PUNCT and token.value == char
 
     def is_name(self, word: str) -> bool:
-        return self.token.kind == NAME and self.token.value == word
+        token = self.token
+        return token.kind == NAME and token.value == word
 
     def advance(self) -> Token:
         """Consume the current token (reporting its problem) and return it."""
         current = self.token
-        if current.punct_in("(["):
-            self.depth += 1
-        elif current.punct_in(")]"):
-            self.depth -= 1
-        self.prev_problem = current.problem is not None
-        self.flush()
-        self.prev_end = current.end
-        self.reset(current.end)
+        if current.kind == PUNCT:
+            value = current.value
+            if value == "(" or value == "[":
+                self.depth += 1
+            elif value == ")" or value == "]":
+                self.depth -= 1
+        if current.problem is not None:
+            self.prev_problem = True
+            self.flush()
+        else:
+            self.prev_problem = False
+        end = self.prev_end = current.end
+        token = scan(self.src, end)
+        self.token = self._directives(token) if token.kind == DIRECTIVE else token
         return current
 
     def flush(self) -> None:
@@ -239,10 +256,40 @@ class Lexer:
     def reset(self, pos: int) -> None:
         """Make the token at or after ``pos`` current (used after a fast path read ahead)."""
         token = scan(self.src, pos)
+        self.token = self._directives(token) if token.kind == DIRECTIVE else token
+
+    def _directives(self, token: Token) -> Token:
+        """Record preprocessor lines from ``token`` on; the first other token."""
         while token.kind == DIRECTIVE:
             self.directives.append(_directive(self.src, token))
             token = scan(self.src, token.end)
-        self.token = token
+        return token
+
+
+#: What can hide a ``#`` from the lexer (comments, strings, a directive's own continued lines),
+#: and a directive: a ``#`` and a name first on its line (after blanks, and the BOM on line 1).
+_DIRECTIVE_SCAN = re.compile(
+    r"""/\*(?:[^*]|\*(?!/))*(?:\*/|\Z)
+       |//[^\r\n]*
+       |"(?:[^"\\\r\n]|\\[^\r\n])*(?:"|\\?)
+       |(?:(?<=[\r\n])|\A\ufeff?)[ \t\f\v]*(?P<directive>\#[ \t]*[A-Za-z_](?:[^\r\n\\]|\\(?:\r\n|[\r\n]|(?![\r\n])))*)""",
+    re.VERBOSE,
+)
+
+
+def scan_directives(src: str) -> list[Directive]:
+    """The preprocessor lines of a text, exactly those the parser finds, without parsing it.
+
+    A ``#`` starts a directive only first on its line and outside comments and strings; nothing
+    else the lexer reads spans a line break, so finding comments, strings and directives is
+    enough. A batch uses this to learn what each file includes before reading any of them.
+    """
+    found: list[Directive] = []
+    for match in _DIRECTIVE_SCAN.finditer(src):
+        start = match.start("directive")
+        if start >= 0:
+            found.append(_directive(src, Token(DIRECTIVE, start, match.end("directive"), "#")))
+    return found
 
 
 def _directive(src: str, token: Token) -> Directive:

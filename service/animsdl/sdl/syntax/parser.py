@@ -27,6 +27,7 @@ from ..model import (
     Skipped,
     Span,
     Triple,
+    with_errors,
 )
 from ..suggest import Vocabulary, did_you_mean
 from .blocks import read_hierarchy, read_ik
@@ -143,24 +144,23 @@ def _read_definition(r: Reader) -> None:
     lex = r.lex
     while True:
         token = lex.token
-        if token.kind == EOF or (token.kind == NAME and token.value in SECTION_TITLES):
+        kind, value = token.kind, token.value
+        if kind == EOF or (kind == NAME and value in SECTION_TITLES):
             return
-        if lex.is_punct(";"):
-            lex.advance()
-            continue
-        if lex.is_punct("{"):
-            r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
-            r.skip_block()
-            continue
-        if lex.is_punct("}"):
-            r.extra_brace(token)
+        if kind == PUNCT and value in ";{}":
+            if value == "{":
+                r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
+                r.skip_block()
+                continue
+            if value == "}":
+                r.extra_brace(token)
             lex.advance()
             continue
         base = lex.depth
         try:
-            if token.kind == NAME:
-                _READERS.get(str(token.value), _read_skipped)(r)
-            elif token.kind == BAD:
+            if kind == NAME:
+                _READERS.get(str(value), _read_skipped)(r)
+            elif kind == BAD:
                 r.bad(lex.advance())
             else:
                 r.fail("a declaration")
@@ -197,12 +197,14 @@ def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], 
     A broken declaration is registered too, so that names using it are not reported undefined
     as well: the errors found while reading it mark it unusable instead.
     """
-    mark = len(r.sink.error_codes)
+    errors = r.sink.error_codes
+    mark = len(errors)
     r.where = f"{'curve' if isinstance(declaration, Curve) else 'action'}:{declaration.name}"
     try:
         body()
     finally:
-        declaration.errors |= r.sink.errors_since(mark)
+        if len(errors) > mark:
+            declaration.errors = with_errors(declaration.errors, errors[mark:])
         declaration.span = Span(declaration.span.start, r.lex.prev_end)
         _declare(r, declaration)
         r.where = None
@@ -210,9 +212,11 @@ def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], 
 
 
 def _head(r: Reader, kind: str) -> tuple[Token, Token]:
-    keyword = r.lex.advance()
-    name = r.name(f"a name after '{keyword.value}'")
-    return keyword, name
+    lex = r.lex
+    keyword = lex.advance()
+    if lex.token.kind != NAME:
+        r.fail(f"a name after '{keyword.value}'")
+    return keyword, lex.advance()
 
 
 def _read_curve(r: Reader) -> None:
@@ -358,7 +362,9 @@ def _read_scalar(r: Reader) -> None:
     scalar = Scalar(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
 
     def body() -> None:
-        r.expect("=", f"'=' after the scalar name '{scalar.name}'")
+        if not r.lex.is_punct("="):
+            r.fail(f"'=' after the scalar name '{scalar.name}'")
+        r.lex.advance()
         scalar.value = r.number(f"the scalar '{scalar.name}'")
 
     _declaration(r, scalar, body, "the scalar declaration")

@@ -76,8 +76,12 @@ class Reader:
 
     def report(self, code: str, start: int, end: int, **fields: Any) -> None:
         """Record a diagnostic located in what is being read (unless ``where`` is given)."""
+        sink = self.sink
+        if sink.full:
+            sink.count(code, fields.get("severity"))
+            return
         fields.setdefault("where", self.where)
-        self.sink.add(code, start, end, **fields)
+        sink.add(code, start, end, **fields)
 
     # -- what is where ---------------------------------------------------------------------
 
@@ -114,6 +118,8 @@ class Reader:
             self.report("SDL202", token.start, token.end, variant="close", close=close, open=_CLOSERS[close])
         elif token.kind == BAD:
             self.bad(token, expected)
+        elif self.sink.full:
+            self.sink.count("SDL201")
         else:
             self.report("SDL201", token.start, token.end, expected=expected, found=describe(token))
 
@@ -288,26 +294,27 @@ class Reader:
         failed: list[str] = []
         while True:
             token = lex.token
-            if token.punct_in("-+"):
+            kind = token.kind
+            if kind == NUMBER:
+                values.append(token.value if isinstance(token.value, float) else None)
+            elif kind == NAME:
+                values.append(self._scalar_value(token))
+            elif kind == PUNCT and token.value in ("-", "+"):
                 ops.append("neg" if token.value == "-" else "pos")
                 lex.advance()
                 continue
-            if token.kind == PUNCT and token.value == "(":
+            elif kind == PUNCT and token.value == "(":
                 self.open_paren("'('")
                 ops.append("(")
                 open_parens += 1
                 continue
-            if token.kind == NUMBER:
-                values.append(token.value if isinstance(token.value, float) else None)
-            elif token.kind == NAME:
-                values.append(self._scalar_value(token))
             else:
                 self.fail(f"a number for {what}")
             lex.advance()
             # After an operand: binary operators and closing parentheses.
             while True:
                 token = lex.token
-                if token.punct_in("+-*/"):
+                if token.kind == PUNCT and token.value in ("+", "-", "*", "/"):
                     op = str(token.value)
                     while ops and ops[-1] != "(" and _PRECEDENCE[ops[-1]] >= _PRECEDENCE[op]:
                         self._apply(ops.pop(), values, failed)
