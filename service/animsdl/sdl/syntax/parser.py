@@ -147,7 +147,7 @@ def _read_definition(r: Reader) -> None:
         kind, value = token.kind, token.value
         if kind == EOF or (kind == NAME and value in SECTION_TITLES):
             return
-        if kind == PUNCT and value in ";{}":
+        if kind == PUNCT and value in (";", "{", "}"):
             if value == "{":
                 r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
                 r.skip_block()
