@@ -172,6 +172,32 @@ def test_eval_samples_as_csv_over_a_range(capsys: pytest.CaptureFixture[str]) ->
     assert [line.split(",")[0] for line in out.splitlines()[1:]] == ["1.0", "1.5", "2.0"]
 
 
+@pytest.mark.parametrize(
+    "options",
+    [
+        ["--times", "-72,-70.5", "--channel", "X Scale"],
+        ["--channel", "X Scale", "--times", "-72,-70.5"],
+        ["--times=-72,-70.5", "--channel", "X Scale"],
+        ["--start", "-72", "--end", "-7.05e1", "--step", "1.5", "--channel", "X Scale"],
+        ["--start", "-.72e2", "--end", "-70.5", "--count", "2", "--channel", "X Scale"],
+    ],
+)
+def test_eval_takes_negative_times_after_a_space(capsys: pytest.CaptureFixture[str], options: list[str]) -> None:
+    """A value starting with a minus sign is a value, not an option: ``--times -72,-70.5``."""
+    status, out, _ = run(capsys, "eval", CYLINDER, *options)
+    assert status == 0
+    assert json.loads(out)["times"] == [-72.0, -70.5]
+
+
+def test_a_file_after_a_double_dash_may_look_like_a_negative_number(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    Path("-1.sdl").write_bytes(Path(CYLINDER).read_bytes())
+    status, out, _ = run(capsys, "eval", "--times", "-1", "--channel", "X Scale", "--", "-1.sdl")
+    assert status == 0 and json.loads(out)["path"] == "-1.sdl"
+
+
 def test_eval_of_a_broken_file_still_samples_and_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
     status, out, _ = run(capsys, "eval", IK_MANUAL, "--times", "1")
     samples = json.loads(out)

@@ -7,7 +7,7 @@ import sys
 
 from animsdl.documents import document_model, to_json, validation_report
 from animsdl.documents.encode import _encode
-from animsdl.sdl.reading import read
+from animsdl.sdl.reading import Limits, read
 
 from .conftest import FIXTURES
 
@@ -77,6 +77,34 @@ def test_report_summary_and_validity() -> None:
     assert report.valid is False
     assert [f.valid for f in report.files] == [False, True]
     assert report.fails("error") and report.fails("warning") and not report.fails("never")
+
+
+def test_summary_counts_every_diagnostic_past_the_listing_limit_by_severity() -> None:
+    """Service §1: the summary counts every diagnostic of the file, listed or not."""
+    lines = ["scalar e{0} = ;", "scalar w{0} = 1 * x{0};", "light l{0} (1);"]
+    text = "DEFINITION\n" + "".join(line.format(i) + "\n" for i in range(40) for line in lines)
+    listed = read(text, "many.sdl", Limits(max_diagnostics=7))
+    everything = read(text, "many.sdl", Limits(max_diagnostics=10_000))
+    assert len(listed.diagnostics) == 8 and listed.diagnostics[-1].code == "SDL209"
+    expected = {"error": 0, "warning": 0, "info": 0}
+    for d in everything.diagnostics:
+        expected[d.severity.value] += 1
+    report = validation_report([listed])
+    summary = report.files[0].summary
+    # Only the closing SDL209 is not a diagnostic of the file itself: it is one info more.
+    assert (summary.errors, summary.warnings, summary.infos) == (
+        expected["error"],
+        expected["warning"],
+        expected["info"] + 1,
+    )
+    assert summary.errors == 80 and document_model(listed).summary == summary
+
+
+def test_errors_past_the_limit_make_the_file_invalid() -> None:
+    text = "DEFINITION\n" + "".join(f"light l{i} (1);\n" for i in range(5)) + "scalar e = ;\n"
+    result = read(text, "late.sdl", Limits(max_diagnostics=3))
+    assert not any(d.is_error for d in result.diagnostics)
+    assert result.valid is False and validation_report([result]).valid is False
 
 
 def test_skipped_declarations_keep_their_text() -> None:

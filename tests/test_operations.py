@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import tracemalloc
 
 import pytest
 
@@ -30,6 +31,22 @@ def test_validate_reports_every_file_in_order() -> None:
     report = operations.validate([CYLINDER, IK_MANUAL], Reading())
     assert [(f.path, f.valid) for f in report.files] == [("cylinder.sdl", True), ("ik-manual.sdl", False)]
     assert report.valid is False and report.fails("error") and report.files[1].summary.errors == 2
+
+
+@pytest.mark.parametrize("cache", [None, ReadCache(8)], ids=["read as a batch", "read through the cache"])
+@pytest.mark.parametrize("path", ["../outside.sdl", "/etc/scene.sdl", "C:\\scenes\\a.sdl"])
+def test_an_unsafe_path_is_reported_for_a_file_sent_alone(cache: ReadCache | None, path: str) -> None:
+    """SDL108 does not depend on how many files a request sends (nor on the cache)."""
+    for sources in ([Source(path, CYLINDER.data)], [Source(path, CYLINDER.data), IK_MANUAL]):
+        report = operations.validate(sources, Reading(cache=cache))
+        assert [d.code for d in report.files[0].diagnostics] == ["SDL108"], len(sources)
+        assert report.files[0].summary.warnings == 1
+
+
+def test_paths_on_disk_are_files_not_labels() -> None:
+    cylinder = FIXTURES / "valid" / "cylinder.sdl"
+    report = operations.validate([Source(str(cylinder), cylinder.read_bytes())], Reading(on_disk=True))
+    assert report.files[0].diagnostics == []
 
 
 def test_files_sent_together_resolve_their_includes_among_themselves() -> None:
@@ -82,6 +99,26 @@ def test_evaluate_refuses_more_samples_than_allowed_with_the_limit() -> None:
     assert refused.value.limit == 100 and "over the limit of 100" in str(refused.value)
     with pytest.raises(SamplingError, match="step"):
         operations.evaluate(CYLINDER, Reading(), SampleRequest(start=1, end=2, step=0))
+
+
+def test_a_file_without_channels_counts_its_times_as_samples() -> None:
+    """Zero channels once made zero samples: the API then built even 5 million times in memory."""
+    library = Source("library.sdl", (FIXTURES / "valid" / "library-of-actions.sdl").read_bytes())
+    sampling = operations.evaluate(library, Reading(), SampleRequest(count=5_000_000), max_samples=5_000_000)
+    assert sampling.run.channels == [] and sampling.run.count == 5_000_000
+    with pytest.raises(SamplingError, match="more than 5000000"):
+        operations.evaluate(library, Reading(), SampleRequest(count=5_000_001), max_samples=5_000_000)
+
+
+def test_too_many_samples_are_refused_before_the_times_are_made() -> None:
+    tracemalloc.start()
+    try:
+        with pytest.raises(TooManySamples):
+            operations.evaluate(CYLINDER, Reading(), SampleRequest(count=2_000_000), max_samples=10_000_000)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 8_000_000  # the file read, not 16 MB of times
 
 
 def test_rules_and_one_rule_by_code() -> None:

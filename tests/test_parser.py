@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from animsdl.sdl.diagnostics import DiagnosticSink
 from animsdl.sdl.model import Extrapolation, MotionCurve, ParameterCurve, Tangent
-from animsdl.sdl.reading import read
+from animsdl.sdl.reading import Limits, read
 from animsdl.sdl.syntax.parser import parse
 
 from .conftest import FIXTURES
@@ -52,6 +56,50 @@ def test_fast_and_precise_paths_read_the_same_numbers() -> None:
     for field in ("times", "values", "in_tangents", "out_tangents", "in_types", "out_types"):
         assert np.array_equal(getattr(fast, field), getattr(mixed, field)), field
     assert fast.out_types[0] == Tangent.INOUT
+
+
+#: Digits around the size of the largest double (about 1.8e308): 308 digits fit, 310 do not.
+_LONG_NUMBERS = st.builds(
+    lambda digits, fraction, exponent: digits + fraction + exponent,
+    st.sampled_from(["0", "1", "12", "9" * 200, "9" * 201, "9" * 308, "1" + "0" * 309, "9" * 400]),
+    st.sampled_from(["", ".", ".5", "." + "9" * 300]),
+    st.sampled_from(["", "e2", "e99", "e-99", "e100", "e308", "e309", "e-400"]),
+)
+
+
+def _lists_with(number: str, slot: int) -> str:
+    """A parameter curve, a curve and a type statement, ``number`` at one of their number slots."""
+    numbers = ["1.0"] * 12
+    numbers[slot] = number
+    t0, v0, ix, iy, ox, oy, knot, x, y, z, w, index = numbers
+    return (
+        "DEFINITION\n"
+        f"pc a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( pv({t0}, {v0}, TAN_FIXED, ({ix}, {iy}), "
+        f"TAN_FIXED, ({ox}, {oy})), pv(2e400, 1, TAN_FLAT, (1, 0), TAN_FLAT, (1, 0)) ) );\n"
+        f"curve c ( degree = 1, knots = ({knot}, 2.0), cvs = ( cv(({x}, {y}, {z}), {w}), cv((1, 2, 3), 1) ) );\n"
+        f'HIERARCHY\n{{ type "Polyset Vertex" ( {index} ); channel "X Position" ( a ); }}\n'
+    )
+
+
+@settings(max_examples=300)
+@given(_LONG_NUMBERS, st.integers(0, 11))
+def test_fast_and_precise_paths_agree_on_numbers_too_large_for_a_double(number: str, slot: int) -> None:
+    """A fast-read number is never infinite: too large for a double, it is SDL104 on both paths."""
+    text = _lists_with(number, slot)
+    fast, precise = read(text), read(text, limits=Limits(fast_paths=False))
+    assert [(d.code, d.start, d.end, d.message) for d in fast.diagnostics] == [
+        (d.code, d.start, d.end, d.message) for d in precise.diagnostics
+    ]
+    assert fast.document is not None and precise.document is not None
+    for name in ("a", "c"):
+        for field in ("times", "values", "in_tangents", "out_tangents", "knots", "cvs"):
+            if hasattr(fast.document.declarations[name], field):
+                one, other = (getattr(d.declarations[name], field) for d in (fast.document, precise.document))
+                assert np.array_equal(one, other, equal_nan=True), (name, field)
+                assert not np.isinf(one).any(), (name, field)
+    if math.isinf(float(number)):
+        at = text.index(number)
+        assert any(d.code == "SDL104" and d.start <= at < d.end for d in fast.diagnostics)
 
 
 def test_expressions_follow_precedence() -> None:

@@ -365,6 +365,17 @@ def test_github_escapes_data_and_properties_like_the_toolkit() -> None:
     )
 
 
+@pytest.mark.parametrize("output", ["text", "github", "junit"])
+def test_line_outputs_write_control_characters_of_paths_as_escapes(output: str) -> None:
+    """A NUL or a NEXT LINE in a file name would end a line, or hide text, in these outputs."""
+    report = validation_report([read(b"DEFINITION\nscalar s = ;\n", "odd\x00name\u0085\x1b[2J.sdl")])
+    text = REPORT_FORMATS[output](report, CONTEXT)
+    assert "odd\\x00name\\u0085\\x1b[2J.sdl" in text
+    assert not {"\x00", "\x1b", "\u0085"} & set(text)
+    if output == "text":
+        assert text.splitlines()[1].startswith("odd\\x00name\\u0085\\x1b[2J.sdl:2:12: error: ")
+
+
 # -- the command line ------------------------------------------------------------------------
 
 

@@ -7,6 +7,7 @@ import os
 import resource
 import subprocess
 import sys
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ import pytest
 
 from animsdl.render.samples import samples_csv, samples_json, samples_model
 from animsdl.sdl.reading import read
-from animsdl.sdl.sampling import SampleRequest, SamplingError, prepare, sample_times
+from animsdl.sdl.sampling import SampleRequest, SamplingError, TooManySamples, prepare, sample_times
 
 from .conftest import FIXTURES
 
@@ -134,6 +135,29 @@ def test_time_warp_direction_is_judged_on_the_sampled_range() -> None:
     beyond = prepare(result, SampleRequest(start=1, end=15))
     assert "SDL413" not in [d.code for d in inside.diagnostics]
     assert "SDL413" in [d.code for d in beyond.diagnostics]
+
+
+def test_times_count_as_samples_when_no_channel_is_selected() -> None:
+    """A file with no channel still writes every time: times x max(1, columns) samples."""
+    library = read((FIXTURES / "valid" / "library-of-actions.sdl").read_bytes(), "library.sdl")
+    assert prepare(library, SampleRequest(count=5_000)).count == 5_000
+    assert prepare(CYLINDER, SampleRequest(count=5_000, actions=True)).count == 5_000 * (8 + 7)
+    assert prepare(library, SampleRequest(times=(1.0, 2.0)), max_samples=2).count == 2
+    with pytest.raises(SamplingError, match="3 times is more than 2"):
+        prepare(library, SampleRequest(times=(1.0, 2.0, 3.0)), max_samples=2)
+
+
+def test_too_many_samples_are_refused_before_any_time_is_made() -> None:
+    """8 channels x 2 million times is over 10 million: refused without making the 16 MB of times."""
+    tracemalloc.start()
+    try:
+        with pytest.raises(TooManySamples) as refused:
+            prepare(CYLINDER, SampleRequest(count=2_000_000), max_samples=10_000_000)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert str(refused.value) == "2000000 times x 8 channels = 16000000 samples is over the limit of 10000000"
+    assert peak < 1_000_000
 
 
 def test_an_unreadable_document_has_no_channels() -> None:

@@ -7,7 +7,7 @@ severities and message templates come from ``catalogue``: this module only assem
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -21,6 +21,7 @@ __all__ = [
     "DEFAULT_MAX_DIAGNOSTICS",
     "Diagnostic",
     "DiagnosticSink",
+    "Hint",
     "Position",
     "Related",
     "Severity",
@@ -93,20 +94,25 @@ def _line_starts(text: str) -> npt.NDArray[np.int64]:
     found = [np.zeros(1, np.int64)]
     for base in range(0, len(text), _LINES_CHUNK):
         # One character more than the chunk, to see whether its last CR is followed by LF.
-        codes = np.frombuffer(
-            text[base : base + _LINES_CHUNK + 1].encode("utf-32-le", "surrogatepass"), np.uint32
-        )
+        piece = text[base : base + _LINES_CHUNK + 1].encode("utf-32-le", "surrogatepass")
+        codes = np.frombuffer(piece, np.uint32)
         size = min(_LINES_CHUNK, len(text) - base)
-        following = np.zeros(size, np.uint32)
-        following[: len(codes) - 1] = codes[1 : size + 1]
-        chars = codes[:size]
-        ends = (chars == 10) | ((chars == 13) & (following != 10))
-        found.append(np.flatnonzero(ends).astype(np.int64) + (base + 1))
-    return np.concatenate(found)
+        ends = codes[:size] == 13
+        if len(codes) > size:
+            ends &= codes[1 : size + 1] != 10
+        else:
+            ends[:-1] &= codes[1:size] != 10
+        ends |= codes[:size] == 10
+        found.append(np.flatnonzero(ends) + (base + 1))
+    return np.concatenate(found).astype(np.int64, copy=False)
 
 
-#: Characters indexed at once for line starts (4 MB of UTF-32 at a time).
-_LINES_CHUNK = 1 << 20
+#: Characters indexed at once for line starts (1 MB of UTF-32 at a time).
+_LINES_CHUNK = 1 << 18
+
+
+#: A hint, or how to make it: a did-you-mean is only worked out for a diagnostic that is listed.
+Hint = str | Callable[[], str | None] | None
 
 
 @dataclass(slots=True)
@@ -132,7 +138,7 @@ class DiagnosticSink:
         start: int,
         end: int,
         *,
-        hint: str | None = None,
+        hint: Hint = None,
         related: Iterable[Related] = (),
         where: str | None = None,
         severity: Severity | None = None,
@@ -146,6 +152,8 @@ class DiagnosticSink:
         severity = severity or rule.severity
         if severity is Severity.ERROR:
             self.error_codes.append(code)
+        if callable(hint):
+            hint = hint()
         self.items.append(
             Diagnostic(
                 code,

@@ -74,8 +74,9 @@ def slopes(pairs: FloatArray) -> FloatArray:
     than it (which also keeps a tiny ``x`` from overflowing to infinity).
     """
     x, y = pairs[:, 0], pairs[:, 1]
-    steep = np.abs(y) >= VERTICAL_SLOPE * np.abs(x)
+    # ``VERTICAL_SLOPE * |x|`` overflows for an |x| near the largest double: it is then not steep.
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        steep = np.abs(y) >= VERTICAL_SLOPE * np.abs(x)
         result = np.where(steep, np.copysign(VERTICAL_SLOPE, y), y / np.where(steep, 1.0, x))
     # ``+ 0.0`` turns -0.0 (a flat tangent pointing back) into 0.0.
     return result.astype(np.float64, copy=False) + 0.0

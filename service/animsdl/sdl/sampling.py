@@ -76,15 +76,14 @@ class TooManySamples(SamplingError):
     """More samples asked than the caller allows; ``limit`` is that allowance.
 
     Samples are times × columns (channels and actions), and at least the times: a request that
-    selects no channel still makes and writes every time.
+    selects no channel still makes and writes every time (more times than the limit are refused
+    as such, before the columns are counted).
     """
 
     def __init__(self, times: int, columns: int, limit: int) -> None:
-        if columns:
-            asked = f"{times} times x {columns} channels = {times * columns} samples"
-        else:
-            asked = f"{times} times (no channel selected: each time counts as a sample)"
-        super().__init__(f"{asked} is over the limit of {limit}")
+        super().__init__(
+            f"{times} times x {columns} channels = {times * columns} samples is over the limit of {limit}"
+        )
         self.times = times
         self.columns = columns
         self.limit = limit

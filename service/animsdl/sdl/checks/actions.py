@@ -213,7 +213,9 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
     steps = np.where(has_previous, times - previous_time, np.inf)
     report("SDL321", (steps == 0), 0, variant="equal", time=times, previous=previous_time)
     report("SDL321", (steps < 0), 0, time=times, previous=previous_time)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # Values and tangents may be any finite double: a chord or a product near the largest one
+    # overflows to infinity, which compares as it should, so the overflow is not a problem.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         chord_in = np.where(has_previous, (values - np.roll(values, 1)) / steps, np.nan)
     chord_out = np.roll(chord_in, -1)
     chord_out[~has_next] = np.nan
@@ -226,7 +228,8 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
         zero = (x == 0) & (y == 0)
         report("SDL323", zero, argument, side=side)
         report("SDL324", (x == 0) & ~zero, argument, side=side, slope=slope)
-        steep = (x != 0) & (np.abs(y) >= VERTICAL_SLOPE * np.abs(x))
+        with np.errstate(over="ignore"):
+            steep = (x != 0) & (np.abs(y) >= VERTICAL_SLOPE * np.abs(x))
         report("SDL324", steep, argument, variant="steep", side=side, slope=slope)
         flat = (types == _FLAT) & ~zero & (np.abs(slope) > 1e-9)
         report("SDL325", flat, argument, variant="flat", side=side, slope=slope)
@@ -251,7 +254,7 @@ _BREAKING = frozenset({"SDL323"})
 def _agree(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Slopes equal within SLOPE_TOLERANCE, relative to the larger (absolute below 1)."""
     scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1.0)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
         return np.asarray(np.abs(a - b) <= SLOPE_TOLERANCE * scale)
 
 

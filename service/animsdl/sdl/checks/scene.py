@@ -7,8 +7,11 @@ action it uses, which is what evaluation reports for a channel it cannot sample.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Sequence
+
 from ..catalogue import Severity
-from ..diagnostics import DiagnosticSink, Related
+from ..diagnostics import DiagnosticSink, Hint, Related
 from ..evaluate.ranges import backwards_interval, default_range
 from ..model import (
     ActionRef,
@@ -64,7 +67,7 @@ class _Scene:
         if handle.solver is not None and handle.type_span is not None:
             span = handle.type_span
             if channel_key(handle.solver) not in IK_SOLVERS:
-                hint = did_you_mean(handle.solver, IK_SOLVERS, key=channel_key)
+                hint = _hint(handle.solver, IK_SOLVERS)
                 self.sink.add("SDL415", span.start, span.end, solver=handle.solver, hint=hint, where=where)
             else:
                 handle.solver = channel_key(handle.solver)
@@ -82,7 +85,7 @@ class _Scene:
             item_type = find_item_type(node.item_type_written)
             if item_type is None:
                 names = [t.name for t in ITEM_TYPES]
-                hint = did_you_mean(node.item_type_written, names, key=channel_key)
+                hint = _hint(node.item_type_written, names)
                 self.sink.add(
                     "SDL405", span.start, span.end, type=node.item_type_written, hint=hint, where=where
                 )
@@ -111,7 +114,7 @@ class _Scene:
                 canonical = item_type.channel(channel.written)
                 if canonical is None:
                     severity = Severity.ERROR if item_type.complete else Severity.WARNING
-                    hint = did_you_mean(channel.written, item_type.channels, key=channel_key)
+                    hint = _hint(channel.written, item_type.channels)
                     span = channel.name_span
                     self.sink.add(
                         "SDL407",
@@ -257,6 +260,11 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
                     last=f"{end:g}",
                     where=where,
                 )
+
+
+def _hint(word: str, names: Sequence[str]) -> Hint:
+    """A did-you-mean among item-type names, made only if its diagnostic is listed."""
+    return functools.partial(did_you_mean, word, names, key=channel_key)
 
 
 def _describe_arguments(arguments: list[str | float]) -> str:

@@ -8,6 +8,7 @@ whole file is known (``checks``); this module only records what is written and w
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 
@@ -165,7 +166,9 @@ def _statement(r: Reader, target: Node | IKHandle, where: str) -> None:
         elif lex.is_punct(";"):
             lex.advance()
         else:
-            hint = did_you_mean(str(token.value), _STATEMENTS) if token.kind == NAME else None
+            hint = (
+                functools.partial(did_you_mean, str(token.value), _STATEMENTS) if token.kind == NAME else None
+            )
             section = "IK" if isinstance(target, IKHandle) else "HIERARCHY"
             if token.kind == NAME or token.kind == STRING:
                 r.report(

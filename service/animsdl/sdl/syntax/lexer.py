@@ -129,13 +129,18 @@ def _number(src: str, start: int, end: int) -> Token:
     tail = _NUMBER_TAIL.match(src, end)
     if tail is not None and tail.end() > end:
         end = tail.end()
-        text = src[start:end]
-        return Token(NUMBER, start, end, None, Problem("SDL104", "default", start, end, (("text", text),)))
+        problem = Problem("SDL104", "default", start, end, (("text", _quoted(src[start:end])),))
+        return Token(NUMBER, start, end, None, problem)
     value = float(src[start:end])
     if math.isinf(value):
-        problem = Problem("SDL104", "overflow", start, end, (("text", src[start:end]),))
+        problem = Problem("SDL104", "overflow", start, end, (("text", _quoted(src[start:end])),))
         return Token(NUMBER, start, end, None, problem)
     return Token(NUMBER, start, end, value)
+
+
+def _quoted(text: str) -> str:
+    """A number as a message quotes it: a 400-digit one by its first 40 characters."""
+    return text if len(text) <= 40 else text[:40] + "..."
 
 
 def _at_line_start(src: str, pos: int) -> bool:

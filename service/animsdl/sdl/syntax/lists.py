@@ -7,6 +7,7 @@ the diagnostics are the same either way, only the speed differs.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -118,7 +119,7 @@ def _tangent(r: Reader) -> int:
     if kind is None:
         if r.at_end(token):
             return -1
-        hint = did_you_mean(word, TANGENT_WORDS)
+        hint = functools.partial(did_you_mean, word, TANGENT_WORDS)
         r.report("SDL322", token.start, token.end, word=word, hint=hint)
         return -1
     return int(kind)

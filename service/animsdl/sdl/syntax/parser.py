@@ -418,7 +418,7 @@ def _read_skipped(r: Reader) -> None:
         name_span,
         r.src[keyword.start : lex.prev_end],
     )
-    hint = did_you_mean(word, _KEYWORDS, key=str)
+    hint = functools.partial(did_you_mean, word, _KEYWORDS, key=str)
     r.report("SDL340", keyword.start, keyword.end, keyword=word, hint=hint)
     r.doc.skipped.append(skipped)
     if skipped.name is not None:
@@ -479,7 +479,7 @@ def _components(
             r.expect("=", f"'=' after '{word}'")
             handler = handlers.get(word)
             if handler is None:
-                hint = did_you_mean(word, handlers, key=str)
+                hint = functools.partial(did_you_mean, word, list(handlers), key=str)
                 r.report("SDL303", key.start, key.end, component=word, kind=kind, name=name, hint=hint)
                 _skip_value(r, depth, starts_component, word)
             elif word in seen:
@@ -537,7 +537,9 @@ def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
         return None
     if found is None:
         choices = [w for w in EXTRAPOLATION_WORDS if w.startswith(prefix + "_")]
-        r.report("SDL330", token.start, token.end, word=word, hint=did_you_mean(word, choices))
+        r.report(
+            "SDL330", token.start, token.end, word=word, hint=functools.partial(did_you_mean, word, choices)
+        )
         return None
     given, value = found
     if given != prefix:
