@@ -54,7 +54,9 @@ def test_a_name_declared_in_two_included_files_comes_from_the_first_include() ->
 
 def test_a_diamond_of_includes_sees_the_shared_file_once() -> None:
     sources = [
-        Source("top.sdl", b'#include "left.sdl"\n#include "right.sdl"\n' + _scalar("scalar y = l + r + base;")),
+        Source(
+            "top.sdl", b'#include "left.sdl"\n#include "right.sdl"\n' + _scalar("scalar y = l + r + base;")
+        ),
         Source("left.sdl", b'#include "base.sdl"\n' + _scalar("scalar l = base;")),
         Source("right.sdl", b'#include "base.sdl"\n' + _scalar("scalar r = 2 * base;")),
         Source("base.sdl", _scalar("scalar base = 3;")),

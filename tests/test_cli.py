@@ -182,7 +182,9 @@ def test_eval_samples_as_csv_over_a_range(capsys: pytest.CaptureFixture[str]) ->
         ["--start", "-.72e2", "--end", "-70.5", "--count", "2", "--channel", "X Scale"],
     ],
 )
-def test_eval_takes_negative_times_after_a_space(capsys: pytest.CaptureFixture[str], options: list[str]) -> None:
+def test_eval_takes_negative_times_after_a_space(
+    capsys: pytest.CaptureFixture[str], options: list[str]
+) -> None:
     """A value starting with a minus sign is a value, not an option: ``--times -72,-70.5``."""
     status, out, _ = run(capsys, "eval", CYLINDER, *options)
     assert status == 0

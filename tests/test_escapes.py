@@ -66,7 +66,10 @@ def test_a_nul_in_text_is_binary_as_in_a_file() -> None:
 
 def test_documents_of_text_or_paths_with_surrogates_read_back() -> None:
     """A JSON document holds no lone surrogate: pydantic (and any strict reader) reads it back."""
-    for data, path in (("DEFINITION\nscalar s = 1; // \udcff\n", "a.sdl"), (b"HIERARCHY\n{ }\n", "p\udce9.sdl")):
+    for data, path in (
+        ("DEFINITION\nscalar s = 1; // \udcff\n", "a.sdl"),
+        (b"HIERARCHY\n{ }\n", "p\udce9.sdl"),
+    ):
         model = document_model(read(data, path))
         encoded = to_json(model)
         assert DocumentModel.model_validate_json(encoded) == model
