@@ -55,6 +55,7 @@ bench: $(VENV)/.test
 	$(BIN)/python bench/evaluate.py
 	$(BIN)/python bench/http.py
 	$(BIN)/python bench/hardening.py
+	$(BIN)/python bench/hostile.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis

@@ -43,10 +43,10 @@ def test_a_deadline_that_has_passed_raises_and_one_that_has_not_does_not() -> No
 def test_a_batch_stops_before_the_next_file_once_the_deadline_passes(monkeypatch: pytest.MonkeyPatch) -> None:
     read: list[str] = []
 
-    def counting(data: bytes, path: str, *args: object) -> object:
+    def counting(data: bytes, path: str, *args: object, **options: object) -> object:
         read.append(path)
         clock.now = 100  # the first file took all the time there was
-        return real_read(data, path, *args)
+        return real_read(data, path, *args, **options)
 
     monkeypatch.setattr("animsdl.sdl.batch.read", counting)
     clock = Clock()

@@ -330,7 +330,7 @@ def test_junit_is_the_whole_document_and_escapes_what_xml_cannot_hold() -> None:
     root = ET.fromstring(text)
     (case,) = root.findall("testsuite/testcase")
     assert case.get("name") == "odd<&>.sdl"
-    assert case.findtext("failure") == 'odd<&>.sdl:1:2: error: a <b> & "c"U+0001 U+D800 end [SDL201]'
+    assert case.findtext("failure") == 'odd<&>.sdl:1:2: error: a <b> & "c"\\x01 \\ud800 end [SDL201]'
     assert text.encode("utf-8")
 
 
@@ -363,6 +363,17 @@ def test_github_escapes_data_and_properties_like_the_toolkit() -> None:
         "::error file=dir%2Ca%3Ab%25c%0D%0A.sdl,line=1,col=2,endLine=1,endColumn=4,title=SDL201::"
         "100%25 sure: a,b%0D%0Anext (x:y)\n"
     )
+
+
+@pytest.mark.parametrize("output", ["text", "github", "junit"])
+def test_line_outputs_write_control_characters_of_paths_as_escapes(output: str) -> None:
+    """A NUL or a NEXT LINE in a file name would end a line, or hide text, in these outputs."""
+    report = validation_report([read(b"DEFINITION\nscalar s = ;\n", "odd\x00name\u0085\x1b[2J.sdl")])
+    text = REPORT_FORMATS[output](report, CONTEXT)
+    assert "odd\\x00name\\u0085\\x1b[2J.sdl" in text
+    assert not {"\x00", "\x1b", "\u0085"} & set(text)
+    if output == "text":
+        assert text.splitlines()[1].startswith("odd\\x00name\\u0085\\x1b[2J.sdl:2:12: error: ")
 
 
 # -- the command line ------------------------------------------------------------------------

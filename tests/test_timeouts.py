@@ -80,11 +80,11 @@ async def test_a_batch_past_the_deadline_stops_in_its_thread_before_the_next_fil
     outcome: list[BaseException | None] = []
     real_validate = operations.validate
 
-    def first_is_slow(data: bytes, path: str, *args: Any) -> Any:
+    def first_is_slow(data: bytes, path: str, *args: Any, **options: Any) -> Any:
         read.append(path)
         if len(read) == 1:
             release.wait(30)
-        return real_read(data, path, *args)
+        return real_read(data, path, *args, **options)
 
     def watched(*args: Any, **kwargs: Any) -> Any:
         try:

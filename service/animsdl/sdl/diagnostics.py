@@ -7,18 +7,21 @@ severities and message templates come from ``catalogue``: this module only assem
 
 from __future__ import annotations
 
-import bisect
-import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+import numpy.typing as npt
+
 from .catalogue import RULES, Severity
+from .escapes import escape_text
 
 __all__ = [
     "DEFAULT_MAX_DIAGNOSTICS",
     "Diagnostic",
     "DiagnosticSink",
+    "Hint",
     "Position",
     "Related",
     "Severity",
@@ -27,8 +30,6 @@ __all__ = [
 
 #: A file may hold millions of independent mistakes; past this many the rest are counted, not kept.
 DEFAULT_MAX_DIAGNOSTICS = 10_000
-
-_LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,21 +67,52 @@ class Diagnostic:
 
 
 class SourceMap:
-    """Turns character offsets into positions; line starts are indexed on first use."""
+    """Turns character offsets into positions; line starts are indexed on first use.
+
+    The index is an array of 8 bytes a line (a list of Python integers would take 36), found a
+    million characters at a time with numpy: a file of a million short lines each with a
+    problem needs every line's start.
+    """
 
     __slots__ = ("_starts", "_text")
 
     def __init__(self, text: str) -> None:
         self._text = text
-        self._starts: list[int] | None = None
+        self._starts: npt.NDArray[np.int64] | None = None
 
     def position(self, offset: int) -> Position:
         if self._starts is None:
-            self._starts = [0, *(m.end() for m in _LINE_BREAK.finditer(self._text))]
+            self._starts = _line_starts(self._text)
         offset = max(0, min(offset, len(self._text)))
-        line = bisect.bisect_right(self._starts, offset) - 1
+        line = int(np.searchsorted(self._starts, offset, side="right")) - 1
         # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
-        return Position(line + 1, offset - self._starts[line] + 1, offset)
+        return Position(line + 1, offset - int(self._starts[line]) + 1, offset)
+
+
+def _line_starts(text: str) -> npt.NDArray[np.int64]:
+    """Offsets where lines start: 0, and after every LF, CRLF or lone CR."""
+    found = [np.zeros(1, np.int64)]
+    for base in range(0, len(text), _LINES_CHUNK):
+        # One character more than the chunk, to see whether its last CR is followed by LF.
+        piece = text[base : base + _LINES_CHUNK + 1].encode("utf-32-le", "surrogatepass")
+        codes = np.frombuffer(piece, np.uint32)
+        size = min(_LINES_CHUNK, len(text) - base)
+        ends = codes[:size] == 13
+        if len(codes) > size:
+            ends &= codes[1 : size + 1] != 10
+        else:
+            ends[:-1] &= codes[1:size] != 10
+        ends |= codes[:size] == 10
+        found.append(np.flatnonzero(ends) + (base + 1))
+    return np.concatenate(found).astype(np.int64, copy=False)
+
+
+#: Characters indexed at once for line starts (1 MB of UTF-32 at a time).
+_LINES_CHUNK = 1 << 18
+
+
+#: A hint, or how to make it: a did-you-mean is only worked out for a diagnostic that is listed.
+Hint = str | Callable[[], str | None] | None
 
 
 @dataclass(slots=True)
@@ -94,6 +126,8 @@ class DiagnosticSink:
     limit: int = DEFAULT_MAX_DIAGNOSTICS
     items: list[Diagnostic] = field(default_factory=list)
     dropped: int = 0
+    #: The diagnostics past the limit, by severity: a file's summary counts them too.
+    unlisted: dict[Severity, int] = field(default_factory=lambda: dict.fromkeys(Severity, 0))
     #: The code of every error recorded, kept even past the limit: a reader compares its length
     #: before and after a construct to learn which errors make that construct unusable.
     error_codes: list[str] = field(default_factory=list)
@@ -104,20 +138,22 @@ class DiagnosticSink:
         start: int,
         end: int,
         *,
-        hint: str | None = None,
+        hint: Hint = None,
         related: Iterable[Related] = (),
         where: str | None = None,
         severity: Severity | None = None,
         variant: str = "default",
         **fields: Any,
     ) -> None:
+        if len(self.items) >= self.limit:
+            self.count(code, severity)
+            return
         rule = RULES[code]
         severity = severity or rule.severity
         if severity is Severity.ERROR:
             self.error_codes.append(code)
-        if len(self.items) >= self.limit:
-            self.dropped += 1
-            return
+        if callable(hint):
+            hint = hint()
         self.items.append(
             Diagnostic(
                 code,
@@ -125,11 +161,24 @@ class DiagnosticSink:
                 rule.message(variant, **fields),
                 start,
                 max(end, start),
-                hint,
+                None if hint is None else escape_text(hint),
                 tuple(related),
                 where,
             )
         )
+
+    def count(self, code: str, severity: Severity | None = None) -> None:
+        """Record a diagnostic past the limit: only its code (if an error) and its severity."""
+        severity = severity or RULES[code].severity
+        if severity is Severity.ERROR:
+            self.error_codes.append(code)
+        self.dropped += 1
+        self.unlisted[severity] += 1
+
+    @property
+    def full(self) -> bool:
+        """Whether a further diagnostic would only be counted: costly details need not be made."""
+        return len(self.items) >= self.limit
 
     def note(self, codes: Iterable[str]) -> None:
         """Count ``codes`` as errors of the construct being read, without a diagnostic here.
@@ -149,6 +198,7 @@ class DiagnosticSink:
                 self.error_codes.append(diagnostic.code)
             if len(self.items) >= self.limit:
                 self.dropped += 1
+                self.unlisted[diagnostic.severity] += 1
             else:
                 self.items.append(diagnostic)
 

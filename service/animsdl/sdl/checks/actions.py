@@ -13,8 +13,17 @@ from typing import Any
 import numpy as np
 
 from ..diagnostics import DiagnosticSink, SourceMap
-from ..model import VERTICAL_SLOPE, Curve, Document, MotionCurve, ParameterCurve, Tangent, slopes
-from ..suggest import did_you_mean
+from ..model import (
+    VERTICAL_SLOPE,
+    Curve,
+    Document,
+    MotionCurve,
+    ParameterCurve,
+    Tangent,
+    slopes,
+    with_errors,
+)
+from ..suggest import Vocabulary
 from ..syntax.spans import ItemSpans
 
 __all__ = ["SLOPE_TOLERANCE", "check_actions"]
@@ -23,15 +32,16 @@ __all__ = ["SLOPE_TOLERANCE", "check_actions"]
 SLOPE_TOLERANCE = 1e-4
 
 
-def check_actions(doc: Document, sink: DiagnosticSink, locator: ItemSpans) -> None:
+def check_actions(doc: Document, sink: DiagnosticSink, locator: ItemSpans, source: SourceMap) -> None:
     for declaration in doc.declarations.values():
         if isinstance(declaration, Curve):
             _check_curve(declaration, sink, locator)
     curves = [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)]
     _check_parameter_curves(curves, sink, locator)
+    paths = _Paths(doc, sink, source)
     for declaration in doc.declarations.values():
         if isinstance(declaration, MotionCurve):
-            _check_motion_curve(declaration, doc, sink)
+            paths.check(declaration)
 
 
 def _fmt(value: float) -> str:
@@ -106,9 +116,11 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
                 weight=_fmt(cvs[i, 3]),
                 where=where,
             )
-    if degree is not None and counts_ok and ordered and curve.knots_span is not None:
+    # An unknown knot (an invalid number, reported where it is written) leaves no domain to judge.
+    known = bool(np.isfinite(knots).all())
+    if degree is not None and counts_ok and ordered and known and curve.knots_span is not None:
         _check_domain(curve, degree, sink, where)
-    curve.errors |= sink.errors_since(mark)
+    curve.errors = with_errors(curve.errors, sink.errors_since(mark))
 
 
 def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -> None:
@@ -151,7 +163,7 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
                 name=curve.name,
                 where=f"action:{curve.name}",
             )
-            curve.errors.add("SDL320")
+            curve.errors = with_errors(curve.errors, ("SDL320",))
     listed = [c for c in listed if len(c.times)]
     if not listed:
         return
@@ -195,13 +207,15 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
                 **values_here,
             )
             if code in _BREAKING or (code == "SDL321" and variant == "default"):
-                curve.errors.add(code)
+                curve.errors = with_errors(curve.errors, (code,))
 
     previous_time = np.roll(times, 1)
     steps = np.where(has_previous, times - previous_time, np.inf)
     report("SDL321", (steps == 0), 0, variant="equal", time=times, previous=previous_time)
     report("SDL321", (steps < 0), 0, time=times, previous=previous_time)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # Values and tangents may be any finite double: a chord or a product near the largest one
+    # overflows to infinity, which compares as it should, so the overflow is not a problem.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         chord_in = np.where(has_previous, (values - np.roll(values, 1)) / steps, np.nan)
     chord_out = np.roll(chord_in, -1)
     chord_out[~has_next] = np.nan
@@ -214,7 +228,8 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
         zero = (x == 0) & (y == 0)
         report("SDL323", zero, argument, side=side)
         report("SDL324", (x == 0) & ~zero, argument, side=side, slope=slope)
-        steep = (x != 0) & (np.abs(y) >= VERTICAL_SLOPE * np.abs(x))
+        with np.errstate(over="ignore"):
+            steep = (x != 0) & (np.abs(y) >= VERTICAL_SLOPE * np.abs(x))
         report("SDL324", steep, argument, variant="steep", side=side, slope=slope)
         flat = (types == _FLAT) & ~zero & (np.abs(slope) > 1e-9)
         report("SDL325", flat, argument, variant="flat", side=side, slope=slope)
@@ -239,35 +254,51 @@ _BREAKING = frozenset({"SDL323"})
 def _agree(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Slopes equal within SLOPE_TOLERANCE, relative to the larger (absolute below 1)."""
     scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1.0)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
         return np.asarray(np.abs(a - b) <= SLOPE_TOLERANCE * scale)
 
 
-def _check_motion_curve(path: MotionCurve, doc: Document, sink: DiagnosticSink) -> None:
-    if path.curve is None or path.curve_span is None:
-        return
-    span = path.curve_span
-    where = f"action:{path.name}"
-    target = doc.find(path.curve)
-    if target is None:
-        curves = [n for n, d in doc.declarations.items() if isinstance(d, Curve)]
-        sink.add(
-            "SDL302",
-            span.start,
-            span.end,
-            name=path.curve,
-            hint=did_you_mean(path.curve, curves),
-            where=where,
-        )
-        path.errors.add("SDL302")
-    elif not isinstance(target, Curve):
-        sink.add(
-            "SDL333", span.start, span.end, name=path.name, target=path.curve, kind=target.kind, where=where
-        )
-        path.errors.add("SDL333")
-    elif target.name_span.start > span.start:
-        line = SourceMap(doc.text).position(target.name_span.start).line
-        sink.add("SDL302", span.start, span.end, variant="later", name=path.curve, line=line, where=where)
-        path.errors.add("SDL302")
-    else:
-        path.errors |= target.errors
+class _Paths:
+    """Motion curves against the curves they follow; what every check shares is made once."""
+
+    __slots__ = ("_curves", "doc", "sink", "source")
+
+    def __init__(self, doc: Document, sink: DiagnosticSink, source: SourceMap) -> None:
+        self.doc = doc
+        self.sink = sink
+        self.source = source
+        self._curves: Vocabulary | None = None
+
+    def check(self, path: MotionCurve) -> None:
+        if path.curve is None or path.curve_span is None:
+            return
+        doc, sink = self.doc, self.sink
+        span = path.curve_span
+        where = f"action:{path.name}"
+        target = doc.find(path.curve)
+        if target is None:
+            hint = None if sink.full else self._curve_names().did_you_mean(path.curve)
+            sink.add("SDL302", span.start, span.end, name=path.curve, hint=hint, where=where)
+            path.errors = with_errors(path.errors, ("SDL302",))
+        elif not isinstance(target, Curve):
+            sink.add(
+                "SDL333",
+                span.start,
+                span.end,
+                name=path.name,
+                target=path.curve,
+                kind=target.kind,
+                where=where,
+            )
+            path.errors = with_errors(path.errors, ("SDL333",))
+        elif target.name_span.start > span.start:
+            line = self.source.position(target.name_span.start).line
+            sink.add("SDL302", span.start, span.end, variant="later", name=path.curve, line=line, where=where)
+            path.errors = with_errors(path.errors, ("SDL302",))
+        else:
+            path.errors = with_errors(path.errors, target.errors)
+
+    def _curve_names(self) -> Vocabulary:
+        if self._curves is None:
+            self._curves = Vocabulary(n for n, d in self.doc.declarations.items() if isinstance(d, Curve))
+        return self._curves

@@ -7,8 +7,11 @@ action it uses, which is what evaluation reports for a channel it cannot sample.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Sequence
+
 from ..catalogue import Severity
-from ..diagnostics import DiagnosticSink, Related
+from ..diagnostics import DiagnosticSink, Hint, Related
 from ..evaluate.ranges import backwards_interval, default_range
 from ..model import (
     ActionRef,
@@ -19,8 +22,9 @@ from ..model import (
     Node,
     ParameterCurve,
     Scalar,
+    with_errors,
 )
-from ..suggest import closest, did_you_mean
+from ..suggest import Vocabulary, did_you_mean, phrase
 from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
 
 __all__ = ["check_scene", "report_backwards_warps"]
@@ -56,14 +60,14 @@ class _Scene:
     def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
         self.doc = doc
         self.sink = sink
-        self._actions: list[str] | None = None
+        self._actions: Vocabulary | None = None
 
     def ik_handle(self, handle: IKHandle) -> None:
         where = handle.id
         if handle.solver is not None and handle.type_span is not None:
             span = handle.type_span
             if channel_key(handle.solver) not in IK_SOLVERS:
-                hint = did_you_mean(handle.solver, IK_SOLVERS, key=channel_key)
+                hint = _hint(handle.solver, IK_SOLVERS)
                 self.sink.add("SDL415", span.start, span.end, solver=handle.solver, hint=hint, where=where)
             else:
                 handle.solver = channel_key(handle.solver)
@@ -81,7 +85,7 @@ class _Scene:
             item_type = find_item_type(node.item_type_written)
             if item_type is None:
                 names = [t.name for t in ITEM_TYPES]
-                hint = did_you_mean(node.item_type_written, names, key=channel_key)
+                hint = _hint(node.item_type_written, names)
                 self.sink.add(
                     "SDL405", span.start, span.end, type=node.item_type_written, hint=hint, where=where
                 )
@@ -110,7 +114,7 @@ class _Scene:
                 canonical = item_type.channel(channel.written)
                 if canonical is None:
                     severity = Severity.ERROR if item_type.complete else Severity.WARNING
-                    hint = did_you_mean(channel.written, item_type.channels, key=channel_key)
+                    hint = _hint(channel.written, item_type.channels)
                     span = channel.name_span
                     self.sink.add(
                         "SDL407",
@@ -136,13 +140,17 @@ class _Scene:
             self.action(channel, where)
 
     def action(self, channel: Channel, where: str) -> None:
-        errors = channel.errors
+        errors = set(channel.errors)
+        self._chain(channel, errors, where)
+        channel.errors = with_errors(channel.errors, errors)
+
+    def _chain(self, channel: Channel, errors: set[str], where: str) -> None:
         for index, ref in enumerate(channel.action.chain()):
             declaration = self.doc.find(ref.name)
             span = ref.span
             if declaration is None:
-                suggestion = closest(ref.name, self._action_names())
-                hint = None if suggestion is None else f"did you mean '{suggestion}'?"
+                suggestion = self._action_names().closest(ref.name)
+                hint = phrase(suggestion)
                 if suggestion is not None:
                     # The action this typo meant is not "unused" (no SDL420 cascade).
                     self.doc.mentioned.add(suggestion)
@@ -213,10 +221,13 @@ class _Scene:
             value = "an unknown time" if action.value is None else f"{action.value:g}"
             self.sink.add("SDL414", span.start, span.end, name=ref.name, value=value, where=where)
 
-    def _action_names(self) -> list[str]:
+    def _action_names(self) -> Vocabulary:
+        """Every action the file sees, indexed once for all the names it misspells."""
         if self._actions is None:
-            everything = {**self.doc.included, **self.doc.declarations}
-            self._actions = [n for n, d in everything.items() if isinstance(d, _ACTIONS)]
+            visible = (self.doc.included, self.doc.declarations)
+            self._actions = Vocabulary(
+                n for names in visible for n, d in names.items() if isinstance(d, _ACTIONS)
+            )
         return self._actions
 
 
@@ -249,6 +260,11 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
                     last=f"{end:g}",
                     where=where,
                 )
+
+
+def _hint(word: str, names: Sequence[str]) -> Hint:
+    """A did-you-mean among item-type names, made only if its diagnostic is listed."""
+    return functools.partial(did_you_mean, word, names, key=channel_key)
 
 
 def _describe_arguments(arguments: list[str | float]) -> str:

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 
 from ..catalogue import Severity
-from ..diagnostics import DiagnosticSink, Related
+from ..diagnostics import DiagnosticSink, Related, SourceMap
 from ..model import (
     EXTRAPOLATION_WORDS,
     Curve,
@@ -27,8 +27,9 @@ from ..model import (
     Skipped,
     Span,
     Triple,
+    with_errors,
 )
-from ..suggest import did_you_mean
+from ..suggest import Vocabulary, did_you_mean
 from .blocks import read_hierarchy, read_ik
 from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
 from .lists import CVS, KNOTS, VERTICES, read_list
@@ -49,14 +50,16 @@ def parse(
     max_depth: int = DEFAULT_MAX_DEPTH,
     fast_paths: bool = True,
     included: Mapping[str, Declaration] | None = None,
+    source: SourceMap | None = None,
 ) -> Document:
     """Read ``text``; every problem found goes to ``sink``.
 
     ``included`` are the declarations of the files its ``#include`` lines bring in (resolved
-    by the caller, see ``batch``): visible to every name of this file.
+    by the caller, see ``batch``): visible to every name of this file. ``source``: the caller's
+    positions in ``text``, if it has them (one line index per text).
     """
-    r = Reader(text, sink, max_depth, fast_paths)
-    r.doc.included = dict(included or {})
+    r = Reader(text, sink, max_depth, fast_paths, source)
+    r.doc.included = included if included is not None else {}
     lex = r.lex
     section: str | None = None
     while True:
@@ -141,24 +144,23 @@ def _read_definition(r: Reader) -> None:
     lex = r.lex
     while True:
         token = lex.token
-        if token.kind == EOF or (token.kind == NAME and token.value in SECTION_TITLES):
+        kind, value = token.kind, token.value
+        if kind == EOF or (kind == NAME and value in SECTION_TITLES):
             return
-        if lex.is_punct(";"):
-            lex.advance()
-            continue
-        if lex.is_punct("{"):
-            r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
-            r.skip_block()
-            continue
-        if lex.is_punct("}"):
-            r.extra_brace(token)
+        if kind == PUNCT and value in (";", "{", "}"):
+            if value == "{":
+                r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
+                r.skip_block()
+                continue
+            if value == "}":
+                r.extra_brace(token)
             lex.advance()
             continue
         base = lex.depth
         try:
-            if token.kind == NAME:
-                _READERS.get(str(token.value), _read_skipped)(r)
-            elif token.kind == BAD:
+            if kind == NAME:
+                _READERS.get(str(value), _read_skipped)(r)
+            elif kind == BAD:
                 r.bad(lex.advance())
             else:
                 r.fail("a declaration")
@@ -195,12 +197,14 @@ def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], 
     A broken declaration is registered too, so that names using it are not reported undefined
     as well: the errors found while reading it mark it unusable instead.
     """
-    mark = len(r.sink.error_codes)
+    errors = r.sink.error_codes
+    mark = len(errors)
     r.where = f"{'curve' if isinstance(declaration, Curve) else 'action'}:{declaration.name}"
     try:
         body()
     finally:
-        declaration.errors |= r.sink.errors_since(mark)
+        if len(errors) > mark:
+            declaration.errors = with_errors(declaration.errors, errors[mark:])
         declaration.span = Span(declaration.span.start, r.lex.prev_end)
         _declare(r, declaration)
         r.where = None
@@ -208,9 +212,11 @@ def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], 
 
 
 def _head(r: Reader, kind: str) -> tuple[Token, Token]:
-    keyword = r.lex.advance()
-    name = r.name(f"a name after '{keyword.value}'")
-    return keyword, name
+    lex = r.lex
+    keyword = lex.advance()
+    if lex.token.kind != NAME:
+        r.fail(f"a name after '{keyword.value}'")
+    return keyword, lex.advance()
 
 
 def _read_curve(r: Reader) -> None:
@@ -356,7 +362,9 @@ def _read_scalar(r: Reader) -> None:
     scalar = Scalar(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
 
     def body() -> None:
-        r.expect("=", f"'=' after the scalar name '{scalar.name}'")
+        if not r.lex.is_punct("="):
+            r.fail(f"'=' after the scalar name '{scalar.name}'")
+        r.lex.advance()
         scalar.value = r.number(f"the scalar '{scalar.name}'")
 
     _declaration(r, scalar, body, "the scalar declaration")
@@ -410,7 +418,7 @@ def _read_skipped(r: Reader) -> None:
         name_span,
         r.src[keyword.start : lex.prev_end],
     )
-    hint = did_you_mean(word, _KEYWORDS, key=str)
+    hint = functools.partial(did_you_mean, word, _KEYWORDS, key=str)
     r.report("SDL340", keyword.start, keyword.end, keyword=word, hint=hint)
     r.doc.skipped.append(skipped)
     if skipped.name is not None:
@@ -471,7 +479,7 @@ def _components(
             r.expect("=", f"'=' after '{word}'")
             handler = handlers.get(word)
             if handler is None:
-                hint = did_you_mean(word, handlers, key=str)
+                hint = functools.partial(did_you_mean, word, list(handlers), key=str)
                 r.report("SDL303", key.start, key.end, component=word, kind=kind, name=name, hint=hint)
                 _skip_value(r, depth, starts_component, word)
             elif word in seen:
@@ -529,7 +537,9 @@ def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
         return None
     if found is None:
         choices = [w for w in EXTRAPOLATION_WORDS if w.startswith(prefix + "_")]
-        r.report("SDL330", token.start, token.end, word=word, hint=did_you_mean(word, choices))
+        r.report(
+            "SDL330", token.start, token.end, word=word, hint=functools.partial(did_you_mean, word, choices)
+        )
         return None
     given, value = found
     if given != prefix:
@@ -568,18 +578,23 @@ def _missing(r: Reader, declaration: Declaration, component: str) -> None:
 def _report_undefined(r: Reader) -> None:
     """SDL302 for names used in expressions, now that every declaration is known."""
     source = r.source
+    scalars: Vocabulary | None = None
     for name, span in r.undefined:
         later = r.doc.declarations.get(name)
         if later is not None and later.name_span.start > span.start:
             line = source.position(later.name_span.start).line
             r.report("SDL302", span.start, span.end, variant="later", name=name, line=line)
-        else:
-            hint = did_you_mean(name, _scalar_names(r.doc))
-            r.report("SDL302", span.start, span.end, name=name, hint=hint)
+            continue
+        hint = None
+        if not r.sink.full:  # a hint only matters to a diagnostic that is listed
+            scalars = scalars or Vocabulary(_scalar_names(r.doc))
+            hint = scalars.did_you_mean(name)
+        r.report("SDL302", span.start, span.end, name=name, hint=hint)
 
 
-def _scalar_names(doc: Document) -> list[str]:
-    return [n for n, d in {**doc.included, **doc.declarations}.items() if isinstance(d, Scalar)]
+def _scalar_names(doc: Document) -> Iterator[str]:
+    for names in (doc.included, doc.declarations):
+        yield from (n for n, d in names.items() if isinstance(d, Scalar))
 
 
 def _num(value: float) -> str:
