@@ -16,10 +16,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from animsdl.documents import document_model, to_json, validation_report
+from animsdl.render import REPORT_FORMATS, RenderContext
 from animsdl.render.samples import samples_json
 from animsdl.sdl.catalogue import RULES
-from animsdl.sdl.reading import read
+from animsdl.sdl.reading import Limits, read
 from animsdl.sdl.sampling import SampleRequest, prepare
+from animsdl.sdl.syntax.lexer import scan_directives
 
 from .conftest import FIXTURES
 
@@ -30,6 +32,9 @@ FUZZ_EXAMPLES = int(os.environ.get("ANIMSDL_FUZZ_EXAMPLES", "2000"))
 
 def _check(data: bytes | str) -> None:
     result = read(data, "fuzz.sdl")
+    # A batch finds includes without parsing: the same lines as the parser.
+    if result.document is not None:
+        assert scan_directives(result.text) == result.document.directives
     for d in result.diagnostics:
         assert d.code in RULES
         assert 0 <= d.start <= d.end <= len(result.text) + 1
@@ -165,3 +170,30 @@ def test_peak_memory_stays_within_ten_times_the_file() -> None:
     finally:
         tracemalloc.stop()
     assert peak < 10 * len(data)
+
+
+def _error_lines(size: int, line: str) -> bytes:
+    parts, total, i = ["DEFINITION\n"], 11, 0
+    while total < size:
+        parts.append(line.format(i=i))
+        total += len(parts[-1])
+        i += 1
+    return "".join(parts).encode()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("line", ["scalar a{i} = ;\n", "scalar a{i} = 1 @;\n", "scalar a{i} = 1\n"])
+def test_an_error_on_every_line_stays_within_twenty_times_the_file(line: str) -> None:
+    """Each line a broken declaration (still declared): once 40 times the file (16 MiB took 700 MB)."""
+    data = _error_lines(2 * 1024 * 1024, line)
+    tracemalloc.start()
+    try:
+        result = read(data, "errors.sdl", Limits(max_diagnostics=100))
+        report = validation_report([result])
+        to_json(report), REPORT_FORMATS["text"](report, RenderContext())
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 20 * len(data), f"{peak / len(data):.1f} x the file"
+    lines = data.count(b"\n") - 1
+    assert report.files[0].summary.errors == lines and len(report.files[0].diagnostics) == 101

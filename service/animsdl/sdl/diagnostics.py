@@ -7,6 +7,7 @@ severities and message templates come from ``catalogue``: this module only assem
 
 from __future__ import annotations
 
+import array
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
@@ -111,6 +112,9 @@ def _line_starts(text: str) -> npt.NDArray[np.int64]:
 _LINES_CHUNK = 1 << 18
 
 
+_CODES = tuple(RULES)
+_INDEX = {code: index for index, code in enumerate(_CODES)}
+
 #: A hint, or how to make it: a did-you-mean is only worked out for a diagnostic that is listed.
 Hint = str | Callable[[], str | None] | None
 
@@ -128,9 +132,10 @@ class DiagnosticSink:
     dropped: int = 0
     #: The diagnostics past the limit, by severity: a file's summary counts them too.
     unlisted: dict[Severity, int] = field(default_factory=lambda: dict.fromkeys(Severity, 0))
-    #: The code of every error recorded, kept even past the limit: a reader compares its length
-    #: before and after a construct to learn which errors make that construct unusable.
-    error_codes: list[str] = field(default_factory=list)
+    #: The code of every error recorded (its index in the catalogue, two bytes), kept even past
+    #: the limit: a reader takes a ``mark`` before a construct and asks ``errors_since`` after it
+    #: to learn which errors make that construct unusable.
+    error_codes: array.array[int] = field(default_factory=lambda: array.array("H"))
 
     def add(
         self,
@@ -151,7 +156,7 @@ class DiagnosticSink:
         rule = RULES[code]
         severity = severity or rule.severity
         if severity is Severity.ERROR:
-            self.error_codes.append(code)
+            self.error_codes.append(_INDEX[code])
         if callable(hint):
             hint = hint()
         self.items.append(
@@ -171,7 +176,7 @@ class DiagnosticSink:
         """Record a diagnostic past the limit: only its code (if an error) and its severity."""
         severity = severity or RULES[code].severity
         if severity is Severity.ERROR:
-            self.error_codes.append(code)
+            self.error_codes.append(_INDEX[code])
         self.dropped += 1
         self.unlisted[severity] += 1
 
@@ -186,16 +191,20 @@ class DiagnosticSink:
         For a value that depends on something broken elsewhere (its diagnostic is there) or on a
         name whose diagnostic is emitted once the whole file is known.
         """
-        self.error_codes.extend(codes)
+        self.error_codes.extend(_INDEX[code] for code in codes)
+
+    def mark(self) -> int:
+        """Where the errors recorded so far end, for ``errors_since``."""
+        return len(self.error_codes)
 
     def errors_since(self, mark: int) -> set[str]:
-        """Codes of the errors recorded since ``len(error_codes)`` was ``mark``."""
-        return set(self.error_codes[mark:])
+        """Codes of the errors recorded since ``mark``."""
+        return {_CODES[index] for index in self.error_codes[mark:]}
 
     def extend(self, diagnostics: Iterable[Diagnostic]) -> None:
         for diagnostic in diagnostics:
             if diagnostic.is_error:
-                self.error_codes.append(diagnostic.code)
+                self.error_codes.append(_INDEX[diagnostic.code])
             if len(self.items) >= self.limit:
                 self.dropped += 1
                 self.unlisted[diagnostic.severity] += 1

@@ -136,7 +136,8 @@ def read(
         sink.add("SDL002", 0, len(text), variant="comments")
         return _result(path, text, None, sink)
     includes = includes or {}
-    included = Visible([outcome.declarations for outcome in includes.values() if outcome.declarations])
+    exports = [outcome.declarations for outcome in includes.values() if outcome.declarations]
+    included = Visible(exports) if exports else {}
     source = SourceMap(text)
     document = parse(
         text, sink, max_depth=limits.max_depth, fast_paths=limits.fast_paths, included=included, source=source

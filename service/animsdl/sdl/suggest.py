@@ -37,7 +37,9 @@ class Vocabulary:
         self._budget = budget
         self._keyed: dict[str, str] = {}
         for candidate in candidates:
-            self._keyed.setdefault(key(candidate), candidate)
+            keyed = key(candidate)
+            # The candidate itself when the key leaves it as it is: no copy of every name is kept.
+            self._keyed.setdefault(candidate if keyed == candidate else keyed, candidate)
         self._by_length: dict[int, list[str]] | None = None
 
     def closest(self, word: str, *, cutoff: float = 0.6) -> str | None:

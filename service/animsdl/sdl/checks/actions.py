@@ -49,7 +49,7 @@ def _fmt(value: float) -> str:
 
 
 def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None:
-    mark = len(sink.error_codes)
+    mark = sink.mark()
     where = f"curve:{curve.name}"
     degree, knots, cvs = curve.degree, curve.knots, curve.cvs
     n = len(cvs)

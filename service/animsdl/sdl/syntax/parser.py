@@ -156,7 +156,7 @@ def _read_definition(r: Reader) -> None:
                 r.extra_brace(token)
             lex.advance()
             continue
-        base = lex.depth
+        base = r.statement_depth = lex.depth
         try:
             if kind == NAME:
                 _READERS.get(str(value), _read_skipped)(r)
@@ -197,18 +197,25 @@ def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], 
     A broken declaration is registered too, so that names using it are not reported undefined
     as well: the errors found while reading it mark it unusable instead.
     """
-    errors = r.sink.error_codes
-    mark = len(errors)
-    r.where = f"{'curve' if isinstance(declaration, Curve) else 'action'}:{declaration.name}"
+    mark = r.sink.mark()
+    r.where = declaration
     try:
         body()
-    finally:
-        if len(errors) > mark:
-            declaration.errors = with_errors(declaration.errors, errors[mark:])
-        declaration.span = Span(declaration.span.start, r.lex.prev_end)
-        _declare(r, declaration)
-        r.where = None
+    except Syntax:
+        # Resynchronised here rather than by the caller: one frame to unwind, not three.
+        _register(r, declaration, mark)
+        r.resync(r.statement_depth, _starts_declaration)
+        return
+    _register(r, declaration, mark)
     r.terminator(statement)
+
+
+def _register(r: Reader, declaration: Declaration, mark: int) -> None:
+    if r.sink.mark() > mark:
+        declaration.errors = with_errors(declaration.errors, r.sink.errors_since(mark))
+    declaration.span = Span(declaration.span.start, r.lex.prev_end)
+    _declare(r, declaration)
+    r.where = None
 
 
 def _head(r: Reader, kind: str) -> tuple[Token, Token]:
@@ -290,7 +297,7 @@ def _plain_parameter_curve(r: Reader) -> bool:
     start, end = match.span(5)
     run = r.buffers.runs(VERTICES).add(start, end, VERTICES.count(src, start, end))
     r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
-    r.where = f"action:{curve.name}"
+    r.where = curve
     _declare(r, curve)
     r.where = None
     lex.prev_end = match.end()
@@ -579,17 +586,19 @@ def _report_undefined(r: Reader) -> None:
     """SDL302 for names used in expressions, now that every declaration is known."""
     source = r.source
     scalars: Vocabulary | None = None
-    for name, span in r.undefined:
+    offsets = r.undefined_at
+    for index, name in enumerate(r.undefined):
+        start, end = offsets[2 * index], offsets[2 * index + 1]
         later = r.doc.declarations.get(name)
-        if later is not None and later.name_span.start > span.start:
+        if later is not None and later.name_span.start > start:
             line = source.position(later.name_span.start).line
-            r.report("SDL302", span.start, span.end, variant="later", name=name, line=line)
+            r.report("SDL302", start, end, variant="later", name=name, line=line)
             continue
         hint = None
         if not r.sink.full:  # a hint only matters to a diagnostic that is listed
             scalars = scalars or Vocabulary(_scalar_names(r.doc))
             hint = scalars.did_you_mean(name)
-        r.report("SDL302", span.start, span.end, name=name, hint=hint)
+        r.report("SDL302", start, end, name=name, hint=hint)
 
 
 def _scalar_names(doc: Document) -> Iterator[str]:

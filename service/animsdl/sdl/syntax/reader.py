@@ -9,12 +9,13 @@ stacks, so no input can exhaust the interpreter's stack.
 
 from __future__ import annotations
 
+import array
 import math
 from collections.abc import Callable
 from typing import Any, NoReturn
 
 from ..diagnostics import DiagnosticSink, SourceMap
-from ..model import Document, Scalar, Span
+from ..model import Curve, Declaration, Document, Scalar
 from .buffers import Buffers
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
 
@@ -24,6 +25,13 @@ SECTION_TITLES = frozenset({"DEFINITION", "IK", "HIERARCHY", "ENVIRONMENT", "MOD
 
 _CLOSERS = {")": "(", "]": "[", "}": "{"}
 _PRECEDENCE = {"+": 1, "-": 1, "*": 2, "/": 2, "neg": 3, "pos": 3}
+
+
+def _where(where: str | Declaration | None) -> str | None:
+    """A diagnostic's logical location; a declaration's is named only when one is listed."""
+    if where is None or isinstance(where, str):
+        return where
+    return f"{'curve' if isinstance(where, Curve) else 'action'}:{where.name}"
 
 
 class Syntax(Exception):
@@ -43,7 +51,9 @@ class Reader:
         "sink",
         "source",
         "src",
+        "statement_depth",
         "undefined",
+        "undefined_at",
         "where",
     )
 
@@ -65,14 +75,18 @@ class Reader:
         self.lex = Lexer(src, sink)
         self.doc = Document(src)
         self.max_depth = max_depth
-        #: Names used in expressions before any declaration: reported once the file is read.
-        self.undefined: list[tuple[str, Span]] = []
+        #: Names used in expressions before any declaration, reported once the file is read, and
+        #: their start and end offsets (a file may use a million: no objects for the offsets).
+        self.undefined: list[str] = []
+        self.undefined_at = array.array("Q")
         #: The logical location being read (``ik.1``, ``action:x``), attached to diagnostics.
-        self.where: str | None = None
+        self.where: str | Declaration | None = None
         #: Line numbers for messages that name another line ("first at line 3").
         self.source = source or SourceMap(src)
         #: Offset of the first occurrence of each section title.
         self.first_sections: dict[str, int] = {}
+        #: Parenthesis depth where the statement being read began: where to resynchronise.
+        self.statement_depth = 0
 
     def report(self, code: str, start: int, end: int, **fields: Any) -> None:
         """Record a diagnostic located in what is being read (unless ``where`` is given)."""
@@ -80,7 +94,8 @@ class Reader:
         if sink.full:
             sink.count(code, fields.get("severity"))
             return
-        fields.setdefault("where", self.where)
+        if "where" not in fields:
+            fields["where"] = _where(self.where)
         sink.add(code, start, end, **fields)
 
     # -- what is where ---------------------------------------------------------------------
@@ -380,7 +395,8 @@ class Reader:
         self.doc.mentioned.add(name)
         declaration = self.doc.find(name)
         if declaration is None:
-            self.undefined.append((name, Span(token.start, token.end)))
+            self.undefined.append(name)
+            self.undefined_at.extend((token.start, token.end))
             self.sink.note(["SDL302"])
             return None
         if isinstance(declaration, Scalar):
