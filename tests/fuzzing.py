@@ -10,7 +10,9 @@
 4. every JSON document reads back: ``json.loads`` and pydantic's ``model_validate_json``; the
    SARIF and the JUnit XML parse;
 5. sampled values are finite or null;
-6. the fast and the precise parsers agree (the same diagnostics and the same document model).
+6. the fast and the precise parsers agree (the same diagnostics and the same document model), and
+   the directive scan a batch uses finds the same ``#include`` lines as the parser;
+7. the lists the documents write straight from the core say what their models say.
 
 ``mutations`` makes inputs from a seed corpus (every valid and invalid fixture) by dropping,
 repeating, swapping and replacing tokens and by inserting the fragments that broke readers
@@ -36,6 +38,7 @@ from animsdl.sdl.batch import Source, read_batch
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import Limits, Result, read
 from animsdl.sdl.sampling import SampleRequest, prepare
+from animsdl.sdl.syntax.lexer import scan_directives
 
 from .conftest import FIXTURES
 
@@ -148,8 +151,13 @@ def check(data: bytes | str, path: str = "fuzz.sdl") -> None:
         assert 0 <= d.start <= d.end <= len(result.text) + 1, (d.code, d.start, d.end, len(result.text))
         position = result.source.position(d.start)
         assert position.line >= 1 and position.column >= 1
+    # 6. A batch finds includes without parsing: the same lines as the parser.
+    if result.document is not None:
+        assert scan_directives(result.text) == result.document.directives
     # 1 and 4. Every document, every format, read back.
     report, model = _documents(result)
+    # 7. Written lists agree with their models (numbers may be spelled differently: 1e-05, 1e-5).
+    assert json.loads(model) == json.loads(document_model(result).model_dump_json(by_alias=True))
     assert json.loads(report) == json.loads(
         ValidationReport.model_validate_json(report).model_dump_json(by_alias=True)
     )

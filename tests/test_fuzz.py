@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from .fuzzing import FOUND, SEEDS, check, mutations
 
-EXAMPLES = int(os.environ.get("ANIMSDL_FUZZ_EXAMPLES", "300"))
+EXAMPLES = int(os.environ.get("ANIMSDL_FUZZ_EXAMPLES", "2000"))
 KEEP = os.environ.get("ANIMSDL_FUZZ_KEEP") == "1"
 #: The smallest failing input per kind of failure, written when the session ends.
 _smallest: dict[str, bytes] = {}

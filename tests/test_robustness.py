@@ -1,126 +1,19 @@
 """Bad input never crashes: mutated files, random bytes, deep nesting, very large files.
 
 Every test here asserts that a report comes back (and nothing raises): the parser's promise is
-a diagnostic with a code and a position for anything it is given.
+a diagnostic with a code and a position for anything it is given. Mutated files and random bytes
+go through the fuzz harness (``tests/fuzzing.py``, run by ``tests/test_fuzz.py``).
 """
 
 from __future__ import annotations
 
-import json
-import os
-import re
 import tracemalloc
 
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from animsdl.documents import document_model, to_json, validation_report
 from animsdl.render import REPORT_FORMATS, RenderContext
-from animsdl.render.samples import samples_json
-from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import Limits, read
-from animsdl.sdl.sampling import SampleRequest, prepare
-from animsdl.sdl.syntax.lexer import scan_directives
-
-from .conftest import FIXTURES
-
-SEEDS = sorted(p.read_text(encoding="utf-8") for p in (FIXTURES / "valid").glob("*.sdl"))
-_TOKEN = re.compile(r"\s+|[A-Za-z_][A-Za-z0-9_#.]*|\d+\.?\d*(?:[eE][-+]?\d+)?|\"[^\"\n]*\"|/\*.*?\*/|.", re.S)
-FUZZ_EXAMPLES = int(os.environ.get("ANIMSDL_FUZZ_EXAMPLES", "2000"))
-
-
-def _check(data: bytes | str) -> None:
-    result = read(data, "fuzz.sdl")
-    # A batch finds includes without parsing: the same lines as the parser.
-    if result.document is not None:
-        assert scan_directives(result.text) == result.document.directives
-    for d in result.diagnostics:
-        assert d.code in RULES
-        assert 0 <= d.start <= d.end <= len(result.text) + 1
-        position = result.source.position(d.start)
-        assert position.line >= 1 and position.column >= 1
-    to_json(validation_report([result]))
-    # The lists written straight from the core say what their models say (numbers may be
-    # spelled differently: ``1e-05`` and pydantic's ``1e-5``).
-    model = document_model(result)
-    assert json.loads(to_json(model)) == json.loads(model.model_dump_json(by_alias=True))
-    # Every sound channel of whatever came out can be sampled.
-    run = prepare(result, SampleRequest(count=7, actions=True))
-    json.loads("".join(samples_json(run, result.source)))
-
-
-@st.composite
-def mutated(draw: st.DrawFn) -> str:
-    tokens = _TOKEN.findall(draw(st.sampled_from(SEEDS)))
-    for _ in range(draw(st.integers(1, 6))):
-        if not tokens:
-            break
-        i = draw(st.integers(0, len(tokens) - 1))
-        operation = draw(st.sampled_from(["drop", "duplicate", "swap", "truncate", "insert", "replace"]))
-        if operation == "drop":
-            del tokens[i]
-        elif operation == "duplicate":
-            tokens.insert(i, tokens[i])
-        elif operation == "swap":
-            j = draw(st.integers(0, len(tokens) - 1))
-            tokens[i], tokens[j] = tokens[j], tokens[i]
-        elif operation == "truncate":
-            del tokens[i:]
-        elif operation == "insert":
-            tokens.insert(
-                i,
-                draw(
-                    st.sampled_from(
-                        [
-                            "(",
-                            ")",
-                            "{",
-                            "}",
-                            ";",
-                            ",",
-                            "[",
-                            "]",
-                            "=",
-                            '"',
-                            "/*",
-                            "#define x",
-                            '\n#include "y"\n',
-                            "-",
-                            "1e999",
-                            "é",
-                            "\x00",
-                            "TAN_STEP",
-                            "PRE_CYCLE",
-                            "channel",
-                            "type",
-                        ]
-                    )
-                ),
-            )
-        else:
-            tokens[i] = draw(st.text(min_size=0, max_size=3))
-    return "".join(tokens)
-
-
-@settings(max_examples=FUZZ_EXAMPLES)
-@given(mutated())
-def test_mutated_files_always_give_a_report(text: str) -> None:
-    _check(text)
-
-
-@settings(max_examples=FUZZ_EXAMPLES // 4)
-@given(st.binary(max_size=2000))
-def test_random_bytes_always_give_a_report(data: bytes) -> None:
-    _check(data)
-
-
-@settings(max_examples=FUZZ_EXAMPLES // 4)
-@given(st.sampled_from(SEEDS), st.binary(min_size=1, max_size=8), st.data())
-def test_random_bytes_inserted_into_valid_files(seed: str, junk: bytes, data: st.DataObject) -> None:
-    raw = seed.encode()
-    at = data.draw(st.integers(0, len(raw)))
-    _check(raw[:at] + junk + raw[at:])
 
 
 @pytest.mark.parametrize("opening", ["{", "(", "[", "{(", "HIERARCHY\n{"])
