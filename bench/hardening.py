@@ -73,16 +73,17 @@ print(json.dumps({
 
 
 def _error_file(folder: Path, kind: str, size: int) -> list[str]:
+    """Written as it is made: this process stays small, since a child's peak resident memory
+    starts from its parent's (Linux keeps ``ru_maxrss`` across fork and exec)."""
     head, line = ERROR_LINES[kind]
-    parts = [head]
-    total = len(head)
-    i = 0
-    while total < size:
-        text = line.format(i=i)
-        parts.append(text)
-        total += len(text)
-        i += 1
-    (folder / f"{kind}.sdl").write_text("".join(parts))
+    with open(folder / f"{kind}.sdl", "w", encoding="utf-8") as out:
+        out.write(head)
+        total, i = len(head), 0
+        while total < size:
+            text = line.format(i=i)
+            out.write(text)
+            total += len(text)
+            i += 1
     return [f"{kind}.sdl"]
 
 

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from animsdl.sdl.catalogue import Severity
 from animsdl.sdl.diagnostics import DiagnosticSink
 from animsdl.sdl.model import Extrapolation, MotionCurve, ParameterCurve, Tangent
 from animsdl.sdl.reading import Limits, read
@@ -68,12 +69,12 @@ _LONG_NUMBERS = st.builds(
 
 
 def _lists_with(number: str, slot: int) -> str:
-    """A parameter curve, a curve and a type statement, ``number`` at one of their number slots."""
-    numbers = ["1.0"] * 12
+    """Scalars, a parameter curve, a curve and a type statement, ``number`` at one of their slots."""
+    numbers = ["1.0"] * 13
     numbers[slot] = number
-    t0, v0, ix, iy, ox, oy, knot, x, y, z, w, index = numbers
+    t0, v0, ix, iy, ox, oy, knot, x, y, z, w, index, value = numbers
     return (
-        "DEFINITION\n"
+        f"DEFINITION\nscalar k = {value};\nscalar m = -{value} ;\n"
         f"pc a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( pv({t0}, {v0}, TAN_FIXED, ({ix}, {iy}), "
         f"TAN_FIXED, ({ox}, {oy})), pv(2e400, 1, TAN_FLAT, (1, 0), TAN_FLAT, (1, 0)) ) );\n"
         f"curve c ( degree = 1, knots = ({knot}, 2.0), cvs = ( cv(({x}, {y}, {z}), {w}), cv((1, 2, 3), 1) ) );\n"
@@ -82,7 +83,7 @@ def _lists_with(number: str, slot: int) -> str:
 
 
 @settings(max_examples=300)
-@given(_LONG_NUMBERS, st.integers(0, 11))
+@given(_LONG_NUMBERS, st.integers(0, 12))
 def test_fast_and_precise_paths_agree_on_numbers_too_large_for_a_double(number: str, slot: int) -> None:
     """A fast-read number is never infinite: too large for a double, it is SDL104 on both paths."""
     text = _lists_with(number, slot)
@@ -91,6 +92,8 @@ def test_fast_and_precise_paths_agree_on_numbers_too_large_for_a_double(number: 
         (d.code, d.start, d.end, d.message) for d in precise.diagnostics
     ]
     assert fast.document is not None and precise.document is not None
+    for name in ("k", "m"):
+        assert repr(fast.document.declarations[name]) == repr(precise.document.declarations[name])
     for name in ("a", "c"):
         for field in ("times", "values", "in_tangents", "out_tangents", "knots", "cvs"):
             if hasattr(fast.document.declarations[name], field):
@@ -100,6 +103,18 @@ def test_fast_and_precise_paths_agree_on_numbers_too_large_for_a_double(number: 
     if math.isinf(float(number)):
         at = text.index(number)
         assert any(d.code == "SDL104" and d.start <= at < d.end for d in fast.diagnostics)
+
+
+@pytest.mark.parametrize("limit", [5, 10_000])
+def test_stray_braces_in_a_run_are_each_reported_on_both_paths(limit: int) -> None:
+    """A run of stray ``}`` and ``;`` is read in one match: each brace still one SDL202."""
+    text = "DEFINITION\n" + "}} ;\n}\n" * 10 + "scalar x = 1;\n}"
+    fast = read(text, limits=Limits(max_diagnostics=limit))
+    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
+    assert [(d.code, d.start, d.message) for d in fast.diagnostics] == [
+        (d.code, d.start, d.message) for d in precise.diagnostics
+    ]
+    assert fast.counts() == precise.counts() and fast.counts()[Severity.ERROR] == 31
 
 
 def test_expressions_follow_precedence() -> None:

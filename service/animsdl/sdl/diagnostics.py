@@ -92,7 +92,10 @@ class SourceMap:
 
 def _line_starts(text: str) -> npt.NDArray[np.int64]:
     """Offsets where lines start: 0, and after every LF, CRLF or lone CR."""
-    found = [np.zeros(1, np.int64)]
+    breaks = text.count("\n") + text.count("\r") - text.count("\r\n")
+    starts = np.empty(breaks + 1, np.int64)
+    starts[0] = 0
+    filled = 1
     for base in range(0, len(text), _LINES_CHUNK):
         # One character more than the chunk, to see whether its last CR is followed by LF.
         piece = text[base : base + _LINES_CHUNK + 1].encode("utf-32-le", "surrogatepass")
@@ -104,8 +107,10 @@ def _line_starts(text: str) -> npt.NDArray[np.int64]:
         else:
             ends[:-1] &= codes[1:size] != 10
         ends |= codes[:size] == 10
-        found.append(np.flatnonzero(ends) + (base + 1))
-    return np.concatenate(found).astype(np.int64, copy=False)
+        found = np.flatnonzero(ends)
+        starts[filled : filled + len(found)] = found + (base + 1)
+        filled += len(found)
+    return starts
 
 
 #: Characters indexed at once for line starts (1 MB of UTF-32 at a time).
@@ -172,13 +177,16 @@ class DiagnosticSink:
             )
         )
 
-    def count(self, code: str, severity: Severity | None = None) -> None:
-        """Record a diagnostic past the limit: only its code (if an error) and its severity."""
+    def count(self, code: str, severity: Severity | None = None, times: int = 1) -> None:
+        """Record ``times`` diagnostics past the limit: only their code (if an error) and severity."""
         severity = severity or RULES[code].severity
         if severity is Severity.ERROR:
-            self.error_codes.append(_INDEX[code])
-        self.dropped += 1
-        self.unlisted[severity] += 1
+            if times == 1:
+                self.error_codes.append(_INDEX[code])
+            else:
+                self.error_codes.extend(array.array("H", [_INDEX[code]]) * times)
+        self.dropped += times
+        self.unlisted[severity] += times
 
     @property
     def full(self) -> bool:

@@ -23,7 +23,17 @@ import numpy as np
 
 from ..model import TANGENT_WORDS, FloatArray, IntArray
 
-__all__ = ["CV_ITEM", "KNOT_ITEM", "VERTEX_ITEM", "Assign", "Buffers", "Layout", "Part", "run_pattern"]
+__all__ = [
+    "CV_ITEM",
+    "FINITE_NUMBER",
+    "KNOT_ITEM",
+    "VERTEX_ITEM",
+    "Assign",
+    "Buffers",
+    "Layout",
+    "Part",
+    "run_pattern",
+]
 
 #: Items per fast match, and characters per conversion batch: bound the transient memory.
 _CHUNK = 4096
@@ -38,6 +48,8 @@ _WS = r"[ \t\n\r\f\v]*+"
 # Every number and keyword is followed by a ',' or ')' in these patterns, which rejects "1.2.3" or
 # "TAN_FLATTER" without a look-ahead of their own.
 _NUM = r"-?+(?:[0-9]{1,200}+(?:\.[0-9]*+)?+|\.[0-9]++)(?:[eE][-+]?+[0-9]{1,2}+)?+"
+#: A plainly written number that is always finite (what the fast paths read without the lexer).
+FINITE_NUMBER = _NUM
 _TAN = r"TAN_(?:SMOOTH|LINEAR|FLAT|STEP|SLOW|INOUT|IN_OUT|FAST|FIXED)"
 #: A fast-matched run is split into its words and numbers by blanking its punctuation.
 _BLANK_PUNCTUATION = str.maketrans("(),", "   ")

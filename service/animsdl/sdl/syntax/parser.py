@@ -31,6 +31,7 @@ from ..model import (
 )
 from ..suggest import Vocabulary, did_you_mean
 from .blocks import read_hierarchy, read_ik
+from .buffers import FINITE_NUMBER
 from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
 from .lists import CVS, KNOTS, VERTICES, read_list
 from .reader import SECTION_TITLES, Reader, Syntax
@@ -151,10 +152,12 @@ def _read_definition(r: Reader) -> None:
             if value == "{":
                 r.report("SDL203", token.start, token.end, variant="block", section="DEFINITION")
                 r.skip_block()
-                continue
-            if value == "}":
-                r.extra_brace(token)
-            lex.advance()
+            elif r.fast_paths:
+                _stray_run(r)
+            else:
+                if value == "}":
+                    r.extra_brace(token)
+                lex.advance()
             continue
         base = r.statement_depth = lex.depth
         try:
@@ -166,6 +169,31 @@ def _read_definition(r: Reader) -> None:
                 r.fail("a declaration")
         except Syntax:
             r.resync(base, _starts_declaration)
+
+
+#: Stray ``;`` and ``}`` between declarations, with only white space between them.
+_STRAY_RUN = re.compile(r"[;}](?:[ \t\n\r\f\v]*+[;}])*+")
+
+
+def _stray_run(r: Reader) -> None:
+    """A run of empty statements and braces that close nothing, in one match (a fast path).
+
+    Each ``}`` is SDL202 as when read one by one; past the diagnostic limit the rest are only
+    counted, so a file of a million of them costs a few string searches.
+    """
+    lex = r.lex
+    match = _STRAY_RUN.match(r.src, lex.token.start)
+    assert match is not None
+    src, end = r.src, match.end()
+    brace = src.find("}", match.start(), end)
+    while brace >= 0 and not r.sink.full:
+        r.report("SDL202", brace, brace + 1, variant="close", close="}", open="{")
+        brace = src.find("}", brace + 1, end)
+    if brace >= 0:
+        r.sink.count("SDL202", times=src.count("}", brace, end))
+    lex.prev_problem = False
+    lex.prev_end = end
+    lex.reset(end)
 
 
 def _starts_declaration(token: Token) -> bool:
@@ -364,7 +392,30 @@ def _read_motion_curve(r: Reader) -> None:
     _declaration(r, path, body, "the motion_curve declaration")
 
 
+#: A scalar as Alias writes it, ``scalar NAME = NUMBER;``, read in one match (the fast path).
+_PLAIN_SCALAR = re.compile(
+    rf"scalar[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*){_WS}={_WS}({FINITE_NUMBER}){_WS};"
+)
+
+
+def _plain_scalar(r: Reader) -> bool:
+    """The fast path of a scalar: its value is a plain number, so nothing can be wrong but its name."""
+    match = _PLAIN_SCALAR.match(r.src, r.lex.token.start)
+    if match is None or match.group(1) in SECTION_TITLES:
+        return False
+    scalar = Scalar(match.group(1), Span(match.start(), match.end(2)), Span(*match.span(1)))
+    scalar.value = float(match.group(2))
+    r.where = scalar
+    _declare(r, scalar)
+    r.where = None
+    r.lex.prev_end = match.end()
+    r.lex.reset(match.end())
+    return True
+
+
 def _read_scalar(r: Reader) -> None:
+    if r.fast_paths and _plain_scalar(r):
+        return
     keyword, name = _head(r, "scalar")
     scalar = Scalar(str(name.value), Span(keyword.start, name.end), Span(name.start, name.end))
 
