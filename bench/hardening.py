@@ -122,6 +122,9 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
     ),
 }
 
+#: Cases whose cost is the answer asked for, bounded by the service's limits, not by the input.
+ANSWER_BOUND = frozenset({"no channel, count=5,000,000, evaluate"})
+
 _CHILD = r"""
 import json, resource, sys, time
 from pathlib import Path
@@ -175,6 +178,7 @@ def main() -> None:
     print(f"|{'-' * 44}|{'-' * 11}|{'-' * 9}|{'-' * 9}|{'-' * 11}|{'-' * 12}|---------|")
     worst_time: tuple[float, str] = (0.0, "")
     worst_memory: tuple[float, str] = (0.0, "")
+    worst_small: tuple[float, float, str] = (0.0, 0.0, "")
     over: list[str] = []
     for name, (make, operation, extra) in CASES.items():
         if options.only and options.only not in name:
@@ -189,9 +193,14 @@ def main() -> None:
         memory = max(0, int(row["rss"]) - baseline)  # type: ignore[call-overload]
         per_mb = seconds / (size / MB)
         per_byte = memory / size
-        worst_time = max(worst_time, (per_mb, name))
-        worst_memory = max(worst_memory, (per_byte, name))
         small = size < SMALL
+        if name in ANSWER_BOUND:
+            pass  # what it costs is what was asked for, not what was sent
+        elif small:
+            worst_small = max(worst_small, (seconds, memory / MB, name))
+        else:
+            worst_time = max(worst_time, (per_mb, name))
+            worst_memory = max(worst_memory, (per_byte, name))
         if (seconds > SMALL_SECONDS if small else per_mb > TARGET_SECONDS_PER_MB) or (
             memory > SMALL_MEMORY if small else per_byte > TARGET_BYTES_PER_BYTE
         ):
