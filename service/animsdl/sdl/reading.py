@@ -29,6 +29,7 @@ __all__ = ["Limits", "Result", "decode", "include_targets", "label_problem", "re
 #: What a ``str`` holds that text from a file cannot: a NUL, or a surrogate (never valid alone).
 _NOT_TEXT = re.compile("[\x00\ud800-\udfff]")
 _SURROGATE = re.compile("[\ud800-\udfff]")
+_NOT_BLANK = re.compile("[^ \t\n\r\f\v\ufeff]")
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,12 +65,11 @@ class Result:
     diagnostics: list[Diagnostic]
     #: Diagnostics past the listing limit, by severity (the closing SDL209 gives their number).
     unlisted: Mapping[Severity, int] = field(default_factory=dict)
-    #: Positions in ``text``; the parser's own when it made one (its line index is kept).
-    source: SourceMap = None  # type: ignore[assignment]
+    #: Positions in ``text`` (the parser's own when it made one: one line index per text).
+    source: SourceMap = field(init=False)
 
     def __post_init__(self) -> None:
-        if self.source is None:
-            self.source = SourceMap(self.text)
+        self.source = SourceMap(self.text)
 
     @property
     def valid(self) -> bool:
@@ -128,7 +128,7 @@ def read(
             return _result(path, text, None, sink)
     else:
         text = data
-    if not text.strip(" \t\n\r\f\v\ufeff"):
+    if _NOT_BLANK.search(text) is None:
         sink.add("SDL002", 0, len(text), variant="blank" if text else "default")
         return _result(path, text, None, sink)
     first = scan(text, 1 if text.startswith("\ufeff") else 0)
@@ -169,9 +169,11 @@ def label_problem(path: str) -> str | None:
 def _result(
     path: str, text: str, document: Document | None, sink: DiagnosticSink, source: SourceMap | None = None
 ) -> Result:
-    diagnostics = sink.finish(len(text))
     unlisted = {severity: n for severity, n in sink.unlisted.items() if n}
-    return Result(path, text, document, diagnostics, unlisted, source or SourceMap(text))
+    result = Result(path, text, document, sink.finish(len(text)), unlisted)
+    if source is not None:
+        result.source = source
+    return result
 
 
 def _as_bytes(text: str) -> bytes:

@@ -8,6 +8,7 @@ action it uses, which is what evaluation reports for a channel it cannot sample.
 from __future__ import annotations
 
 import functools
+import itertools
 from collections.abc import Sequence
 
 from ..catalogue import Severity
@@ -24,7 +25,7 @@ from ..model import (
     Scalar,
     with_errors,
 )
-from ..suggest import Vocabulary, did_you_mean, phrase
+from ..suggest import MANY, Vocabulary, did_you_mean, phrase
 from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
 
 __all__ = ["check_scene", "report_backwards_warps"]
@@ -222,12 +223,13 @@ class _Scene:
             self.sink.add("SDL414", span.start, span.end, name=ref.name, value=value, where=where)
 
     def _action_names(self) -> Vocabulary:
-        """Every action the file sees, indexed once for all the names it misspells."""
+        """The actions the file sees, indexed once for all the names it misspells: its own, and
+        the first ``MANY`` it includes (every file of a long chain sees all below it)."""
         if self._actions is None:
-            visible = (self.doc.included, self.doc.declarations)
-            self._actions = Vocabulary(
-                n for names in visible for n, d in names.items() if isinstance(d, _ACTIONS)
-            )
+            doc = self.doc
+            own = (n for n, d in doc.declarations.items() if isinstance(d, _ACTIONS))
+            included = (n for n, d in doc.included.items() if isinstance(d, _ACTIONS))
+            self._actions = Vocabulary(itertools.chain(own, itertools.islice(included, MANY)))
         return self._actions
 
 

@@ -8,6 +8,7 @@ checked afterwards by ``checks``; IK and HIERARCHY blocks are read by ``_blocks`
 from __future__ import annotations
 
 import functools
+import itertools
 import re
 from collections.abc import Callable, Iterator, Mapping
 
@@ -29,7 +30,7 @@ from ..model import (
     Triple,
     with_errors,
 )
-from ..suggest import Vocabulary, did_you_mean
+from ..suggest import MANY, Vocabulary, did_you_mean
 from .blocks import read_hierarchy, read_ik
 from .buffers import FINITE_NUMBER
 from .lexer import BAD, EOF, NAME, PUNCT, Token, describe
@@ -653,8 +654,11 @@ def _report_undefined(r: Reader) -> None:
 
 
 def _scalar_names(doc: Document) -> Iterator[str]:
-    for names in (doc.included, doc.declarations):
-        yield from (n for n, d in names.items() if isinstance(d, Scalar))
+    """The scalars a file declares, then the first ``MANY`` it includes (hints stay cheap in a long
+    chain of includes, where every file sees all the files below it)."""
+    yield from (n for n, d in doc.declarations.items() if isinstance(d, Scalar))
+    included = (n for n, d in doc.included.items() if isinstance(d, Scalar))
+    yield from itertools.islice(included, MANY)
 
 
 def _num(value: float) -> str:
