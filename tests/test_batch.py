@@ -9,8 +9,9 @@ import pytest
 from animsdl.documents import to_json, validation_report
 from animsdl.render import REPORT_FORMATS, RenderContext
 from animsdl.sdl.batch import Source, read_batch
-from animsdl.sdl.model import Scalar
+from animsdl.sdl.model import Scalar, make_span
 from animsdl.sdl.reading import include_targets, read
+from animsdl.sdl.scope import Library, Visible
 
 from .conftest import FIXTURES
 
@@ -112,3 +113,21 @@ def test_a_long_include_chain_costs_memory_in_proportion_to_its_length() -> None
     assert top is not None and len(top.included) == 299 * 50
     declaration = top.find("s0_49")
     assert isinstance(declaration, Scalar) and declaration.value == 300 * 50 - 1
+
+
+def test_files_registered_after_a_lookup_are_found_in_registration_order() -> None:
+    """The library's name index is made at the first lookup and extended at the next ones: a
+    file registered after a lookup is found, and the first registered still stands."""
+    library = Library()
+    first = {"x": Scalar("x", make_span(0, 1), make_span(0, 1))}
+    base = library.export(first, Visible())
+    assert Visible([base]).find("x") is first["x"]
+    later = {
+        "x": Scalar("x", make_span(2, 3), make_span(2, 3)),
+        "y": Scalar("y", make_span(4, 5), make_span(4, 5)),
+    }
+    top = library.export(later, Visible([base]))
+    assert Visible([top]).find("y") is later["y"]
+    assert Visible([base, top]).find("x") is first["x"]
+    assert Visible([top]).find("x") is first["x"]  # what a file sees comes before its own
+    assert [e.number for e in library.candidates("x")] == [0, 1]

@@ -21,33 +21,48 @@ __all__ = ["Exports", "Library", "Visible"]
 
 
 class Library:
-    """The files of one batch that others include, and an index of the names they declare."""
+    """The files of one batch that others include, and an index of the names they declare.
 
-    __slots__ = ("_exports", "_first", "_more")
+    The index is made when a name is first looked up, not when a file is registered: a file
+    that nothing includes (a batch of one, the last file of a chain) then costs no index entry
+    per declaration (a 16 MiB file of scalars: about 35 bytes each). It is made file by file in
+    the order they were registered, so what it says is what an index made at registration says.
+    """
+
+    __slots__ = ("_exports", "_first", "_indexed", "_more")
 
     def __init__(self) -> None:
         self._exports: list[Exports] = []
         #: Name -> the first file declaring it; ``_more`` the further ones (rare).
         self._first: dict[str, int] = {}
         self._more: dict[str, list[int]] = {}
+        #: How many of the registered files the index covers.
+        self._indexed = 0
 
     def export(self, own: Mapping[str, Declaration], seen: Visible) -> Exports:
-        """Register a file read in full: ``own`` its declarations, ``seen`` what it includes."""
-        number = len(self._exports)
-        first = self._first
-        for name in own:
-            if first.setdefault(name, number) != number:
-                self._more.setdefault(name, []).append(number)
-        exports = Exports(self, number, own, seen)
+        """Register a file read in full: ``own`` its declarations (no longer changed), ``seen``
+        what it includes."""
+        exports = Exports(self, len(self._exports), own, seen)
         self._exports.append(exports)
         return exports
 
     def candidates(self, name: str) -> list[Exports]:
         """The files declaring ``name``, in the order they were registered."""
+        if self._indexed < len(self._exports):
+            self._index()
         first = self._first.get(name)
         if first is None:
             return []
         return [self._exports[n] for n in (first, *self._more.get(name, ()))]
+
+    def _index(self) -> None:
+        first, more = self._first, self._more
+        for exports in self._exports[self._indexed :]:
+            number = exports.number
+            for name in exports.own:
+                if first.setdefault(name, number) != number:
+                    more.setdefault(name, []).append(number)
+        self._indexed = len(self._exports)
 
 
 class Exports:
