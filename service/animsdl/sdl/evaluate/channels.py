@@ -9,7 +9,6 @@ is, whatever else is wrong in the file.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,13 +26,18 @@ from ..model import (
 )
 from .hermite import CurveEvaluator
 from .nurbs import Nurbs
+from .path_cache import PathCache
 from .paths import PathEvaluator
 
 __all__ = ["AXES", "ChannelRef", "Evaluator", "channels_in_order"]
 
 AXES = {"X": 0, "Y": 1, "Z": 2}
 
-_Compiled = CurveEvaluator | PathEvaluator | float
+#: What names a motion path in ``PATHS``: its curve's degree, knots and CVs, its extrapolations.
+_PathKey = tuple[int, bytes, bytes, Extrapolation, Extrapolation]
+
+#: An action as a document keeps it: a compiled curve, a path's key, a scalar's value.
+_Compiled = CurveEvaluator | _PathKey | float
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,18 +58,28 @@ def channels_in_order(doc: Document) -> list[ChannelRef]:
     return refs
 
 
-@functools.lru_cache(maxsize=64)
-def _path(degree: int, knots: bytes, cvs: bytes, pre: Extrapolation, post: Extrapolation) -> PathEvaluator:
-    """A compiled path, shared by every document that has the same curve.
+#: The paths built lately, for every document of this process (see ``path_cache``).
+PATHS = PathCache(16 << 20)
 
-    Building the arc-length table costs tens of milliseconds; the same file evaluated again (a
-    service answering repeated requests, a page replotting another range) reuses it.
-    """
+
+def _build_path(key: _PathKey) -> PathEvaluator:
+    degree, knots, cvs, pre, post = key
     points = np.frombuffer(cvs, dtype=np.float64).reshape(-1, 4)
     curve = Curve(
         "", _NOWHERE, _NOWHERE, degree=degree, knots=np.frombuffer(knots, dtype=np.float64), cvs=points
     )
     return PathEvaluator(Nurbs(curve), pre, post)
+
+
+def _path(key: _PathKey) -> PathEvaluator:
+    """A compiled path, shared by every document that has the same curve.
+
+    Building the arc-length table costs tens of milliseconds; the same file evaluated again (a
+    service answering repeated requests, a page replotting another range) reuses it. A document
+    keeps the keys of its paths, not the paths: a file of a thousand paths holds the cache's
+    budget of them at a time, not all of them (once 65 times the file's size).
+    """
+    return PATHS.get(key, lambda: _build_path(key))
 
 
 _NOWHERE = make_span(0, 0)
@@ -94,7 +108,7 @@ class Evaluator:
                 assert declaration.curve is not None
                 curve = self.doc.find(declaration.curve)
                 assert isinstance(curve, Curve) and curve.degree is not None
-                found = _path(
+                found = (
                     curve.degree,
                     curve.knots.tobytes(),
                     curve.cvs.tobytes(),
@@ -131,7 +145,7 @@ class Evaluator:
         action = self._compile(base.name)
         if isinstance(action, float):
             return np.full(inputs.shape, action)
-        if isinstance(action, PathEvaluator):
+        if isinstance(action, tuple):
             assert base.axis is not None
-            return np.ascontiguousarray(action(inputs)[:, AXES[base.axis.upper()]])
+            return np.ascontiguousarray(_path(action)(inputs)[:, AXES[base.axis.upper()]])
         return action(inputs, ordered=ordered)

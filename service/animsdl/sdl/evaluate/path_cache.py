@@ -1,0 +1,115 @@
+"""The motion paths built recently, shared by the documents that have the same curve, within a
+budget of memory rather than a number of entries.
+
+Building a path's arc-length series costs milliseconds to tens of milliseconds, and the same
+path is asked for again and again: X, Y and Z of one path are three channels, each evaluated
+chunk by chunk, and a service answers the same file many times. What a path holds grows with
+its pieces (a curve of 20,000 CVs: tens of MB, its inverse table built on first use included),
+so a cache bounded by a count of entries would hold as much as that many of the largest paths
+ever sent: a worker's memory set by its past requests. This one holds at most ``budget`` bytes
+of paths (measured as they are when last used, tables included), evicting the least recently
+used first, and always the path in use, whatever its size: that one is in proportion to the
+input at hand.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+from enum import Enum
+
+import numpy as np
+
+from .paths import PathEvaluator
+
+__all__ = ["PathCache", "held_bytes"]
+
+#: Values that hold no array, skipped at once (most slots of a path hold one of these).
+_PLAIN = (int, float, str, bytes, Enum)
+
+#: Nesting followed through ``__slots__`` objects when a path's arrays are counted.
+_DEPTH = 4
+
+
+def held_bytes(value: object, depth: int = _DEPTH) -> int:
+    """The bytes of the numpy arrays an object holds through its ``__slots__`` (and those of the
+    objects in them, ``depth`` levels down): what a path costs, its lazily built tables included
+    once built."""
+    if isinstance(value, np.ndarray):
+        return int(value.nbytes)
+    if depth == 0 or value is None or isinstance(value, _PLAIN):
+        return 0
+    total = 0
+    for cls in type(value).__mro__:
+        for slot in getattr(cls, "__slots__", ()):
+            total += held_bytes(getattr(value, slot, None), depth - 1)
+    return total
+
+
+class PathCache:
+    """Paths by key, least recently used evicted first past ``budget`` bytes (thread-safe)."""
+
+    __slots__ = ("_budget", "_entries", "_last", "_lock", "_total")
+
+    def __init__(self, budget: int) -> None:
+        self._budget = budget
+        #: Key -> (path, its bytes when last measured), least recently used first.
+        self._entries: OrderedDict[Hashable, tuple[PathEvaluator, int]] = OrderedDict()
+        self._total = 0
+        #: The key returned last: its path may have built its tables since it was measured.
+        self._last: Hashable | None = None
+        self._lock = threading.Lock()
+
+    @property
+    def held(self) -> int:
+        """The bytes of the paths kept, as last measured."""
+        return self._total
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def get(self, key: Hashable, build: Callable[[], PathEvaluator]) -> PathEvaluator:
+        """The path for ``key``, built by ``build`` when it is not kept."""
+        with self._lock:
+            self._measure_last()
+            found = self._entries.get(key)
+            if found is not None:
+                self._entries.move_to_end(key)
+                self._last = key
+                return found[0]
+        path = build()
+        with self._lock:
+            self._measure_last()
+            if key not in self._entries:
+                size = held_bytes(path)
+                self._entries[key] = (path, size)
+                self._total += size
+            self._entries.move_to_end(key)
+            self._last = key
+            self._evict()
+            return self._entries[key][0]
+
+    def clear(self) -> None:
+        with self._lock:
+            self._entries.clear()
+            self._total = 0
+            self._last = None
+
+    def _measure_last(self) -> None:
+        entry = self._entries.get(self._last) if self._last is not None else None
+        if entry is not None:
+            size = held_bytes(entry[0])
+            self._total += size - entry[1]
+            self._entries[self._last] = (entry[0], size)
+        if self._total > self._budget:
+            self._evict()
+
+    def _evict(self) -> None:
+        """Oldest first, never the path used last."""
+        while self._total > self._budget and len(self._entries) > 1:
+            key, (_, size) = next(iter(self._entries.items()))
+            if key == self._last:
+                break
+            del self._entries[key]
+            self._total -= size

@@ -1,0 +1,100 @@
+"""The paths kept between evaluations (``sdl.evaluate.path_cache``): a budget of bytes, the path
+in use always kept, and the same values whether a path was kept or built again."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pytest
+
+from animsdl.sdl.evaluate import channels
+from animsdl.sdl.evaluate.channels import PATHS, Evaluator, channels_in_order
+from animsdl.sdl.evaluate.nurbs import Nurbs
+from animsdl.sdl.evaluate.path_cache import PathCache, held_bytes
+from animsdl.sdl.evaluate.paths import PathEvaluator
+from animsdl.sdl.model import Extrapolation
+from animsdl.sdl.reading import read
+
+from .test_nurbs import CYLINDER, make_curve
+
+
+def _path(shift: float = 0.0) -> PathEvaluator:
+    cvs = CYLINDER + np.array([shift, 0, 0, 0])
+    return PathEvaluator(
+        Nurbs(make_curve(3, [0, 0, 0, 1, 1, 1], cvs)), Extrapolation.CONSTANT, Extrapolation.CONSTANT
+    )
+
+
+def test_held_bytes_counts_the_arrays_of_a_path_and_grows_with_its_tables() -> None:
+    path = _path()
+    before = held_bytes(path)
+    assert before >= path.arc.series.speed_series.nbytes + path.arc.series.integral.nbytes
+    path(np.linspace(0, 100, 5000))  # many percentages: the inverse table is built
+    assert held_bytes(path) > before
+
+
+def test_the_least_recently_used_paths_go_first_past_the_budget() -> None:
+    size = held_bytes(_path())
+    cache = PathCache(budget=3 * size)
+    built: list[int] = []
+
+    def get(key: int) -> PathEvaluator:
+        def build() -> PathEvaluator:
+            built.append(key)
+            return _path(key)
+
+        return cache.get(key, build)
+
+    for key in (0, 1, 2):
+        get(key)
+    get(0)  # 0 is now the most recently used: 1 is the oldest
+    get(3)
+    assert len(cache) == 3 and cache.held <= 3 * size
+    get(0), get(2), get(3)
+    assert built == [0, 1, 2, 3]
+    get(1)
+    assert built == [0, 1, 2, 3, 1]
+
+
+def test_the_path_in_use_is_kept_whatever_its_size() -> None:
+    cache = PathCache(budget=1)
+    first = cache.get("a", _path)
+    assert cache.get("a", lambda: _path(1.0)) is first and len(cache) == 1
+    cache.get("b", lambda: _path(2.0))
+    assert len(cache) == 1 and cache.get("b", _path) is not first
+
+
+def test_a_file_of_many_paths_keeps_the_budget_and_the_same_values(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Paths beyond the budget are built again, never kept by the document: same values."""
+    count = 40
+    parts = ["DEFINITION\n"]
+    hierarchy = ["HIERARCHY\n"]
+    for p in range(count):
+        points = ", ".join(f"cv(({i + p / 100!r}, {(i * 7) % 5}, {(i * 3) % 4}), 1)" for i in range(12))
+        knots = ", ".join(map(repr, [0.0, 0.0, *map(float, range(10)), 9.0, 9.0]))
+        parts.append(f"curve c{p} ( degree = 3, knots = ( {knots} ), cvs = ( {points} ) );\n")
+        parts.append(f"motion_curve m{p} ( c{p} );\n")
+        hierarchy.append(f'{{ type "Dag Node" ( n{p} ); channel "X Translate" ( m{p} [X] ); }}\n')
+    doc = read(("".join(parts) + "".join(hierarchy)).encode()).document
+    assert doc is not None
+    times = np.linspace(0.0, 100.0, 41)
+    refs = channels_in_order(doc)
+    PATHS.clear()
+    kept = [Evaluator(doc).channel(r.channel, times) for r in refs]
+    every_path = PATHS.held  # all forty, within the default budget
+    assert len(PATHS) == count
+    small = PathCache(budget=held_bytes(_path()))
+    monkeypatch.setattr(channels, "PATHS", small)
+    tracemalloc.start()
+    try:
+        evaluator = Evaluator(doc)
+        rebuilt = [evaluator.channel(r.channel, times) for r in refs]
+        held = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    # The evaluator (alive) holds the paths' keys, not the paths: about two paths' worth.
+    assert len(small) <= 2 and held < every_path / 4
+    for a, b in zip(kept, rebuilt, strict=True):
+        assert a is not None and b is not None
+        np.testing.assert_array_equal(a, b)
