@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 from collections.abc import AsyncIterator
+from pathlib import Path
 
 import httpx
 import pytest
@@ -46,6 +47,21 @@ async def test_health_and_readiness(api: httpx.AsyncClient) -> None:
 async def test_not_ready_before_startup() -> None:
     async with client_for(Settings()) as client:
         assert_problem(await client.get("/readyz"), 503, "unavailable")
+
+
+async def test_not_ready_when_the_state_folder_is_gone(tmp_path: Path) -> None:
+    """The spent delivery ids cannot be kept: readiness says so rather than every delivery."""
+    folder = tmp_path / "state"
+    app = create_app(Settings(state_dir=str(folder)))
+    transport = httpx.ASGITransport(app=app)
+    async with (
+        app.router.lifespan_context(app),
+        httpx.AsyncClient(transport=transport, base_url="http://t") as client,
+    ):
+        assert (await client.get("/readyz")).status_code == 200
+        folder.rmdir()
+        problem = assert_problem(await client.get("/readyz"), 503, "unavailable")
+        assert "state folder" in str(problem["detail"])
 
 
 async def test_validate_raw_text_names_it_with_filename(api: httpx.AsyncClient) -> None:

@@ -177,3 +177,17 @@ async def test_the_redis_connection_is_closed_when_the_app_stops(
         assert app.state.services.deliveries.store.is_spent("some-delivery") is False
         assert len(direct.client_list()) == before + 1
     assert len(direct.client_list()) == before
+
+
+async def test_readiness_follows_redis(tmp_path: Path) -> None:
+    """A host whose Redis is gone is not ready (503 on /readyz, so a balancer stops sending it
+    deliveries); liveness is not Redis's business."""
+    with ExitStack() as stack:
+        url = stack.enter_context(running_redis())
+        app = create_app(Settings(webhook_secret=SECRET, state_dir=str(tmp_path), redis_url=url))
+        async with app.router.lifespan_context(app), client(app) as api:
+            assert (await api.get("/readyz")).json() == {"status": "ready"}
+            stack.close()  # the server stops
+            response = await api.get("/readyz")
+            assert "Redis cannot be reached" in problem(response, 503, "unavailable")
+            assert (await api.get("/healthz")).status_code == 200

@@ -62,6 +62,10 @@ class SpentIds(Protocol):
         """Spend ``delivery`` atomically; False when it was already spent within the window."""
         ...
 
+    def check(self) -> None:
+        """Raise ``StoreUnavailable`` when the store cannot answer now (readiness)."""
+        ...
+
     def close(self) -> None:
         """Release connections or handles."""
         ...
@@ -95,6 +99,9 @@ class MemoryIds:
                 return False
             self._spent[key] = now
             return True
+
+    def check(self) -> None:
+        """Memory always answers."""
 
     def close(self) -> None:
         self._spent.clear()
@@ -135,6 +142,10 @@ class FolderIds:
                 return True
         except OSError as error:
             raise StoreUnavailable(f"the state folder cannot be written: {error.strerror}") from error
+
+    def check(self) -> None:
+        if not (self.folder.is_dir() and os.access(self.folder, os.W_OK | os.X_OK)):
+            raise StoreUnavailable(f"the state folder {str(self.folder)!r} cannot be written")
 
     def close(self) -> None:
         """Nothing is held between calls."""
@@ -189,6 +200,12 @@ class RedisIds:
         except redis.RedisError as error:
             raise StoreUnavailable(f"Redis cannot be reached ({type(error).__name__})") from error
 
+    def check(self) -> None:
+        try:
+            self._client.ping()
+        except redis.RedisError as error:
+            raise StoreUnavailable(f"Redis cannot be reached ({type(error).__name__})") from error
+
     def close(self) -> None:
         self._client.close()
 
@@ -220,6 +237,15 @@ class Deliveries:
         """Spend ``delivery`` for a 2xx answer; a 409 when a concurrent delivery spent it first."""
         if delivery is not None and not await self._ask(self.store.spend, delivery):
             raise _replayed(delivery)
+
+    async def unready(self) -> str | None:
+        """Why the store of spent ids cannot answer now (readiness), or None when it can: a host
+        whose Redis is gone is taken out of the balancer rather than refusing every delivery."""
+        try:
+            await anyio.to_thread.run_sync(self.store.check)
+        except StoreUnavailable as error:
+            return f"the memory of spent delivery ids cannot be consulted: {error}"
+        return None
 
     def close(self) -> None:
         self.store.close()

@@ -6,6 +6,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import Response
 
 from .. import metrics
+from ..deps import ServicesDep
 from ..problems import ProblemError, problem_responses
 
 __all__ = ["router"]
@@ -19,9 +20,14 @@ async def healthz() -> dict[str, str]:
 
 
 @router.get("/readyz", summary="Readiness", responses=problem_responses(503))
-async def readyz(request: Request) -> dict[str, str]:
+async def readyz(request: Request, services: ServicesDep) -> dict[str, str]:
+    """Ready when started and not stopping, and when the store of spent delivery ids (Redis,
+    the state folder) answers: a webhook delivery could not be checked otherwise."""
     if not getattr(request.app.state, "ready", False):
         raise ProblemError("unavailable", "the service is starting or stopping")
+    reason = await services.deliveries.unready()
+    if reason is not None:
+        raise ProblemError("unavailable", reason)
     return {"status": "ready"}
 
 
