@@ -254,10 +254,28 @@ async def test_other_errors_pass_through() -> None:
         await _run(app, _never)
 
 
-async def test_samples_streaming_past_the_deadline_are_cut_and_their_thread_stops(
-    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+#: 150,000 placeholder blocks: a parse document past the size answered whole, so streamed.
+_MANY_BLOCKS = b"HIERARCHY\n" + b"{}\n" * 150_000
+
+
+@pytest.mark.parametrize(
+    ("path", "query", "module", "writer", "body"),
+    [
+        ("/v1/evaluate", b"start=0&end=600000", "animsdl.operations.evaluate", "samples_json", CYLINDER),
+        ("/v1/parse", b"", "animsdl.api.routes.check", "json_chunks", _MANY_BLOCKS),
+    ],
+)
+async def test_a_body_streaming_past_the_deadline_is_cut_and_its_thread_stops(
+    monkeypatch: pytest.MonkeyPatch,
+    caplog: pytest.LogCaptureFixture,
+    path: str,
+    query: bytes,
+    module: str,
+    writer: str,
+    body: bytes,
 ) -> None:
-    """The deadline passes (on a clock the test moves) once a few pieces of a streamed body are out."""
+    """The deadline passes (on a clock the test moves) once a few pieces of a streamed body are
+    out: samples, and the document model of a file with many nodes."""
     import sys
 
     from animsdl.operations import Deadline
@@ -270,8 +288,8 @@ async def test_samples_streaming_past_the_deadline_are_cut_and_their_thread_stop
     monkeypatch.setattr(
         Deadline, "after", classmethod(lambda cls, seconds: cls(clock() + seconds, seconds, clock))
     )
-    evaluate = sys.modules["animsdl.operations.evaluate"]
-    real = evaluate.samples_json
+    target = sys.modules[module]
+    real = getattr(target, writer)
     pieces: list[int] = []
 
     def late(*args: Any) -> Any:
@@ -281,8 +299,8 @@ async def test_samples_streaming_past_the_deadline_are_cut_and_their_thread_stop
                 now[0] = 1e9
             yield piece
 
-    monkeypatch.setattr(evaluate, "samples_json", late)
-    messages = [{"type": "http.request", "body": CYLINDER, "more_body": False}]
+    monkeypatch.setattr(target, writer, late)
+    messages = [{"type": "http.request", "body": body, "more_body": False}]
 
     async def receive() -> Message:
         if messages:
@@ -295,8 +313,8 @@ async def test_samples_streaming_past_the_deadline_are_cut_and_their_thread_stop
     async def send(message: Message) -> None:
         sent.append(message)
 
-    headers = [(b"content-type", b"text/plain"), (b"content-length", str(len(CYLINDER)).encode())]
-    scope = {**_scope("/v1/evaluate", headers), "query_string": b"start=0&end=600000"}
+    headers = [(b"content-type", b"text/plain"), (b"content-length", str(len(body)).encode())]
+    scope = {**_scope(path, headers), "query_string": query}
     with caplog.at_level(logging.INFO, logger="animsdl"):
         await create_app(Settings())(scope, receive, send)
     assert sent[0]["status"] == 200

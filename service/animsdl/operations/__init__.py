@@ -16,7 +16,7 @@ from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .bake import Baking, bake_source
 from .cache import ReadCache
 from .check import parse, render_report, validate
-from .deadline import Deadline, DeadlineExceeded
+from .deadline import Deadline, DeadlineExceeded, until
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
 from .format import format_source
@@ -58,5 +58,6 @@ __all__ = [
     "render_report",
     "rule",
     "rules",
+    "until",
     "validate",
 ]

@@ -124,4 +124,6 @@ async def parse(
     if body is not None:
         return Response(body, media_type="application/json")
     # The nodes' JSON is made while it is sent (many times the file for placeholder blocks).
-    return StreamingResponse(batched(json_chunks(model)), media_type="application/json")
+    return StreamingResponse(
+        batched(operations.until(deadline, json_chunks(model))), media_type="application/json"
+    )
