@@ -194,7 +194,12 @@ def _write(text: str) -> None:
 def _validate(args: argparse.Namespace) -> int:
     sources, unreadable = _sources(args.files, args)
     report = operations.validate(sources, _reading(args))
-    _write(operations.render_report(report, args.format, RenderContext(get_settings().public_url)))
+    public_url = get_settings().public_url
+    # Only SARIF names the checkout: its root and revision are read once, and only for it.
+    context = (
+        operations.local_render_context(public_url) if args.format == "sarif" else RenderContext(public_url)
+    )
+    _write(operations.render_report(report, args.format, context))
     if unreadable:
         return EXIT_USAGE
     return EXIT_FAILED if report.fails(args.fail_on) else EXIT_OK

@@ -24,7 +24,9 @@ class Settings(BaseSettings):
     max_diagnostics: int = Field(10_000, ge=1, description="diagnostics listed per file")
     webhook_secret: str | None = Field(None, description="shared secret of the CI webhook")
     cors_origins: str = Field("", description="comma-separated origins allowed by CORS")
-    public_url: str = Field("http://127.0.0.1:8000", description="base of rule links in SARIF")
+    public_url: str | None = Field(
+        None, description="where animsdl is served: base of the rule links in SARIF (none without it)"
+    )
     cache_entries: int = Field(256, ge=0, description="small files whose results are kept (0: none)")
     state_dir: str | None = Field(None, description="folder the workers share for webhook delivery ids")
     redis_url: str | None = Field(

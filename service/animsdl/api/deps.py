@@ -39,7 +39,7 @@ class Services:
             settings=settings,
             off_loop=Offload(settings.cpu_threads),
             reading=Reading(settings.limits, cache=ReadCache(settings.cache_entries)),
-            render_context=RenderContext(settings.public_url.rstrip("/")),
+            render_context=RenderContext(settings.public_url),
             deliveries=Deliveries.from_settings(settings),
         )
 

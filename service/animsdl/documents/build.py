@@ -113,7 +113,7 @@ def _range(source: SourceMap, start: int, end: int) -> Range:
 
 
 def diagnostic_model(d: Diagnostic, source: SourceMap) -> DiagnosticModel:
-    return DiagnosticModel.model_construct(
+    model = DiagnosticModel.model_construct(
         _DIAGNOSTIC_FIELDS,
         code=d.code,
         severity=d.severity.value,
@@ -124,6 +124,8 @@ def diagnostic_model(d: Diagnostic, source: SourceMap) -> DiagnosticModel:
         where=d.where,
         url=rule_url(d.code),
     )
+    model._template = (d.variant, d.arguments)
+    return model
 
 
 def summary(diagnostics: Sequence[Diagnostic], unlisted: Mapping[Severity, int] | None = None) -> Summary:
@@ -138,12 +140,14 @@ def summary(diagnostics: Sequence[Diagnostic], unlisted: Mapping[Severity, int] 
 
 
 def file_report(result: Result) -> FileReport:
-    return FileReport(
+    report = FileReport(
         path=result.path,
         valid=result.valid,
         summary=summary(result.diagnostics, result.unlisted),
         diagnostics=[diagnostic_model(d, result.source) for d in result.diagnostics],
     )
+    report._source = result.source
+    return report
 
 
 def validation_report(results: Sequence[Result]) -> ValidationReport:

@@ -13,8 +13,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
 
+from ..sdl.diagnostics import SourceMap
 from .written import AS_WRITTEN
 
 __all__ = [
@@ -80,6 +81,9 @@ class DiagnosticModel(_Model):
     related: list[RelatedLocation] = []
     where: str | None = Field(None, description="logical location: a node id, action:<name>, curve:<name>")
     url: str = Field(description="the rule's page, relative to the service")
+    #: The message's template and arguments (``Rule.render``), for SARIF's message ``id`` and
+    #: ``arguments``; not part of the JSON document (a model read back from JSON has none).
+    _template: tuple[str, tuple[str, ...]] | None = PrivateAttr(None)
 
 
 class Summary(_Model):
@@ -93,6 +97,8 @@ class FileReport(_Model):
     valid: bool
     summary: Summary
     diagnostics: list[DiagnosticModel]
+    #: The file's text with its line index, for SARIF snippets; not part of the JSON document.
+    _source: SourceMap | None = PrivateAttr(None)
 
 
 class ValidationReport(_Model):

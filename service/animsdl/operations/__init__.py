@@ -21,6 +21,7 @@ from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, 
 from .evaluate import Sampling, TooManySamples, evaluate
 from .format import format_source
 from .paths import DuplicatePath
+from .provenance import local_render_context, webhook_provenance
 from .reading import Reading
 from .rules import UnknownRule, rule, rules
 
@@ -53,10 +54,12 @@ __all__ = [
     "diff",
     "evaluate",
     "format_source",
+    "local_render_context",
     "parse",
     "parse_times",
     "render_report",
     "rule",
     "rules",
     "validate",
+    "webhook_provenance",
 ]

@@ -3,7 +3,7 @@
 Every format renders the same ``ValidationReport``; the command line (``--format``) and the API
 (``format=``) pick from ``REPORT_FORMATS``, so a new format is one module and one entry here. A
 renderer also gets a ``RenderContext``: what the report alone does not say (where rule pages are
-published, for links).
+published, for links; the folder paths are relative to; the repository and revision checked).
 """
 
 from __future__ import annotations
@@ -17,13 +17,29 @@ from .junit import render_junit
 from .sarif import render_sarif
 from .text import render_text
 
-__all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "RenderContext", "ReportRenderer"]
+__all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "Provenance", "RenderContext", "ReportRenderer"]
+
+
+@dataclass(frozen=True, slots=True)
+class Provenance:
+    """The version of the files checked (SARIF ``versionControlProvenance``)."""
+
+    #: An absolute URI of the repository, without credentials.
+    repository_uri: str
+    revision_id: str | None = None
+    branch: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
 class RenderContext:
-    #: Base of rule pages, ``{public_url}/rules/{code}`` (``ANIMSDL_PUBLIC_URL``).
-    public_url: str = "http://127.0.0.1:8000"
+    #: Base of rule pages, ``{public_url}/rules/{code}`` (``ANIMSDL_PUBLIC_URL``); without it
+    #: no link to a rule page is written.
+    public_url: str | None = None
+    #: The absolute folder paths are relative to (SARIF ``%SRCROOT%``): a checkout's top or the
+    #: current directory on the command line; None where paths are labels (HTTP, the webhook).
+    source_root: str | None = None
+    #: The repository and revision of the files, when known.
+    provenance: Provenance | None = None
 
 
 ReportRenderer = Callable[[ValidationReport, RenderContext], str]

@@ -2,10 +2,18 @@
 
 Contract: the output is one SARIF log with one run. The driver lists every rule of the catalogue,
 in catalogue order, so a result's ``ruleIndex`` is stable across reports and a consumer can show
-the rule's help even for codes this report does not contain. ``results`` is always present, empty
-for a clean report. Artifact URIs are relative to ``%SRCROOT%`` (the current directory for a path
-given as absolute; a file outside it keeps an absolute ``file:`` URI), because code scanning only
-matches repository-relative locations. Columns count Unicode code points, like the report.
+the rule's help even for codes this report does not contain; a rule's ``name`` is the catalogue's
+Pascal-case name, its ``messageStrings`` its message templates, and ``helpUri`` (with the link in
+its help) is written only when a public URL is configured. ``results`` is always present, empty
+for a clean report. Every artifact URI is a relative reference under ``%SRCROOT%``, absolute paths
+included (a file outside the root climbs out with ``..``; one on another Windows drive is under a
+base id of that drive), because code scanning only matches repository-relative locations; where
+the root is a folder on disk, ``originalUriBaseIds`` says which. Columns count Unicode code points,
+like the report. A result's message has ``id`` and ``arguments`` (the catalogue's template and its
+fields, ``Rule.render``) and the ``text`` they make, ending with a period; with a hint, the
+template's ``<id>.hint`` form takes the hint as its last argument. A region carries a ``snippet``
+and the location a ``contextRegion`` (``sdl.excerpts``: bounded, escaped) when the report has the
+file's text. ``versionControlProvenance`` is written when the context knows the repository.
 
 Each result carries a ``partialFingerprints`` entry that ignores where the problem is: it hashes
 the code, the file, the logical location and the message (with line numbers and offsets taken
@@ -25,64 +33,124 @@ from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
 from .. import __version__
-from ..documents import DiagnosticModel, Range, ValidationReport, rule_url
+from ..documents import DiagnosticModel, FileReport, Range, ValidationReport, rule_url
 from ..sdl.catalogue import RULES, Rule
+from ..sdl.diagnostics import SourceMap
+from ..sdl.excerpts import context as excerpt_context
+from ..sdl.excerpts import snippet as excerpt_snippet
 
 if TYPE_CHECKING:
-    from . import RenderContext
+    from . import Provenance, RenderContext
 
 __all__ = ["render_sarif"]
 
-_SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
+#: The schema URI the SARIF SDK itself writes for 2.1.0 (and its Multitool resolves offline).
+_SCHEMA = "https://schemastore.azurewebsites.net/schemas/json/sarif-2.1.0.json"
+_SRCROOT = "%SRCROOT%"
 
 _LEVELS = {"error": "error", "warning": "warning", "info": "note"}
 _RULE_INDEX = {code: index for index, code in enumerate(RULES)}
 #: Parts of a message that change when lines move ("first at line 3", "at byte offset 11").
 _MOVABLE = re.compile(r"\b(line|offset) \d+")
 _FINGERPRINT_KEY = "animsdl/v1"
-_WORD = re.compile(r"[A-Za-z0-9]+")
 
 Json = dict[str, Any]
 
 
-def _rule_name(title: str) -> str:
-    """``"expected token missing"`` → ``"ExpectedTokenMissing"`` (acronyms stay as written)."""
-    return "".join(word[:1].upper() + word[1:] for word in _WORD.findall(title))
+def _message_string(pieces: tuple[str | int, ...]) -> str:
+    """A catalogue template as a SARIF message string: ``{n}`` placeholders, literal braces
+    doubled, a final period (the message text ends with it too)."""
+    text = "".join(
+        piece.replace("{", "{{").replace("}", "}}") if isinstance(piece, str) else f"{{{piece}}}"
+        for piece in pieces
+    )
+    return text if _ends_sentence(pieces) else text + "."
 
 
-def _rule(rule: Rule, public_url: str) -> Json:
-    help_uri = public_url + rule_url(rule.code)
-    return {
+def _ends_sentence(pieces: tuple[str | int, ...]) -> bool:
+    return bool(pieces) and isinstance(pieces[-1], str) and pieces[-1].endswith(".")
+
+
+def _message_strings(rule: Rule) -> Json:
+    """Each template by its variant, and its ``.hint`` form (the hint its last argument)."""
+    strings: Json = {}
+    for variant in rule.messages:
+        pieces = rule.pieces(variant)
+        base = _message_string(pieces)
+        strings[variant] = {"text": base}
+        strings[f"{variant}.hint"] = {"text": f"{base} Hint: {{{_argument_count(pieces)}}}."}
+    return strings
+
+
+def _argument_count(pieces: tuple[str | int, ...]) -> int:
+    return max((piece + 1 for piece in pieces if isinstance(piece, int)), default=0)
+
+
+def _rule(rule: Rule, public_url: str | None) -> Json:
+    help_uri = public_url + rule_url(rule.code) if public_url else None
+    markdown = f"{rule.description}\n\n{rule.help}"
+    entry: Json = {
         "id": rule.code,
-        "name": _rule_name(rule.title),
+        "name": rule.name,
         "shortDescription": {"text": rule.title},
         "fullDescription": {"text": rule.description},
+        "messageStrings": _message_strings(rule),
         "help": {
             "text": rule.help,
-            "markdown": f"{rule.description}\n\n{rule.help}\n\n[{rule.code}: {rule.title}]({help_uri})",
+            "markdown": f"{markdown}\n\n[{rule.code}: {rule.title}]({help_uri})" if help_uri else markdown,
         },
-        "helpUri": help_uri,
-        "defaultConfiguration": {"level": _LEVELS[rule.severity.value]},
-        "properties": {"tags": ["animation-sdl"]},
     }
+    if help_uri:
+        entry["helpUri"] = help_uri
+    entry["defaultConfiguration"] = {"level": _LEVELS[rule.severity.value]}
+    entry["properties"] = {"tags": ["animation-sdl"]}
+    return entry
 
 
-def _artifact_location(path: str) -> Json:
-    """A relative POSIX URI under ``%SRCROOT%``; an absolute path is taken relative to the current
-    directory, and one that no relative path reaches (outside it, another drive) stays a ``file:`` URI."""
-    posix = path.replace("\\", "/")
-    if os.path.isabs(posix):
+def _message(d: DiagnosticModel) -> Json:
+    """The message as ``text``, and as ``id`` and ``arguments`` when the report kept them; the
+    text is the template filled with the arguments, so the two never disagree."""
+    template = d._template
+    if template is None or d.code not in RULES:
+        return {"text": f"{d.message} Hint: {d.hint}" if d.hint else d.message}
+    variant, arguments = template
+    pieces = RULES[d.code].pieces(variant)
+    text = "".join(piece if isinstance(piece, str) else arguments[piece] for piece in pieces)
+    text = text if _ends_sentence(pieces) else text + "."
+    if d.hint:
+        hint = d.hint[:-1] if d.hint.endswith(".") else d.hint
+        return {"text": f"{text} Hint: {hint}.", "id": f"{variant}.hint", "arguments": [*arguments, hint]}
+    return {"text": text, "id": variant, "arguments": list(arguments)}
+
+
+def _artifact_location(path: str, root: str | None, drives: dict[str, str]) -> Json:
+    """``path`` as a relative POSIX reference. With a ``root`` (a folder on disk) it is taken from
+    the current directory and made relative to the root, climbing out with ``..`` where it lies
+    outside; on another Windows drive it is under the base id ``DRIVE_<letter>`` (recorded in
+    ``drives``). Without a root the path is a label: a leading ``/``, drive or ``./`` is dropped."""
+    base = _SRCROOT
+    if root is not None:
+        absolute = os.path.abspath(path)
         try:
-            relative = os.path.relpath(posix).replace("\\", "/")
+            posix = os.path.relpath(absolute, root).replace("\\", "/")
         except ValueError:
-            relative = ".."
-        if relative == ".." or relative.startswith("../"):
-            absolute = posix if posix.startswith("/") else "/" + posix
-            return {"uri": "file://" + quote(absolute, safe="/:", errors="surrogatepass")}
-        posix = relative
+            drive, rest = os.path.splitdrive(absolute)
+            base = "DRIVE_" + drive.rstrip(":").upper()
+            drives[base] = _file_uri(drive + "/")
+            posix = rest.replace("\\", "/")
+    else:
+        posix = os.path.splitdrive(path.replace("\\", "/"))[1]
+    posix = posix.lstrip("/")
     while posix.startswith("./"):
         posix = posix[2:]
-    return {"uri": quote(posix, errors="surrogatepass"), "uriBaseId": "%SRCROOT%"}
+    return {"uri": quote(posix, errors="surrogatepass"), "uriBaseId": base}
+
+
+def _file_uri(folder: str) -> str:
+    """A folder on disk as an absolute ``file:`` URI ending with ``/``."""
+    posix = folder.replace("\\", "/")
+    posix = posix if posix.startswith("/") else "/" + posix
+    return "file://" + quote(posix if posix.endswith("/") else posix + "/", safe="/:", errors="surrogatepass")
 
 
 def _region(span: Range) -> Json:
@@ -99,8 +167,25 @@ def _region(span: Range) -> Json:
     }
 
 
-def _location(artifact: Json, span: Range) -> Json:
-    return {"physicalLocation": {"artifactLocation": artifact, "region": _region(span)}}
+def _physical(artifact: Json, span: Range, source: SourceMap | None) -> Json:
+    """The artifact and region; with the file's text the region's ``snippet`` and the lines
+    around it as ``contextRegion``."""
+    region = _region(span)
+    if source is None:
+        return {"artifactLocation": artifact, "region": region}
+    offset, length = region["charOffset"], region["charLength"]
+    region["snippet"] = {"text": excerpt_snippet(source, offset, offset + length)}
+    around = excerpt_context(source, offset, offset + length)
+    context = {
+        "startLine": around.start.line,
+        "startColumn": around.start.column,
+        "endLine": around.end.line,
+        "endColumn": around.end.column,
+        "charOffset": around.start.offset,
+        "charLength": around.end.offset - around.start.offset,
+        "snippet": {"text": around.text},
+    }
+    return {"artifactLocation": artifact, "region": region, "contextRegion": context}
 
 
 def _fingerprint(uri: str, d: DiagnosticModel, seen: Counter[tuple[str, ...]]) -> str:
@@ -125,26 +210,31 @@ def render_sarif(report: ValidationReport, context: RenderContext) -> str:
     it is made (``_result_text``): the standard encoder writes indented JSON in pure Python, a
     few dozen pieces per result all held until the end (9 KB and 64 µs a result).
     """
-    public_url = context.public_url.rstrip("/")
+    public_url = context.public_url.rstrip("/") if context.public_url else None
+    drives: dict[str, str] = {}
     results: list[str] = []
     for file in report.files:
-        artifact = _artifact_location(file.path)
+        artifact = _artifact_location(file.path, context.source_root, drives)
         artifact_text = _indented(artifact, _LEVEL + 4)
         seen: Counter[tuple[str, ...]] = Counter()
         for d in file.diagnostics:
             fingerprint = _fingerprint(artifact["uri"], d, seen)
-            results.append(_result_text(d, artifact, artifact_text, fingerprint))
-    driver = {
-        "name": "animsdl",
-        "version": __version__,
-        "informationUri": f"{public_url}/docs",
-        "rules": [_rule(rule, public_url) for rule in RULES.values()],
-    }
-    log = {
-        "$schema": _SCHEMA,
-        "version": "2.1.0",
-        "runs": [{"tool": {"driver": driver}, "columnKind": "unicodeCodePoints", "results": _RESULTS}],
-    }
+            results.append(_result_text(d, file, artifact, artifact_text, fingerprint))
+    driver: Json = {"name": "animsdl", "version": __version__}
+    if public_url:
+        driver["informationUri"] = f"{public_url}/docs"
+    driver["rules"] = [_rule(rule, public_url) for rule in RULES.values()]
+    run: Json = {"tool": {"driver": driver}}
+    if context.provenance is not None:
+        run["versionControlProvenance"] = [_provenance(context.provenance)]
+    bases = {_SRCROOT: context.source_root} if context.source_root is not None else {}
+    if bases or drives:
+        run["originalUriBaseIds"] = {
+            **{name: {"uri": _file_uri(folder)} for name, folder in bases.items()},
+            **{name: {"uri": uri} for name, uri in drives.items()},
+        }
+    run |= {"columnKind": "unicodeCodePoints", "results": _RESULTS}
+    log = {"$schema": _SCHEMA, "version": "2.1.0", "runs": [run]}
     before, after = json.dumps(log, indent=2).split(_string(_RESULTS))
     if not results:
         return before + "[]" + after + "\n"
@@ -154,18 +244,33 @@ def render_sarif(report: ValidationReport, context: RenderContext) -> str:
     )
 
 
-def _result_text(d: DiagnosticModel, artifact: Json, artifact_text: str, fingerprint: str) -> str:
-    """A result as indented JSON at its level: rule, level, message (with the hint), the
-    location, the fingerprint, related locations. The parts every result has are written
-    directly, the rest through ``_indented``."""
+def _provenance(provenance: Provenance) -> Json:
+    """The repository and revision; its root is ``%SRCROOT%`` (a checkout's top, or the root
+    the webhook's labels are relative to)."""
+    details: Json = {"repositoryUri": provenance.repository_uri}
+    if provenance.revision_id:
+        details["revisionId"] = provenance.revision_id
+    if provenance.branch:
+        details["branch"] = provenance.branch
+    details["mappedTo"] = {"uriBaseId": _SRCROOT}
+    return details
+
+
+def _result_text(
+    d: DiagnosticModel, file: FileReport, artifact: Json, artifact_text: str, fingerprint: str
+) -> str:
+    """A result as indented JSON at its level: rule, level, message, the location, the
+    fingerprint, related locations. The parts every result has are written directly, the rest
+    through ``_indented``."""
     keys, inner = _BREAK[_LEVEL + 1], _BREAK[_LEVEL + 2]
-    text = f"{d.message} Hint: {d.hint}" if d.hint else d.message
+    source = file._source
     parts = ['"ruleId": ' + _string(d.code)]
     if d.code in _RULE_INDEX:
         parts.append(f'"ruleIndex": {_RULE_INDEX[d.code]}')
     parts.append('"level": ' + _string(_LEVELS[d.severity]))
-    parts.append('"message": {' + inner + '"text": ' + _string(text) + keys + "}")
-    parts.append('"locations": [' + inner + _location_text(artifact_text, d.range, d.where) + keys + "]")
+    parts.append('"message": ' + _indented(_message(d), _LEVEL + 1))
+    location = _location_text(artifact_text, _physical(artifact, d.range, source), d.where)
+    parts.append('"locations": [' + inner + location + keys + "]")
     parts.append(
         '"partialFingerprints": {'
         + inner
@@ -177,36 +282,39 @@ def _result_text(d: DiagnosticModel, artifact: Json, artifact_text: str, fingerp
     )
     if d.related:
         related = [
-            {"id": number, **_location(artifact, r.range), "message": {"text": r.message}}
+            {
+                "id": number,
+                "physicalLocation": _physical(artifact, r.range, source),
+                "message": {"text": r.message},
+            }
             for number, r in enumerate(d.related, start=1)
         ]
         parts.append('"relatedLocations": ' + _indented(related, _LEVEL + 1))
     return "{" + keys + ("," + keys).join(parts) + _BREAK[_LEVEL] + "}"
 
 
-def _location_text(artifact_text: str, span: Range, where: str | None) -> str:
-    """The one location of a result (``_location``, with the logical location if any)."""
+def _location_text(artifact_text: str, physical: Json, where: str | None) -> str:
+    """The one location of a result (the artifact written once per file, the logical location
+    if any)."""
     at = _LEVEL + 2
-    region = ("," + _BREAK[at + 3]).join(f'"{key}": {value}' for key, value in _region(span).items())
-    physical = (
+    rest = "".join(
+        "," + _BREAK[at + 2] + _string(key) + ": " + _indented(value, at + 2)
+        for key, value in physical.items()
+        if key != "artifactLocation"
+    )
+    text = (
         '"physicalLocation": {'
         + _BREAK[at + 2]
         + '"artifactLocation": '
         + artifact_text
-        + ","
-        + _BREAK[at + 2]
-        + '"region": {'
-        + _BREAK[at + 3]
-        + region
-        + _BREAK[at + 2]
-        + "}"
+        + rest
         + _BREAK[at + 1]
         + "}"
     )
     if where:
         logical = '"logicalLocations": ' + _indented([{"fullyQualifiedName": where}], at + 1)
-        return "{" + _BREAK[at + 1] + physical + "," + _BREAK[at + 1] + logical + _BREAK[at] + "}"
-    return "{" + _BREAK[at + 1] + physical + _BREAK[at] + "}"
+        return "{" + _BREAK[at + 1] + text + "," + _BREAK[at + 1] + logical + _BREAK[at] + "}"
+    return "{" + _BREAK[at + 1] + text + _BREAK[at] + "}"
 
 
 def _joined(first: str, items: list[str], separator: str, last: str) -> Iterator[str]:

@@ -61,6 +61,10 @@ class Diagnostic:
     hint: str | None = None
     related: tuple[Related, ...] = ()
     where: str | None = None
+    #: The catalogue template the message was made from, and its fields as the message shows
+    #: them (``Rule.render``): SARIF writes the message as ``id`` and ``arguments`` too.
+    variant: str = "default"
+    arguments: tuple[str, ...] = ()
 
     @property
     def is_error(self) -> bool:
@@ -81,13 +85,39 @@ class SourceMap:
         self._text = text
         self._starts: npt.NDArray[np.int64] | None = None
 
+    @property
+    def text(self) -> str:
+        return self._text
+
     def position(self, offset: int) -> Position:
+        starts = self._line_index()
+        offset = max(0, min(offset, len(self._text)))
+        line = int(np.searchsorted(starts, offset, side="right")) - 1
+        # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
+        return Position(line + 1, offset - int(starts[line]) + 1, offset)
+
+    @property
+    def line_count(self) -> int:
+        return len(self._line_index())
+
+    def line_span(self, line: int) -> tuple[int, int]:
+        """Where 1-based ``line`` starts and ends, its line break left out (clamped to the file)."""
+        starts = self._line_index()
+        index = max(0, min(line, len(starts)) - 1)
+        start = int(starts[index])
+        if index + 1 == len(starts):
+            return start, len(self._text)
+        end = int(starts[index + 1])
+        if self._text[end - 1] == "\n":
+            end -= 1
+        if end > start and self._text[end - 1] == "\r":
+            end -= 1
+        return start, end
+
+    def _line_index(self) -> npt.NDArray[np.int64]:
         if self._starts is None:
             self._starts = _line_starts(self._text)
-        offset = max(0, min(offset, len(self._text)))
-        line = int(np.searchsorted(self._starts, offset, side="right")) - 1
-        # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
-        return Position(line + 1, offset - int(self._starts[line]) + 1, offset)
+        return self._starts
 
 
 def _line_starts(text: str) -> npt.NDArray[np.int64]:
@@ -164,16 +194,19 @@ class DiagnosticSink:
             self.error_codes.append(_INDEX[code])
         if callable(hint):
             hint = hint()
+        message, arguments = rule.render(variant, **fields)
         self.items.append(
             Diagnostic(
                 code,
                 severity,
-                rule.message(variant, **fields),
+                message,
                 start,
                 max(end, start),
                 None if hint is None else escape_text(hint),
                 tuple(related),
                 where,
+                variant,
+                arguments,
             )
         )
 
@@ -231,14 +264,9 @@ class DiagnosticSink:
         result = sorted(self.items, key=_order)
         if self.dropped:
             rule = RULES["SDL209"]
+            message, arguments = rule.render(count=self.dropped, limit=self.limit)
             result.append(
-                Diagnostic(
-                    "SDL209",
-                    rule.severity,
-                    rule.message(count=self.dropped, limit=self.limit),
-                    text_length,
-                    text_length,
-                )
+                Diagnostic("SDL209", rule.severity, message, text_length, text_length, arguments=arguments)
             )
         return result
 

@@ -12,7 +12,7 @@ they are. This is the one escaping every message and every text output uses.
 
 from __future__ import annotations
 
-__all__ = ["escape_text"]
+__all__ = ["escape_excerpt", "escape_text"]
 
 
 def escape_text(text: str) -> str:
@@ -20,6 +20,17 @@ def escape_text(text: str) -> str:
     if text.isprintable():
         return text
     return "".join(char if char.isprintable() else _escape(char) for char in text)
+
+
+def escape_excerpt(text: str) -> str:
+    """Lines of a file shown as they are (SARIF snippets): like ``escape_text``, but the tab and
+    the line breaks the reader counts (LF, CR) stay as written."""
+    if text.isprintable():
+        return text
+    return "".join(char if char.isprintable() or char in _LAYOUT else _escape(char) for char in text)
+
+
+_LAYOUT = frozenset("\t\n\r")
 
 
 def _escape(char: str) -> str:

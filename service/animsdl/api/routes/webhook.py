@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import binascii
+import dataclasses
 import time
 from typing import Annotated
 
@@ -150,7 +151,9 @@ async def webhook(
         report = BatchReport(
             repository=batch.repository, commit=batch.commit, valid=checked.valid, files=checked.files
         )
-        return report, operations.render_report(report, format.value, services.render_context)
+        provenance = operations.webhook_provenance(batch.repository, batch.commit)
+        context = dataclasses.replace(services.render_context, provenance=provenance)
+        return report, operations.render_report(report, format.value, context)
 
     report, text = await services.off_loop(work)
     response = report_response(report, text, format, fail_on)
