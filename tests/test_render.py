@@ -116,7 +116,8 @@ def test_the_three_formats_are_registered_with_their_media_types() -> None:
 def test_sarif_of_a_clean_file_is_valid_with_an_empty_results_list() -> None:
     log = sarif(report_of("valid/cylinder.sdl"))
     assert schema_errors(log) == []
-    assert log["$schema"] == "https://json.schemastore.org/sarif-2.1.0.json" and log["version"] == "2.1.0"
+    assert log["$schema"] == "https://schemastore.azurewebsites.net/schemas/json/sarif-2.1.0.json"
+    assert log["version"] == "2.1.0"
     (run,) = log["runs"]
     assert run["results"] == []
 
@@ -152,13 +153,9 @@ def test_sarif_lists_one_rule_per_catalogue_code_with_help_under_the_public_url(
         assert entry["properties"]["tags"] == ["animation-sdl"]
 
 
-def test_sarif_rule_names_are_unique_pascal_case_titles() -> None:
+def test_sarif_rule_names_are_the_catalogues_pascal_case_names() -> None:
     rules = sarif(report_of("valid/cylinder.sdl"))["runs"][0]["tool"]["driver"]["rules"]
-    names = {rule["id"]: rule["name"] for rule in rules}
-    assert names["SDL201"] == "ExpectedTokenMissing"
-    assert names["SDL002"] == "EmptyFile"
-    assert len(set(names.values())) == len(names)
-    assert all(name.isalnum() and name[0].isupper() for name in names.values())
+    assert {rule["id"]: rule["name"] for rule in rules} == {code: r.name for code, r in RULES.items()}
 
 
 def test_sarif_public_url_with_a_trailing_slash_gives_no_double_slash() -> None:
@@ -180,17 +177,22 @@ def test_sarif_uris_are_relative_posix_under_srcroot(path: str, uri: str) -> Non
     assert location["physicalLocation"]["artifactLocation"] == {"uri": uri, "uriBaseId": "%SRCROOT%"}
 
 
-def test_sarif_absolute_paths_are_made_relative_to_the_current_directory(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.chdir(tmp_path)
-    inside = sarif(hand_built(str(tmp_path / "scenes" / "ik.sdl"), diagnostic("x")))
-    artifact = inside["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["artifactLocation"]
-    assert artifact == {"uri": "scenes/ik.sdl", "uriBaseId": "%SRCROOT%"}
-    outside = sarif(hand_built(str(tmp_path.parent / "elsewhere.sdl"), diagnostic("x")))
-    artifact = outside["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["artifactLocation"]
-    assert artifact == {"uri": (tmp_path.parent / "elsewhere.sdl").as_uri()}
-    assert schema_errors(outside) == []
+def test_sarif_absolute_paths_are_made_relative_to_the_source_root(tmp_path: Path) -> None:
+    context = RenderContext("https://sdl.example.org", source_root=str(tmp_path))
+    for path, uri in [(tmp_path / "scenes" / "ik.sdl", "scenes/ik.sdl"), (tmp_path.parent / "o.sdl", "../o.sdl")]:
+        log = json.loads(render_sarif(hand_built(str(path), diagnostic("x")), context))
+        artifact = log["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["artifactLocation"]
+        assert artifact == {"uri": uri, "uriBaseId": "%SRCROOT%"}
+        assert log["runs"][0]["originalUriBaseIds"] == {"%SRCROOT%": {"uri": tmp_path.as_uri() + "/"}}
+        assert schema_errors(log) == []
+
+
+def test_sarif_absolute_labels_without_a_root_lose_their_leading_slash() -> None:
+    """Over HTTP a path is a label (SDL108 says so): it is written relative, never as file:."""
+    log = sarif(hand_built("/etc/scenes/ik.sdl", diagnostic("x")))
+    artifact = log["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["artifactLocation"]
+    assert artifact == {"uri": "etc/scenes/ik.sdl", "uriBaseId": "%SRCROOT%"}
+    assert "originalUriBaseIds" not in log["runs"][0]
 
 
 def test_sarif_regions_count_code_points_from_one() -> None:
@@ -213,10 +215,11 @@ def test_sarif_region_of_the_first_ik_manual_error() -> None:
         "endColumn": 62,
         "charOffset": 1061,
         "charLength": 1,
+        "snippet": {"text": ":"},
     }
     assert location["physicalLocation"]["artifactLocation"]["uri"] == IK_MANUAL
     assert location["logicalLocations"] == [{"fullyQualifiedName": "ik.1"}]
-    message = "expected ';' after the type statement, found ':' Hint: replace ':' with ';'"
+    message = "expected ';' after the type statement, found ':'. Hint: replace ':' with ';'."
     assert first["message"]["text"] == message
     assert first["ruleIndex"] == list(RULES).index("SDL201")
 

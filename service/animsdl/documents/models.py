@@ -56,6 +56,16 @@ class _Model(BaseModel):
     model_config = ConfigDict(populate_by_name=True, ser_json_inf_nan="null")
 
 
+class _Carrying(_Model):
+    """A model that also carries, for renderers, what its JSON document does not (private
+    attributes): two are equal when their documents are, as a model read back from JSON is."""
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, BaseModel):
+            return NotImplemented
+        return type(self) is type(other) and self.__dict__ == other.__dict__
+
+
 class Position(_Model):
     line: int = Field(description="1-based line")
     column: int = Field(description="1-based column, counted in Unicode code points")
@@ -72,7 +82,7 @@ class RelatedLocation(_Model):
     range: Range
 
 
-class DiagnosticModel(_Model):
+class DiagnosticModel(_Carrying):
     code: str = Field(examples=["SDL201"])
     severity: SeverityName
     message: str
@@ -92,7 +102,7 @@ class Summary(_Model):
     infos: int
 
 
-class FileReport(_Model):
+class FileReport(_Carrying):
     path: str
     valid: bool
     summary: Summary
