@@ -169,13 +169,15 @@ def _region(span: Range) -> Json:
 
 def _physical(artifact: Json, span: Range, source: SourceMap | None) -> Json:
     """The artifact and region; with the file's text the region's ``snippet`` and the lines
-    around it as ``contextRegion``."""
+    around it as ``contextRegion`` (unless no context is larger than the region)."""
     region = _region(span)
     if source is None:
         return {"artifactLocation": artifact, "region": region}
     offset, length = region["charOffset"], region["charLength"]
     region["snippet"] = {"text": excerpt_snippet(source, offset, offset + length)}
     around = excerpt_context(source, offset, offset + length)
+    if around is None:
+        return {"artifactLocation": artifact, "region": region}
     context = {
         "startLine": around.start.line,
         "startColumn": around.start.column,

@@ -6,7 +6,9 @@ before and after, whole lines, the last line break left out), both escaped with
 bounded whatever the file: a snippet holds at most ``SNIPPET_MAX`` characters of its range (a
 longer range is cut at that length), a context at most ``CONTEXT_MAX`` (a longer one, such as a
 line of a 16 MiB one-line file, is the window that starts ``CONTEXT_MAX // 4`` characters before
-the range, within its lines). Offsets are characters of the text, as in every diagnostic.
+the range, within its lines). A context always holds its range and more (SARIF requires a proper
+superset): there is none for a range that is the whole file or longer than ``CONTEXT_MAX``.
+Offsets are characters of the text, as in every diagnostic.
 """
 
 from __future__ import annotations
@@ -41,13 +43,16 @@ def snippet(source: SourceMap, start: int, end: int) -> str:
     return escape_excerpt(source.text[start : min(max(end, start), start + SNIPPET_MAX)])
 
 
-def context(source: SourceMap, start: int, end: int) -> Excerpt:
+def context(source: SourceMap, start: int, end: int) -> Excerpt | None:
     """The lines around ``start``–``end``: from ``CONTEXT_LINES`` lines before the first to as
-    many after the last, at most ``CONTEXT_MAX`` characters."""
+    many after the last, at most ``CONTEXT_MAX`` characters; None when no such stretch is
+    larger than the range and holds it."""
     first, last = source.position(start), source.position(max(end, start))
     low = source.line_span(first.line - CONTEXT_LINES)[0]
     high = max(source.line_span(last.line + CONTEXT_LINES)[1], last.offset)
     if high - low > CONTEXT_MAX:
         low = max(low, first.offset - CONTEXT_MAX // 4)
         high = min(high, low + CONTEXT_MAX)
+    if high < last.offset or (low, high) == (first.offset, last.offset):
+        return None
     return Excerpt(source.position(low), source.position(high), escape_excerpt(source.text[low:high]))
