@@ -367,3 +367,20 @@ async def test_paths_that_only_look_alike_are_distinct(api: httpx.AsyncClient) -
     body = batch(("a.sdl", CYLINDER), ("A.sdl", CYLINDER), ("shot/a.sdl", CYLINDER), ("a.sdl.sdl", CYLINDER))
     report = (await post(api, body)).json()
     assert [f["path"] for f in report["files"]] == ["a.sdl", "A.sdl", "shot/a.sdl", "a.sdl.sdl"]
+
+
+async def test_sarif_names_the_repository_and_commit_when_the_repository_is_a_url(
+    api: httpx.AsyncClient,
+) -> None:
+    body = batch(("scenes/ik.sdl", IK_MANUAL), repository="https://git.example.org/studio/shots")
+    run = json.loads((await post(api, body, query="?format=sarif")).text)["runs"][0]
+    assert run["versionControlProvenance"] == [
+        {
+            "repositoryUri": "https://git.example.org/studio/shots",
+            "revisionId": "4f2c9e1",
+            "mappedTo": {"uriBaseId": "%SRCROOT%"},
+        }
+    ]
+    assert "originalUriBaseIds" not in run
+    bare = json.loads((await post(api, batch(("scenes/ik.sdl", IK_MANUAL)), query="?format=sarif")).text)
+    assert "versionControlProvenance" not in bare["runs"][0]

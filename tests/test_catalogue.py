@@ -1,0 +1,139 @@
+"""The catalogue: rule names pinned, and messages with the arguments they were made from."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from animsdl.sdl.catalogue import RULES, Severity, _rule
+from animsdl.sdl.reading import read
+
+from .conftest import FIXTURES
+
+#: Every code's SARIF name. A name is published like a code: this list only ever grows; a title
+#: reworded after publication keeps its name with ``name=`` in the catalogue.
+NAMES = {
+    "SDL001": "NotUtf8TextBinarySdl",
+    "SDL002": "EmptyFile",
+    "SDL003": "NotUtf8ReadAsWindows1252",
+    "SDL101": "UnexpectedCharacter",
+    "SDL102": "UnterminatedComment",
+    "SDL103": "UnterminatedString",
+    "SDL104": "InvalidNumber",
+    "SDL105": "PreprocessorDirectiveIgnored",
+    "SDL106": "IncludeNotResolved",
+    "SDL107": "IncludeCycle",
+    "SDL108": "FilePathIsAbsoluteOrLeavesTheBatch",
+    "SDL201": "ExpectedTokenMissing",
+    "SDL202": "UnbalancedBracesOrParentheses",
+    "SDL203": "StatementOutsideAnySectionOrUnknownStatement",
+    "SDL204": "UnexpectedEndOfFile",
+    "SDL206": "SectionRepeatedOrOutOfOrder",
+    "SDL207": "EnvironmentModelSectionSkipped",
+    "SDL208": "NestingTooDeep",
+    "SDL209": "DiagnosticLimitReached",
+    "SDL301": "NameDeclaredTwice",
+    "SDL302": "UndefinedName",
+    "SDL303": "UnknownComponentSkipped",
+    "SDL304": "RequiredComponentMissing",
+    "SDL305": "ComponentGivenTwice",
+    "SDL310": "DegreeOutOfRange",
+    "SDL311": "KnotCountDoesNotMatchTheCvs",
+    "SDL312": "KnotsDecrease",
+    "SDL313": "TooFewCvsForTheDegree",
+    "SDL314": "CvWeightNotPositive",
+    "SDL315": "FullTextbookKnotVectorGiven",
+    "SDL316": "KnotMultiplicityAboveDegree",
+    "SDL317": "EmptyParameterDomain",
+    "SDL320": "ParameterCurveWithoutVertices",
+    "SDL321": "VertexTimesNotStrictlyIncreasing",
+    "SDL322": "UnknownTangentType",
+    "SDL323": "TangentVector00",
+    "SDL324": "VerticalTangent",
+    "SDL325": "TangentVectorDisagreesWithItsType",
+    "SDL326": "TanStepInTangentHasNoEffect",
+    "SDL330": "UnknownExtrapolationType",
+    "SDL331": "PreTypeGivenToOutOrPostToIn",
+    "SDL332": "IdentityOnMotionPath",
+    "SDL333": "MotionCurveDoesNotNameCurve",
+    "SDL340": "DeclarationNotUsedByAnimationSkipped",
+    "SDL341": "ExpressionError",
+    "SDL342": "NotVertexOrCvOfTheListKind",
+    "SDL401": "NoHierarchySection",
+    "SDL402": "HierarchyWithoutAnyBlock",
+    "SDL403": "ChannelBeforeAnyTypeStatement",
+    "SDL404": "SecondTypeStatementInBlock",
+    "SDL405": "UnknownItemType",
+    "SDL406": "WrongTypeStatementArguments",
+    "SDL407": "ChannelNotValidForTheItemType",
+    "SDL408": "ChannelGivenTwiceOnOneItem",
+    "SDL409": "MotionPathWithoutAnAxis",
+    "SDL410": "AxisOnAnActionThatIsNotMotionPath",
+    "SDL411": "BadAxis",
+    "SDL412": "MotionPathUsedAsTimeWarp",
+    "SDL413": "TimeWarpRunsBackwards",
+    "SDL414": "ScalarUsedAsTimeWarp",
+    "SDL415": "UnknownIkSolverType",
+    "SDL416": "IkTypeStatementNeedsHandleRootAndEndEffector",
+    "SDL420": "ActionDeclaredButUsedByNoChannel",
+    "SDL421": "ChannelNamesSomethingThatIsNotAnAction",
+}
+
+
+def test_every_rule_name_is_pinned() -> None:
+    assert {code: rule.name for code, rule in RULES.items()} == NAMES
+
+
+def test_rule_names_are_unique_pascal_case_identifiers() -> None:
+    """The SARIF Multitool's test of a Pascal-case identifier (SARIF2012)."""
+    assert len(set(NAMES.values())) == len(NAMES)
+    # The Multitool's ^(\p{Lu}[\p{Ll}\p{Nd}]+)*$ over ASCII names, at least one word.
+    assert [name for name in NAMES.values() if not re.fullmatch(r"([A-Z][a-z0-9]+)+", name)] == []
+
+
+def test_a_name_is_derived_from_the_title_unless_given() -> None:
+    derived = _rule("SDL999", Severity.ERROR, "IK type on a list's CV / UTF-8 text", "m", "d", "h")
+    assert derived.name == "IkTypeOnListCvUtf8Text"
+    kept = _rule("SDL999", Severity.ERROR, "a reworded title", "m", "d", "h", name="ExpectedTokenMissing")
+    assert kept.name == "ExpectedTokenMissing"
+
+
+def test_render_gives_the_message_and_each_field_as_the_message_shows_it() -> None:
+    message, arguments = RULES["SDL001"].render(byte=0xE7, offset=18)
+    assert message == "the file is not UTF-8 text: byte 0xE7 at byte offset 18 cannot be decoded"
+    assert arguments == ("E7", "18")
+    assert RULES["SDL001"].pieces() == (
+        "the file is not UTF-8 text: byte 0x",
+        0,
+        " at byte offset ",
+        1,
+        " cannot be decoded",
+    )
+
+
+def test_a_field_used_twice_is_one_argument_and_text_fields_are_escaped() -> None:
+    message, arguments = RULES["SDL342"].render(
+        name="a\x00b", kind="cv", expected="parameter_vertex", owner="curve"
+    )
+    assert arguments == ("a\\x00b", "cv", "parameter_vertex", "curve")
+    assert (
+        message
+        == "'a\\x00b' is a cv, not a parameter_vertex: a curve's cvs list takes parameter_vertex items"
+    )
+
+
+def test_a_template_with_anything_but_plain_fields_is_refused() -> None:
+    with pytest.raises(ValueError, match="not a plain field"):
+        _rule("SDL999", Severity.ERROR, "t", "value {value!r}", "d", "h")
+
+
+def test_every_fixture_diagnostic_is_its_template_filled_with_its_arguments() -> None:
+    """What SARIF's message id and arguments rebuild is the message, for every diagnostic."""
+    checked = 0
+    for path in sorted(FIXTURES.rglob("*.sdl")):
+        for d in read(path.read_bytes(), path.name).diagnostics:
+            pieces = RULES[d.code].pieces(d.variant)
+            assert "".join(p if isinstance(p, str) else d.arguments[p] for p in pieces) == d.message
+            checked += 1
+    assert checked > 100
