@@ -179,7 +179,10 @@ def test_sarif_uris_are_relative_posix_under_srcroot(path: str, uri: str) -> Non
 
 def test_sarif_absolute_paths_are_made_relative_to_the_source_root(tmp_path: Path) -> None:
     context = RenderContext("https://sdl.example.org", source_root=str(tmp_path))
-    for path, uri in [(tmp_path / "scenes" / "ik.sdl", "scenes/ik.sdl"), (tmp_path.parent / "o.sdl", "../o.sdl")]:
+    for path, uri in [
+        (tmp_path / "scenes" / "ik.sdl", "scenes/ik.sdl"),
+        (tmp_path.parent / "o.sdl", "../o.sdl"),
+    ]:
         log = json.loads(render_sarif(hand_built(str(path), diagnostic("x")), context))
         artifact = log["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["artifactLocation"]
         assert artifact == {"uri": uri, "uriBaseId": "%SRCROOT%"}

@@ -300,7 +300,7 @@ def _location_text(artifact_text: str, physical: Json, where: str | None) -> str
     if any)."""
     at = _LEVEL + 2
     rest = "".join(
-        "," + _BREAK[at + 2] + _string(key) + ": " + _indented(value, at + 2)
+        "," + _BREAK[at + 2] + _string(key) + ": " + _region_text(value, at + 2)
         for key, value in physical.items()
         if key != "artifactLocation"
     )
@@ -317,6 +317,18 @@ def _location_text(artifact_text: str, physical: Json, where: str | None) -> str
         logical = '"logicalLocations": ' + _indented([{"fullyQualifiedName": where}], at + 1)
         return "{" + _BREAK[at + 1] + text + "," + _BREAK[at + 1] + logical + _BREAK[at] + "}"
     return "{" + _BREAK[at + 1] + text + _BREAK[at] + "}"
+
+
+def _region_text(region: Json, level: int) -> str:
+    """A region (integers, and a snippet holding one string) as ``_indented`` writes it."""
+    keys = _BREAK[level + 1]
+    parts = [
+        _string(key) + ": " + ("{" + _BREAK[level + 2] + '"text": ' + _string(value["text"]) + keys + "}")
+        if isinstance(value, dict)
+        else f'"{key}": {value}'
+        for key, value in region.items()
+    ]
+    return "{" + keys + ("," + keys).join(parts) + _BREAK[level] + "}"
 
 
 def _joined(first: str, items: list[str], separator: str, last: str) -> Iterator[str]:

@@ -25,12 +25,13 @@ def escape_text(text: str) -> str:
 def escape_excerpt(text: str) -> str:
     """Lines of a file shown as they are (SARIF snippets): like ``escape_text``, but the tab and
     the line breaks the reader counts (LF, CR) stay as written."""
-    if text.isprintable():
+    if text.translate(_LAYOUT_AS_SPACE).isprintable():
         return text
     return "".join(char if char.isprintable() or char in _LAYOUT else _escape(char) for char in text)
 
 
 _LAYOUT = frozenset("\t\n\r")
+_LAYOUT_AS_SPACE = str.maketrans(dict.fromkeys("\t\n\r", " "))
 
 
 def _escape(char: str) -> str:
