@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import re
+import string
 
 import pytest
 
 from animsdl.sdl.catalogue import RULES, Severity, _rule
-from animsdl.sdl.reading import read
-
-from .conftest import FIXTURES
 
 #: Every code's SARIF name. A name is published like a code: this list only ever grows; a title
 #: reworded after publication keeps its name with ``name=`` in the catalogue.
@@ -128,12 +126,11 @@ def test_a_template_with_anything_but_plain_fields_is_refused() -> None:
         _rule("SDL999", Severity.ERROR, "t", "value {value!r}", "d", "h")
 
 
-def test_every_fixture_diagnostic_is_its_template_filled_with_its_arguments() -> None:
-    """What SARIF's message id and arguments rebuild is the message, for every diagnostic."""
-    checked = 0
-    for path in sorted(FIXTURES.rglob("*.sdl")):
-        for d in read(path.read_bytes(), path.name).diagnostics:
-            pieces = RULES[d.code].pieces(d.variant)
-            assert "".join(p if isinstance(p, str) else d.arguments[p] for p in pieces) == d.message
-            checked += 1
-    assert checked > 100
+def test_every_template_renders_as_str_format_writes_it() -> None:
+    """``render`` joins the parsed pieces with the arguments: the same text ``str.format`` makes
+    of the template, for every rule and variant (numbers where a spec asks for one)."""
+    for rule in RULES.values():
+        for variant, template in rule.messages.items():
+            names = {name: spec for _, name, spec, _ in string.Formatter().parse(template) if name}
+            fields: dict[str, object] = {name: 231 if spec else f"<{name}>" for name, spec in names.items()}
+            assert rule.render(variant, **fields)[0] == template.format(**fields), (rule.code, variant)

@@ -59,10 +59,16 @@ class Rule:
         return self.render(variant, **fields)[0]
 
     def render(self, variant: str = "default", **fields: object) -> tuple[str, tuple[str, ...]]:
-        """The message of ``variant`` and its arguments (each field as the message shows it)."""
-        escaped = {name: escape_text(v) if isinstance(v, str) else v for name, v in fields.items()}
-        arguments = tuple(format(escaped[name], spec) for name, spec in self._fields[variant])
-        return self.messages[variant].format(**escaped), arguments
+        """The message of ``variant`` and its arguments (each field as the message shows it, as
+        ``str.format`` would write it); the message is made from the arguments."""
+        arguments = tuple(
+            format(escape_text(value) if isinstance(value, str) else value, spec)
+            for value, spec in ((fields[name], spec) for name, spec in self._fields[variant])
+        )
+        message = "".join(
+            piece if isinstance(piece, str) else arguments[piece] for piece in self._pieces[variant]
+        )
+        return message, arguments
 
     def pieces(self, variant: str = "default") -> tuple[str | int, ...]:
         """The template of ``variant`` as literal text (braces as they read) and argument numbers:
