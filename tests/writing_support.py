@@ -164,7 +164,11 @@ def scrambled(draw: st.DrawFn, text: str) -> str:
         if own.startswith("#"):
             pieces.append(f"\n{own}\n")
         else:
-            pieces.append(draw(_SEPARATORS) if pieces else draw(st.sampled_from(["", "/* top */\n"])))
+            separator = draw(_SEPARATORS) if pieces else draw(st.sampled_from(["", "/* top */\n"]))
+            # A comment right after a division sign would make "//": a line comment, not two tokens.
+            if separator.startswith("/") and pieces and pieces[-1].endswith("/"):
+                separator = " " + separator
+            pieces.append(separator)
             pieces.append(own)
         pos = token.end
     pieces.append(draw(st.sampled_from(["\n", "", " // end"])))
