@@ -47,3 +47,10 @@ def test_excerpts_of_a_16_mib_one_line_file_are_bounded() -> None:
     assert around is not None and len(around.text) == CONTEXT_MAX
     assert around.start.offset < middle and around.end.offset > middle + 10
     assert context(source, 0, CONTEXT_MAX + 1) is None
+
+
+def test_the_lines_a_caller_knows_give_the_same_context() -> None:
+    source = SourceMap(TEXT)
+    for start, end in [(0, 0), (4, 5), (TEXT.index("bad"), len(TEXT) - 3), (len(TEXT), len(TEXT))]:
+        lines = (source.position(start).line, source.position(end).line)
+        assert context(source, start, end, lines) == context(source, start, end)

@@ -175,7 +175,7 @@ def _physical(artifact: Json, span: Range, source: SourceMap | None) -> Json:
         return {"artifactLocation": artifact, "region": region}
     offset, length = region["charOffset"], region["charLength"]
     region["snippet"] = {"text": excerpt_snippet(source, offset, offset + length)}
-    around = excerpt_context(source, offset, offset + length)
+    around = excerpt_context(source, offset, offset + length, (region["startLine"], region["endLine"]))
     if around is None:
         return {"artifactLocation": artifact, "region": region}
     context = {

@@ -96,6 +96,10 @@ class SourceMap:
         # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
         return Position(line + 1, offset - int(starts[line]) + 1, offset)
 
+    @property
+    def line_count(self) -> int:
+        return len(self._line_index())
+
     def line_span(self, line: int) -> tuple[int, int]:
         """Where 1-based ``line`` starts and ends, its line break left out (clamped to the file)."""
         starts = self._line_index()

@@ -43,16 +43,25 @@ def snippet(source: SourceMap, start: int, end: int) -> str:
     return escape_excerpt(source.text[start : min(max(end, start), start + SNIPPET_MAX)])
 
 
-def context(source: SourceMap, start: int, end: int) -> Excerpt | None:
+def context(source: SourceMap, start: int, end: int, lines: tuple[int, int] | None = None) -> Excerpt | None:
     """The lines around ``start``–``end``: from ``CONTEXT_LINES`` lines before the first to as
     many after the last, at most ``CONTEXT_MAX`` characters; None when no such stretch is
-    larger than the range and holds it."""
-    first, last = source.position(start), source.position(max(end, start))
-    low = source.line_span(first.line - CONTEXT_LINES)[0]
-    high = max(source.line_span(last.line + CONTEXT_LINES)[1], last.offset)
+    larger than the range and holds it. ``lines``, the range's first and last lines when the
+    caller knows them, spares looking them up."""
+    end = max(end, start)
+    first, last = lines or (source.position(start).line, source.position(end).line)
+    low_line = max(1, first - CONTEXT_LINES)
+    high_line = min(source.line_count, last + CONTEXT_LINES)
+    low = source.line_span(low_line)[0]
+    high_start, high = source.line_span(high_line)
+    if high < end:
+        high_line, high_start, high = last, source.line_span(last)[0], end
     if high - low > CONTEXT_MAX:
-        low = max(low, first.offset - CONTEXT_MAX // 4)
+        low = max(low, start - CONTEXT_MAX // 4)
         high = min(high, low + CONTEXT_MAX)
-    if high < last.offset or (low, high) == (first.offset, last.offset):
+        lower, upper = source.position(low), source.position(high)
+    else:
+        lower, upper = Position(low_line, 1, low), Position(high_line, high - high_start + 1, high)
+    if high < end or (low, high) == (start, end):
         return None
-    return Excerpt(source.position(low), source.position(high), escape_excerpt(source.text[low:high]))
+    return Excerpt(lower, upper, escape_excerpt(source.text[low:high]))
