@@ -13,8 +13,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
 
+from ..sdl.diagnostics import SourceMap
 from .written import AS_WRITTEN
 
 __all__ = [
@@ -55,6 +56,16 @@ class _Model(BaseModel):
     model_config = ConfigDict(populate_by_name=True, ser_json_inf_nan="null")
 
 
+class _Carrying(_Model):
+    """A model that also carries, for renderers, what its JSON document does not (private
+    attributes): two are equal when their documents are, as a model read back from JSON is."""
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, BaseModel):
+            return NotImplemented
+        return type(self) is type(other) and self.__dict__ == other.__dict__
+
+
 class Position(_Model):
     line: int = Field(description="1-based line")
     column: int = Field(description="1-based column, counted in Unicode code points")
@@ -71,7 +82,7 @@ class RelatedLocation(_Model):
     range: Range
 
 
-class DiagnosticModel(_Model):
+class DiagnosticModel(_Carrying):
     code: str = Field(examples=["SDL201"])
     severity: SeverityName
     message: str
@@ -80,6 +91,9 @@ class DiagnosticModel(_Model):
     related: list[RelatedLocation] = []
     where: str | None = Field(None, description="logical location: a node id, action:<name>, curve:<name>")
     url: str = Field(description="the rule's page, relative to the service")
+    #: The message's template and arguments (``Rule.render``), for SARIF's message ``id`` and
+    #: ``arguments``; not part of the JSON document (a model read back from JSON has none).
+    _template: tuple[str, tuple[str, ...]] | None = PrivateAttr(None)
 
 
 class Summary(_Model):
@@ -88,11 +102,13 @@ class Summary(_Model):
     infos: int
 
 
-class FileReport(_Model):
+class FileReport(_Carrying):
     path: str
     valid: bool
     summary: Summary
     diagnostics: list[DiagnosticModel]
+    #: The file's text with its line index, for SARIF snippets; not part of the JSON document.
+    _source: SourceMap | None = PrivateAttr(None)
 
 
 class ValidationReport(_Model):
