@@ -12,7 +12,7 @@ from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.utils import get_openapi
 
-from . import __version__, api, web
+from . import __version__, api, operations, web
 from .api.problems import PROBLEM_JSON, Problem
 from .settings import Settings, get_settings
 
@@ -36,6 +36,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         directory = os.environ.get("PROMETHEUS_MULTIPROC_DIR")
         if directory:
             os.makedirs(directory, exist_ok=True)
+        if settings.kernels == "compiled":
+            # Before the first request, so that none pays the compilation (numba's cache
+            # makes it a load after the first start).
+            operations.warm_up()
         app.state.ready = True
         try:
             yield

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -32,6 +33,10 @@ class Settings(BaseSettings):
     )
     redis_timeout: float = Field(
         2.0, gt=0, le=60, description="seconds to connect to Redis or wait for its answer"
+    )
+    kernels: Literal["compiled", "numpy"] = Field(
+        "compiled",
+        description="curve evaluation by compiled loops warmed up at start (numba), or numpy alone",
     )
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
     max_request_seconds: float = Field(

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Extrapolation, FloatArray, ParameterCurve, Tangent
+from . import kernels
 
 __all__ = ["CurveEvaluator"]
 
@@ -31,6 +32,7 @@ class CurveEvaluator:
         "_a1",
         "_a2",
         "_a3",
+        "_compiled",
         "_scale",
         "_times",
         "first",
@@ -67,9 +69,31 @@ class CurveEvaluator:
         self.slope_first, self.slope_last = float(m_in[0]), float(m_out[-1])
         self.period = self.last - self.first
         self.pre, self.post = curve.pre, curve.post
+        self._compiled: tuple[object, ...] | None = None
 
     def __call__(self, times: FloatArray, *, ordered: bool = False) -> FloatArray:
-        """Values at ``times``; ``ordered`` promises they are sorted (the common frame grid)."""
+        """Values at ``times``; ``ordered`` promises they are sorted (the common frame grid).
+
+        With the compiled loops warmed up (``kernels``) one pass does it all, in any order of
+        the times; else ``numpy_values``. Both give the same values.
+        """
+        compiled = kernels.active()
+        if compiled is None:
+            return self.numpy_values(times, ordered=ordered)
+        if self._compiled is None:
+            self._compiled = self._kernel_arguments()
+        return kernels.evaluate_with(compiled.hermite, times, *self._compiled)
+
+    def _kernel_arguments(self) -> tuple[object, ...]:
+        table, origin, inverse = kernels.bucket_table(self._times)
+        rows = np.ascontiguousarray(np.column_stack((self._scale, self._a0, self._a1, self._a2, self._a3)))
+        ends = np.array(
+            [self.first, self.last, self.value_first, self.value_last, self.slope_first, self.slope_last]
+        )
+        return (self._times, table, origin, inverse, rows, ends, int(self.pre), int(self.post))
+
+    def numpy_values(self, times: FloatArray, *, ordered: bool = False) -> FloatArray:
+        """``__call__`` by whole-array operations (the path without compiled loops)."""
         times = np.asarray(times, dtype=np.float64)
         below = times < self.first
         above = times > self.last

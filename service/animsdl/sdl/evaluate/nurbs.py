@@ -134,6 +134,15 @@ class Nurbs:
             self._bezier = _BezierForm(self)
         return self._bezier
 
+    def power_form(self) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+        """What ``homogeneous`` evaluates up to degree 7, for a compiled loop doing the same:
+        the spans' start knots, their ``1 / (b - a)`` and the coefficients ``(spans, degree +
+        1, 4)`` of ``t^k``; None for higher degrees (the Bézier form)."""
+        form = self._form()
+        if not isinstance(form, _PowerForm):
+            return None
+        return form.starts, form.scale, form.coefficients
+
     def de_boor(self, u: FloatArray) -> FloatArray:
         """``homogeneous`` by the Cox–de Boor recurrence, for any degree."""
         result = np.empty((len(u), 4))

@@ -46,6 +46,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Extrapolation, FloatArray
+from . import kernels
 from .nurbs import Nurbs
 
 __all__ = ["TOLERANCE", "ArcLength", "ArcSeries", "PathEvaluator", "curve_length"]
@@ -219,12 +220,16 @@ class ArcLength:
         s = np.asarray(s, dtype=np.float64)
         if len(s) <= _FEW_SAMPLES:
             return self._newton(s)
+        return self.table().parameters(s)
+
+    def table(self) -> _Table:
+        """The inverse table of large batches, built on the first call."""
         table = self._table
         if table is None:
             # Built whole, then published in one assignment: a thread reading meanwhile sees
             # either no table or a finished one.
             table = self._table = _Table(self.series, TOLERANCE * self.unit_length)
-        return table.parameters(s)
+        return table
 
     def _newton(self, s: FloatArray) -> FloatArray:
         """Each ``S(u) = s`` solved within its piece: Newton steps from the guess of the node
@@ -380,6 +385,12 @@ class _Table:
         clipped: FloatArray = np.clip(u, self._u[piece], self._u[piece + 1])
         return clipped
 
+    def rows(self) -> tuple[FloatArray, FloatArray]:
+        """The arc lengths of the pieces' ends, and per piece ``(1 / ΔS, b0, b1, b2, b3, u at
+        its start, u at its end)``: ``parameters`` as a compiled loop takes it."""
+        columns = (self._scale, self._b0, self._b1, self._b2, self._b3, self._u[:-1], self._u[1:])
+        return self._s, np.ascontiguousarray(np.column_stack(columns))
+
     def parameters(self, s: FloatArray) -> FloatArray:
         piece = np.searchsorted(self._s, s, side="right") - 1
         np.clip(piece, 0, len(self._s) - 2, out=piece)
@@ -389,7 +400,7 @@ class _Table:
 class PathEvaluator:
     """A motion path: percentages (frames, when nothing warps it) to points ``(N, 3)``."""
 
-    __slots__ = ("_directions", "_ends", "arc", "nurbs", "post", "pre")
+    __slots__ = ("_compiled", "_directions", "_ends", "arc", "nurbs", "post", "pre")
 
     def __init__(self, nurbs: Nurbs, pre: Extrapolation, post: Extrapolation) -> None:
         self.nurbs = nurbs
@@ -401,6 +412,7 @@ class PathEvaluator:
         points, tangents = nurbs.unit_tangents(ends)
         self._ends = points * nurbs.unit
         self._directions = np.array([self._direction(points[i], tangents[i], i) for i in (0, 1)])
+        self._compiled: tuple[object, ...] | None = None
 
     def _direction(self, point: FloatArray, tangent: FloatArray, end: int) -> FloatArray:
         """The unit tangent at an end; where the curve stops there (zero speed), the direction
@@ -420,6 +432,39 @@ class PathEvaluator:
         return self.arc.length
 
     def __call__(self, percent: FloatArray) -> FloatArray:
+        """Points ``(N, 3)`` at percentages of arc length. A batch that goes through the
+        inverse table is one compiled loop when the loops are warmed up (``kernels``) and the
+        curve is of degree 7 or less; else ``numpy_points``. Both give the same values."""
+        compiled = kernels.active()
+        p = np.asarray(percent, dtype=np.float64)
+        if compiled is None or p.ndim != 1 or len(p) <= _FEW_SAMPLES or self.nurbs.power_form() is None:
+            return self.numpy_points(p)
+        if self._compiled is None:
+            self._compiled = self._kernel_arguments()
+        out = np.empty((len(p), 3))
+        compiled.path(np.ascontiguousarray(p), out, int(self.pre), int(self.post), *self._compiled)
+        return out
+
+    def _kernel_arguments(self) -> tuple[object, ...]:
+        form = self.nurbs.power_form()
+        assert form is not None
+        starts, scale, coefficients = form
+        breaks, rows = self.arc.table().rows()
+        lengths = np.array([self.arc.unit_length, self.arc.length, self.nurbs.unit])
+        return (
+            lengths,
+            np.ascontiguousarray(self._ends),
+            np.ascontiguousarray(self._directions),
+            rows,
+            breaks,
+            *kernels.bucket_table(breaks),
+            np.ascontiguousarray(np.column_stack((starts, scale))),
+            *kernels.bucket_table(starts),
+            np.ascontiguousarray(coefficients),
+        )
+
+    def numpy_points(self, percent: FloatArray) -> FloatArray:
+        """``__call__`` by whole-array operations (the path without compiled loops)."""
         p = np.asarray(percent, dtype=np.float64)
         below, above = p < 0, p > 100
         mapped = p

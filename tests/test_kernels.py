@@ -1,0 +1,119 @@
+"""The compiled loops against the numpy path they replace: the same values, any times."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from animsdl.sdl.evaluate import kernels
+from animsdl.sdl.evaluate.hermite import CurveEvaluator
+from animsdl.sdl.evaluate.nurbs import Nurbs
+from animsdl.sdl.evaluate.paths import PathEvaluator
+from animsdl.sdl.model import Extrapolation
+
+from .reference import Vertex
+from .test_curves import KINDS, build, curves
+from .test_nurbs import alias_curves, make_curve
+
+_finite = dict(allow_nan=False, allow_infinity=False)
+
+
+@pytest.fixture(scope="module")
+def loops() -> kernels.Kernels:
+    loops = kernels.compiled()
+    assert loops is not None, "numba is a dependency: the loops must compile"
+    return loops
+
+
+@pytest.fixture(autouse=True)
+def _active(loops: kernels.Kernels, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The loops in use for one test only: the rest of the suite keeps whichever path it had."""
+    monkeypatch.setattr(kernels, "_ACTIVE", loops)
+
+
+def _same(got: np.ndarray, expected: np.ndarray) -> None:
+    """Equal to 1e-12 relative (in practice to the bit: the arithmetic is the same)."""
+    assert got.shape == expected.shape
+    assert np.array_equal(np.isnan(got), np.isnan(expected))
+    finite = ~np.isnan(expected)
+    np.testing.assert_allclose(got[finite], expected[finite], rtol=1e-12, atol=0)
+
+
+@settings(max_examples=300)
+@given(curves(), st.data())
+def test_a_curve_gives_the_numpy_values_at_any_times(
+    curve: tuple[list[Vertex], str, str], data: st.DataObject
+) -> None:
+    vertices, pre, post = curve
+    evaluator = CurveEvaluator(build(vertices, pre, post))
+    first, last = vertices[0].time, vertices[-1].time
+    period = max(last - first, 1.0)
+    random = data.draw(
+        st.lists(st.floats(first - 40 * period, last + 40 * period, **_finite), min_size=1, max_size=60)
+    )
+    odd = [np.nan, np.inf, -np.inf, first, last, first - period, last + period]
+    times = np.array(random + [v.time for v in vertices] + odd)
+    for ordered, batch in ((False, times), (True, np.sort(times))):
+        with np.errstate(invalid="ignore"):  # numpy's divmod of an infinite time
+            expected = evaluator.numpy_values(batch, ordered=ordered)
+        _same(evaluator(batch, ordered=ordered), expected)
+
+
+@pytest.mark.parametrize("pre", KINDS)
+@pytest.mark.parametrize("post", KINDS)
+def test_a_cycled_grid_and_random_times_give_the_numpy_values(pre: str, post: str) -> None:
+    """Ten periods either side of a 40-vertex curve: sorted runs per period, and scattered."""
+    rng = np.random.default_rng(16)
+    times = np.cumsum(rng.uniform(0.1, 3.0, 40))
+    vertices = [
+        Vertex(float(t), float(rng.normal()), "TAN_SMOOTH", 1.0, 0.5, "TAN_FIXED", 1.0, float(rng.normal()))
+        for t in times
+    ]
+    evaluator = CurveEvaluator(build(vertices, pre, post))
+    span = times[-1] - times[0]
+    grid = np.linspace(times[0] - 10 * span, times[-1] + 10 * span, 50_001)
+    scattered = rng.permutation(grid)
+    _same(evaluator(grid, ordered=True), evaluator.numpy_values(grid, ordered=True))
+    _same(evaluator(scattered), evaluator.numpy_values(scattered))
+
+
+def test_vertices_crowded_in_one_bucket_are_found_by_bisection() -> None:
+    """A thousand vertices within 1e-6 and one far away: the bucket holds them all, and a
+    sample there walks a few steps, then bisects, to the same segment numpy finds."""
+    times = np.concatenate((np.linspace(0.0, 1e-6, 1000), [1000.0]))
+    vertices = [
+        Vertex(float(t), float(i % 7), "TAN_LINEAR", 1.0, 0.0, "TAN_LINEAR", 1.0, 0.0)
+        for i, t in enumerate(times)
+    ]
+    evaluator = CurveEvaluator(build(vertices, "CONSTANT", "CONSTANT"))
+    samples = np.random.default_rng(1).uniform(-1e-7, 1.1e-6, 20_000)
+    _same(evaluator(samples), evaluator.numpy_values(samples))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    alias_curves(max_degree=7),
+    st.sampled_from(list(Extrapolation)),
+    st.sampled_from(list(Extrapolation)),
+    st.integers(0, 2**32 - 1),
+)
+def test_a_path_gives_the_numpy_points_through_its_table(
+    curve: tuple[int, list[float], np.ndarray], pre: Extrapolation, post: Extrapolation, seed: int
+) -> None:
+    """Batches above the direct (Newton) size go through the inverse table: the loop and numpy
+    agree there, beyond both ends and on NaN."""
+    degree, knots, cvs = curve
+    path = PathEvaluator(Nurbs(make_curve(degree, knots, cvs)), pre, post)
+    rng = np.random.default_rng(seed)
+    percents = np.concatenate((rng.uniform(-350, 450, 4000), [np.nan, 0.0, 100.0, -100.0, 200.0]))
+    _same(path(percents), path.numpy_points(percents))
+
+
+def test_without_warm_up_the_numpy_path_is_used(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(kernels, "_ACTIVE", None)
+    vertices = [Vertex(0.0, 1.0, "TAN_LINEAR", 1.0, 0.0, "TAN_LINEAR", 1.0, 0.0)]
+    evaluator = CurveEvaluator(build(vertices, "CONSTANT", "CONSTANT"))
+    assert evaluator(np.array([0.0, 5.0])).tolist() == [1.0, 1.0]
+    assert evaluator._compiled is None
