@@ -5,7 +5,18 @@ from __future__ import annotations
 import pytest
 
 from animsdl.sdl.diagnostics import DiagnosticSink, SourceMap
-from animsdl.sdl.syntax.lexer import BAD, DIRECTIVE, EOF, NAME, NUMBER, PUNCT, STRING, Lexer, scan
+from animsdl.sdl.syntax.lexer import (
+    BAD,
+    DIRECTIVE,
+    EOF,
+    NAME,
+    NUMBER,
+    PUNCT,
+    STRING,
+    Lexer,
+    scan,
+    scan_directives,
+)
 
 
 def tokens(src: str) -> list[tuple[str, object]]:
@@ -135,3 +146,27 @@ def test_columns_count_code_points() -> None:
     src = "é😀 x"
     position = SourceMap(src).position(src.index("x"))
     assert (position.line, position.column, position.offset) == (1, 4, 3)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '#include "a.sdl"\n',
+        '\ufeff  #include "a.sdl"\n',
+        "x = 1;\r  \t#define A\r",
+        "x = 1;\n\f#pragma once\n",
+        '/* a\n#include "hidden.sdl"\n */ x;\n#if 1\n',
+    ],
+)
+def test_a_line_starting_with_a_hash_is_scanned_for_directives(text: str) -> None:
+    """The quick look for a ``#`` first on a line lets every such text through to the scan,
+    which finds what the lexer finds."""
+    lexer = Lexer(text, DiagnosticSink())
+    while lexer.kind != EOF:
+        lexer.advance()
+    assert lexer.directives
+    assert scan_directives(text) == lexer.directives
+
+
+def test_a_hash_inside_a_line_is_no_directive() -> None:
+    assert scan_directives('x = "a#b"; y # 2;\n  z#\n') == []

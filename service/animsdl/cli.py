@@ -58,6 +58,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     validate.add_argument("--format", choices=sorted(REPORT_FORMATS), default="text")
     validate.add_argument("--fail-on", choices=("error", "warning", "never"), default="error")
+    validate.add_argument(
+        "--jobs",
+        type=_positive,
+        default=None,
+        metavar="N",
+        help="processes reading the files (default: the number of cores); the output is the same",
+    )
     common(validate)
 
     parse = commands.add_parser("parse", help="print the document model of a file as JSON")
@@ -191,9 +198,30 @@ def _write(text: str) -> None:
     sys.stdout.write(text if not text or text.endswith("\n") else text + "\n")
 
 
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, not {text!r}")
+    return value
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    affinity = getattr(os, "sched_getaffinity", None)
+    return len(affinity(0)) if affinity is not None else os.cpu_count() or 1
+
+
 def _validate(args: argparse.Namespace) -> int:
     sources, unreadable = _sources(args.files, args)
-    report = operations.validate(sources, _reading(args))
+    jobs = args.jobs if args.jobs is not None else _cores()
+    reading = _reading(args)
+    if jobs > 1:
+        report = operations.validate_in_jobs(sources, reading, jobs)
+    else:
+        report = operations.validate(sources, reading)
     _write(operations.render_report(report, args.format, RenderContext(get_settings().public_url)))
     if unreadable:
         return EXIT_USAGE

@@ -21,6 +21,7 @@ from .deadline import Deadline, DeadlineExceeded
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
 from .format import format_source
+from .jobs import validate_in_jobs
 from .paths import DuplicatePath
 from .reading import Reading
 from .rules import UnknownRule, rule, rules
@@ -60,5 +61,6 @@ __all__ = [
     "rule",
     "rules",
     "validate",
+    "validate_in_jobs",
     "warm_up",
 ]

@@ -13,13 +13,13 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..sdl.batch import FindInclude, Source, read_batch
+from ..sdl.batch import BatchPlan, FindInclude, Source, plan_batch, read_batch
 from ..sdl.reading import DEFAULT_LIMITS, Limits, Result
 from .cache import ReadCache
 from .deadline import Deadline
 from .paths import distinct_labels, once_on_disk
 
-__all__ = ["Reading", "read_files"]
+__all__ = ["Reading", "plan_files", "read_files"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,17 +38,26 @@ def read_files(sources: Sequence[Source], reading: Reading, deadline: Deadline |
     (``DeadlineExceeded``)."""
     between = deadline.check if deadline is not None else None
     if reading.on_disk:
-        files = once_on_disk(sources)
-        finder = _on_disk([s.path for s in files])
-        return read_batch(
-            files, reading.limits, locate=finder, load=_from_disk, labels=False, between=between
-        )
+        plan = plan_files(sources, reading)
+        final = plan.read(range(len(plan.files)), reading.limits, between)
+        return [final[number] for number in range(plan.sources)]
     distinct_labels(sources)
     if len(sources) == 1 and reading.cache is not None:
         if deadline is not None:
             deadline.check()
         return [reading.cache.read(sources[0].data, sources[0].path, reading.limits)]
     return read_batch(sources, reading.limits, between=between)
+
+
+def plan_files(sources: Sequence[Source], reading: Reading) -> BatchPlan:
+    """The batch's include graph, found as ``read_files`` finds it (files on disk once, their
+    targets beside them; else ``DuplicatePath`` for two sent files with one path)."""
+    if reading.on_disk:
+        files = once_on_disk(sources)
+        finder = _on_disk([s.path for s in files])
+        return plan_batch(files, locate=finder, load=_from_disk, labels=False)
+    distinct_labels(sources)
+    return plan_batch(sources)
 
 
 def _on_disk(paths: Sequence[str]) -> FindInclude:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from .reading import DEFAULT_LIMITS, Include, Limits, Result, include_targets, label_problem, read
 from .scope import Exports, Library, Visible
 
-__all__ = ["FindInclude", "Source", "find_in_batch", "label_problem", "read_batch"]
+__all__ = ["BatchPlan", "FindInclude", "Source", "find_in_batch", "label_problem", "plan_batch", "read_batch"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,20 +80,72 @@ class _File:
     edges: tuple[_Edge, ...] = ()
 
 
-def read_batch(
+@dataclass(frozen=True, slots=True)
+class BatchPlan:
+    """A batch with its include graph found: the sources (``sources`` of them, numbered in
+    order) then the files found on disk, each with the files its ``#include`` lines lead to.
+
+    ``read`` reads any union of ``groups()`` on its own and gives each file there the result
+    it has in the whole batch: a file's result depends on the files it reaches alone, and the
+    walk visits them in the same order (so a process pool can read the groups apart).
+    """
+
+    files: tuple[_File, ...]
+    sources: int
+    labels: bool
+
+    def groups(self) -> list[list[int]]:
+        """The files that include one another, directly or not, as groups of numbers
+        (ascending), ordered by their first number; every file is in exactly one."""
+        parent = list(range(len(self.files)))
+
+        def root(n: int) -> int:
+            while parent[n] != n:
+                parent[n] = parent[parent[n]]
+                n = parent[n]
+            return n
+
+        for number, file in enumerate(self.files):
+            for _, found, _ in file.edges:
+                if found is not None:
+                    a, b = root(number), root(found)
+                    parent[max(a, b)] = min(a, b)
+        members: dict[int, list[int]] = {}
+        for number in range(len(self.files)):
+            members.setdefault(root(number), []).append(number)
+        return list(members.values())
+
+    def part(self, numbers: Sequence[int]) -> BatchPlan:
+        """The files ``numbers`` (whole groups) as a plan of their own, numbered in the same
+        order (the sources among them first, as here): what one process of a pool reads."""
+        chosen = sorted(numbers)
+        local = {number: index for index, number in enumerate(chosen)}
+        files = tuple(
+            _File(
+                self.files[n].path,
+                self.files[n].data,
+                tuple((t, None if f is None else local[f], p) for t, f, p in self.files[n].edges),
+            )
+            for n in chosen
+        )
+        return BatchPlan(files, sum(1 for n in chosen if n < self.sources), self.labels)
+
+    def read(
+        self, numbers: Sequence[int], limits: Limits, between: Callable[[], None] | None = None
+    ) -> dict[int, Result]:
+        """The results of the files ``numbers`` (whole groups), by number."""
+        return _resolve(list(self.files), sorted(numbers), limits, self.labels, between or _nothing)
+
+
+def plan_batch(
     sources: Sequence[Source],
-    limits: Limits = DEFAULT_LIMITS,
     *,
     locate: FindInclude | None = None,
     load: Load | None = None,
     labels: bool = True,
-    between: Callable[[], None] | None = None,
-) -> list[Result]:
-    """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones).
-
-    ``between`` is called before each file is read: it may raise to stop a long batch there,
-    which is how a caller's deadline stops it.
-    """
+) -> BatchPlan:
+    """Every file's ``#include`` targets located (``load`` reads those not in the batch), without
+    reading any file."""
     locate = locate or find_in_batch([s.path for s in sources])
     files = [_File(s.path, s.data) for s in sources]
     numbers: dict[str, int] = {}
@@ -116,7 +168,25 @@ def read_batch(
                     pending.append(known)
             edges.append((target, known, problem))
         file.edges = tuple(edges)
-    final = _resolve(files, limits, labels, between or _nothing)
+    return BatchPlan(tuple(files), len(sources), labels)
+
+
+def read_batch(
+    sources: Sequence[Source],
+    limits: Limits = DEFAULT_LIMITS,
+    *,
+    locate: FindInclude | None = None,
+    load: Load | None = None,
+    labels: bool = True,
+    between: Callable[[], None] | None = None,
+) -> list[Result]:
+    """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones).
+
+    ``between`` is called before each file is read: it may raise to stop a long batch there,
+    which is how a caller's deadline stops it.
+    """
+    plan = plan_batch(sources, locate=locate, load=load, labels=labels)
+    final = plan.read(range(len(plan.files)), limits, between)
     return [final[number] for number in range(len(sources))]
 
 
@@ -124,12 +194,15 @@ def _nothing() -> None:
     return None
 
 
-def _resolve(files: list[_File], limits: Limits, labels: bool, step: Callable[[], None]) -> dict[int, Result]:
-    """Read files with includes after what they include (an iterative depth-first walk)."""
+def _resolve(
+    files: list[_File], roots: list[int], limits: Limits, labels: bool, step: Callable[[], None]
+) -> dict[int, Result]:
+    """Read files with includes after what they include (an iterative depth-first walk from
+    each of ``roots`` in turn, ascending; every file they reach is among them)."""
     library = Library()
     final: dict[int, Result] = {}
     exported: dict[int, Exports] = {}
-    for root in range(len(files)):
+    for root in roots:
         if root in final:
             continue
         stack = [root]  # the walk from the root to the file at hand, for cycles

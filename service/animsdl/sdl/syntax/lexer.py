@@ -288,6 +288,21 @@ _DIRECTIVE_SCAN = re.compile(
 )
 
 
+def _maybe_directive(src: str) -> bool:
+    """Whether a ``#`` stands first on a line (after blanks, and the BOM on line 1): without
+    one a text has no directive (comments and strings only hide directives), and looking at
+    each ``#`` is many times quicker than the scan."""
+    at = src.find("#")
+    while at >= 0:
+        start = at
+        while start > 0 and src[start - 1] in " \t\f\v":
+            start -= 1
+        if start == 0 or src[start - 1] in "\r\n" or (start == 1 and src[0] == "\ufeff"):
+            return True
+        at = src.find("#", at + 1)
+    return False
+
+
 def scan_directives(src: str) -> list[Directive]:
     """The preprocessor lines of a text, exactly those the parser finds, without parsing it.
 
@@ -296,6 +311,8 @@ def scan_directives(src: str) -> list[Directive]:
     enough. A batch uses this to learn what each file includes before reading any of them.
     """
     found: list[Directive] = []
+    if not _maybe_directive(src):
+        return found
     for match in _DIRECTIVE_SCAN.finditer(src):
         start = match.start("directive")
         if start >= 0:
