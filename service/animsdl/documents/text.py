@@ -13,6 +13,9 @@ import math
 from collections.abc import Iterator, Sequence
 from json.encoder import encode_basestring
 
+import numpy as np
+from pydantic_core import to_json
+
 from ..sdl.model import Body, Channel, Curve, Hierarchy, ParameterCurve, Reference, Tangent
 
 __all__ = ["channel_text", "cv_texts", "node_batches", "node_text", "node_texts", "vertex_texts"]
@@ -152,43 +155,52 @@ def node_text(own: str, parent: str | None, depth: int, count: int, body: Body |
     )
 
 
-def _tangent(kind: int, x: float, y: float, slope: float) -> str:
-    return f'{{"type":{_TANGENT_WORDS[kind]},"x":{_number(x)},"y":{_number(y)},"slope":{_number(slope)}}}'
+#: A vertex and a CV, with the places of their pieces of text.
+_VERTEX = (
+    '{"time":%s,"value":%s,"in":{"type":%s,"x":%s,"y":%s,"slope":%s},'
+    '"out":{"type":%s,"x":%s,"y":%s,"slope":%s},"name":%s}'
+)
+_CV = '{"x":%s,"y":%s,"z":%s,"w":%s,"name":%s}'
+
+
+def _number_columns(columns: Sequence[np.ndarray]) -> list[list[str]]:
+    """Each column of numbers as its JSON texts, written by pydantic's serializer (the one
+    that writes the models, so the spelling is theirs; not finite is ``null``) in one call for
+    them all: no Python code runs per number."""
+    rows = np.column_stack(columns).astype(np.float64, copy=False)
+    if not rows.size:
+        return [[] for _ in columns]
+    words = to_json(rows.ravel().tolist(), inf_nan_mode="null").decode()[1:-1].split(",")
+    width = len(columns)
+    return [words[k::width] for k in range(width)]
 
 
 def vertex_texts(curve: ParameterCurve) -> Iterator[str]:
-    """Every vertex of ``curve`` as a ``VertexModel``, with the slopes the core gives."""
-    in_slopes, out_slopes = (a.tolist() for a in curve.tangent_slopes())
-    rows = zip(
-        curve.times.tolist(),
-        curve.values.tolist(),
-        curve.in_types.tolist(),
-        curve.out_types.tolist(),
-        curve.in_tangents.tolist(),
-        curve.out_tangents.tolist(),
-        in_slopes,
-        out_slopes,
-        strict=True,
+    """Every vertex of ``curve`` as a ``VertexModel``, with the slopes the core gives: the
+    numbers written at once, each vertex a ``%`` of its pieces (no Python code per item)."""
+    in_slopes, out_slopes = curve.tangent_slopes()
+    ins, outs = curve.in_tangents, curve.out_tangents
+    time, value, ix, iy, islope, ox, oy, oslope = _number_columns(
+        (curve.times, curve.values, ins[:, 0], ins[:, 1], in_slopes, outs[:, 0], outs[:, 1], out_slopes)
     )
-    names = _names(curve.references)
-    for index, (time, value, in_type, out_type, (ix, iy), (ox, oy), in_slope, out_slope) in enumerate(rows):
-        yield (
-            f'{{"time":{_number(time)},"value":{_number(value)},'
-            f'"in":{_tangent(in_type, ix, iy, in_slope)},"out":{_tangent(out_type, ox, oy, out_slope)},'
-            f'"name":{names.get(index, "null")}}}'
-        )
+    in_types = map(_TANGENT_WORDS.__getitem__, curve.in_types.tolist())
+    out_types = map(_TANGENT_WORDS.__getitem__, curve.out_types.tolist())
+    names = _names(curve.references, len(time))
+    pieces = zip(time, value, in_types, ix, iy, islope, out_types, ox, oy, oslope, names, strict=True)
+    return map(_VERTEX.__mod__, pieces)
 
 
 def cv_texts(curve: Curve) -> Iterator[str]:
-    """Every row ``(x, y, z, w)`` of a curve's CVs as a ``CVModel``."""
-    names = _names(curve.references)
-    for index, (x, y, z, w) in enumerate(curve.cvs.tolist()):
-        yield (
-            f'{{"x":{_number(x)},"y":{_number(y)},"z":{_number(z)},"w":{_number(w)},'
-            f'"name":{names.get(index, "null")}}}'
-        )
+    """Every row ``(x, y, z, w)`` of a curve's CVs as a ``CVModel``, as ``vertex_texts``."""
+    cvs = curve.cvs.reshape(-1, 4)
+    x, y, z, w = _number_columns((cvs[:, 0], cvs[:, 1], cvs[:, 2], cvs[:, 3]))
+    return map(_CV.__mod__, zip(x, y, z, w, _names(curve.references, len(x)), strict=True))
 
 
-def _names(references: Sequence[Reference]) -> dict[int, str]:
-    """The JSON name of each item written by name, by its index in the list."""
-    return {r.index: encode_basestring(r.name) for r in references}
+def _names(references: Sequence[Reference], count: int) -> list[str]:
+    """The JSON name of each of ``count`` items: ``null`` but for those written by name."""
+    names = ["null"] * count
+    for reference in references:
+        if 0 <= reference.index < count:
+            names[reference.index] = encode_basestring(reference.name)
+    return names
