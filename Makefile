@@ -59,6 +59,7 @@ bench: $(VENV)/.test
 	$(BIN)/python bench/http.py
 	$(BIN)/python bench/hardening.py
 	$(BIN)/python bench/hostile.py
+	$(BIN)/python bench/targets.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis

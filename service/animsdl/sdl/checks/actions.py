@@ -191,10 +191,12 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
     total = len(times)
     has_previous = np.ones(total, dtype=bool)
     has_previous[offsets[:-1]] = False
-    has_next = np.roll(has_previous, -1)
+    has_next = _after(has_previous)
     has_next[-1] = False
 
     def report(code: str, rows: np.ndarray, argument: int | None, **fields: object) -> None:
+        if not rows.any():  # the usual case: nothing to say, and nothing to prepare
+            return
         variant = str(fields.pop("variant", "default"))
         columns = {k: v for k, v in fields.items() if isinstance(v, np.ndarray)}
         for row in np.flatnonzero(rows):
@@ -221,12 +223,12 @@ def _check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, 
             if code in _BREAKING or (code == "SDL321" and variant == "default"):
                 curve.errors = with_errors(curve.errors, (code,))
 
-    previous_time = np.roll(times, 1)
+    previous_time = _before(times)
     steps = np.where(has_previous, times - previous_time, np.inf)
     report("SDL321", (steps == 0), 0, variant="equal", time=times, previous=previous_time)
     report("SDL321", (steps < 0), 0, time=times, previous=previous_time)
     # Of two vertices at one time the later stands: neighbours are looked for among those that do.
-    dropped = np.roll(steps == 0, -1) & has_next
+    dropped = _after(steps == 0) & has_next
     chord_in, chord_out, previous_out = _neighbours(~dropped, has_previous, times, values, out_types)
     in_slopes, out_slopes = slopes(in_pairs), slopes(out_pairs)
     for side, pairs, types, slope, chord, argument in (
@@ -267,16 +269,27 @@ def _neighbours(
     # Values and tangents may be any finite double: a chord or a product near the largest one
     # overflows to infinity, which compares as it should, so the overflow is not a problem.
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        chord = np.where(first, np.nan, (v - np.roll(v, 1)) / (t - np.roll(t, 1)))
-    after = np.roll(chord, -1)
-    after[np.roll(first, -1)] = np.nan
+        chord = np.where(first, np.nan, (v - _before(v)) / (t - _before(t)))
+    after = _after(chord)
+    after[_after(first)] = np.nan
     if len(after):
         after[-1] = np.nan
     chord_in, chord_out = np.full(len(times), np.nan), np.full(len(times), np.nan)
     chord_in[rows], chord_out[rows] = chord, after
     previous_out = np.full(len(times), -1, dtype=np.int64)
-    previous_out[rows] = np.where(first, -1, np.roll(out_types[rows], 1))
+    previous_out[rows] = np.where(first, -1, _before(out_types[rows]))
     return chord_in, chord_out, previous_out
+
+
+def _before(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, 1)`` of a 1-D array (each element's predecessor, the last first), without
+    the general-axis overhead of ``roll``, which a small file paid a dozen times."""
+    return np.concatenate((a[-1:], a[:-1]))
+
+
+def _after(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, -1)`` of a 1-D array (each element's successor, the first last)."""
+    return np.concatenate((a[1:], a[:1]))
 
 
 _SMOOTH, _LINEAR, _FLAT, _STEP = (
