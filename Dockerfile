@@ -12,7 +12,8 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1 \
     WEB_CONCURRENCY=2 \
     PROMETHEUS_MULTIPROC_DIR=/tmp/animsdl-metrics \
-    ANIMSDL_STATE_DIR=/tmp/animsdl-state
+    ANIMSDL_STATE_DIR=/tmp/animsdl-state \
+    NUMBA_CACHE_DIR=/app/numba-cache
 
 WORKDIR /app
 
@@ -28,10 +29,13 @@ COPY README.md ./
 COPY service ./service
 RUN pip install --no-cache-dir --no-deps . \
     && useradd --create-home --uid 10001 animsdl \
-    && mkdir -p /tmp/animsdl-metrics /tmp/animsdl-state \
-    && chown animsdl /tmp/animsdl-metrics /tmp/animsdl-state
+    && mkdir -p /tmp/animsdl-metrics /tmp/animsdl-state /app/numba-cache \
+    && chown animsdl /tmp/animsdl-metrics /tmp/animsdl-state /app/numba-cache
 
 USER 10001
+# The curve loops compiled into numba's cache now, so that each worker loads them at start
+# instead of compiling them (ANIMSDL_KERNELS=numpy skips them altogether).
+RUN python -c "import animsdl.operations as o; assert o.warm_up()"
 EXPOSE 8000
 
 # Slim images have no curl: the health check asks the service with Python itself.
