@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -245,6 +246,14 @@ def many_files(count: int) -> list[Row]:
             done = subprocess.run([*command, "--jobs", jobs, folder], capture_output=True, check=False)
             seconds.append(time.perf_counter() - start)
             outputs.append(done.stdout)
+        # What the machine allows at the moment: two independent one-job runs at once.
+        start = time.perf_counter()
+        pair = [
+            subprocess.Popen([*command, "--jobs", "1", folder], stdout=subprocess.DEVNULL) for _ in range(2)
+        ]
+        for process in pair:
+            process.wait()
+        capacity = 2 * seconds[0] / (time.perf_counter() - start)
     same = outputs[0] == outputs[1]
     speed_up = seconds[0] / seconds[1]
     return [
@@ -255,7 +264,15 @@ def many_files(count: int) -> list[Row]:
             f"--jobs 1 {seconds[0]:.1f} s",
             "",
             same and speed_up >= 1.8,
-        )
+        ),
+        Row(
+            "  (the machine now: two independent --jobs 1 runs at once)",
+            "(2.0x on 2 free cores)",
+            f"{capacity:.2f}x the work of one",
+            "",
+            "",
+            capacity >= 1.8,
+        ),
     ]
 
 
@@ -270,6 +287,7 @@ def main() -> None:
     parser.add_argument("--skip", default="", help="comma-separated: curves, reading, http, files")
     args = parser.parse_args()
     skip = set(args.skip.split(","))
+    print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     rows: list[Row] = []
     if "curves" not in skip:
         rows += curves(args.repeat)
@@ -279,10 +297,9 @@ def main() -> None:
         rows += http(args.seconds, args.clients)
     if "files" not in skip:
         rows += many_files(args.files)
-    widths = [
-        max(len(getattr(r, f)) for r in rows) for f in ("target", "goal", "figure", "baseline", "reference")
-    ]
     titles = ("target", "asks", "figure", "same-run baseline", "stated reference")
+    fields = ("target", "goal", "figure", "baseline", "reference")
+    widths = [max(len(t), *(len(getattr(r, f)) for r in rows)) for t, f in zip(titles, fields, strict=True)]
     header = " | ".join(t.ljust(w) for t, w in zip(titles, widths, strict=True))
     print(f"| {header} | met |")
     print("|" + "|".join("-" * (w + 2) for w in widths) + "|-----|")
@@ -291,7 +308,9 @@ def main() -> None:
         line = " | ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True))
         print(f"| {line} | {'yes' if row.met else 'NO':<3} |")
     print()
-    print(f"met: {sum(r.met for r in rows)} of {len(rows)}")
+    print(
+        f"met: {sum(r.met for r in rows)} of {len(rows)}; load average at the end: {os.getloadavg()[0]:.1f}"
+    )
 
 
 if __name__ == "__main__":
