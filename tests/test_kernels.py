@@ -7,11 +7,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from animsdl.app import create_app
 from animsdl.sdl.evaluate import kernels
 from animsdl.sdl.evaluate.hermite import CurveEvaluator
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
 from animsdl.sdl.model import Extrapolation
+from animsdl.settings import Settings
 
 from .reference import Vertex
 from .test_curves import KINDS, build, curves
@@ -117,3 +119,15 @@ def test_without_warm_up_the_numpy_path_is_used(monkeypatch: pytest.MonkeyPatch)
     evaluator = CurveEvaluator(build(vertices, "CONSTANT", "CONSTANT"))
     assert evaluator(np.array([0.0, 5.0])).tolist() == [1.0, 1.0]
     assert evaluator._compiled is None
+
+
+@pytest.mark.anyio
+@pytest.mark.parametrize(("setting", "warmed"), [("compiled", True), ("numpy", False)])
+async def test_the_server_warms_the_loops_up_at_start_unless_told_numpy(
+    monkeypatch: pytest.MonkeyPatch, setting: str, warmed: bool
+) -> None:
+    """``ANIMSDL_KERNELS``: the lifespan compiles (or loads) the loops before the first request."""
+    monkeypatch.setattr(kernels, "_ACTIVE", None)
+    app = create_app(Settings(kernels=setting))
+    async with app.router.lifespan_context(app):
+        assert (kernels.active() is not None) is warmed
