@@ -11,7 +11,7 @@ from animsdl.app import create_app
 from animsdl.sdl.evaluate import kernels
 from animsdl.sdl.evaluate.hermite import CurveEvaluator
 from animsdl.sdl.evaluate.nurbs import Nurbs
-from animsdl.sdl.evaluate.paths import PathEvaluator
+from animsdl.sdl.evaluate.paths import PathEvaluator, curve_length
 from animsdl.sdl.model import Extrapolation
 from animsdl.settings import Settings
 
@@ -131,3 +131,20 @@ async def test_the_server_warms_the_loops_up_at_start_unless_told_numpy(
     app = create_app(Settings(kernels=setting))
     async with app.router.lifespan_context(app):
         assert (kernels.active() is not None) is warmed
+
+
+@settings(max_examples=100, deadline=None)
+@given(alias_curves(max_degree=7), st.lists(st.floats(0, 1, **_finite), min_size=1, max_size=300))
+def test_a_curve_gives_the_numpy_speed_and_arc_length(
+    curve: tuple[int, list[float], np.ndarray], fractions: list[float]
+) -> None:
+    """The speed is what an arc length integrates: the loop's is numpy's to the bit, so the
+    server and the command line report the same ``length``."""
+    degree, knots, cvs = curve
+    nurbs = Nurbs(make_curve(degree, knots, cvs))
+    u = nurbs.low + np.array(fractions) * (nurbs.high - nurbs.low)
+    u = np.concatenate((u, [nurbs.low, nurbs.high, np.nan]))
+    assert np.array_equal(nurbs.unit_speed(u), nurbs.numpy_unit_speed(u), equal_nan=True)
+    compiled = curve_length(nurbs)
+    kernels._ACTIVE = None
+    assert curve_length(Nurbs(make_curve(degree, knots, cvs))) == compiled

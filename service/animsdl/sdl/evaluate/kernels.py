@@ -264,16 +264,58 @@ def _path(
         out[i, 2] = h2 / h3 * unit
 
 
+def _speed(
+    parameters: Any,
+    out: Any,
+    spans: Any,
+    span_buckets: Any,
+    span_origin: float,
+    span_inverse: float,
+    coefficients: Any,
+) -> None:
+    """``Nurbs.unit_speed`` of a power-form curve (``spans`` and ``coefficients`` as in
+    ``_path``) at every parameter: the same Horner pass with its derivative, the same tangent
+    ``(dh - dw·point) / w`` and the squares summed left to right, as numpy sums three."""
+    n_spans = len(spans)
+    degree = coefficients.shape[1] - 1
+    k = 0
+    h = np.empty(4)
+    dh = np.empty(4)
+    for i in range(len(parameters)):
+        u = parameters[i]
+        if u != u:
+            k = n_spans - 1
+        elif not (spans[k, 0] <= u and (k + 1 == n_spans or u < spans[k + 1, 0])):
+            k = _segment(spans[:, 0], span_buckets, span_origin, span_inverse, u)
+        t = (u - spans[k, 0]) * spans[k, 1]
+        for axis in range(4):
+            value = coefficients[k, degree, axis]
+            slope = 0.0
+            for order in range(degree - 1, -1, -1):
+                slope = slope * t + value
+                value = value * t + coefficients[k, order, axis]
+            h[axis] = value
+            dh[axis] = slope * spans[k, 1]
+        w = h[3]
+        total = 0.0
+        for axis in range(3):
+            tangent = (dh[axis] - dh[3] * (h[axis] / w)) / w
+            square = tangent * tangent
+            total = square if axis == 0 else total + square
+        out[i] = math.sqrt(total)
+
+
 class Kernels:
     """The compiled loops (each one of the functions above, compiled by numba)."""
 
-    __slots__ = ("hermite", "path")
+    __slots__ = ("hermite", "path", "speed")
 
     def __init__(self, compile: Callable[[Callable[..., Any]], Callable[..., Any]]) -> None:
         segment = compile(_with(_segment, _search=compile(_search)))
         floor_mod = compile(_floor_mod)
         self.hermite: Callable[..., None] = compile(_with(_hermite, _segment=segment, _floor_mod=floor_mod))
         self.path: Callable[..., None] = compile(_with(_path, _segment=segment, _floor_mod=floor_mod))
+        self.speed: Callable[..., None] = compile(_with(_speed, _segment=segment))
 
 
 def _with(function: Callable[..., Any], **names: Any) -> Callable[..., Any]:
@@ -350,6 +392,7 @@ def _exercise(kernels: Kernels) -> None:
         *bucket_table(spans[:, 0]),
         np.ones((1, 2, 4)),
     )
+    kernels.speed(np.array([0.5]), np.empty(1), spans, *bucket_table(spans[:, 0]), np.ones((1, 2, 4)))
 
 
 def evaluate_with(function: Callable[..., None], times: FloatArray, *args: Any) -> FloatArray:

@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from ..model import Curve, FloatArray
+from . import kernels
 
 __all__ = ["Nurbs"]
 
@@ -46,6 +47,7 @@ class Nurbs:
 
     __slots__ = (
         "_bezier",
+        "_compiled",
         "_last_span",
         "_power",
         "degree",
@@ -83,6 +85,7 @@ class Nurbs:
         self._last_span = int(spans[-1]) if len(spans) else degree
         self._power: _PowerForm | None = None
         self._bezier: _BezierForm | None = None
+        self._compiled: tuple[object, ...] | None = None
 
     def spans(self) -> list[tuple[float, float]]:
         """The knot intervals of positive length within the domain."""
@@ -175,7 +178,23 @@ class Nurbs:
         return point * self.unit, tangent * self.unit
 
     def unit_speed(self, u: FloatArray) -> FloatArray:
-        """``|dC/du|`` in ``unit``s: finite for any curve whose CVs are, however large they are."""
+        """``|dC/du|`` in ``unit``s: finite for any curve whose CVs are, however large they are.
+        Up to degree 7 one compiled loop once they are warmed up (``kernels``: what measuring
+        an arc length costs), else ``numpy_unit_speed``; both give the same values."""
+        compiled = kernels.active()
+        u = np.asarray(u, dtype=np.float64)
+        if compiled is None or u.ndim != 1 or self.degree > _POWER_FORM_DEGREE:
+            return self.numpy_unit_speed(u)
+        if self._compiled is None:
+            form = self.power_form()
+            assert form is not None
+            starts, scale, coefficients = form
+            spans = np.ascontiguousarray(np.column_stack((starts, scale)))
+            self._compiled = (spans, *kernels.bucket_table(starts), np.ascontiguousarray(coefficients))
+        return kernels.evaluate_with(compiled.speed, u, *self._compiled)
+
+    def numpy_unit_speed(self, u: FloatArray) -> FloatArray:
+        """``unit_speed`` by whole-array operations."""
         speed: FloatArray = np.sqrt((self.unit_tangents(u)[1] ** 2).sum(axis=1))
         return speed
 
