@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from ..sdl.baking import Baked, BakeReport, BakingError, ChannelBake
 from ..sdl.batch import Source
+from ..sdl.evaluate.kernels import warm_up
 from ..sdl.reading import DEFAULT_LIMITS, Limits
 from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .bake import Baking, bake_source
@@ -20,6 +21,7 @@ from .deadline import Deadline, DeadlineExceeded, until
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
 from .format import format_source
+from .jobs import validate_in_jobs
 from .paths import DuplicatePath
 from .provenance import local_render_context, webhook_provenance
 from .reading import Reading
@@ -62,5 +64,7 @@ __all__ = [
     "rules",
     "until",
     "validate",
+    "validate_in_jobs",
+    "warm_up",
     "webhook_provenance",
 ]
