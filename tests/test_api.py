@@ -189,6 +189,34 @@ async def test_parse_takes_one_file(api: httpx.AsyncClient) -> None:
     assert_problem(await api.post("/v1/parse", files=files), 400, "malformed-request")
 
 
+INCLUDES = FIXTURES / "valid" / "include-resolution"
+
+
+def _scene_with_its_includes(include: str) -> list[tuple[str, tuple[str, bytes]]]:
+    return [
+        ("file", ("scene.sdl", (INCLUDES / "scene.sdl").read_bytes())),
+        (include, ("lib/walk.sdl", (INCLUDES / "lib" / "walk.sdl").read_bytes())),
+        (include, ("lib/constants.sdl", (INCLUDES / "lib" / "constants.sdl").read_bytes())),
+    ]
+
+
+async def test_parse_and_evaluate_resolve_includes_among_include_parts(api: httpx.AsyncClient) -> None:
+    alone = (await api.post("/v1/parse", files=_scene_with_its_includes("file")[:1])).json()
+    assert alone["valid"] is False and {d["code"] for d in alone["diagnostics"]} >= {"SDL106"}
+    model = (await api.post("/v1/parse", files=_scene_with_its_includes("include"))).json()
+    assert (model["path"], model["valid"], model["diagnostics"]) == ("scene.sdl", True, [])
+    samples = (await api.post("/v1/evaluate?times=1,10", files=_scene_with_its_includes("include"))).json()
+    assert [(c["channel"], c["values"]) for c in samples["channels"]] == [
+        ("X Translate", [0.0, 5.0]),
+        ("Y Translate", [10.0, 10.0]),
+    ]
+
+
+@pytest.mark.parametrize("path", ["/v1/validate", "/v1/format", "/v1/bake"])
+async def test_an_include_part_is_refused_where_it_is_not_read(api: httpx.AsyncClient, path: str) -> None:
+    assert_problem(await api.post(path, files=_scene_with_its_includes("include")), 400, "malformed-request")
+
+
 async def test_evaluate_json_and_csv(api: httpx.AsyncClient) -> None:
     samples = (
         await api.post(

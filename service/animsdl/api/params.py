@@ -23,6 +23,7 @@ from .problems import ProblemError
 __all__ = [
     "JSON_REPORT",
     "SDL_BODY",
+    "SDL_FILE_WITH_INCLUDES_BODY",
     "SDL_ONE_FILE_BODY",
     "FailOn",
     "Filename",
@@ -48,7 +49,9 @@ _EXAMPLE = (
 _BINARY = {"type": "string", "format": "binary"}
 
 
-def _sdl_body(file: dict[str, Any], description: str) -> dict[str, Any]:
+def _sdl_body(
+    file: dict[str, Any], description: str, include: dict[str, Any] | None = None
+) -> dict[str, Any]:
     """The request body of an endpoint that takes SDL: raw text, or multipart ``file`` parts.
 
     Not required: an empty body is an empty file (SDL002), answered like any other.
@@ -61,7 +64,11 @@ def _sdl_body(file: dict[str, Any], description: str) -> dict[str, Any]:
                 "text/plain": {"schema": {"type": "string"}, "example": _EXAMPLE},
                 "application/octet-stream": {"schema": _BINARY},
                 "multipart/form-data": {
-                    "schema": {"type": "object", "properties": {"file": file}, "required": ["file"]}
+                    "schema": {
+                        "type": "object",
+                        "properties": {"file": file, **({"include": include} if include else {})},
+                        "required": ["file"],
+                    }
                 },
             },
         }
@@ -83,6 +90,18 @@ SDL_ONE_FILE_BODY: dict[str, Any] = _sdl_body(
     {**_BINARY, "description": "the file, named by its filename; a second `file` part is a 400"},
     "The SDL file itself (name it with `?filename=`; gzip with `Content-Encoding: gzip`), or exactly "
     "one `file` part of a form. An empty body is an empty file.",
+)
+
+#: The body of parse and evaluate: one file, and the other files of its batch as ``include`` parts.
+SDL_FILE_WITH_INCLUDES_BODY: dict[str, Any] = _sdl_body(
+    {**_BINARY, "description": "the file, named by its filename; a second `file` part is a 400"},
+    "The SDL file itself (name it with `?filename=`; gzip with `Content-Encoding: gzip`), or one "
+    "`file` part of a form with, optionally, `include` parts: the other files of its batch, named "
+    "by their paths, among which its `#include` lines resolve. An empty body is an empty file.",
+    {
+        "description": "another file of the batch, for the `#include` lines (not reported on)",
+        "anyOf": [_BINARY, {"type": "array", "items": _BINARY}],
+    },
 )
 
 

@@ -20,17 +20,32 @@ from starlette.formparsers import MultiPartException, MultiPartParser
 from .encodings import decoder_for, too_large
 from .problems import ProblemError
 
-__all__ = ["RAW_TYPES", "Upload", "media_type", "one", "read_body", "read_named_parts", "read_uploads"]
+__all__ = [
+    "RAW_TYPES",
+    "Upload",
+    "files_only",
+    "included",
+    "media_type",
+    "one",
+    "read_body",
+    "read_named_parts",
+    "read_uploads",
+]
 
 RAW_TYPES = ("text/plain", "application/octet-stream")
 
 
 @dataclass(frozen=True, slots=True)
 class Upload:
-    """One submitted file: its name is a label for reports, never a path on any file system."""
+    """One submitted file: its name is a label for reports, never a path on any file system.
+
+    ``include`` marks an ``include`` part: a file sent only so that the ``#include`` lines of the
+    file asked about resolve among the batch (``/v1/parse``, ``/v1/evaluate``), not reported on.
+    """
 
     name: str
     data: bytes
+    include: bool = False
 
 
 async def read_body(request: Request, limit: int) -> bytes:
@@ -50,11 +65,29 @@ async def read_body(request: Request, limit: int) -> bytes:
     return b"".join(chunks)
 
 
-def one(uploads: list[Upload]) -> Upload:
-    """The single file of an endpoint that takes one."""
-    if len(uploads) != 1:
-        raise ProblemError("malformed-request", f"this endpoint takes one file; {len(uploads)} were sent")
-    return uploads[0]
+def one(uploads: list[Upload], *, includes: bool = False) -> Upload:
+    """The single file of an endpoint that takes one; ``include`` parts beside it only where the
+    endpoint reads them (``includes``), else they are refused rather than ignored."""
+    if not includes:
+        files_only(uploads)
+    files = [u for u in uploads if not u.include]
+    if len(files) != 1:
+        raise ProblemError("malformed-request", f"this endpoint takes one file; {len(files)} were sent")
+    return files[0]
+
+
+def included(uploads: list[Upload]) -> list[Upload]:
+    """The ``include`` parts, in order."""
+    return [u for u in uploads if u.include]
+
+
+def files_only(uploads: list[Upload]) -> list[Upload]:
+    """The uploads of an endpoint that reads no ``include`` part: one is a 400, never dropped."""
+    if any(u.include for u in uploads):
+        raise ProblemError(
+            "malformed-request", "this endpoint takes no 'include' part: send every file as a 'file' part"
+        )
+    return uploads
 
 
 def media_type(request: Request) -> str:
@@ -90,13 +123,15 @@ async def read_uploads(request: Request, limit: int, max_files: int, default_nam
             "malformed-request", f"the multipart body cannot be read: {error.message}"
         ) from error
     uploads: list[Upload] = []
-    for part in form.getlist("file"):
-        if isinstance(part, UploadFile):
-            uploads.append(Upload(part.filename or f"file{len(uploads) + 1}.sdl", await part.read()))
-        else:
-            uploads.append(Upload(f"file{len(uploads) + 1}.sdl", part.encode()))
+    for field, include in (("file", False), ("include", True)):
+        for part in form.getlist(field):
+            if isinstance(part, UploadFile):
+                name = part.filename or f"{field}{len(uploads) + 1}.sdl"
+                uploads.append(Upload(name, await part.read(), include))
+            else:
+                uploads.append(Upload(f"{field}{len(uploads) + 1}.sdl", part.encode(), include))
     await form.close()
-    if not uploads:
+    if not any(not u.include for u in uploads):
         raise ProblemError("malformed-request", "the multipart body has no 'file' part")
     if len(uploads) > max_files:
         raise _too_many(max_files)

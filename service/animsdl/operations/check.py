@@ -25,9 +25,16 @@ def validate(
     return validation_report(read_files(sources, reading, deadline))
 
 
-def parse(source: Source, reading: Reading, *, deadline: Deadline | None = None) -> DocumentModel:
-    """The document model of one file (with the arc length of every sound curve)."""
-    return document_model(read_files([source], reading, deadline)[0])
+def parse(
+    source: Source,
+    reading: Reading,
+    *,
+    includes: Sequence[Source] = (),
+    deadline: Deadline | None = None,
+) -> DocumentModel:
+    """The document model of one file (with the arc length of every sound curve); its
+    ``#include`` lines resolve among ``includes``, the other files of its batch."""
+    return document_model(read_files([source, *includes], reading, deadline)[0])
 
 
 def render_report(report: ValidationReport, format: str, context: RenderContext) -> str:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 from ..documents import Summary, summary
@@ -47,10 +47,12 @@ def evaluate(
     reading: Reading,
     request: SampleRequest,
     *,
+    includes: Sequence[Source] = (),
     max_samples: int | None = None,
     deadline: Deadline | None = None,
 ) -> Sampling:
     """Prepare the samples of one file (raises ``SamplingError`` for a request that cannot be met,
-    ``TooManySamples`` past ``max_samples``); ``deadline`` also bounds the writing of the samples."""
-    result = read_files([source], reading, deadline)[0]
+    ``TooManySamples`` past ``max_samples``); ``deadline`` also bounds the writing of the samples.
+    Its ``#include`` lines resolve among ``includes``, the other files of its batch."""
+    result = read_files([source, *includes], reading, deadline)[0]
     return Sampling(result, prepare(result, request, max_samples=max_samples), deadline)

@@ -15,7 +15,7 @@ from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
 from ..params import (
     JSON_REPORT,
     SDL_BODY,
-    SDL_ONE_FILE_BODY,
+    SDL_FILE_WITH_INCLUDES_BODY,
     FailOn,
     Filename,
     ReportFormat,
@@ -23,7 +23,7 @@ from ..params import (
     report_response,
 )
 from ..problems import problem_responses
-from ..uploads import one
+from ..uploads import files_only, included, one
 
 __all__ = ["router"]
 
@@ -89,7 +89,7 @@ async def validate(
         FailOn | None, Query(description="answer 422 when anything is at or above this level")
     ] = None,
 ) -> Response:
-    sources = [Source(u.name, u.data) for u in uploads]
+    sources = [Source(u.name, u.data) for u in files_only(uploads)]
 
     def work() -> tuple[ValidationReport, str]:
         """Reading, the report and its rendering in one trip to the thread pool: each trip
@@ -105,18 +105,25 @@ async def validate(
 @router.post(
     "/v1/parse",
     summary="The document model of one file",
-    description="Curves, actions, IK handles, the hierarchy with node ids, skipped declarations and the diagnostics.",
+    description=(
+        "Curves, actions, IK handles, the hierarchy with node ids, skipped declarations and the "
+        "diagnostics. `include` parts beside the `file` are the other files of its batch: its "
+        "`#include` lines resolve among them, as in `/v1/validate`."
+    ),
     response_model=DocumentModel,
     responses=problem_responses(400, 408, 413, 415, 503),
-    openapi_extra=SDL_ONE_FILE_BODY,
+    openapi_extra=SDL_FILE_WITH_INCLUDES_BODY,
 )
 async def parse(
     services: ServicesDep, uploads: UploadsDep, deadline: DeadlineDep, filename: Filename = None
 ) -> Response:
-    upload = one(uploads)
+    upload = one(uploads, includes=True)
+    includes = [Source(u.name, u.data) for u in included(uploads)]
 
     def work() -> tuple[DocumentModel, str | None]:
-        model = operations.parse(Source(upload.name, upload.data), services.reading, deadline=deadline)
+        model = operations.parse(
+            Source(upload.name, upload.data), services.reading, includes=includes, deadline=deadline
+        )
         count_files([(model.valid, model.summary)])
         return model, to_json(model) if len(model.hierarchy) <= _WHOLE_BODY_NODES else None
 

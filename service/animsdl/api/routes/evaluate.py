@@ -13,9 +13,9 @@ from ...documents import SamplesModel
 from ...operations import SampleRequest, Sampling, Source
 from ..bodies import batched
 from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
-from ..params import SDL_ONE_FILE_BODY, Filename
+from ..params import SDL_FILE_WITH_INCLUDES_BODY, Filename
 from ..problems import problem_responses
-from ..uploads import one
+from ..uploads import included, one
 
 __all__ = ["router"]
 
@@ -37,14 +37,15 @@ _WHOLE_BODY_SAMPLES = 200_000
     description=(
         "Values of every channel (and, on request, of every parameter curve on its own) at explicit "
         "times or over a range. Without times or range: the file's range, step 1. A channel whose "
-        "actions are broken has `values: null` and the codes explaining why."
+        "actions are broken has `values: null` and the codes explaining why. `include` parts beside "
+        "the `file` are the other files of its batch, among which its `#include` lines resolve."
     ),
     response_model=SamplesModel,
     responses={
         200: {"content": {"text/csv": {"schema": {"type": "string"}}}},
         **problem_responses(400, 408, 413, 415, 422, 503),
     },
-    openapi_extra=SDL_ONE_FILE_BODY,
+    openapi_extra=SDL_FILE_WITH_INCLUDES_BODY,
 )
 async def evaluate(
     services: ServicesDep,
@@ -67,7 +68,8 @@ async def evaluate(
     actions: Annotated[bool, Query(description="also each parameter curve on its own")] = False,
     format: Annotated[SampleFormat, Query(description="json or csv")] = SampleFormat.json,
 ) -> Response:
-    upload = one(uploads)
+    upload = one(uploads, includes=True)
+    includes = [Source(u.name, u.data) for u in included(uploads)]
     sample = SampleRequest(
         times=operations.parse_times(times) if times is not None else None,
         start=start,
@@ -85,6 +87,7 @@ async def evaluate(
             Source(upload.name, upload.data),
             services.reading,
             sample,
+            includes=includes,
             max_samples=max_samples,
             deadline=deadline,
         )
