@@ -1,5 +1,6 @@
 // Building the page's elements: el() makes an element from attributes and children, plural()
-// words a count, setStatus() writes the status line it is given. No state, no lookups by id.
+// words a count, setStatus() writes the status line it is given, plotId() names the plot of a
+// channel (the tree links to it). No state, no lookups by id.
 
 export function el(tag, attributes = {}, ...children) {
   const element = document.createElement(tag);
@@ -20,5 +21,15 @@ export function setStatus(status, text, busy = false) {
 }
 
 export function plural(count, word) {
-  return `${count} ${word}${count === 1 ? "" : "s"}`;
+  return `${count.toLocaleString("en")} ${word}${count === 1 ? "" : "s"}`;
+}
+
+// A node's short label: its name, else the last part of its id (ids of deep nodes run to
+// hundreds of characters; the whole id goes in a tooltip).
+export function shortLabel(id, name) {
+  return name || id.split(".").pop();
+}
+
+export function plotId(entry, key) {
+  return `f${entry.index}-plot-${entry.plotIndex.get(key)}`;
 }

@@ -1,9 +1,24 @@
-// The uPlot plots of a file: one per parameter curve and one per channel, sampled by /v1/evaluate
-// with the curve's vertices marked. A plot is drawn when it comes near the view (IntersectionObserver).
+// The uPlot plots of a file: one per channel, and one per parameter curve on its own (up to
+// MAX_ACTION_PLOTS), sampled by /v1/evaluate with the curve's vertices marked. A plot is drawn
+// when it comes near the view, and a big file's channels are sampled a batch of nodes at a time
+// as their plots come near (channels.js), so the first plots do not wait for the last.
+//
+// Reading a plot: the cursor shows the frame and value under the pointer, and from the
+// keyboard (the plot takes focus; arrow keys move the cursor a sample, Page Up/Down ten, Home
+// and End to the ends). Axes are labelled with their units: frames, and degrees for rotations.
+// A frame scrubber under the plots gives every sampled channel's value at one frame, in a table.
 
 import { json, post, sampling } from "./api.js";
-import { el } from "./dom.js";
+import { batches, channelsOf } from "./channels.js";
+import { el, plotId, plural, shortLabel } from "./dom.js";
 import { describe } from "./tree.js";
+
+const MAX_ACTION_PLOTS = 200;
+const HEIGHT = 180;
+
+export function number(value) {
+  return value === null || value === undefined ? "undefined" : String(Number(value.toPrecision(6)));
+}
 
 function merged(times, values, vertices, start, end) {
   // The sampled curve and its vertices on one x axis: at a vertex time the value is the vertex's.
@@ -23,78 +38,224 @@ function merged(times, values, vertices, start, end) {
   return [xs, line, points];
 }
 
-const observer = "IntersectionObserver" in window
-  ? new IntersectionObserver((seen) => {
-    for (const item of seen) {
-      if (item.isIntersecting) { observer.unobserve(item.target); item.target.draw(); }
-    }
-  }, { rootMargin: "400px" })
-  : null;
+function colour(name) {
+  return getComputedStyle(document.documentElement).getPropertyValue(name).trim() || "#444";
+}
 
-function figure(kind, title, subtitle, data, errors, label) {
-  const caption = el("figcaption", {}, el("strong", { text: title }), subtitle ? ` ${subtitle}` : "");
-  const box = el("figure", { class: `plot ${kind}`, "data-plot": kind, "data-title": title, role: "group", "aria-label": label }, caption);
-  if (!data) {
-    box.append(el("p", { class: "broken", text: `Not evaluated: ${errors.join(", ") || "no values"}.` }));
-    return box;
-  }
-  const values = data[1].filter((v) => v !== null);
-  box.append(el("p", { class: "visually-hidden", text: values.length ? `From ${Math.min(...values)} to ${Math.max(...values)}.` : "No finite value." }));
-  box.draw = () => {
-    const width = Math.max(240, box.clientWidth - 12);
-    const series = [{ label: "frame" }, { label: "value", stroke: "#2457a6", width: 1.5, spanGaps: true, points: { show: false } }];
-    if (data.length > 2) series.push({ label: "vertices", stroke: "#b3261e", fill: "#b3261e", paths: () => null, points: { show: true, size: 6 } });
-    const chart = new window.uPlot({
-      width, height: 180, scales: { x: { time: false } }, series, legend: { show: false },
-      axes: [{ label: "frame", size: 40 }, { size: 64 }], cursor: { drag: { x: true, y: false } },
-    }, data, box);
-    if ("ResizeObserver" in window) {
-      new ResizeObserver(() => chart.setSize({ width: Math.max(240, box.clientWidth - 12), height: 180 })).observe(box);
-    }
-  };
+// The unit of a channel's values, for the y axis.
+export function unitOf(channel) {
+  return /Rotate/.test(channel) ? "degrees" : "value";
+}
+
+// A uPlot chart in `box` with a readout and keyboard cursor; `series` are [{ label, stroke, dash }]
+// after the x series, `data` uPlot's columns. Returns the chart.
+export function chart(box, data, series, yLabel, readout) {
+  const ink = colour("--ink");
+  const grid = colour("--line");
+  const axis = { stroke: ink, grid: { stroke: grid, width: 1 }, ticks: { stroke: grid, width: 1 } };
+  const width = () => Math.max(240, box.clientWidth - 12);
+  const made = new window.uPlot({
+    width: width(), height: HEIGHT, scales: { x: { time: false } }, legend: { show: false },
+    series: [{ label: "frame" }, ...series],
+    axes: [{ ...axis, label: "frame", size: 40, labelSize: 18 }, { ...axis, label: yLabel, size: 64, labelSize: 18 }],
+    cursor: { drag: { x: true, y: false } },
+    hooks: {
+      setCursor: [(u) => {
+        const i = u.cursor.idx;
+        if (i === null || i === undefined) return;
+        const shown = series.map((s, k) => [s, u.data[k + 1][i]]).filter(([s, v]) => !(s.marks && v === null));
+        readout.textContent = `frame ${number(u.data[0][i])}: ${shown.map(([s, v]) => `${s.label} ${number(v)}`).join(", ")}`;
+      }],
+    },
+  }, data, box);
+  box.addEventListener("keydown", (event) => {
+    const steps = { ArrowRight: 1, ArrowLeft: -1, ArrowUp: 1, ArrowDown: -1, PageUp: 10, PageDown: -10 };
+    const xs = made.data[0];
+    let i = made.cursor.idx ?? -1;
+    if (event.key in steps) i = Math.min(xs.length - 1, Math.max(0, (i === -1 ? 0 : i + steps[event.key])));
+    else if (event.key === "Home") i = 0;
+    else if (event.key === "End") i = xs.length - 1;
+    else return;
+    event.preventDefault();
+    moveTo(made, i);
+  });
+  if ("ResizeObserver" in window) new ResizeObserver(() => made.setSize({ width: width(), height: HEIGHT })).observe(box);
+  return made;
+}
+
+function moveTo(u, i) {
+  const y = u.data[1][i];
+  u.setCursor({ left: u.valToPos(u.data[0][i], "x"), top: y === null ? 0 : u.valToPos(y, "y") });
+}
+
+// Moves a chart's cursor to the sample nearest `time`.
+function cursorAt(u, time) {
+  const xs = u.data[0];
+  let best = 0;
+  for (let i = 1; i < xs.length; i += 1) if (Math.abs(xs[i] - time) < Math.abs(xs[best] - time)) best = i;
+  moveTo(u, best);
+}
+
+let readouts = 0;
+
+function figure(entry, kind, key, title, fullTitle, subtitle, label, unit) {
+  const caption = el("figcaption", {}, el("strong", { text: title, title: fullTitle }), subtitle ? ` ${subtitle}` : "");
+  readouts += 1;
+  const readout = el("output", { class: "readout", id: `f${entry.index}-readout-${readouts}`, text: "Point at the plot, or focus it and use the arrow keys." });
+  const box = el("figure", {
+    class: `plot ${kind}`, "data-plot": kind, "data-title": fullTitle, role: "group", "aria-label": label,
+    id: key ? plotId(entry, key) : undefined,
+  }, caption, el("p", { class: "empty waiting", text: "Waiting for its samples…" }), readout);
+  box.unit = unit;
+  box.readout = readout;
   return box;
 }
 
-function channelsOf(doc) {
-  const found = new Map();
-  for (const handle of doc.ik) for (const c of handle.channels) found.set(`${handle.id}/${c.channel}`, c);
-  for (const node of doc.hierarchy) for (const c of node.channels) found.set(`${node.id}/${c.channel}`, c);
-  return found;
-}
-
-// Samples the file over `range` (the form's values, see api.sampling) and fills entry.plots.
-export async function plot(entry, range) {
-  const doc = entry.doc;
-  entry.plots.replaceChildren(el("p", { class: "empty", text: "Sampling…" }));
-  const asked = { ...sampling(doc, range), actions: "true" };
-  let samples;
-  try {
-    samples = await json(await post("/v1/evaluate", entry, asked));
-  } catch (error) {
-    entry.plots.replaceChildren(el("p", { class: "problem", role: "alert", text: error.message }));
+function fill(box, data, errors) {
+  box.querySelector(".waiting")?.remove();
+  if (!data) {
+    box.insertBefore(el("p", { class: "broken", text: `Not evaluated: ${errors?.join(", ") || "no values"}.` }), box.readout);
+    box.readout.remove();
     return;
   }
-  entry.samples = samples;
-  const vertices = new Map(doc.actions.filter((a) => a.kind === "parameter_curve").map((a) => [a.name, a.vertices.map((v) => ({ time: v.time, value: v.value }))]));
+  const values = data[1].filter((v) => v !== null);
+  let low = Infinity, high = -Infinity;
+  for (const v of values) { low = Math.min(low, v); high = Math.max(high, v); }
+  box.insertBefore(el("p", { class: "visually-hidden", text: values.length ? `From ${number(low)} to ${number(high)}.` : "No finite value." }), box.readout);
+  box.data = data;
+}
+
+function draw(box) {
+  if (box.chart || !box.data) return;
+  box.tabIndex = 0;
+  box.setAttribute("aria-describedby", box.readout.id);
+  const series = [{ label: "value", stroke: colour("--plot"), width: 1.5, spanGaps: true, points: { show: false } }];
+  if (box.data.length > 2) series.push({ label: "vertex", marks: true, stroke: colour("--error"), fill: colour("--error"), paths: () => null, points: { show: true, size: 6 } });
+  box.chart = chart(box, box.data, series, box.unit, box.readout);
+  box.insertBefore(box.chart.root, box.readout);
+}
+
+function scrubber(entry, times, rows) {
+  const slider = el("input", { type: "range", id: `f${entry.index}-frame`, min: "0", max: String(times.length - 1), value: "0", step: "1" });
+  const shown = el("output", { for: slider.id, class: "frame" });
+  const body = el("tbody");
+  const cells = new Map();
+  for (const row of rows) {
+    const cell = el("td", { class: "value", text: "…" });
+    cells.set(row.key, cell);
+    body.append(el("tr", { "data-key": row.key }, el("th", { scope: "row", title: row.node, text: shortLabel(row.node, row.name) }), el("td", { text: row.label }), cell));
+  }
+  const update = () => {
+    const i = Number(slider.value);
+    shown.textContent = `frame ${number(times[i])}`;
+    for (const [key, cell] of cells) {
+      const values = entry.values.get(key);
+      cell.textContent = values === undefined ? "not sampled yet" : values === null ? "not evaluated" : number(values[i]);
+    }
+    for (const box of entry.plots.querySelectorAll("figure.plot")) if (box.chart) cursorAt(box.chart, times[i]);
+  };
+  slider.addEventListener("input", update);
+  const panel = el("div", { class: "scrubber" },
+    el("label", { for: slider.id, text: "Frame" }), slider, shown,
+    el("div", { class: "table-box", tabindex: "0", role: "region", "aria-label": "Every channel's value at the frame" },
+      el("table", { class: "at-frame" }, el("caption", { text: "Every channel's value at the frame chosen" }),
+        el("thead", {}, el("tr", {}, el("th", { scope: "col", text: "node" }), el("th", { scope: "col", text: "channel" }), el("th", { scope: "col", text: "value" }))),
+        body)));
+  panel.update = update;
+  return panel;
+}
+
+// Samples the file over `range` (checked by range.js) and fills entry.plots; `parts` are the
+// multipart parts of the file with its includes, `signal` the check's.
+export async function plot(entry, range, parts, signal) {
+  const doc = entry.doc;
+  entry.observer?.disconnect();
+  const asked = sampling(doc, range);
+  if (asked.error) {
+    entry.plots.replaceChildren(el("p", { class: "problem", role: "alert", text: asked.error }));
+    return;
+  }
   const channels = channelsOf(doc);
+  const curves = doc.actions.filter((a) => a.kind === "parameter_curve");
+  const withActions = curves.length <= MAX_ACTION_PLOTS;
+  const vertices = new Map(curves.map((a) => [a.name, a.vertices.map((v) => ({ time: v.time, value: v.value }))]));
+  const groups = batches(channels);
+  entry.values = new Map();
   const figures = [];
-  for (const action of samples.actions) {
-    const data = action.values ? merged(samples.times, action.values, vertices.get(action.name), asked.start, asked.end) : null;
-    figures.push(figure("action", action.name, "parameter curve", data, action.errors, `Plot of the parameter curve ${action.name}`));
+  const byKey = new Map();
+  for (const c of channels) {
+    const title = `${shortLabel(c.node, c.name)} · ${c.channel}`;
+    const box = figure(entry, "channel", c.key, title, `${c.node}${c.name ? ` ${c.name}` : ""} · ${c.channel}`, `← ${describe(c.action)}`, `Plot of ${c.channel} of node ${c.node}`, unitOf(c.channel));
+    box.dataset.node = c.node;
+    box.dataset.channel = c.channel;
+    box.direct = !c.action.warps.length ? vertices.get(c.action.name) : undefined;
+    byKey.set(c.key, box);
+    figures.push(box);
   }
-  for (const c of samples.channels) {
-    const written = channels.get(`${c.node}/${c.channel}`);
-    const direct = written && !written.action.warps.length ? vertices.get(written.action.name) : undefined;
-    const data = c.values ? merged(samples.times, c.values, direct, asked.start, asked.end) : null;
-    const title = `${c.node}${c.name ? ` ${c.name}` : ""} · ${c.channel}`;
-    const figureBox = figure("channel", title, written ? `← ${describe(written.action)}` : "", data, c.errors, `Plot of ${c.channel} of node ${c.node}`);
-    figureBox.dataset.node = c.node;
-    figureBox.dataset.channel = c.channel;
-    figures.push(figureBox);
+  const actionBoxes = new Map();
+  if (withActions) {
+    for (const a of curves) {
+      const box = figure(entry, "action", null, a.name, a.name, "parameter curve", `Plot of the parameter curve ${a.name}`, "value");
+      actionBoxes.set(a.name, box);
+      figures.push(box);
+    }
   }
-  entry.plots.replaceChildren(...(figures.length ? figures : [el("p", { class: "empty", text: "Nothing to plot: no channel and no parameter curve." })]));
-  for (const box of figures) {
-    if (!box.draw) continue;
-    if (observer) observer.observe(box); else box.draw();
+  const notes = [];
+  if (!withActions) notes.push(el("p", { class: "hint", text: `${plural(curves.length, "parameter curve")}: past ${MAX_ACTION_PLOTS} they are not plotted on their own; each channel's plot shows the curves it uses.` }));
+  if (groups.length > 1) notes.push(el("p", { class: "hint", text: `${plural(channels.length, "channel")}: sampled in ${groups.length} batches of nodes, as their plots come into view.` }));
+  if (!figures.length) {
+    entry.plots.replaceChildren(el("p", { class: "empty", text: "Nothing to plot: no channel and no parameter curve." }));
+    return;
   }
+  const grid = el("div", { class: "plots-grid" }, ...figures);
+  entry.plots.replaceChildren(...notes, grid);
+
+  const loading = new Map();
+  let frames = null;
+  const load = (index) => {
+    if (!loading.has(index)) loading.set(index, sample(index));
+    return loading.get(index);
+  };
+  const sample = async (index) => {
+    const group = groups[index];
+    const samples = await json(await post("/v1/evaluate", parts, { ...asked, node: group.nodes, actions: index === 0 && withActions ? "true" : "" }, signal));
+    for (const c of samples.channels) {
+      const key = `${c.node}/${c.channel}`;
+      entry.values.set(key, c.values);
+      const box = byKey.get(key);
+      if (box) fill(box, c.values ? merged(samples.times, c.values, box.direct, asked.start, asked.end) : null, c.errors);
+    }
+    for (const a of samples.actions ?? []) {
+      const box = actionBoxes.get(a.name);
+      if (box) fill(box, a.values ? merged(samples.times, a.values, vertices.get(a.name), asked.start, asked.end) : null, a.errors);
+    }
+    if (!frames && channels.length) {
+      frames = scrubber(entry, samples.times, channels.map((c) => ({ key: c.key, node: c.node, name: c.name, label: c.channel })));
+      entry.plots.append(frames);
+    }
+    frames?.update();
+    for (const box of group.channels.map((c) => byKey.get(c.key)).concat(index === 0 ? [...actionBoxes.values()] : [])) {
+      if (box.near) draw(box);
+    }
+  };
+  const batchOf = new Map();
+  groups.forEach((group, index) => { for (const c of group.channels) batchOf.set(byKey.get(c.key), index); });
+  const failed = (error) => {
+    if (signal?.aborted) return;
+    entry.plots.prepend(el("p", { class: "problem", role: "alert", text: error.message }));
+  };
+  const near = (box) => {
+    box.near = true;
+    if (box.data) draw(box);
+    else load(batchOf.get(box) ?? 0).catch(failed);
+  };
+  if ("IntersectionObserver" in window) {
+    entry.observer = new IntersectionObserver((seen) => {
+      for (const item of seen) if (item.isIntersecting) { entry.observer.unobserve(item.target); near(item.target); }
+    }, { rootMargin: "400px" });
+    for (const box of figures) entry.observer.observe(box);
+  } else {
+    for (const box of figures) near(box);
+  }
+  await load(0).catch(failed);
 }
