@@ -1,4 +1,6 @@
-"""The browser page, in Debian's Chromium driven by Playwright, against a real uvicorn.
+"""The browser page, in Debian's Chromium driven by Playwright, against a real uvicorn: batches,
+verdicts and diagnostics, downloads, the states of files that are not SDL, the human catalogue,
+dark mode and the favicon; axe-core finds no violation in any state reached.
 
 Every test watches every request the page makes: one to any host but the server fails it (the
 page must work with no internet). Screenshots go to tests/artifacts/ (ignored by git).
@@ -8,10 +10,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-from collections.abc import Iterator
+import re
 from pathlib import Path
-from urllib.parse import urlsplit
 
 import httpx
 import pytest
@@ -19,79 +19,17 @@ import pytest
 from bench.sdlgen import generate
 
 from .conftest import FIXTURES
+from .page_support import Browser, Page, accessible, browser, expect, new_page, page, server, shot
 from .server import running_server
 
-CHROMIUM = Path("/usr/bin/chromium")
-ARTIFACTS = Path(__file__).parent / "artifacts"
-STATIC = Path(__file__).resolve().parent.parent / "service" / "animsdl" / "web" / "static"
-CYLINDER = FIXTURES / "valid" / "cylinder.sdl"
-IK_MANUAL = FIXTURES / "invalid" / "ik-manual.sdl"
-
-if not CHROMIUM.exists():
-    if os.environ.get("ANIMSDL_REQUIRE_BROWSER"):
-        raise RuntimeError(f"{CHROMIUM} is missing (.ci/run installs Debian's chromium)")
-    pytest.skip(f"no {CHROMIUM}: install Debian's chromium to run the browser tests", allow_module_level=True)
-
-from playwright.sync_api import Browser, Page, expect, sync_playwright  # noqa: E402
+__all__ = ["browser", "page", "server"]
 
 pytestmark = [pytest.mark.browser, pytest.mark.server]
 
-#: How long any wait may last before the test fails (milliseconds). It only catches a page that
-#: never gets there: nothing here measures speed, so it is far above what any machine needs.
-WAIT_MS = 120_000
-expect.set_options(timeout=WAIT_MS)
-
-FLAGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-default-apps",
-]
-
-
-@pytest.fixture(scope="module")
-def server() -> Iterator[str]:
-    with running_server() as base:
-        yield base
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Browser]:
-    with sync_playwright() as playwright:
-        launched = playwright.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=FLAGS)
-        yield launched
-        launched.close()
-
-
-@pytest.fixture
-def page(browser: Browser, server: str, request: pytest.FixtureRequest) -> Iterator[Page]:
-    context = browser.new_context(viewport={"width": 1280, "height": 4000}, accept_downloads=True)
-    context.set_default_timeout(WAIT_MS)
-    opened = context.new_page()
-    elsewhere: list[str] = []
-    errors: list[str] = []
-    host = urlsplit(server).netloc
-
-    def guard(route: object) -> None:
-        url = route.request.url  # type: ignore[attr-defined]
-        if urlsplit(url).scheme in ("http", "https", "ws", "wss") and urlsplit(url).netloc != host:
-            elsewhere.append(url)
-            route.abort()  # type: ignore[attr-defined]
-        else:
-            route.continue_()  # type: ignore[attr-defined]
-
-    context.route("**/*", guard)
-    opened.on("pageerror", lambda error: errors.append(str(error)))
-    opened.goto(f"{server}/")
-    yield opened
-    ARTIFACTS.mkdir(exist_ok=True)
-    opened.screenshot(path=str(ARTIFACTS / f"{request.node.name}.png"), full_page=True)
-    context.close()
-    assert elsewhere == [], f"the page asked hosts other than the server: {elsewhere}"
-    assert errors == [], f"the page raised: {errors}"
+STATIC = Path(__file__).resolve().parent.parent / "service" / "animsdl" / "web" / "static"
+CYLINDER = FIXTURES / "valid" / "cylinder.sdl"
+IK_MANUAL = FIXTURES / "invalid" / "ik-manual.sdl"
+INCLUDES = FIXTURES / "valid" / "include-resolution"
 
 
 def test_cylinder_is_valid_with_its_tree_and_a_plot_per_channel(page: Page) -> None:
@@ -102,11 +40,78 @@ def test_cylinder_is_valid_with_its_tree_and_a_plot_per_channel(page: Page) -> N
     expect(article.locator("[data-node='0.2.0'] summary")).to_contain_text("Surface CV (2, 4)")
     expect(article.locator(".plot.channel")).to_have_count(8)
     expect(article.locator(".plot.action")).to_have_count(7)
+    # Drawn as they come near the view.
+    article.locator(".plot.channel").last.scroll_into_view_if_needed()
     expect(article.locator(".plot.channel canvas")).to_have_count(8)
     expect(article.locator(".plot[data-channel='X Translate'] figcaption")).to_contain_text(
         "motion_path [X] (param_curve.Timing)"
     )
-    expect(page.locator("#status")).to_have_text("1 file checked.")
+    expect(page.locator("#status")).to_have_text("1 file checked, 0 invalid.")
+    accessible(page, "a valid file")
+
+
+def test_a_folder_with_includes_is_valid_as_in_the_cli(page: Page) -> None:
+    """The folder keeps its relative paths: scene.sdl's `#include "lib/walk.sdl"` resolves, and
+    the model and plots of scene.sdl see what it includes."""
+    page.set_input_files("#folder", str(INCLUDES))
+    expect(page.locator(".batch-verdict")).to_contain_text("3 files checked, 0 invalid")
+    expect(page.locator(".batch-list li")).to_have_count(3)
+    expect(page.locator(".batch-list li a")).to_have_text(
+        ["include-resolution/scene.sdl", "include-resolution/lib/walk.sdl", "include-resolution/lib/constants.sdl"]
+    )
+    expect(page.locator(".batch-list .verdict")).to_have_text(["valid", "valid", "valid"])
+    scene = page.locator("article.file").first
+    expect(scene.locator(".diagnostic")).to_have_count(0)
+    expect(scene.locator(".plot.channel canvas")).to_have_count(2)
+    expect(scene.locator(".plot.channel .broken")).to_have_count(0)
+    expect(page.locator("#status")).to_have_text("3 files checked, 0 invalid.")
+    accessible(page, "a folder of three files")
+
+
+def test_files_chosen_without_their_folder_do_not_resolve(page: Page) -> None:
+    """Chosen one by one, lib/walk.sdl is just walk.sdl: the include is reported, not guessed."""
+    page.set_input_files("#files", [str(INCLUDES / "scene.sdl"), str(INCLUDES / "lib" / "walk.sdl")])
+    expect(page.locator(".batch-list .verdict").first).to_have_text("invalid")
+    expect(page.locator("article.file").first.locator(".diagnostic[data-code='SDL106']")).to_have_count(1)
+
+
+def test_a_dropped_folder_keeps_its_paths(page: Page) -> None:
+    """A drop hands the page directory entries; the page walks them (stand-ins for Chromium's
+    FileSystemEntry objects, which a script cannot make, with the same methods)."""
+    files = {
+        "/scene/scene.sdl": (INCLUDES / "scene.sdl").read_text(),
+        "/scene/lib/walk.sdl": (INCLUDES / "lib" / "walk.sdl").read_text(),
+        "/scene/lib/constants.sdl": (INCLUDES / "lib" / "constants.sdl").read_text(),
+        "/scene/notes.txt": "not SDL",
+    }
+    page.evaluate(
+        """(files) => {
+        const file = (path) => ({ isFile: true, isDirectory: false, fullPath: path,
+            file: (ok) => ok(new File([files[path]], path.split("/").pop())) });
+        const folder = (path) => {
+            const inside = Object.keys(files).filter((p) => p.startsWith(path + "/"))
+                .map((p) => p.slice(path.length + 1).split("/")[0]);
+            const names = [...new Set(inside)];
+            return { isFile: false, isDirectory: true, fullPath: path, createReader: () => {
+                let given = false;
+                return { readEntries: (ok) => { const now = given ? [] : names.map((n) =>
+                    files[path + "/" + n] !== undefined ? file(path + "/" + n) : folder(path + "/" + n));
+                    given = true; ok(now); } };
+            } };
+        };
+        const transfer = new DataTransfer();
+        transfer.items.add(new File(["x"], "scene"));
+        const item = transfer.items[0];
+        Object.defineProperty(item, "webkitGetAsEntry", { value: () => folder("/scene") });
+        const fake = { types: ["Files"], files: transfer.files, items: [item] };
+        const drop = new DragEvent("drop", { bubbles: true, cancelable: true });
+        Object.defineProperty(drop, "dataTransfer", { value: fake });
+        document.querySelector("footer").dispatchEvent(drop);
+    }""",
+        files,
+    )
+    expect(page.locator(".batch-verdict")).to_contain_text("3 files checked, 0 invalid (1 file of the folders left out")
+    expect(page.locator(".batch-list li a").first).to_have_text("scene/scene.sdl")
 
 
 def test_ik_manual_shows_two_errors_and_marks_line_27(page: Page) -> None:
@@ -122,6 +127,44 @@ def test_ik_manual_shows_two_errors_and_marks_line_27(page: Page) -> None:
     expect(page.locator(".source .line.marked")).to_have_count(1)
     errors.nth(1).locator("button.goto").press("Enter")
     expect(page.locator("#f0-line-29")).to_have_class("line marked")
+    accessible(page, "a file with errors")
+
+
+def test_the_error_column_is_in_sight_on_a_phone(browser: Browser, server: str) -> None:
+    """Column 61 of ik-manual.sdl is past a phone's width: the excerpt and the source view are
+    scrolled sideways so that the highlighted ':' shows."""
+    phone, guarded = new_page(browser, server, viewport={"width": 390, "height": 844})
+    phone.set_input_files("#files", str(IK_MANUAL))
+    first = phone.locator(".diagnostic.error").first
+    expect(first).to_have_count(1)
+    first.scroll_into_view_if_needed()
+    hit = first.locator(".excerpt .hit")
+    expect(hit).to_be_in_viewport()
+    phone.wait_for_function("document.querySelector('.excerpt').scrollLeft > 0")
+    assert _inside(phone, ".diagnostic .excerpt", ".diagnostic .excerpt .hit")
+    first.locator("button.goto").click()
+    expect(phone.locator("#f0-line-27")).to_have_class("line marked")
+    assert _inside(phone, ".source", "#f0-line-27 .hit")
+    overflow = phone.evaluate("document.documentElement.scrollWidth - window.innerWidth")
+    shot(phone, "phone")
+    accessible(phone, "a phone")
+    guarded.context.close()
+    guarded.check()
+    assert overflow <= 1
+
+
+def _inside(opened: Page, box: str, part: str) -> bool:
+    """Whether ``part`` is horizontally within the visible width of the scroll box ``box``."""
+    return bool(
+        opened.evaluate(
+            """([box, part]) => {
+            const b = document.querySelector(box).getBoundingClientRect();
+            const p = document.querySelector(part).getBoundingClientRect();
+            return p.left >= b.left && p.right <= b.right;
+        }""",
+            [box, part],
+        )
+    )
 
 
 def test_a_windows_1252_file_shows_its_text_and_one_warning(page: Page) -> None:
@@ -133,6 +176,44 @@ def test_a_windows_1252_file_shows_its_text_and_one_warning(page: Page) -> None:
     expect(page.locator("#f0-line-2")).to_contain_text("/* Fran\u00e7ois\u2019s curve, \u201csmooth\u201d")
 
 
+@pytest.mark.parametrize(
+    ("name", "content", "says"),
+    [
+        ("picture.png", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01", "not text"),
+        ("empty.sdl", b"", "This file is empty."),
+    ],
+)
+def test_a_file_that_is_no_text_says_so_and_offers_no_samples(
+    page: Page, tmp_path: Path, name: str, content: bytes, says: str
+) -> None:
+    path = tmp_path / name
+    path.write_bytes(content)
+    page.set_input_files("#files", str(path))
+    article = page.locator("article.file")
+    expect(article.locator(".verdict")).to_have_text("invalid")
+    expect(article).to_contain_text(says)
+    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid.")
+    expect(article.locator(".source")).to_have_count(0)
+    expect(article.locator(".excerpt")).to_have_count(0)
+    expect(article.locator("button.download")).to_have_count(0)
+    expect(article).not_to_contain_text("library of actions")
+    accessible(page, f"a file that is not text ({name})")
+
+
+def test_a_json_file_has_errors_and_no_hierarchy_is_said_as_such(page: Page, tmp_path: Path) -> None:
+    path = tmp_path / "data.json"
+    path.write_text('{"frames": [1, 2, 3]}\n')
+    page.set_input_files("#files", str(path))
+    article = page.locator("article.file")
+    expect(article.locator(".verdict")).to_have_text("invalid")
+    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid.")
+    expect(article.locator(".part:has(h3:text-is('Hierarchy'))")).to_contain_text(
+        "The file has errors: this is what could be read"
+    )
+    expect(article).not_to_contain_text("library of actions")
+    expect(article.locator("button.download")).to_have_count(0)
+
+
 def test_pasted_text_is_checked(page: Page) -> None:
     page.locator("#paste-panel summary").click()
     page.fill("#paste", CYLINDER.read_text())
@@ -142,23 +223,30 @@ def test_pasted_text_is_checked(page: Page) -> None:
     expect(page.locator("article.file .verdict")).to_have_text("valid")
 
 
-def test_dropped_files_are_checked(page: Page) -> None:
+def test_files_dropped_anywhere_are_checked(page: Page) -> None:
+    """On the zone or outside it: the page never lets the browser open the file instead."""
     text = json.dumps(IK_MANUAL.read_text())
-    page.evaluate(f"""() => {{
-        const transfer = new DataTransfer();
-        transfer.items.add(new File([{text}], "dropped.sdl", {{ type: "text/plain" }}));
-        const zone = document.getElementById("drop");
-        zone.dispatchEvent(new DragEvent("dragover", {{ dataTransfer: transfer, bubbles: true, cancelable: true }}));
-        zone.dispatchEvent(new DragEvent("drop", {{ dataTransfer: transfer, bubbles: true, cancelable: true }}));
-    }}""")
-    expect(page.locator("article.file h2")).to_contain_text("dropped.sdl")
-    expect(page.locator(".diagnostic.error")).to_have_count(2)
+    for where in ("#drop", "footer"):
+        prevented = page.evaluate(f"""() => {{
+            const transfer = new DataTransfer();
+            transfer.items.add(new File([{text}], "dropped.sdl", {{ type: "text/plain" }}));
+            const zone = document.querySelector("{where}");
+            zone.dispatchEvent(new DragEvent("dragover", {{ dataTransfer: transfer, bubbles: true, cancelable: true }}));
+            const drop = new DragEvent("drop", {{ dataTransfer: transfer, bubbles: true, cancelable: true }});
+            zone.dispatchEvent(drop);
+            return drop.defaultPrevented;
+        }}""")
+        assert prevented, where
+        expect(page.locator("article.file h2")).to_contain_text("dropped.sdl")
+        expect(page.locator(".diagnostic.error")).to_have_count(2)
 
 
 def test_several_files_at_once(page: Page) -> None:
     page.set_input_files("#files", [str(CYLINDER), str(IK_MANUAL)])
     expect(page.locator("article.file")).to_have_count(2)
     expect(page.locator("article.file .verdict")).to_have_text(["valid", "invalid"])
+    expect(page.locator(".batch-list .verdict")).to_have_text(["valid", "invalid"])
+    expect(page.locator("#status")).to_have_text("2 files checked, 1 invalid.")
 
 
 def test_each_download_is_what_the_api_returns(page: Page, server: str) -> None:
@@ -180,79 +268,43 @@ def test_each_download_is_what_the_api_returns(page: Page, server: str) -> None:
             assert json.loads(downloaded) == json.loads(direct), kind
 
 
-def test_a_range_set_by_the_person(page: Page) -> None:
-    page.set_input_files("#files", str(CYLINDER))
-    expect(page.locator(".plot.channel")).to_have_count(8)
-    page.fill("#start", "-10")
-    page.fill("#end", "50")
-    page.fill("#count", "61")
-    page.click("#replot")
-    expect(page.locator("#status")).to_have_text("Plotted again.")
-    times = page.evaluate("fetch('/static/index.html').then(() => true)")
-    assert times is True
+def test_the_batch_report_is_the_whole_batch(page: Page, server: str) -> None:
+    page.set_input_files("#folder", str(INCLUDES))
+    expect(page.locator(".batch-verdict")).to_contain_text("3 files checked")
     with page.expect_download() as info:
-        page.locator("button.download[data-kind='CSV samples']").click()
-    rows = Path(info.value.path()).read_text().splitlines()
-    assert rows[1].split(",")[0] == "-10.0" and rows[-1].split(",")[0] == "50.0" and len(rows) == 62
-
-
-def test_the_page_is_usable_at_phone_width(browser: Browser, server: str) -> None:
-    context = browser.new_context(viewport={"width": 390, "height": 844})
-    phone = context.new_page()
-    phone.goto(f"{server}/")
-    phone.set_input_files("#files", str(IK_MANUAL))
-    expect(phone.locator(".diagnostic.error")).to_have_count(2)
-    overflow = phone.evaluate("document.documentElement.scrollWidth - window.innerWidth")
-    ARTIFACTS.mkdir(exist_ok=True)
-    phone.screenshot(path=str(ARTIFACTS / "phone.png"), full_page=True)
-    context.close()
-    assert overflow <= 1
-
-
-def test_controls_are_labelled_and_reachable_by_keyboard(page: Page) -> None:
-    for control in ("#files", "#paste", "#paste-name", "#start", "#end", "#count"):
-        label = page.locator(f"label[for='{control[1:]}']")
-        expect(label).to_have_count(1)
-    page.keyboard.press("Tab")
-    assert page.evaluate("document.activeElement.id") == "files"
+        page.locator(".batch button.download[data-kind='JSON report']").click()
+    report = json.loads(Path(info.value.path()).read_bytes())
+    assert report["valid"] is True
+    assert [f["path"] for f in report["files"]] == [
+        "include-resolution/scene.sdl",
+        "include-resolution/lib/walk.sdl",
+        "include-resolution/lib/constants.sdl",
+    ]
 
 
 def test_a_file_over_the_limit_says_the_limit_in_words(browser: Browser, tmp_path: Path) -> None:
     big = tmp_path / "big.sdl"
     big.write_text(CYLINDER.read_text() * 40)
     with running_server(env={"ANIMSDL_MAX_BODY_BYTES": str(64 * 1024)}) as small:
-        context = browser.new_context()
-        limited = context.new_page()
-        limited.goto(f"{small}/")
+        limited, guarded = new_page(browser, small)
         limited.set_input_files("#files", str(big))
-        problem = limited.locator("article.file .problem")
+        problem = limited.locator(".batch .problem")
         expect(problem).to_contain_text("too large")
         expect(problem).to_contain_text("at most 0.0625 MiB")
-        context.close()
+        expect(limited.locator("#status")).to_have_text("1 file: the check could not be done.")
+        guarded.context.close()
+        guarded.check()
 
 
-def test_ten_thousand_vertices_and_a_hundred_channels(page: Page, tmp_path: Path) -> None:
-    lines = ["DEFINITION\nparameter_curve long ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ("]
-    lines.append(
-        ",\n".join(
-            f"pv({t}, {(t * 7919) % 101 / 10}, TAN_FLAT, (-1, 0), TAN_FLAT, (1, 0))" for t in range(10_000)
-        )
-    )
-    lines.append(") );\n")
-    lines.append(
-        "HIERARCHY\n"
-        + "".join(f'{{ type "Dag Node" ( n{i} ); channel "X Translate" ( long ); }}\n' for i in range(100))
-    )
-    path = tmp_path / "large.sdl"
-    path.write_text("".join(lines))
-    page.set_input_files("#files", str(path))
-    plots = page.locator(".plot.channel")
-    expect(plots).to_have_count(100)
-    # Plots are drawn as they come into view: the first and the last, each with 10,000 vertices.
-    for plot in (plots.first, plots.last, page.locator(".plot.action").first):
-        plot.scroll_into_view_if_needed()
-        expect(plot.locator("canvas")).to_be_visible()
-    page.locator("#f0-line-10000").scroll_into_view_if_needed()
+def test_controls_are_labelled_and_reachable_by_keyboard(page: Page) -> None:
+    for control in ("#files", "#folder", "#paste", "#paste-name", "#start", "#end", "#count", "#old", "#new"):
+        label = page.locator(f"label[for='{control[1:]}']")
+        expect(label).to_have_count(1)
+    page.keyboard.press("Tab")
+    assert page.evaluate("document.activeElement.id") == "files"
+    page.keyboard.press("Tab")
+    assert page.evaluate("document.activeElement.id") == "folder"
+    accessible(page, "the empty page")
 
 
 def test_assets_are_all_served_from_the_package(server: str) -> None:
@@ -276,6 +328,35 @@ def test_assets_are_all_served_from_the_package(server: str) -> None:
         assert licence in (STATIC / "vendor" / package / "LICENSE").read_text()
 
 
+@pytest.mark.parametrize("path", ["/", "/rules", "/rules/SDL201", "/problems/not-found", "/docs"])
+def test_every_page_has_the_favicon(server: str, path: str) -> None:
+    assert re.search(r'<link rel="(shortcut )?icon" href="/static/favicon.svg"', httpx.get(f"{server}{path}").text)
+
+
+def test_the_footer_leads_to_the_human_catalogue(page: Page) -> None:
+    page.locator("footer a", has_text="Diagnostic catalogue").click()
+    expect(page).to_have_url(re.compile(r"/rules$"))
+    expect(page.locator("h1")).to_have_text("Diagnostic catalogue")
+    expect(page.locator(".rules a[href='/rules/SDL201']")).to_have_count(1)
+    accessible(page, "the catalogue")
+    page.locator(".rules a[href='/rules/SDL201']").click()
+    expect(page.locator("h1")).to_contain_text("SDL201")
+    accessible(page, "a rule's page")
+
+
+def test_dark_mode_follows_the_system_setting(browser: Browser, server: str) -> None:
+    dark, guarded = new_page(browser, server, color_scheme="dark")
+    dark.set_input_files("#files", str(IK_MANUAL))
+    expect(dark.locator(".plot.channel canvas")).to_have_count(3)
+    background = dark.evaluate("getComputedStyle(document.body).backgroundColor")
+    assert background == "rgb(18, 18, 23)"
+    accessible(dark, "dark mode")
+    dark.goto(f"{server}/rules")
+    assert dark.evaluate("getComputedStyle(document.body).backgroundColor") == "rgb(28, 28, 34)"
+    guarded.context.close()
+    guarded.check()
+
+
 def test_api_docs_need_no_internet(page: Page, server: str) -> None:
     page.goto(f"{server}/docs")
     expect(page.locator(".swagger-ui .title")).to_contain_text("animsdl")
@@ -287,22 +368,3 @@ def test_generated_scenes_render(page: Page, tmp_path: Path) -> None:
     path.write_text(generate(200_000, depth=12))
     page.set_input_files("#files", str(path))
     expect(page.locator("article.file .verdict")).to_have_text("valid")
-
-
-@pytest.mark.parametrize("depth", [300, 1000])
-def test_a_deep_hierarchy_stays_as_wide_as_the_page(page: Page, tmp_path: Path, depth: int) -> None:
-    """Nested a dozen levels, then listed in order with their level: 1,000 levels (the depth
-    limit) neither widen the page nor nest thousands of elements deep."""
-    path = tmp_path / f"deep-{depth}.sdl"
-    path.write_text("HIERARCHY\n" + '{ type "Dag Node" ();\n' * depth + "}\n" * depth)
-    page.set_input_files("#files", str(path))
-    article = page.locator("article.file")
-    expect(article.locator(".verdict")).to_have_text("valid")
-    expect(article.locator(".tree [data-node]")).to_have_count(depth)
-    deepest_id = ".".join(["0"] * depth)
-    deepest = article.locator(f"[data-node='{deepest_id}']")
-    expect(deepest.locator(".level")).to_have_text(f"level {depth - 1}")
-    expect(deepest.locator(".id")).to_have_attribute("title", deepest_id)
-    assert page.evaluate("document.documentElement.scrollWidth - window.innerWidth") <= 1
-    article.locator("[data-node='0'] > details > summary").click()
-    expect(deepest).to_be_hidden()

@@ -71,7 +71,7 @@ function shown(doc, sides, signal) {
     parts.push(changeList("Nodes", file.nodes, (n) => el("li", { title: n.id, text: `${shortLabel(n.id, n.name)}: ${n.change}` })));
     parts.push(changeList("Channels", file.channels, (c) => el("li", { title: c.node, text: channelWords(c) })));
     const changed = file.channels.filter((c) => (c.change === "values" || c.change === "retargeted") && file.range);
-    const boxes = changed.slice(0, MAX_OVERLAYS).map((c, i) => el("figure", { class: "plot overlay", "data-index": i, "data-node": c.node, "data-channel": c.channel, role: "group", "aria-label": `Old and new ${c.channel} of node ${c.node}` },
+    const boxes = changed.slice(0, MAX_OVERLAYS).map((c, i) => el("figure", { class: "plot overlay", "data-index": i, "data-node": c.node, "data-channel": c.channel, "aria-label": `Old and new ${c.channel} of node ${c.node}` },
       el("figcaption", {}, el("strong", { title: c.node, text: `${shortLabel(c.node, c.name)} · ${c.channel}` }), " old (dashed) and new")));
     if (boxes.length) {
       parts.push(el("section", { class: "part" }, el("h4", { text: "Both curves of each changed channel" }),

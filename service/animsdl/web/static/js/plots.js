@@ -103,7 +103,7 @@ function figure(entry, kind, key, title, fullTitle, subtitle, label, unit) {
   readouts += 1;
   const readout = el("output", { class: "readout", id: `f${entry.index}-readout-${readouts}`, text: "Point at the plot, or focus it and use the arrow keys." });
   const box = el("figure", {
-    class: `plot ${kind}`, "data-plot": kind, "data-title": fullTitle, role: "group", "aria-label": label,
+    class: `plot ${kind}`, "data-plot": kind, "data-title": fullTitle, "aria-label": label,
     id: key ? plotId(entry, key) : undefined,
   }, caption, el("p", { class: "empty waiting", text: "Waiting for its samples…" }), readout);
   box.unit = unit;

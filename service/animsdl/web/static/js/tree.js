@@ -89,5 +89,7 @@ export function hierarchy(entry, doc, valid) {
     return el("p", { class: "empty", text });
   }
   const root = el("div", { class: "hierarchy" }, ...parts);
-  return el("div", {}, doc.hierarchy.some((n) => n.depth >= OPEN) ? folding(root) : null, root);
+  return el("div", {},
+    valid ? null : el("p", { class: "hint", text: "The file has errors: this is what could be read of its hierarchy." }),
+    doc.hierarchy.some((n) => n.depth >= OPEN) ? folding(root) : null, root);
 }
