@@ -35,9 +35,9 @@ from playwright.sync_api import Browser, BrowserContext, Page, expect, sync_play
 
 __all__ = [
     "ARTIFACTS",
+    "WAIT_MS",
     "Browser",
     "Page",
-    "WAIT_MS",
     "accessible",
     "browser",
     "expect",
@@ -96,7 +96,9 @@ class _Guarded:
                 route.continue_()
 
         context.route("**/*", guard)
-        context.on("page", lambda opened: opened.on("pageerror", lambda error: self.errors.append(str(error))))
+        context.on(
+            "page", lambda opened: opened.on("pageerror", lambda error: self.errors.append(str(error)))
+        )
 
     def check(self) -> None:
         assert self.elsewhere == [], f"the page asked hosts other than the server: {self.elsewhere}"
@@ -138,7 +140,16 @@ def _axe_script() -> Path:
         pytest.skip("no npm: axe-core cannot be fetched for the accessibility checks")
     AXE_CACHE.mkdir(parents=True, exist_ok=True)
     subprocess.run(
-        [npm, "install", "--no-save", "--no-audit", "--no-fund", "--prefix", str(AXE_CACHE), f"axe-core@{AXE_VERSION}"],
+        [
+            npm,
+            "install",
+            "--no-save",
+            "--no-audit",
+            "--no-fund",
+            "--prefix",
+            str(AXE_CACHE),
+            f"axe-core@{AXE_VERSION}",
+        ],
         check=True,
         capture_output=True,
         timeout=600,

@@ -57,7 +57,11 @@ def test_a_folder_with_includes_is_valid_as_in_the_cli(page: Page) -> None:
     expect(page.locator(".batch-verdict")).to_contain_text("3 files checked, 0 invalid")
     expect(page.locator(".batch-list li")).to_have_count(3)
     expect(page.locator(".batch-list li a")).to_have_text(
-        ["include-resolution/scene.sdl", "include-resolution/lib/walk.sdl", "include-resolution/lib/constants.sdl"]
+        [
+            "include-resolution/scene.sdl",
+            "include-resolution/lib/walk.sdl",
+            "include-resolution/lib/constants.sdl",
+        ]
     )
     expect(page.locator(".batch-list .verdict")).to_have_text(["valid", "valid", "valid"])
     scene = page.locator("article.file").first
@@ -110,7 +114,9 @@ def test_a_dropped_folder_keeps_its_paths(page: Page) -> None:
     }""",
         files,
     )
-    expect(page.locator(".batch-verdict")).to_contain_text("3 files checked, 0 invalid (1 file of the folders left out")
+    expect(page.locator(".batch-verdict")).to_contain_text(
+        "3 files checked, 0 invalid (1 file of the folders left out"
+    )
     expect(page.locator(".batch-list li a").first).to_have_text("scene/scene.sdl")
 
 
@@ -330,7 +336,9 @@ def test_assets_are_all_served_from_the_package(server: str) -> None:
 
 @pytest.mark.parametrize("path", ["/", "/rules", "/rules/SDL201", "/problems/not-found", "/docs"])
 def test_every_page_has_the_favicon(server: str, path: str) -> None:
-    assert re.search(r'<link rel="(shortcut )?icon" href="/static/favicon.svg"', httpx.get(f"{server}{path}").text)
+    assert re.search(
+        r'<link rel="(shortcut )?icon" href="/static/favicon.svg"', httpx.get(f"{server}{path}").text
+    )
 
 
 def test_the_footer_leads_to_the_human_catalogue(page: Page) -> None:
