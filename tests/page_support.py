@@ -31,13 +31,14 @@ if not CHROMIUM.exists():
         raise RuntimeError(f"{CHROMIUM} is missing (.ci/run installs Debian's chromium)")
     pytest.skip(f"no {CHROMIUM}: install Debian's chromium to run the browser tests", allow_module_level=True)
 
-from playwright.sync_api import Browser, BrowserContext, Page, expect, sync_playwright  # noqa: E402
+from playwright.sync_api import Browser, BrowserContext, Page, Request, expect, sync_playwright  # noqa: E402
 
 __all__ = [
     "ARTIFACTS",
     "WAIT_MS",
     "Browser",
     "Page",
+    "Request",
     "accessible",
     "browser",
     "expect",
@@ -55,6 +56,7 @@ expect.set_options(timeout=WAIT_MS)
 FLAGS = [
     "--no-sandbox",
     "--disable-gpu",
+    "--disable-dev-shm-usage",
     "--disable-background-networking",
     "--disable-component-update",
     "--disable-sync",

@@ -64,6 +64,8 @@ async function showModel(entry, check, page) {
   if (check.signal.aborted) return;
   entry.doc = doc;
   entry.plotIndex = new Map(channelsOf(doc).map((c, i) => [c.key, i]));
+  // The plots are started first (their first samples are asked for at once), then the tree.
+  const plotting = replot(entry, check, page);
   const tree = hierarchy(entry, doc, entry.report.valid);
   entry.tree.replaceWith(tree);
   entry.tree = tree;
@@ -75,7 +77,7 @@ async function showModel(entry, check, page) {
       return range ? sampling(doc, range) : { error: "Fix the plot range first." };
     }, page.status));
   }
-  await replot(entry, check, page);
+  await plotting;
 }
 
 async function replot(entry, check, page) {

@@ -11,7 +11,7 @@ const BATCH_ID_CHARS = 3000;
 export function channelsOf(doc) {
   const found = [];
   for (const handle of doc.ik) {
-    for (const c of handle.channels) found.push({ key: `${handle.id}/${c.channel}`, node: handle.id, name: null, ...c });
+    for (const c of handle.channels) found.push({ key: `${handle.id}/${c.channel}`, node: handle.id, name: handle.id, ...c });
   }
   for (const node of doc.hierarchy) {
     for (const c of node.channels) found.push({ key: `${node.id}/${c.channel}`, node: node.id, name: node.name, ...c });

@@ -32,7 +32,7 @@ function rejection(body) {
 
 function changeList(title, items, word) {
   if (!items.length) return null;
-  return el("section", { class: "part" }, el("h4", { text: `${title} (${items.length})` }),
+  return el("section", { class: "part" }, el("h2", { class: "minor", text: `${title} (${items.length})` }),
     el("ul", { class: `changes ${title.toLowerCase()}` }, ...items.map(word)));
 }
 
@@ -74,7 +74,7 @@ function shown(doc, sides, signal) {
     const boxes = changed.slice(0, MAX_OVERLAYS).map((c, i) => el("figure", { class: "plot overlay", "data-index": i, "data-node": c.node, "data-channel": c.channel, "aria-label": `Old and new ${c.channel} of node ${c.node}` },
       el("figcaption", {}, el("strong", { title: c.node, text: `${shortLabel(c.node, c.name)} · ${c.channel}` }), " old (dashed) and new")));
     if (boxes.length) {
-      parts.push(el("section", { class: "part" }, el("h4", { text: "Both curves of each changed channel" }),
+      parts.push(el("section", { class: "part" }, el("h2", { class: "minor", text: "Both curves of each changed channel" }),
         changed.length > boxes.length ? el("p", { class: "hint", text: `The first ${boxes.length} of ${changed.length} changed channels are plotted.` }) : null,
         el("div", { class: "plots-grid" }, ...boxes)));
       boxes.forEach((box, i) => overlay(box, changed[i], file.range, sides, signal).catch((error) => {

@@ -10,6 +10,8 @@ const SEVERITIES = ["error", "warning", "info"];
 // An excerpt shows at most this many code points of a long line, around the range.
 const EXCERPT_BEFORE = 80;
 const EXCERPT_AFTER = 160;
+// Past this many, the items out of sight are not laid out until scrolled to (content-visibility).
+const MANY = 100;
 
 // One line of an excerpt, cut around the range on a long line ("…" where it is cut).
 function excerptLine(text, line, range) {
@@ -46,6 +48,12 @@ function excerpt(entry, range) {
   return block;
 }
 
+// Whether the keys typed there are text (then n and p are letters, not steps).
+function typing(target) {
+  if (target.closest("textarea, select, [contenteditable]")) return true;
+  return target.tagName === "INPUT" && !["checkbox", "radio", "range", "button", "submit", "file"].includes(target.type);
+}
+
 function item(entry, d, show) {
   const { line, column } = d.range.start;
   return el("li", {
@@ -71,7 +79,7 @@ export function diagnostics(entry, report, show) {
   const list = report.diagnostics;
   if (!list.length) return el("p", { class: "empty", text: "No diagnostic: nothing to report in this file." });
   const items = list.map((d) => item(entry, d, show));
-  const box = el("ol", { class: "diagnostics", "aria-label": `Diagnostics of ${entry.path}` }, ...items);
+  const box = el("ol", { class: list.length > MANY ? "diagnostics many" : "diagnostics", "aria-label": `Diagnostics of ${entry.path}` }, ...items);
   const where = el("span", { class: "where-in", "aria-live": "polite" });
   let current = -1;
 
@@ -89,7 +97,7 @@ export function diagnostics(entry, report, show) {
     next.focus({ preventScroll: true });
     const { line, column } = list[current].range.start;
     if (show.enabled) show(line, column);
-    where.textContent = `${shown.indexOf(next) + 1} of ${shown.length}: line ${line}, column ${column}`;
+    where.textContent = `${(shown.indexOf(next) + 1).toLocaleString("en")} of ${shown.length.toLocaleString("en")}: line ${line}, column ${column}`;
   }
 
   const counts = new Map(SEVERITIES.map((s) => [s, report.summary[`${s}s`] ?? 0]));
@@ -108,7 +116,7 @@ export function diagnostics(entry, report, show) {
     el("button", { type: "button", class: "next", "aria-keyshortcuts": "n", title: "Next diagnostic (key n)", onclick: () => step(1) }, "Next"),
     where);
   entry.article.addEventListener("keydown", (event) => {
-    if (event.ctrlKey || event.metaKey || event.altKey || event.target.closest("input, textarea, select")) return;
+    if (event.ctrlKey || event.metaKey || event.altKey || typing(event.target)) return;
     if (event.key === "n") { event.preventDefault(); step(1); }
     if (event.key === "p") { event.preventDefault(); step(-1); }
   });

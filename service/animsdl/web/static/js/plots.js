@@ -15,6 +15,7 @@ import { describe } from "./tree.js";
 
 const MAX_ACTION_PLOTS = 200;
 const HEIGHT = 180;
+const MANY_PLOTS = 12;
 
 export function number(value) {
   return value === null || value === undefined ? "undefined" : String(Number(value.toPrecision(6)));
@@ -121,7 +122,8 @@ function fill(box, data, errors) {
   const values = data[1].filter((v) => v !== null);
   let low = Infinity, high = -Infinity;
   for (const v of values) { low = Math.min(low, v); high = Math.max(high, v); }
-  box.insertBefore(el("p", { class: "visually-hidden", text: values.length ? `From ${number(low)} to ${number(high)}.` : "No finite value." }), box.readout);
+  const frames = `frames ${number(data[0][0])} to ${number(data[0][data[0].length - 1])}`;
+  box.insertBefore(el("p", { class: "visually-hidden summary", text: values.length ? `Over ${frames}, ${box.unit} from ${number(low)} to ${number(high)}.` : `No finite value over ${frames}.` }), box.readout);
   box.data = data;
 }
 
@@ -183,33 +185,9 @@ export async function plot(entry, range, parts, signal) {
   entry.values = new Map();
   const figures = [];
   const byKey = new Map();
-  for (const c of channels) {
-    const title = `${shortLabel(c.node, c.name)} · ${c.channel}`;
-    const box = figure(entry, "channel", c.key, title, `${c.node}${c.name ? ` ${c.name}` : ""} · ${c.channel}`, `← ${describe(c.action)}`, `Plot of ${c.channel} of node ${c.node}`, unitOf(c.channel));
-    box.dataset.node = c.node;
-    box.dataset.channel = c.channel;
-    box.direct = !c.action.warps.length ? vertices.get(c.action.name) : undefined;
-    byKey.set(c.key, box);
-    figures.push(box);
-  }
   const actionBoxes = new Map();
-  if (withActions) {
-    for (const a of curves) {
-      const box = figure(entry, "action", null, a.name, a.name, "parameter curve", `Plot of the parameter curve ${a.name}`, "value");
-      actionBoxes.set(a.name, box);
-      figures.push(box);
-    }
-  }
-  const notes = [];
-  if (!withActions) notes.push(el("p", { class: "hint", text: `${plural(curves.length, "parameter curve")}: past ${MAX_ACTION_PLOTS} they are not plotted on their own; each channel's plot shows the curves it uses.` }));
-  if (groups.length > 1) notes.push(el("p", { class: "hint", text: `${plural(channels.length, "channel")}: sampled in ${groups.length} batches of nodes, as their plots come into view.` }));
-  if (!figures.length) {
-    entry.plots.replaceChildren(el("p", { class: "empty", text: "Nothing to plot: no channel and no parameter curve." }));
-    return;
-  }
-  const grid = el("div", { class: "plots-grid" }, ...figures);
-  entry.plots.replaceChildren(...notes, grid);
-
+  // The first batch is asked for before the plots are laid out: the server starts on it while
+  // the page builds them. Its answer fills the maps below, made by then.
   const loading = new Map();
   let frames = null;
   const load = (index) => {
@@ -217,7 +195,7 @@ export async function plot(entry, range, parts, signal) {
     return loading.get(index);
   };
   const sample = async (index) => {
-    const group = groups[index];
+    const group = groups[index] ?? { nodes: [], channels: [] };
     const samples = await json(await post("/v1/evaluate", parts, { ...asked, node: group.nodes, actions: index === 0 && withActions ? "true" : "" }, signal));
     for (const c of samples.channels) {
       const key = `${c.node}/${c.channel}`;
@@ -238,6 +216,36 @@ export async function plot(entry, range, parts, signal) {
       if (box.near) draw(box);
     }
   };
+  const first = channels.length || (withActions && curves.length) ? load(0) : null;
+  for (const c of channels) {
+    const title = `${shortLabel(c.node, c.name)} · ${c.channel}`;
+    const box = figure(entry, "channel", c.key, title, `${c.node}${c.name && c.name !== c.node ? ` ${c.name}` : ""} · ${c.channel}`, `← ${describe(c.action)}`, `Plot of ${c.channel} of node ${c.node}`, unitOf(c.channel));
+    box.dataset.node = c.node;
+    box.dataset.channel = c.channel;
+    box.direct = !c.action.warps.length ? vertices.get(c.action.name) : undefined;
+    byKey.set(c.key, box);
+    figures.push(box);
+  }
+  if (withActions) {
+    for (const a of curves) {
+      const box = figure(entry, "action", null, a.name, a.name, "parameter curve", `Plot of the parameter curve ${a.name}`, "value");
+      actionBoxes.set(a.name, box);
+      figures.push(box);
+    }
+  }
+  const notes = [];
+  if (!withActions) notes.push(el("p", { class: "hint", text: `${plural(curves.length, "parameter curve")}: past ${MAX_ACTION_PLOTS} they are not plotted on their own; each channel's plot shows the curves it uses.` }));
+  if (groups.length > 1) notes.push(el("p", { class: "hint", text: `${plural(channels.length, "channel")}: sampled in ${groups.length} batches of nodes, as their plots come into view.` }));
+  if (!figures.length) {
+    entry.plots.replaceChildren(el("p", { class: "empty", text: "Nothing to plot: no channel and no parameter curve." }));
+    return;
+  }
+  // Many plots scroll in a box of their own: the page keeps its height, whatever the file.
+  const grid = figures.length > MANY_PLOTS
+    ? el("div", { class: "plots-grid many", tabindex: "0", role: "region", "aria-label": `${plural(figures.length, "plot")} of ${entry.path}` }, ...figures)
+    : el("div", { class: "plots-grid" }, ...figures);
+  entry.plots.replaceChildren(...notes, grid);
+
   const batchOf = new Map();
   groups.forEach((group, index) => { for (const c of group.channels) batchOf.set(byKey.get(c.key), index); });
   const failed = (error) => {
@@ -257,5 +265,5 @@ export async function plot(entry, range, parts, signal) {
   } else {
     for (const box of figures) near(box);
   }
-  await load(0).catch(failed);
+  await first?.catch(failed);
 }

@@ -1,0 +1,175 @@
+"""The page with big files, in Chromium: the verdict of an 8.4 MB file first (its time printed,
+never asserted), a newer check cancelling the older one, every line of the source reachable,
+6,000 diagnostics filtered and stepped through, and a 300-level hierarchy folded and labelled
+short. axe-core finds no violation in these states.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from bench.sdlgen import generate
+
+from .conftest import FIXTURES
+from .page_support import Page, Request, accessible, browser, expect, page, server
+
+__all__ = ["browser", "page", "server"]
+
+pytestmark = [pytest.mark.browser, pytest.mark.server, pytest.mark.slow]
+
+CYLINDER = FIXTURES / "valid" / "cylinder.sdl"
+
+
+@pytest.fixture(scope="module")
+def big_file(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """8.4 MB as the issue tried it: thousands of curves, a 300-level chain; an error on its
+    last line, past line 100,000."""
+    path = tmp_path_factory.mktemp("big") / "big.sdl"
+    text = generate(8_400_000, depth=300)
+    path.write_text(text + "scalar late = ;\n")
+    yield path
+
+
+def _lines(path: Path) -> int:
+    return path.read_text().count("\n")
+
+
+def test_the_big_file_verdict_comes_before_its_model(page: Page, big_file: Path) -> None:
+    started = time.monotonic()
+    page.set_input_files("#files", str(big_file))
+    article = page.locator("article.file")
+    expect(article.locator("h2 .verdict")).to_have_text("invalid")
+    verdict = time.monotonic() - started
+    # The verdict is shown while the model is still being read: it did not wait for it.
+    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid. Reading the models and plots…")
+    expect(article.locator(".diagnostic.error")).to_have_count(1)
+    article.locator(".plot.channel").first.scroll_into_view_if_needed()
+    expect(article.locator(".plot.channel canvas").first).to_be_visible()
+    first_plot = time.monotonic() - started
+    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid.")
+    print(
+        f"\n8.4 MB file ({big_file.stat().st_size:,} bytes): verdict after {verdict:.2f} s, "
+        f"first plot after {first_plot:.2f} s (measured, not asserted)"
+    )
+    assert page.evaluate("document.documentElement.scrollWidth - window.innerWidth") <= 1
+    accessible(page, "the big file")
+
+
+def test_every_line_of_the_source_is_reachable(page: Page, big_file: Path) -> None:
+    last = _lines(big_file)
+    assert last > 100_000
+    page.set_input_files("#files", str(big_file))
+    error = page.locator(".diagnostic.error")
+    expect(error).to_have_attribute("data-line", str(last))
+    error.locator("button.goto").click()
+    line = page.locator(f"#f0-line-{last}")
+    expect(line).to_have_class("line marked")
+    expect(line).to_be_in_viewport()
+    expect(line).to_contain_text("scalar late = ;")
+    # Only what is in sight is in the document.
+    assert page.locator(".source .line").count() < 200
+
+
+def test_a_new_check_cancels_the_old_one(page: Page, big_file: Path) -> None:
+    failed: list[str] = []
+
+    def record(request: Request) -> None:
+        failed.append(f"{request.url} {request.failure}")
+
+    page.on("requestfailed", record)
+    page.set_input_files("#files", str(big_file))
+    expect(page.locator(".batch-list li .verdict")).to_have_text("checking…")
+    page.set_input_files("#files", str(CYLINDER))
+    expect(page.locator("#status")).to_have_text("1 file checked, 0 invalid.")
+    assert any("/v1/validate" in f and "ERR_ABORTED" in f for f in failed), failed
+    expect(page.locator("article.file")).to_have_count(1)
+    expect(page.locator("article.file h2 .path")).to_have_text("cylinder.sdl")
+    # The old check's end would say "1 invalid": wait until the server has had time to finish
+    # it and see that its answer went nowhere.
+    page.wait_for_timeout(3_000)
+    expect(page.locator("#status")).to_have_text("1 file checked, 0 invalid.")
+    expect(page.locator("article.file h2 .path")).to_have_text("cylinder.sdl")
+
+
+def _many(tmp_path: Path) -> Path:
+    """2,000 errors (declared twice) and 3,999 infos (unused, TAN_STEP without effect)."""
+    parts = ["DEFINITION\n"]
+    parts += [f"scalar s{i} = 1;\n" for i in range(2000)]
+    parts += [f"scalar s{i} = 2;\n" for i in range(2000)]
+    parts += [
+        f"parameter_curve p{i} ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( "
+        "pv(1, 0, TAN_FLAT, (-1,0), TAN_FLAT, (1,0)), pv(2, 1, TAN_STEP, (-1,0), TAN_FLAT, (1,0)) ) );\n"
+        for i in range(1000)
+    ]
+    parts.append('HIERARCHY\n{ type "Dag Node" ( box ); channel "X Translate" ( p0 ); }\n')
+    path = tmp_path / "many.sdl"
+    path.write_text("".join(parts))
+    return path
+
+
+def test_six_thousand_diagnostics_are_filtered_and_stepped_through(page: Page, tmp_path: Path) -> None:
+    page.set_input_files("#files", str(_many(tmp_path)))
+    article = page.locator("article.file")
+    expect(article.locator(".diagnostic")).to_have_count(5999)
+    # The list scrolls in a box of its own: the page stays a few screens tall.
+    assert page.evaluate("document.documentElement.scrollHeight") < 12_000
+    expect(article.locator(".filter.error")).to_have_text("2,000 errors")
+    expect(article.locator(".filter.info")).to_have_text("3,999 infos")
+    article.locator(".filter.info input").uncheck()
+    expect(article.locator(".diagnostic:visible")).to_have_count(2000)
+    article.locator("button.next").click()
+    current = article.locator(".diagnostic.current")
+    expect(current).to_have_attribute("data-line", "2002")
+    expect(article.locator(".where-in")).to_have_text("1 of 2,000: line 2002, column 8")
+    expect(page.locator("#f0-line-2002")).to_have_class("line marked")
+    # The keys: n and p, from anywhere in the file's article but its fields.
+    page.keyboard.press("n")
+    expect(current).to_have_attribute("data-line", "2003")
+    page.keyboard.press("p")
+    page.keyboard.press("p")
+    expect(current).to_have_attribute("data-line", "4001")
+    expect(article.locator(".where-in")).to_have_text("2,000 of 2,000: line 4001, column 8")
+    article.locator(".filter.error input").uncheck()
+    article.locator(".filter.info input").check()
+    page.keyboard.press("n")
+    expect(current).to_have_attribute("data-severity", "info")
+    accessible(page, "six thousand diagnostics")
+
+
+@pytest.mark.parametrize("depth", [300, 1000])
+def test_a_deep_hierarchy_is_folded_and_labelled_short(page: Page, tmp_path: Path, depth: int) -> None:
+    """Levels from 3 down start folded, nested a dozen levels then listed in order with their
+    level: 1,000 levels neither widen the page nor nest thousands of elements deep. A node
+    shows its name or the last part of its id; the whole id is its tooltip."""
+    path = tmp_path / f"deep-{depth}.sdl"
+    path.write_text(
+        "HIERARCHY\n"
+        + "".join(
+            f'{{ type "Dag Node" ( n{i} );\n' if i % 2 else '{ type "Dag Node" ();\n' for i in range(depth)
+        )
+        + "}\n" * depth
+    )
+    page.set_input_files("#files", str(path))
+    article = page.locator("article.file")
+    expect(article.locator(".verdict").first).to_have_text("valid")
+    expect(article.locator(".tree [data-node]")).to_have_count(depth)
+    deepest_id = ".".join(["0"] * depth)
+    deepest = article.locator(f"[data-node='{deepest_id}']")
+    expect(deepest).to_be_hidden()
+    expect(article.locator(".tree summary:visible")).to_have_count(4)
+    tree_height = page.evaluate("document.querySelector('.tree').getBoundingClientRect().height")
+    assert tree_height < 200
+    expect(article.locator("[data-node='0.0'] > details > summary .id")).to_have_text("n1")
+    expect(article.locator("[data-node='0'] > details > summary .id")).to_have_text("0")
+    expect(deepest.locator("> details > summary .id")).to_have_attribute("title", deepest_id)
+    article.locator("button.expand").click()
+    expect(deepest).to_be_visible()
+    expect(deepest.locator(".level")).to_have_text(f"level {depth - 1}")
+    assert page.evaluate("document.documentElement.scrollWidth - window.innerWidth") <= 1
+    article.locator("[data-node='0'] > details > summary").click()
+    expect(deepest).to_be_hidden()
+    accessible(page, f"a {depth}-level hierarchy")
