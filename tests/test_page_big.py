@@ -72,6 +72,13 @@ def test_every_line_of_the_source_is_reachable(page: Page, big_file: Path) -> No
     expect(line).to_contain_text("scalar late = ;")
     # Only what is in sight is in the document.
     assert page.locator(".source .line").count() < 200
+    # Scrolled by hand to either end, the view shows the first and the last line.
+    view = page.locator(".source")
+    view.evaluate("(v) => { v.scrollTop = 0; v.dispatchEvent(new Event('scroll')); }")
+    expect(page.locator("#f0-line-1")).to_be_in_viewport()
+    view.evaluate("(v) => { v.scrollTop = v.scrollHeight; v.dispatchEvent(new Event('scroll')); }")
+    expect(line).to_be_in_viewport()
+    assert view.evaluate("(v) => v.scrollHeight") <= 100_000
 
 
 def test_a_new_check_cancels_the_old_one(page: Page, big_file: Path) -> None:

@@ -1,6 +1,7 @@
 // The source view of a file: every line reachable, however many (only the lines in sight are in
 // the document, drawn again as the view scrolls: a file of 300,000 lines costs a screenful of
-// elements), numbered, with single-line diagnostics highlighted. show() scrolls it to a line and
+// elements; past MAX_PX of text the scroll bar is scaled), numbered, with single-line
+// diagnostics highlighted. show() scrolls it to a line and
 // column, horizontally too, and marks the line.
 
 import { el } from "./dom.js";
@@ -8,6 +9,9 @@ import { el } from "./dom.js";
 // Must match `.source .line` in app.css (line-height in px): lines are placed by arithmetic.
 const LINE_PX = 20;
 const AROUND = 30;
+// The scroll height past which the view scales (one pixel of scroll then moves more than one
+// pixel of text): Chromium's renderer dies laying out an element millions of pixels tall.
+const MAX_PX = 100000;
 
 export function lineId(entry, line) {
   return `f${entry.index}-line-${line}`;
@@ -39,7 +43,9 @@ export function sourceView(entry, diagnostics) {
   const view = el("div", { class: "source", tabindex: "0", role: "region", "aria-label": `Source of ${entry.path}, ${lines.length} lines` });
   view.style.setProperty("--digits", `${digits + 1}ch`);
   const sizer = el("div", { class: "sizer" });
-  sizer.style.height = `${lines.length * LINE_PX}px`;
+  const total = lines.length * LINE_PX;
+  const sized = Math.min(total, MAX_PX);
+  sizer.style.height = `${sized}px`;
   sizer.style.width = `calc(${widest + digits + 3}ch + 1.4rem)`;
   const shown = el("div", { class: "window" });
   sizer.append(shown);
@@ -53,14 +59,21 @@ export function sourceView(entry, diagnostics) {
       el("span", { class: "number", text: String(number) }), ...content);
   }
 
+  // The text's own position at the view's top: scrollTop itself unless the view is scaled.
+  // Text pixels per scroll pixel: 1 unless scaled, then so that the ends of both meet.
+  const ratio = () => (sized > view.clientHeight ? Math.max(1, (total - view.clientHeight) / (sized - view.clientHeight)) : 1);
+  const textTop = () => view.scrollTop * ratio();
+
   function draw(force = false) {
     const height = view.clientHeight || 24 * LINE_PX;
-    const first = Math.max(1, Math.floor(view.scrollTop / LINE_PX) - AROUND);
-    const last = Math.min(lines.length, Math.ceil((view.scrollTop + height) / LINE_PX) + AROUND);
-    if (!force && first === state.first && last === state.last) return;
+    const top = textTop();
+    const first = Math.max(1, Math.floor(top / LINE_PX) + 1 - AROUND);
+    const last = Math.min(lines.length, Math.ceil((top + height) / LINE_PX) + AROUND);
+    if (!force && first === state.first && last === state.last && sized === total) return;
     state.first = first;
     state.last = last;
-    shown.style.transform = `translateY(${(first - 1) * LINE_PX}px)`;
+    // Where line `first` goes in the sizer so that the line at `top` is at the view's top.
+    shown.style.transform = `translateY(${view.scrollTop - (top - (first - 1) * LINE_PX)}px)`;
     const made = [];
     for (let number = first; number <= last; number += 1) made.push(line(number));
     shown.replaceChildren(...made);
@@ -74,7 +87,7 @@ export function sourceView(entry, diagnostics) {
   view.show = (number, column = 1) => {
     state.marked = number;
     view.scrollIntoView({ block: "nearest" });
-    view.scrollTop = Math.max(0, (number - 1) * LINE_PX - view.clientHeight / 2 + LINE_PX / 2);
+    view.scrollTop = Math.max(0, (number - 1) * LINE_PX - view.clientHeight / 2 + LINE_PX / 2) / ratio();
     draw(true);
     const target = document.getElementById(lineId(entry, number));
     const gutter = target?.querySelector(".number")?.offsetWidth ?? 0;
