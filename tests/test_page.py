@@ -188,6 +188,7 @@ def test_a_windows_1252_file_shows_its_text_and_one_warning(page: Page) -> None:
         ("picture.png", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01", "not text"),
         ("empty.sdl", b"", "This file is empty."),
     ],
+    ids=["png", "empty"],
 )
 def test_a_file_that_is_no_text_says_so_and_offers_no_samples(
     page: Page, tmp_path: Path, name: str, content: bytes, says: str

@@ -37,7 +37,7 @@ function section(title, ...content) {
 }
 
 // The verdict, diagnostics and source of one file, from its entry of the batch's report.
-function showReport(entry, report, page) {
+function showReport(entry, report) {
   entry.report = report;
   entry.heading.append(verdictBadge(report.valid), el("span", { class: "counts", text: counts(report.summary) }));
   entry.summaryItem.querySelector(".verdict").replaceWith(verdictBadge(report.valid));
@@ -138,7 +138,7 @@ async function check(picked, page, session) {
   const invalid = report.files.filter((f) => !f.valid).length;
   summary.querySelector("h2").after(el("p", { class: "batch-verdict" }, verdictBadge(report.valid), ` ${plural(batch.length, "file")} checked, ${invalid} invalid${left}.`));
   list.after(batchDownloads(batch, page.status));
-  batch.forEach((entry, i) => showReport(entry, report.files[i], page));
+  batch.forEach((entry, i) => showReport(entry, report.files[i]));
   const verdict = `${plural(batch.length, "file")} checked, ${invalid} invalid.`;
   setStatus(page.status, `${verdict} Reading the models and plots…`, true);
   let failed = 0;

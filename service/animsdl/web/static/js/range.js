@@ -3,8 +3,8 @@
 // the fields (aria-invalid, aria-describedby) and nothing is plotted; nothing is silently
 // changed. Enter in a field submits the form.
 
-export const MIN_COUNT = 2;
-export const MAX_COUNT = 20000;
+const MIN_COUNT = 2;
+const MAX_COUNT = 20000;
 
 function bound(input, name) {
   if (input.validity.badInput) return { error: `${name} is not a number.` };
