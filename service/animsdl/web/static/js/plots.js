@@ -137,7 +137,7 @@ function draw(box) {
   box.insertBefore(box.chart.root, box.readout);
 }
 
-function scrubber(entry, times, rows) {
+function scrubber(entry, values, times, rows) {
   const slider = el("input", { type: "range", id: `f${entry.index}-frame`, min: "0", max: String(times.length - 1), value: "0", step: "1" });
   const shown = el("output", { for: slider.id, class: "frame" });
   const body = el("tbody");
@@ -151,8 +151,8 @@ function scrubber(entry, times, rows) {
     const i = Number(slider.value);
     shown.textContent = `frame ${number(times[i])}`;
     for (const [key, cell] of cells) {
-      const values = entry.values.get(key);
-      cell.textContent = values === undefined ? "not sampled yet" : values === null ? "not evaluated" : number(values[i]);
+      const sampled = values.get(key);
+      cell.textContent = sampled === undefined ? "not sampled yet" : sampled === null ? "not evaluated" : number(sampled[i]);
     }
     for (const box of entry.plots.querySelectorAll("figure.plot")) if (box.chart) cursorAt(box.chart, times[i]);
   };
@@ -182,7 +182,11 @@ export async function plot(entry, range, parts, signal) {
   const withActions = curves.length <= MAX_ACTION_PLOTS;
   const vertices = new Map(curves.map((a) => [a.name, a.vertices.map((v) => ({ time: v.time, value: v.value }))]));
   const groups = batches(channels);
-  entry.values = new Map();
+  // This plotting's own state: answers of an older plotting of the file (a range asked before)
+  // find themselves superseded and change nothing.
+  const token = {};
+  entry.plotting = token;
+  const values = new Map();
   const figures = [];
   const byKey = new Map();
   const actionBoxes = new Map();
@@ -197,9 +201,10 @@ export async function plot(entry, range, parts, signal) {
   const sample = async (index) => {
     const group = groups[index] ?? { nodes: [], channels: [] };
     const samples = await json(await post("/v1/evaluate", parts, { ...asked, node: group.nodes, actions: index === 0 && withActions ? "true" : "" }, signal));
+    if (entry.plotting !== token) return;
     for (const c of samples.channels) {
       const key = `${c.node}/${c.channel}`;
-      entry.values.set(key, c.values);
+      values.set(key, c.values);
       const box = byKey.get(key);
       if (box) fill(box, c.values ? merged(samples.times, c.values, box.direct, asked.start, asked.end) : null, c.errors);
     }
@@ -208,7 +213,7 @@ export async function plot(entry, range, parts, signal) {
       if (box) fill(box, a.values ? merged(samples.times, a.values, vertices.get(a.name), asked.start, asked.end) : null, a.errors);
     }
     if (!frames && channels.length) {
-      frames = scrubber(entry, samples.times, channels.map((c) => ({ key: c.key, node: c.node, name: c.name, label: c.channel })));
+      frames = scrubber(entry, values, samples.times, channels.map((c) => ({ key: c.key, node: c.node, name: c.name, label: c.channel })));
       entry.plots.append(frames);
     }
     frames?.update();
