@@ -102,12 +102,12 @@ export function diagnostics(entry, report, show) {
 
   const counts = new Map(SEVERITIES.map((s) => [s, report.summary[`${s}s`] ?? 0]));
   const filters = SEVERITIES.filter((s) => list.some((d) => d.severity === s)).map((severity) => {
-    const box_ = el("input", { type: "checkbox", checked: true, "data-severity": severity,
+    const toggle = el("input", { type: "checkbox", checked: true, "data-severity": severity,
       onchange: (event) => {
         for (const [i, li] of items.entries()) if (list[i].severity === severity) li.hidden = !event.target.checked;
         where.textContent = `${plural(visible().length, "diagnostic")} shown.`;
       } });
-    return el("label", { class: `filter ${severity}` }, box_, ` ${plural(counts.get(severity), severity)}`);
+    return el("label", { class: `filter ${severity}` }, toggle, ` ${plural(counts.get(severity), severity)}`);
   });
   const unlisted = report.summary.errors + report.summary.warnings + report.summary.infos - list.length;
   const tools = el("div", { class: "diagnostic-tools", role: "group", "aria-label": "Filter and step through the diagnostics" },

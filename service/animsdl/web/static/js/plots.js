@@ -80,7 +80,10 @@ export function chart(box, data, series, yLabel, readout) {
     event.preventDefault();
     moveTo(made, i);
   });
-  if ("ResizeObserver" in window) new ResizeObserver(() => made.setSize({ width: width(), height: HEIGHT })).observe(box);
+  if ("ResizeObserver" in window) {
+    made.resizer = new ResizeObserver(() => made.setSize({ width: width(), height: HEIGHT }));
+    made.resizer.observe(box);
+  }
   return made;
 }
 
@@ -172,6 +175,7 @@ function scrubber(entry, values, times, rows) {
 export async function plot(entry, range, parts, signal) {
   const doc = entry.doc;
   entry.observer?.disconnect();
+  for (const old of entry.plots.querySelectorAll("figure.plot")) old.chart?.resizer?.disconnect();
   const asked = sampling(doc, range);
   if (asked.error) {
     entry.plots.replaceChildren(el("p", { class: "problem", role: "alert", text: asked.error }));
