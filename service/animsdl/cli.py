@@ -22,6 +22,7 @@ from .documents import json_chunks, to_json
 from .operations import Limits, Reading, SampleRequest, SamplingError, Source
 from .render import REPORT_FORMATS, RenderContext
 from .render.bake import render_bake_text
+from .render.export import render_export_text
 from .settings import get_settings
 
 __all__ = ["main"]
@@ -86,6 +87,7 @@ def _parser() -> argparse.ArgumentParser:
     _fmt_parser(commands, common)
     _diff_parser(commands, common)
     _bake_parser(commands, common)
+    _export_parser(commands, common)
 
     rules = commands.add_parser("rules", help="list the diagnostic catalogue")
     rules.add_argument("--format", choices=("text", "json"), default="text")
@@ -371,6 +373,96 @@ def _bake(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# -- export -----------------------------------------------------------------------------------
+
+
+def _export_parser(commands: argparse._SubParsersAction[argparse.ArgumentParser], common: _Common) -> None:
+    export = commands.add_parser(
+        "export", help="the animation as glTF 2.0 or USD, alone or onto a glTF model"
+    )
+    export.add_argument("file", metavar="FILE", help="the file to export ('-' reads standard input)")
+    export.add_argument("--to", choices=operations.EXPORT_TARGETS, required=True, help="the format")
+    export.add_argument(
+        "-o", "--output", metavar="OUT", help="write the file here (default: standard output)"
+    )
+    export.add_argument(
+        "--onto", metavar="MODEL", help="apply the animation to this glTF model (.glb or .gltf)"
+    )
+    export.add_argument(
+        "--match", choices=("structure", "names"), default="structure", help="how blocks find model nodes"
+    )
+    export.add_argument("--root", metavar="NAME", help="the model node the first block goes to (structure)")
+    export.add_argument("--fps", type=float, default=24.0, metavar="F", help="frames per second (default 24)")
+    export.add_argument("--start", type=float, metavar="S", help="first frame (default: the file's range)")
+    export.add_argument("--end", type=float, metavar="E", help="last frame (default: the file's range)")
+    export.add_argument(
+        "--step", type=float, default=1.0, metavar="D", help="frame step; checked ten times per step"
+    )
+    export.add_argument(
+        "--tolerance",
+        type=float,
+        metavar="T",
+        help="for fitted channels (default: 1e-6 of each channel's range)",
+    )
+    export.add_argument(
+        "--rotation-tolerance",
+        type=float,
+        default=1e-3,
+        metavar="DEG",
+        help="for glTF rotations sampled as quaternions, in degrees (default 1e-3)",
+    )
+    export.add_argument("--report", metavar="FILE", help="write the JSON report here")
+    common(export)
+
+
+def _export(args: argparse.Namespace) -> int:
+    """The file on standard output (or ``--output``), the report's summary on standard error
+    (and the JSON report in ``--report``). A file with errors is not exported (exit 1, its
+    diagnostics); options or a model that cannot be used are exit 2."""
+    sources, unreadable = _sources([args.file], args)
+    if unreadable:
+        return EXIT_USAGE
+    model = None
+    if args.onto:
+        try:
+            with open(args.onto, "rb") as handle:
+                model = handle.read()
+        except OSError as error:
+            _usage(f"cannot read the model {args.onto}: {error.strerror or error}")
+    options = operations.ExportOptions(
+        to=args.to,
+        start=args.start,
+        end=args.end,
+        step=args.step,
+        tolerance=args.tolerance,
+        fps=args.fps,
+        rotation_tolerance=args.rotation_tolerance,
+        match=args.match,
+        root=args.root,
+    )
+    try:
+        exporting = operations.export_source(sources[0], _reading(args), options, model=model)
+    except SamplingError as error:
+        _usage(str(error))
+    if exporting.content is None or exporting.document is None:
+        sys.stderr.write(
+            operations.render_report(exporting.validation, "text", RenderContext(get_settings().public_url))
+        )
+        return EXIT_FAILED
+    if args.output:
+        with open(args.output, "wb") as handle:
+            handle.write(exporting.content)
+    else:
+        sys.stdout.flush()
+        sys.stdout.buffer.write(exporting.content)
+        sys.stdout.buffer.flush()
+    if args.report:
+        with open(args.report, "w", encoding="utf-8") as handle:
+            handle.write(to_json(exporting.document))
+    sys.stderr.write(render_export_text(exporting.document))
+    return EXIT_OK
+
+
 def _rules(args: argparse.Namespace) -> int:
     catalogue = operations.rules()
     if args.format == "json":
@@ -425,13 +517,14 @@ _COMMANDS = {
     "fmt": _fmt,
     "diff": _diff,
     "bake": _bake,
+    "export": _export,
     "rules": _rules,
     "serve": _serve,
 }
 
 
 #: Options whose value is a number or a list of numbers, which may start with a minus sign.
-_NUMERIC_OPTIONS = frozenset({"--times", "--start", "--end", "--step", "--count", "--tolerance"})
+_NUMERIC_OPTIONS = frozenset({"--times", "--start", "--end", "--step", "--count", "--tolerance", "--fps"})
 #: A value, not an option: no option starts with a minus sign and then a digit or a dot.
 _NEGATIVE_VALUE = re.compile(r"-\.?[0-9]")
 

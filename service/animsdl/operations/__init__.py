@@ -1,4 +1,4 @@
-"""The operations every front door calls: validate, parse, evaluate, format, diff, bake and the catalogue, as plain
+"""The operations every front door calls: validate, parse, evaluate, format, diff, bake, export and the catalogue, as plain
 functions from sources and options to documents.
 
 Front doors (the CLI, the HTTP API, the webhook, the page's server side) reach the core only
@@ -19,6 +19,7 @@ from .check import parse, render_report, validate
 from .deadline import Deadline, DeadlineExceeded
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
+from .export import EXPORT_MEDIA_TYPES, EXPORT_TARGETS, ExportError, Exporting, ExportOptions, export_source
 from .format import format_source
 from .paths import DuplicatePath
 from .reading import Reading
@@ -28,6 +29,8 @@ __all__ = [
     "DEFAULT_LIMITS",
     "DEFAULT_TOLERANCE",
     "DIFF_FORMATS",
+    "EXPORT_MEDIA_TYPES",
+    "EXPORT_TARGETS",
     "BakeReport",
     "Baked",
     "Baking",
@@ -39,6 +42,9 @@ __all__ = [
     "DiffOutcome",
     "DiffSide",
     "DuplicatePath",
+    "ExportError",
+    "ExportOptions",
+    "Exporting",
     "Limits",
     "ReadCache",
     "Reading",
@@ -52,6 +58,7 @@ __all__ = [
     "bake_source",
     "diff",
     "evaluate",
+    "export_source",
     "format_source",
     "parse",
     "parse_times",

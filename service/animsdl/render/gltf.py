@@ -1,0 +1,340 @@
+"""glTF 2.0 files of an exported animation: JSON (``.gltf``, the buffer as a data URI) or the
+binary container (``.glb``), standing alone or added to an existing model (``--onto``).
+
+Standing alone, the file holds one node per scene node of the plan (named as in the SDL file,
+``extras.sdl_node`` its node id, children in order), one scene of the top nodes, and one
+animation with a sampler per node and property (``exporting.samplers``). Onto a model, the
+model is kept as it is (meshes, materials, its nodes and their order, its own animations, every
+byte of its buffers) and only grows: the animation's bytes go after the model's in its binary
+buffer (a new buffer where it has none, the data URI of a ``.gltf``), then new buffer views,
+accessors and one new animation whose channels target the model's matched nodes.
+
+Every accessor has its own buffer view, 4-byte aligned; an input accessor has ``min`` and
+``max`` (the format requires them). ``read_model`` reads a model and refuses what it cannot
+keep whole (``ModelError``): an external buffer file (a request carries one file), a GLB whose
+chunks do not add up.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import struct
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..sdl.exporting import GltfAnimation, ModelTree, Rest, Sampler, SceneNode
+
+__all__ = ["GLB_MAGIC", "Model", "ModelError", "gltf_bytes", "model_tree", "read_model", "rest_of"]
+
+GLB_MAGIC = b"glTF"
+_JSON_CHUNK = 0x4E4F534A
+_BIN_CHUNK = 0x004E4942
+_FLOAT = 5126
+_DATA_URI = "data:application/octet-stream;base64,"
+#: The one accessor type per column count.
+_TYPES = {1: "SCALAR", 3: "VEC3", 4: "VEC4"}
+
+
+class ModelError(ValueError):
+    """The model is not a glTF file this export can add to (the message says why)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Model:
+    """A glTF model as read: its JSON and, for a GLB, its binary chunk."""
+
+    gltf: dict[str, Any]
+    binary: bytes | None
+
+    @property
+    def nodes(self) -> list[dict[str, Any]]:
+        nodes = self.gltf.get("nodes", [])
+        return nodes if isinstance(nodes, list) else []
+
+
+def read_model(data: bytes) -> Model:
+    """A ``.glb`` or ``.gltf`` model (told apart by the GLB magic); ``ModelError`` otherwise."""
+    if data[:4] == GLB_MAGIC:
+        gltf, binary = _read_glb(data)
+    else:
+        try:
+            gltf = json.loads(data.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as error:
+            raise ModelError(f"the model is neither a GLB file nor glTF JSON ({error})") from None
+        binary = None
+    if not isinstance(gltf, dict) or not isinstance(gltf.get("asset"), dict):
+        raise ModelError("the model's JSON has no glTF asset object")
+    if str(gltf["asset"].get("version", "")).split(".")[0] != "2":
+        raise ModelError("the model is not glTF 2.0")
+    buffers = gltf.get("buffers", [])
+    if not isinstance(buffers, list):
+        raise ModelError("the model's buffers are not a list")
+    for i, buffer in enumerate(buffers):
+        if not isinstance(buffer, dict):
+            raise ModelError(f"buffer {i} of the model is not an object")
+        uri = buffer.get("uri")
+        if uri is not None and not (isinstance(uri, str) and uri.startswith("data:")):
+            raise ModelError(
+                f"buffer {i} of the model is an external file ({uri!r}): give a GLB or an embedded glTF"
+            )
+        if uri is None and (i != 0 or binary is None):
+            raise ModelError(f"buffer {i} of the model has no data")
+    nodes = gltf.get("nodes", [])
+    if not isinstance(nodes, list) or not all(isinstance(n, dict) for n in nodes):
+        raise ModelError("the model's nodes are not a list of objects")
+    return Model(gltf, binary)
+
+
+def model_tree(model: Model) -> ModelTree:
+    """The model's node names and children, and the nodes of its scene (``scene``, else the
+    first); ``ModelError`` for children that are not node indices or a node with two parents."""
+    nodes = model.nodes
+    names = [n.get("name") if isinstance(n.get("name"), str) else None for n in nodes]
+    children: list[list[int]] = []
+    seen: set[int] = set()
+    for i, node in enumerate(nodes):
+        kids = node.get("children", [])
+        if not isinstance(kids, list) or not all(isinstance(k, int) and 0 <= k < len(nodes) for k in kids):
+            raise ModelError(f"node {i} of the model has children that are not node indices")
+        if seen & set(kids) or len(set(kids)) != len(kids) or i in kids:
+            raise ModelError(f"node {i} of the model shares a child with another node: not a tree")
+        seen.update(kids)
+        children.append(list(kids))
+    scenes = model.gltf.get("scenes", [])
+    chosen = model.gltf.get("scene", 0)
+    roots: list[int] = []
+    if isinstance(scenes, list) and isinstance(chosen, int) and 0 <= chosen < len(scenes):
+        scene = scenes[chosen]
+        listed = scene.get("nodes", []) if isinstance(scene, dict) else []
+        if isinstance(listed, list):
+            roots = [r for r in listed if isinstance(r, int) and 0 <= r < len(nodes)]
+    if not roots:
+        roots = [i for i in range(len(nodes)) if i not in seen]
+    return ModelTree(names, children, roots)
+
+
+def rest_of(model: Model, index: int) -> Rest | None:
+    """The node's own translation, rotation and scale, or None when its transform is a matrix
+    (glTF lets no animation target such a node)."""
+    node = model.nodes[index]
+    if "matrix" in node:
+        return None
+
+    def floats(key: str, default: tuple[float, ...]) -> tuple[float, ...]:
+        value = node.get(key)
+        if (
+            isinstance(value, list)
+            and len(value) == len(default)
+            and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
+            )
+        ):
+            return tuple(float(v) for v in value)
+        return default
+
+    t = floats("translation", (0.0, 0.0, 0.0))
+    r = floats("rotation", (0.0, 0.0, 0.0, 1.0))
+    s = floats("scale", (1.0, 1.0, 1.0))
+    if not any(r):
+        r = (0.0, 0.0, 0.0, 1.0)
+    return Rest((t[0], t[1], t[2]), (r[0], r[1], r[2], r[3]), (s[0], s[1], s[2]))
+
+
+def _read_glb(data: bytes) -> tuple[Any, bytes | None]:
+    if len(data) < 20:
+        raise ModelError("the GLB file is shorter than its header")
+    _, version, length = struct.unpack_from("<4sII", data, 0)
+    if version != 2:
+        raise ModelError(f"GLB version {version}: only version 2 is glTF 2.0")
+    if length != len(data):
+        raise ModelError(f"the GLB header says {length} bytes, the file has {len(data)}")
+    offset = 12
+    gltf: Any = None
+    binary: bytes | None = None
+    while offset < len(data):
+        if offset + 8 > len(data):
+            raise ModelError("a GLB chunk header runs past the end of the file")
+        size, kind = struct.unpack_from("<II", data, offset)
+        body = data[offset + 8 : offset + 8 + size]
+        if len(body) != size:
+            raise ModelError("a GLB chunk runs past the end of the file")
+        if kind == _JSON_CHUNK and gltf is None:
+            try:
+                gltf = json.loads(body.decode("utf-8"))
+            except (UnicodeDecodeError, json.JSONDecodeError) as error:
+                raise ModelError(f"the GLB's JSON chunk is not JSON ({error})") from None
+        elif kind == _BIN_CHUNK and binary is None:
+            binary = bytes(body)
+        offset += 8 + size + (-size % 4 if offset + 8 + size < len(data) else 0)
+    if gltf is None:
+        raise ModelError("the GLB file has no JSON chunk")
+    return gltf, binary
+
+
+class _Buffer:
+    """Bytes of the animation, accessor by accessor, each 4-byte aligned."""
+
+    def __init__(self, start: int) -> None:
+        self.start = start
+        self.data = bytearray()
+
+    def add(self, array: np.ndarray) -> tuple[int, int]:
+        self.data.extend(b"\0" * (-(self.start + len(self.data)) % 4))
+        offset = self.start + len(self.data)
+        raw = np.ascontiguousarray(array, dtype="<f4").tobytes()
+        self.data.extend(raw)
+        return offset, len(raw)
+
+
+def _finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError(f"a value to write is not finite: {value}")
+    return value
+
+
+def _accessors(gltf: dict[str, Any], buffer: _Buffer, buffer_index: int, sampler: Sampler) -> tuple[int, int]:
+    """The input and output accessors of one sampler (added to ``gltf``), by index."""
+    views = gltf.setdefault("bufferViews", [])
+    accessors = gltf.setdefault("accessors", [])
+
+    def accessor(array: np.ndarray, columns: int, bounds: bool) -> int:
+        offset, length = buffer.add(array)
+        views.append({"buffer": buffer_index, "byteOffset": offset, "byteLength": length})
+        entry: dict[str, Any] = {
+            "bufferView": len(views) - 1,
+            "componentType": _FLOAT,
+            "count": len(array),
+            "type": _TYPES[columns],
+        }
+        if bounds:
+            entry["min"] = [_finite(float(array.min()))]
+            entry["max"] = [_finite(float(array.max()))]
+        accessors.append(entry)
+        return len(accessors) - 1
+
+    values = sampler.values
+    if sampler.interpolation == "CUBICSPLINE":
+        assert sampler.in_tangents is not None and sampler.out_tangents is not None
+        values = np.stack((sampler.in_tangents, sampler.values, sampler.out_tangents), axis=1).reshape(
+            -1, values.shape[1]
+        )
+    if not np.all(np.isfinite(values)):
+        raise ValueError("a value to write is not finite")
+    return accessor(sampler.seconds, 1, True), accessor(values, values.shape[1], False)
+
+
+def _animation(
+    gltf: dict[str, Any],
+    buffer: _Buffer,
+    buffer_index: int,
+    animation: GltfAnimation,
+    node_of: Mapping[int, int],
+    name: str,
+) -> None:
+    samplers: list[dict[str, Any]] = []
+    channels: list[dict[str, Any]] = []
+    for sampler in animation.samplers:
+        target = node_of.get(sampler.node)
+        if target is None:
+            continue
+        source, output = _accessors(gltf, buffer, buffer_index, sampler)
+        samplers.append({"input": source, "output": output, "interpolation": sampler.interpolation})
+        channels.append({"sampler": len(samplers) - 1, "target": {"node": target, "path": sampler.path}})
+    if channels:
+        gltf.setdefault("animations", []).append({"name": name, "channels": channels, "samplers": samplers})
+
+
+def _nodes(nodes: Sequence[SceneNode]) -> list[dict[str, Any]]:
+    out: list[dict[str, Any]] = []
+    for node in nodes:
+        entry: dict[str, Any] = {}
+        if node.name is not None:
+            entry["name"] = node.name
+        if node.children:
+            entry["children"] = list(node.children)
+        entry["extras"] = {"sdl_node": node.id, "sdl_item_type": node.item_type}
+        out.append(entry)
+    return out
+
+
+def gltf_bytes(
+    nodes: Sequence[SceneNode],
+    animation: GltfAnimation,
+    *,
+    binary: bool,
+    name: str,
+    generator: str,
+    model: Model | None = None,
+    node_of: Mapping[int, int] | None = None,
+) -> bytes:
+    """The file (see the module): ``binary`` for a GLB. Onto ``model``, ``node_of`` maps a plan
+    node to the model node its animation goes to (unmapped nodes' samplers are not written)."""
+    if model is None:
+        gltf: dict[str, Any] = {"asset": {"version": "2.0", "generator": generator}}
+        if nodes:
+            gltf["nodes"] = _nodes(nodes)
+            gltf["scenes"] = [{"nodes": [i for i, n in enumerate(nodes) if n.parent is None]}]
+            gltf["scene"] = 0
+        node_of = {i: i for i in range(len(nodes))}
+        existing = b""
+        buffers: list[dict[str, Any]] = []
+    else:
+        gltf = json.loads(json.dumps(model.gltf))
+        buffers = gltf.setdefault("buffers", [])
+        existing = model.binary or b""
+        assert node_of is not None
+    if binary:
+        if model is not None and model.binary is None:
+            # The GLB's own buffer must be the first: the model's shift up by one.
+            for view in gltf.get("bufferViews", []):
+                view["buffer"] = view.get("buffer", 0) + 1
+            buffers.insert(0, {"byteLength": 0})
+        elif not buffers:
+            buffers.append({"byteLength": 0})
+        buffer_index = 0
+        start = len(existing)
+    else:
+        buffers.append({"byteLength": 0})
+        buffer_index = len(buffers) - 1
+        start = 0
+    buffer = _Buffer(start)
+    _animation(gltf, buffer, buffer_index, animation, node_of, name)
+    added = bytes(buffer.data)
+    if binary:
+        chunk = existing + added
+        if chunk:
+            buffers[0]["byteLength"] = len(chunk)
+        else:
+            buffers.pop(0)
+    else:
+        if added:
+            buffers[buffer_index] = {
+                "byteLength": len(added),
+                "uri": _DATA_URI + base64.b64encode(added).decode("ascii"),
+            }
+        else:
+            buffers.pop()
+        chunk = b""
+    if not buffers:
+        gltf.pop("buffers", None)
+    else:
+        gltf["buffers"] = buffers
+    text = json.dumps(gltf, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
+    if not binary:
+        return text
+    return _glb(text, chunk)
+
+
+def _glb(text: bytes, chunk: bytes) -> bytes:
+    text += b" " * (-len(text) % 4)
+    parts = [struct.pack("<II", len(text), _JSON_CHUNK), text]
+    if chunk:
+        chunk += b"\0" * (-len(chunk) % 4)
+        parts += [struct.pack("<II", len(chunk), _BIN_CHUNK), chunk]
+    body = b"".join(parts)
+    return struct.pack("<4sII", GLB_MAGIC, 2, 12 + len(body)) + body

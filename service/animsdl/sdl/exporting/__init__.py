@@ -1,0 +1,47 @@
+"""Exporting the animation to another tool's format (service §2 ``export``): the plan of which
+node gets which channel and how each goes out (``plan``), the tracks that carry a channel
+exactly (``tracks``), rotations as quaternions (``rotation``) and glTF's samplers
+(``samplers``). The writers of the files themselves are in ``animsdl.render``."""
+
+from .onto import MATCH_MODES, Matching, ModelTree, NoRoot, match
+from .plan import (
+    CV_TYPES,
+    TRANSFORM_CHANNELS,
+    ChannelExport,
+    ChannelTrack,
+    ExportError,
+    LeftOut,
+    Plan,
+    SceneNode,
+    measure,
+    plan,
+    spline_report,
+)
+from .samplers import DEFAULT_FPS, DEFAULT_ROTATION_TOLERANCE, GltfAnimation, Rest, Sampler, gltf_animation
+from .tracks import Track
+
+__all__ = [
+    "CV_TYPES",
+    "DEFAULT_FPS",
+    "DEFAULT_ROTATION_TOLERANCE",
+    "MATCH_MODES",
+    "TRANSFORM_CHANNELS",
+    "ChannelExport",
+    "ChannelTrack",
+    "ExportError",
+    "GltfAnimation",
+    "LeftOut",
+    "Matching",
+    "ModelTree",
+    "NoRoot",
+    "Plan",
+    "Rest",
+    "Sampler",
+    "SceneNode",
+    "Track",
+    "gltf_animation",
+    "match",
+    "measure",
+    "plan",
+    "spline_report",
+]

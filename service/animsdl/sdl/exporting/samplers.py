@@ -1,0 +1,332 @@
+"""The plan's transform channels as glTF animation samplers, and how far each is from the original.
+
+glTF holds one sampler per node and property, with the X, Y and Z components together, times in
+seconds (``frame / fps``) from 0 on, everything as 32-bit floats, and the value held before the
+first key and after the last. So per node:
+
+* **Translation and scale.** The X, Y and Z tracks (a component nothing animates holds the node's
+  rest value: 0 or 1, or the model's with ``--onto``) are split at the union of their key times
+  within the range, plus the range's ends (``tracks.merge``: exact). When every segment of every
+  component is constant the sampler is ``STEP`` (exact); otherwise ``CUBICSPLINE``, whose
+  segment is the same cubic Hermite with the slopes times the interval (glTF's tangents are the
+  slopes in value per second: ``slope · fps``). A jump (a stepped vertex next to a moving
+  component, a CYCLE seam) cannot be held by a continuous spline: a key is added just before it
+  (``_ramp`` frames, at least what 32-bit times tell apart) and the jump becomes a steep segment
+  there, counted in ``jumps``; the channel is then ``sampled``.
+* **Rotation.** Euler angles in Alias's order as quaternions (``rotation``): ``STEP`` when every
+  component is a staircase, else ``LINEAR`` (slerp) keys sampled within the rotation tolerance
+  (degrees).
+* **Errors** are measured against the core's own evaluation of each channel on the check grid
+  (and, for rotations, at the check points of every key interval), reading back what the file
+  holds: times and values rounded to 32-bit floats.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ..model import FloatArray
+from .plan import TRANSFORM_CHANNELS, ChannelExport, ChannelTrack, ExportError, Plan, measure
+from .rotation import (
+    check_points,
+    continuous,
+    euler_from_quaternion,
+    quaternions,
+    rotation_angle,
+    sample,
+    slerp_at,
+)
+from .tracks import MAX_KEYS, Keys, Track, constant
+
+__all__ = [
+    "DEFAULT_FPS",
+    "DEFAULT_ROTATION_TOLERANCE",
+    "GltfAnimation",
+    "Rest",
+    "Sampler",
+    "gltf_animation",
+]
+
+DEFAULT_FPS = 24.0
+#: Degrees: the largest rotation between the sampled and the original orientation.
+DEFAULT_ROTATION_TOLERANCE = 1e-3
+#: Frames: the least length of the steep segment that stands for a jump.
+_RAMP = 1e-3
+Float32Array = npt.NDArray[np.float32]
+
+
+@dataclass(frozen=True, slots=True)
+class Rest:
+    """A node's own transform: what a component keeps when no channel animates it."""
+
+    translation: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: ``(x, y, z, w)``.
+    rotation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Sampler:
+    """One glTF animation sampler and the node property it drives."""
+
+    #: Index of the node in ``Plan.nodes``.
+    node: int
+    #: ``translation``, ``rotation`` or ``scale``.
+    path: str
+    #: ``STEP``, ``LINEAR`` or ``CUBICSPLINE``.
+    interpolation: str
+    seconds: Float32Array
+    #: One row per key (3 or 4 columns).
+    values: Float32Array
+    #: For ``CUBICSPLINE``: in- and out-tangents per key (value per second); else None.
+    in_tangents: Float32Array | None = None
+    out_tangents: Float32Array | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class GltfAnimation:
+    samplers: tuple[Sampler, ...]
+    channels: tuple[ChannelExport, ...]
+    fps: float
+    rotation_tolerance: float
+
+
+def gltf_animation(
+    plan: Plan,
+    *,
+    fps: float = DEFAULT_FPS,
+    rotation_tolerance: float = DEFAULT_ROTATION_TOLERANCE,
+    rest: Mapping[int, Rest] | None = None,
+) -> GltfAnimation:
+    """Every node's samplers (see the module), in node order; ``ExportError`` for a range that
+    starts before frame 0 (glTF has no negative time) or a bad frame rate or tolerance."""
+    if not (np.isfinite(fps) and fps > 0):
+        raise ExportError(f"fps must be a positive number, not {fps}")
+    if not (np.isfinite(rotation_tolerance) and rotation_tolerance > 0):
+        raise ExportError(f"the rotation tolerance must be a positive number, not {rotation_tolerance}")
+    if plan.start < 0:
+        raise ExportError(
+            f"the range starts at frame {plan.start:g}: glTF animations start at time 0 (give a start of 0 or later)"
+        )
+    samplers: list[Sampler] = []
+    reports: list[ChannelExport] = []
+    for index in range(len(plan.nodes)):
+        tracks = plan.node_tracks(index)
+        own = (rest or {}).get(index, Rest())
+        for kind in ("translate", "scale"):
+            chosen = _components(tracks, kind)
+            if chosen:
+                defaults = own.translation if kind == "translate" else own.scale
+                sampler, played, jumps = _vector(plan, index, kind, chosen, defaults, fps)
+                samplers.append(sampler)
+                for axis, track in chosen.items():
+                    error, at = measure(plan, track, played[axis])
+                    method = "sampled" if jumps else track.method
+                    reports.append(_entry(track, sampler, method, error, at, jumps))
+        chosen = _components(tracks, "rotate")
+        if chosen:
+            sampler, error, at = _rotation(plan, index, chosen, own.rotation, fps, rotation_tolerance)
+            samplers.append(sampler)
+            exact = sampler.interpolation == "STEP" and all(t.method == "exact" for t in chosen.values())
+            for track in chosen.values():
+                method = "exact" if exact else "sampled"
+                reports.append(_entry(track, sampler, method, error, at, 0, rotation_tolerance))
+    return GltfAnimation(tuple(samplers), tuple(reports), fps, rotation_tolerance)
+
+
+def _entry(
+    track: ChannelTrack,
+    sampler: Sampler,
+    method: str,
+    error: float,
+    at: float,
+    jumps: int,
+    tolerance: float | None = None,
+) -> ChannelExport:
+    ref = track.ref
+    return ChannelExport(
+        ref.node,
+        ref.name,
+        ref.channel.name,
+        sampler.path,
+        method,
+        sampler.interpolation,
+        len(sampler.seconds),
+        error,
+        at,
+        tolerance if tolerance is not None else track.tolerance,
+        jumps,
+    )
+
+
+def _components(tracks: Mapping[str, ChannelTrack], kind: str) -> dict[int, ChannelTrack]:
+    """The node's tracks of one property by axis index."""
+    found: dict[int, ChannelTrack] = {}
+    for name, track in tracks.items():
+        prop, axis, _ = TRANSFORM_CHANNELS[name]
+        if prop == kind:
+            found[axis] = track
+    return found
+
+
+def _filled(chosen: Mapping[int, ChannelTrack], defaults: Sequence[float] | FloatArray) -> list[Track]:
+    return [chosen[axis].track if axis in chosen else constant(float(defaults[axis])) for axis in range(3)]
+
+
+def _key_times(plan: Plan, tracks: Sequence[Track]) -> FloatArray:
+    """The union of the tracks' key times within the range, and the range's ends."""
+    inner = [t.times[(t.times > plan.start) & (t.times < plan.end)] for t in tracks]
+    return np.unique(np.concatenate([[plan.start, plan.end], *inner]))
+
+
+def _split(tracks: Sequence[Track], times: FloatArray) -> Keys:
+    parts = [track.split(times) for track in tracks]
+    return Keys(
+        times,
+        np.column_stack([p.values for p in parts]),
+        np.column_stack([p.left for p in parts]),
+        np.column_stack([p.in_slopes for p in parts]),
+        np.column_stack([p.out_slopes for p in parts]),
+    )
+
+
+def _ramp(time: float, gap: float) -> float:
+    """The length of the steep segment before a jump at ``time``: ``_RAMP`` frames, or more
+    where 32-bit times could not tell its ends apart, at most half the gap to the key before."""
+    return min(max(_RAMP, 64 * 2.0**-23 * abs(time)), gap / 2)
+
+
+def _seconds(times: FloatArray, fps: float) -> tuple[Float32Array, npt.NDArray[np.bool_]]:
+    """Times in seconds as 32-bit floats, and which keys stay (strictly increasing seconds)."""
+    seconds = (times / fps).astype(np.float32)
+    keep = np.ones(len(seconds), dtype=bool)
+    keep[1:] = seconds[1:] > np.maximum.accumulate(seconds)[:-1]
+    return seconds, keep
+
+
+def _vector(
+    plan: Plan,
+    node: int,
+    kind: str,
+    chosen: Mapping[int, ChannelTrack],
+    defaults: Sequence[float],
+    fps: float,
+) -> tuple[Sampler, list[Track], int]:
+    """A translation or scale sampler, the tracks a glTF player plays from it (per axis), and
+    how many jumps became steep segments."""
+    tracks = _filled(chosen, defaults)
+    times = _key_times(plan, tracks)
+    keys = _split(tracks, times)
+    path = "translation" if kind == "translate" else "scale"
+    staircase = bool(
+        np.all(keys.in_slopes == 0)
+        and np.all(keys.out_slopes == 0)
+        and np.all(keys.left[1:] == keys.values[:-1])
+    )
+    if staircase:
+        seconds, keep = _seconds(times, fps)
+        values = keys.values[keep].astype(np.float32)
+        played_times = seconds[keep].astype(np.float64) * fps
+        played = [_staircase(played_times, values[:, axis].astype(np.float64)) for axis in range(3)]
+        return Sampler(node, path, "STEP", seconds[keep], values), played, 0
+    jump_rows = np.flatnonzero(np.any(keys.left[1:] != keys.values[1:], axis=1)) + 1
+    if len(jump_rows):
+        before = np.array([times[r] - _ramp(times[r], times[r] - times[r - 1]) for r in jump_rows])
+        times = np.unique(np.concatenate((times, before)))
+        keys = _split(tracks, times)
+    seconds, keep = _seconds(times, fps)
+    values = keys.values[keep].astype(np.float32)
+    in_t = (keys.in_slopes[keep] * fps).astype(np.float32)
+    out_t = (keys.out_slopes[keep] * fps).astype(np.float32)
+    played_times = seconds[keep].astype(np.float64) * fps
+    played = []
+    for axis in range(3):
+        v = values[:, axis].astype(np.float64)
+        played.append(
+            Track(
+                played_times,
+                v,
+                v,
+                in_t[:, axis].astype(np.float64) / fps,
+                out_t[:, axis].astype(np.float64) / fps,
+            )
+        )
+    return Sampler(node, path, "CUBICSPLINE", seconds[keep], values, in_t, out_t), played, len(jump_rows)
+
+
+def _staircase(times: FloatArray, values: FloatArray) -> Track:
+    zero = np.zeros(len(times))
+    left = values.copy()
+    left[1:] = values[:-1]
+    return Track(times, values, left, zero, zero.copy())
+
+
+def _rotation(
+    plan: Plan,
+    node: int,
+    chosen: Mapping[int, ChannelTrack],
+    rest: Sequence[float],
+    fps: float,
+    tolerance: float,
+) -> tuple[Sampler, float, float]:
+    """The rotation sampler and its largest error (degrees) where measured, with its time."""
+    euler = euler_from_quaternion(np.asarray(rest, dtype=np.float64))
+    tracks = _filled(chosen, euler)
+    if all(t.held() for t in tracks):
+        times = _key_times(plan, tracks)
+        keys = _split(tracks, times)
+        seconds, keep = _seconds(times, fps)
+        stairs = continuous(quaternions(keys.values))[keep].astype(np.float32)
+        sampler = Sampler(node, "rotation", "STEP", seconds[keep], stairs)
+        played_times = seconds[keep].astype(np.float64) * fps
+        error, at = _rotation_error(plan, chosen, euler, sampler, played_times, step=True)
+        return sampler, error, at
+
+    def degrees(times: FloatArray) -> FloatArray:
+        return np.column_stack([track(times) for track in tracks])
+
+    kinks = np.unique(np.concatenate([t.times for t in tracks]))
+    times, q = sample(degrees, plan.start, plan.end, kinks, tolerance, MAX_KEYS)
+    seconds, keep = _seconds(times, fps)
+    sampler = Sampler(node, "rotation", "LINEAR", seconds[keep], q[keep].astype(np.float32))
+    played_times = seconds[keep].astype(np.float64) * fps
+    error, at = _rotation_error(plan, chosen, euler, sampler, played_times, step=False)
+    return sampler, error, at
+
+
+def _rotation_error(
+    plan: Plan,
+    chosen: Mapping[int, ChannelTrack],
+    euler: FloatArray,
+    sampler: Sampler,
+    played_times: FloatArray,
+    *,
+    step: bool,
+) -> tuple[float, float]:
+    """The largest angle between the original rotation and the sampler's, on the check grid and
+    at the check points of every key interval within the range."""
+    inside = played_times[(played_times >= plan.start) & (played_times <= plan.end)]
+    at = np.unique(np.concatenate((plan.grid, check_points(inside))))
+    columns = []
+    for axis in range(3):
+        if axis in chosen:
+            values = plan.evaluator.channel(chosen[axis].ref.channel, at)
+            assert values is not None
+            columns.append(values)
+        else:
+            columns.append(np.full(len(at), euler[axis]))
+    truth = quaternions(np.column_stack(columns))
+    q: FloatArray = sampler.values.astype(np.float64)
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    if step:
+        index = np.clip(np.searchsorted(played_times, at, side="right") - 1, 0, len(q) - 1)
+        played = q[index]
+    else:
+        played = slerp_at(played_times, q, at)
+    error = rotation_angle(truth, played)
+    worst = int(np.argmax(error))
+    return float(error[worst]), float(at[worst])
