@@ -103,9 +103,12 @@ async def read_uploads(request: Request, limit: int, max_files: int, default_nam
     return uploads
 
 
-async def read_named_parts(request: Request, limit: int, names: tuple[str, ...]) -> dict[str, Upload]:
-    """Exactly one multipart part of each of ``names`` (``old`` and ``new`` for a diff), within
-    the body limit; a part missing or sent twice, or another body than a form, is refused."""
+async def read_named_parts(
+    request: Request, limit: int, names: tuple[str, ...], optional: tuple[str, ...] = ()
+) -> dict[str, Upload]:
+    """Exactly one multipart part of each of ``names`` (``old`` and ``new`` for a diff) and at
+    most one of each of ``optional``, within the body limit; a part missing or sent twice, or
+    another body than a form, is refused."""
     kind = media_type(request)
     if kind != "multipart/form-data":
         raise ProblemError(
@@ -120,7 +123,7 @@ async def read_named_parts(request: Request, limit: int, names: tuple[str, ...])
 
     try:
         form = await MultiPartParser(
-            request.headers, replay(), max_files=len(names) + 1, max_fields=1000
+            request.headers, replay(), max_files=len(names) + len(optional) + 1, max_fields=1000
         ).parse()
     except MultiPartException as error:
         raise ProblemError(
@@ -128,8 +131,10 @@ async def read_named_parts(request: Request, limit: int, names: tuple[str, ...])
         ) from error
     parts: dict[str, Upload] = {}
     try:
-        for name in names:
+        for name in names + optional:
             found = form.getlist(name)
+            if name in optional and not found:
+                continue
             if len(found) != 1:
                 raise ProblemError(
                     "malformed-request", f"the form must have one '{name}' part; it has {len(found)}"

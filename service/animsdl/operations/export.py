@@ -158,9 +158,18 @@ def _gltf(
     animation = gltf_animation(
         planned, fps=options.fps, rotation_tolerance=options.rotation_tolerance, rest=rest
     )
-    content = gltf_bytes(
-        planned.nodes, animation, binary=binary, name=name, generator=generator, model=model, node_of=node_of
-    )
+    try:
+        content = gltf_bytes(
+            planned.nodes,
+            animation,
+            binary=binary,
+            name=name,
+            generator=generator,
+            model=model,
+            node_of=node_of,
+        )
+    except ModelError as error:
+        raise ExportError(f"the model cannot take the animation: {error}") from None
     kept = [c for c in animation.channels if _index(planned, c.node) in node_of]
     reasons = dict(unmatched)
     left_out = list(planned.left_out) + [

@@ -36,6 +36,8 @@ _JSON_CHUNK = 0x4E4F534A
 _BIN_CHUNK = 0x004E4942
 _FLOAT = 5126
 _DATA_URI = "data:application/octet-stream;base64,"
+#: The model's arrays this export reads or adds to: each must be a list of objects.
+_ARRAYS = ("nodes", "scenes", "buffers", "bufferViews", "accessors", "animations")
 #: The one accessor type per column count.
 _TYPES = {1: "SCALAR", 3: "VEC3", 4: "VEC4"}
 
@@ -66,14 +68,18 @@ def read_model(data: bytes) -> Model:
             gltf = json.loads(data.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as error:
             raise ModelError(f"the model is neither a GLB file nor glTF JSON ({error})") from None
+        except RecursionError:
+            raise ModelError("the model's JSON is nested too deeply") from None
         binary = None
     if not isinstance(gltf, dict) or not isinstance(gltf.get("asset"), dict):
         raise ModelError("the model's JSON has no glTF asset object")
     if str(gltf["asset"].get("version", "")).split(".")[0] != "2":
         raise ModelError("the model is not glTF 2.0")
+    for key in _ARRAYS:
+        value = gltf.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(item, dict) for item in value):
+            raise ModelError(f"the model's {key} are not a list of objects")
     buffers = gltf.get("buffers", [])
-    if not isinstance(buffers, list):
-        raise ModelError("the model's buffers are not a list")
     for i, buffer in enumerate(buffers):
         if not isinstance(buffer, dict):
             raise ModelError(f"buffer {i} of the model is not an object")
@@ -84,9 +90,18 @@ def read_model(data: bytes) -> Model:
             )
         if uri is None and (i != 0 or binary is None):
             raise ModelError(f"buffer {i} of the model has no data")
-    nodes = gltf.get("nodes", [])
-    if not isinstance(nodes, list) or not all(isinstance(n, dict) for n in nodes):
-        raise ModelError("the model's nodes are not a list of objects")
+    for i, view in enumerate(gltf.get("bufferViews", [])):
+        if not (isinstance(view.get("buffer"), int) and 0 <= view["buffer"] < len(buffers)):
+            raise ModelError(f"buffer view {i} of the model names no buffer")
+    if binary is not None and buffers and buffers[0].get("uri") is None:
+        length = buffers[0].get("byteLength")
+        if not (isinstance(length, int) and length <= len(binary)):
+            raise ModelError("the GLB's binary chunk is shorter than its buffer")
+        # What the chunk holds past the buffer is padding: the animation goes after the buffer.
+        binary = binary[:length]
+    else:
+        # A binary chunk no buffer refers to holds nothing of the model.
+        binary = None
     return Model(gltf, binary)
 
 
@@ -168,6 +183,8 @@ def _read_glb(data: bytes) -> tuple[Any, bytes | None]:
                 gltf = json.loads(body.decode("utf-8"))
             except (UnicodeDecodeError, json.JSONDecodeError) as error:
                 raise ModelError(f"the GLB's JSON chunk is not JSON ({error})") from None
+            except RecursionError:
+                raise ModelError("the GLB's JSON is nested too deeply") from None
         elif kind == _BIN_CHUNK and binary is None:
             binary = bytes(body)
         offset += 8 + size + (-size % 4 if offset + 8 + size < len(data) else 0)
@@ -272,8 +289,9 @@ def gltf_bytes(
     model: Model | None = None,
     node_of: Mapping[int, int] | None = None,
 ) -> bytes:
-    """The file (see the module): ``binary`` for a GLB. Onto ``model``, ``node_of`` maps a plan
-    node to the model node its animation goes to (unmapped nodes' samplers are not written)."""
+    """The file (see the module): ``binary`` for a GLB. Onto ``model`` (whose JSON this changes:
+    a model is read for one export), ``node_of`` maps a plan node to the model node its
+    animation goes to (unmapped nodes' samplers are not written)."""
     if model is None:
         gltf: dict[str, Any] = {"asset": {"version": "2.0", "generator": generator}}
         if nodes:
@@ -284,7 +302,7 @@ def gltf_bytes(
         existing = b""
         buffers: list[dict[str, Any]] = []
     else:
-        gltf = json.loads(json.dumps(model.gltf))
+        gltf = model.gltf
         buffers = gltf.setdefault("buffers", [])
         existing = model.binary or b""
         assert node_of is not None
@@ -324,7 +342,10 @@ def gltf_bytes(
         gltf.pop("buffers", None)
     else:
         gltf["buffers"] = buffers
-    text = json.dumps(gltf, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
+    try:
+        text = json.dumps(gltf, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
+    except (RecursionError, ValueError) as error:
+        raise ModelError(f"the model's JSON cannot be written back ({error})") from None
     if not binary:
         return text
     return _glb(text, chunk)

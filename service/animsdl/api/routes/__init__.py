@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from . import bake, check, diff, evaluate, format, health, rules, webhook
+from . import bake, check, diff, evaluate, export, format, health, rules, webhook
 
 __all__ = ["ROUTERS"]
 
@@ -14,6 +14,7 @@ ROUTERS: tuple[APIRouter, ...] = (
     format.router,
     diff.router,
     bake.router,
+    export.router,
     rules.router,
     health.router,
     webhook.router,

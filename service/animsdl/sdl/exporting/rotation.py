@@ -78,7 +78,9 @@ def rotation_angle(a: FloatArray, b: FloatArray) -> FloatArray:
     """Degrees of the rotation between rows of unit quaternions ``a`` and ``b``."""
     # ``2·acos`` loses precision near 0: ``2·atan2(|a - b|, |a + b|)`` on the same hemisphere.
     b = b * np.where(np.sum(a * b, axis=1) < 0, -1.0, 1.0)[:, None]
-    angle: FloatArray = np.degrees(2 * np.arctan2(np.linalg.norm(a - b, axis=1), np.linalg.norm(a + b, axis=1)))
+    angle: FloatArray = np.degrees(
+        2 * np.arctan2(np.linalg.norm(a - b, axis=1), np.linalg.norm(a + b, axis=1))
+    )
     return angle
 
 

@@ -133,8 +133,10 @@ def gltf_animation(
             samplers.append(sampler)
             exact = sampler.interpolation == "STEP" and all(t.method == "exact" for t in chosen.values())
             for track in chosen.values():
-                method = "exact" if exact else "sampled"
-                reports.append(_entry(track, sampler, method, error, at, 0, rotation_tolerance))
+                if exact:
+                    reports.append(_entry(track, sampler, "exact", error, at, 0))
+                else:
+                    reports.append(_entry(track, sampler, "sampled", error, at, 0, rotation_tolerance))
     return GltfAnimation(tuple(samplers), tuple(reports), fps, rotation_tolerance)
 
 

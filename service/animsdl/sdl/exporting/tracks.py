@@ -142,16 +142,16 @@ def of_curve(curve: ParameterCurve, start: float, end: float) -> Track:
     left[1:] = np.where(stepped, v[:-1], v[1:])
     m_out[:-1] = np.where(stepped, 0.0, m_out[:-1])
     m_in[1:] = np.where(stepped, 0.0, m_in[1:])
-    base = Track(t, v, left, m_in, m_out)
-    if start < t[0] and _moves(curve.pre, len(t)):
-        base = _extend(base, curve.pre, start, before=True)
-    else:
-        base = _with_slope(base, 0, in_slope=0.0)
-    if end > t[-1] and _moves(curve.post, len(t)):
-        base = _extend(base, curve.post, end, before=False)
-    else:
-        base = _with_slope(base, len(base) - 1, out_slope=0.0)
-    return base
+    raw = Track(t, v, left, m_in, m_out)
+    # Held before the first vertex and after the last unless an extension continues it there.
+    base = _with_slope(_with_slope(raw, 0, in_slope=0.0), len(raw) - 1, out_slope=0.0)
+    before = (
+        _extension(raw, curve.pre, start, before=True) if start < t[0] and _moves(curve.pre, len(t)) else []
+    )
+    after = (
+        _extension(raw, curve.post, end, before=False) if end > t[-1] and _moves(curve.post, len(t)) else []
+    )
+    return _joined([*before, base, *after]) if before or after else base
 
 
 def _moves(kind: Extrapolation, count: int) -> bool:
@@ -173,12 +173,13 @@ def _with_slope(
     return Track(track.times, track.values, track.left, m_in, m_out)
 
 
-def _extend(track: Track, kind: Extrapolation, to: float, *, before: bool) -> Track:
-    """The track continued to ``to`` as the extrapolation ``kind`` continues it."""
+def _extension(track: Track, kind: Extrapolation, to: float, *, before: bool) -> list[Track]:
+    """The pieces that continue the track to ``to`` as the extrapolation ``kind`` does, in time
+    order; each meets the next at a key time (``_joined``)."""
     t, v = track.times, track.values
     period = float(t[-1] - t[0])
     if kind in (Extrapolation.CYCLE, Extrapolation.OSCILLATE) and period > 0:
-        return _unrolled(track, kind, to, before=before)
+        return _copies(track, kind, to, before=before)
     end = 0 if before else len(t) - 1
     if kind is Extrapolation.LINEAR:
         slope = float(track.in_slopes[0] if before else track.out_slopes[-1])
@@ -187,31 +188,15 @@ def _extend(track: Track, kind: Extrapolation, to: float, *, before: bool) -> Tr
     else:
         slope = 0.0
     value = float(v[end] + (to - t[end]) * slope)
-    if before:
-        return Track(
-            np.concatenate(([to], t)),
-            np.concatenate(([value], v)),
-            np.concatenate(([value], track.left)),
-            np.concatenate(([0.0], _set(track.in_slopes, 0, slope))),
-            np.concatenate(([slope], track.out_slopes)),
-        )
-    return Track(
-        np.append(t, to),
-        np.append(v, value),
-        np.append(track.left, value),
-        np.append(track.in_slopes, slope),
-        np.append(_set(track.out_slopes, -1, slope), 0.0),
-    )
+    ends = (value, float(v[end])) if before else (float(v[end]), value)
+    times = np.array([to, t[end]] if before else [t[end], to], dtype=np.float64)
+    values = np.array(ends)
+    slopes = np.full(2, slope)
+    return [Track(times, values, values.copy(), slopes, slopes.copy())]
 
 
-def _set(array: FloatArray, index: int, value: float) -> FloatArray:
-    result = array.copy()
-    result[index] = value
-    return result
-
-
-def _unrolled(track: Track, kind: Extrapolation, to: float, *, before: bool) -> Track:
-    """CYCLE or OSCILLATE as copies of the curve's segments out to ``to``.
+def _copies(track: Track, kind: Extrapolation, to: float, *, before: bool) -> list[Track]:
+    """CYCLE or OSCILLATE as copies of the curve's segments out to ``to``, in time order.
 
     Copy ``k`` (``k = 1`` next to the curve) is the curve shifted by ``k`` periods; for OSCILLATE
     an odd copy runs backwards: its keys are the curve's in reverse order, mirrored in time, with
@@ -220,24 +205,28 @@ def _unrolled(track: Track, kind: Extrapolation, to: float, *, before: bool) -> 
     """
     t0, t1 = float(track.times[0]), float(track.times[-1])
     period = t1 - t0
-    copies = int(np.ceil(((t0 - to) if before else (to - t1)) / period))
-    if copies * len(track) > MAX_KEYS:
-        raise TooManyKeys(f"{copies} repetitions of {len(track)} keys are more than {MAX_KEYS} keys")
-    pieces = [track]
-    for k in range(1, copies + 1):
-        odd = kind is Extrapolation.OSCILLATE and k % 2 == 1
+    # After the curve, a range ending on a cycle boundary takes the next cycle's first value
+    # there (the floored modulo): one more copy holds it.
+    count = int(np.ceil((t0 - to) / period) if before else np.floor((to - t1) / period) + 1)
+    if count * len(track) > MAX_KEYS:
+        raise TooManyKeys(f"{count} repetitions of {len(track)} keys are more than {MAX_KEYS} keys")
+    pieces = []
+    for k in range(1, count + 1):
         shift = -k * period if before else k * period
-        if odd:
+        if kind is Extrapolation.OSCILLATE and k % 2 == 1:
             # Mirrored: time t0 + s maps to t1 - s (then shifted), values read backwards.
             times = (t0 + t1) - track.times[::-1] + shift
-            values = track.left[::-1]
-            left = track.values[::-1]
-            piece = Track(times, values.copy(), left.copy(), -track.out_slopes[::-1], -track.in_slopes[::-1])
+            piece = Track(
+                times,
+                track.left[::-1].copy(),
+                track.values[::-1].copy(),
+                -track.out_slopes[::-1],
+                -track.in_slopes[::-1],
+            )
         else:
             piece = Track(track.times + shift, track.values, track.left, track.in_slopes, track.out_slopes)
         pieces.append(piece)
-    ordered = pieces[::-1] if before else pieces
-    return _joined(ordered)
+    return pieces[::-1] if before else pieces
 
 
 def _joined(pieces: Sequence[Track]) -> Track:

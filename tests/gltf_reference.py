@@ -1,0 +1,160 @@
+"""An independent reader and sampler of glTF 2.0 animations, written from the specification
+(§3.11 Animations and Appendix C, "Interpolation"), not from animsdl's exporter.
+
+* GLB: a 12-byte header (``glTF``, version 2, length), then chunks (length, type, data): JSON
+  first, then an optional BIN chunk that is buffer 0.
+* Accessors of float components (5126) only, as the exporter writes; ``byteStride`` unset means
+  tightly packed.
+* Interpolation, for a time ``t`` between keys ``t_k`` and ``t_{k+1}``, ``t_d = t_{k+1} - t_k``,
+  ``s = (t - t_k) / t_d``:
+  * STEP: ``v_k``;
+  * LINEAR: ``(1 - s)·v_k + s·v_{k+1}``, for rotations ``slerp(v_k, v_{k+1}, s)``, taking the
+    shorter path (the spec's reference slerp negates ``v_{k+1}`` when the dot product is
+    negative);
+  * CUBICSPLINE: the output holds ``(a_k, v_k, b_k)`` per key (in-tangent, value, out-tangent)
+    and ``p(s) = (2s³ - 3s² + 1)·v_k + t_d·(s³ - 2s² + s)·b_k + (-2s³ + 3s²)·v_{k+1} +
+    t_d·(s³ - s²)·a_{k+1}``; a rotation is normalised after.
+  * Before the first key the first value holds, after the last the last.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import struct
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+_COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+
+
+@dataclass
+class Gltf:
+    document: dict[str, Any]
+    buffers: list[bytes]
+
+    def accessor(self, index: int) -> np.ndarray:
+        accessor = self.document["accessors"][index]
+        assert accessor["componentType"] == 5126
+        view = self.document["bufferViews"][accessor["bufferView"]]
+        width = _COMPONENTS[accessor["type"]]
+        data = self.buffers[view["buffer"]]
+        start = view.get("byteOffset", 0) + accessor.get("byteOffset", 0)
+        assert "byteStride" not in view
+        array = np.frombuffer(data, dtype="<f4", count=accessor["count"] * width, offset=start)
+        return array.reshape(accessor["count"], width).astype(np.float64)
+
+
+def load(data: bytes) -> Gltf:
+    """A ``.glb`` or ``.gltf`` (data URIs only) file."""
+    if data[:4] == b"glTF":
+        magic, version, length = struct.unpack_from("<4sII", data)
+        assert version == 2 and length == len(data)
+        offset = 12
+        document: dict[str, Any] | None = None
+        binary = b""
+        while offset < length:
+            size, kind = struct.unpack_from("<II", data, offset)
+            body = data[offset + 8 : offset + 8 + size]
+            if kind == 0x4E4F534A:
+                document = json.loads(body)
+            elif kind == 0x004E4942:
+                binary = body
+            offset += 8 + size
+        assert document is not None
+    else:
+        document = json.loads(data)
+        binary = b""
+    buffers = []
+    for buffer in document.get("buffers", []):
+        uri = buffer.get("uri")
+        if uri is None:
+            buffers.append(binary)
+        else:
+            assert uri.startswith("data:")
+            buffers.append(base64.b64decode(uri.split(",", 1)[1]))
+    return Gltf(document, buffers)
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
+    dot = float(np.dot(a, b))
+    if dot < 0:
+        b, dot = -b, -dot
+    if dot > 1 - 1e-12:
+        result = (1 - s) * a + s * b
+    else:
+        theta = np.arccos(min(dot, 1.0))
+        result = (np.sin((1 - s) * theta) * a + np.sin(s * theta) * b) / np.sin(theta)
+    return result / np.linalg.norm(result)
+
+
+def sample(gltf: Gltf, sampler: dict[str, Any], path: str, t: float) -> np.ndarray:
+    """The sampler's value at time ``t`` (seconds)."""
+    times = gltf.accessor(sampler["input"])[:, 0]
+    output = gltf.accessor(sampler["output"])
+    kind = sampler.get("interpolation", "LINEAR")
+    cubic = kind == "CUBICSPLINE"
+    values = output[1::3] if cubic else output
+    if t <= times[0]:
+        return values[0].copy()
+    if t >= times[-1]:
+        return values[-1].copy()
+    k = int(np.searchsorted(times, t, side="right") - 1)
+    t_d = times[k + 1] - times[k]
+    s = (t - times[k]) / t_d
+    if kind == "STEP":
+        return values[k].copy()
+    if kind == "LINEAR":
+        if path == "rotation":
+            return _slerp(values[k], values[k + 1], s)
+        return (1 - s) * values[k] + s * values[k + 1]
+    a_next = output[3 * (k + 1)]
+    b_k = output[3 * k + 2]
+    p = (
+        (2 * s**3 - 3 * s**2 + 1) * values[k]
+        + t_d * (s**3 - 2 * s**2 + s) * b_k
+        + (-2 * s**3 + 3 * s**2) * values[k + 1]
+        + t_d * (s**3 - s**2) * a_next
+    )
+    if path == "rotation":
+        p = p / np.linalg.norm(p)
+    return p
+
+
+def node_trs(gltf: Gltf, animation: int, node: int, t: float) -> dict[str, np.ndarray]:
+    """The node's translation, rotation (x, y, z, w) and scale at time ``t`` (seconds): the
+    animated ones from the animation, the others the node's own."""
+    own = gltf.document["nodes"][node]
+    trs = {
+        "translation": np.array(own.get("translation", [0.0, 0.0, 0.0]), dtype=np.float64),
+        "rotation": np.array(own.get("rotation", [0.0, 0.0, 0.0, 1.0]), dtype=np.float64),
+        "scale": np.array(own.get("scale", [1.0, 1.0, 1.0]), dtype=np.float64),
+    }
+    anim = gltf.document["animations"][animation]
+    for channel in anim["channels"]:
+        target = channel["target"]
+        if target.get("node") == node:
+            trs[target["path"]] = sample(gltf, anim["samplers"][channel["sampler"]], target["path"], t)
+    return trs
+
+
+def quaternion_matrix(q: np.ndarray) -> np.ndarray:
+    """The 3x3 rotation matrix of a unit quaternion (x, y, z, w) (glTF §3.5.3)."""
+    x, y, z, w = q / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def local_matrix(trs: dict[str, np.ndarray]) -> np.ndarray:
+    """``T · R · S`` as a 4x4 matrix for column vectors (glTF §3.5.3)."""
+    matrix = np.eye(4)
+    matrix[:3, :3] = quaternion_matrix(trs["rotation"]) @ np.diag(trs["scale"])
+    matrix[:3, 3] = trs["translation"]
+    return matrix
