@@ -50,7 +50,7 @@ class Gltf:
 def load(data: bytes) -> Gltf:
     """A ``.glb`` or ``.gltf`` (data URIs only) file."""
     if data[:4] == b"glTF":
-        magic, version, length = struct.unpack_from("<4sII", data)
+        _, version, length = struct.unpack_from("<4sII", data)
         assert version == 2 and length == len(data)
         offset = 12
         document: dict[str, Any] | None = None

@@ -5,9 +5,12 @@ Standing alone, the file holds one node per scene node of the plan (named as in 
 ``extras.sdl_node`` its node id, children in order), one scene of the top nodes, and one
 animation with a sampler per node and property (``exporting.samplers``). Onto a model, the
 model is kept as it is (meshes, materials, its nodes and their order, its own animations, every
-byte of its buffers) and only grows: the animation's bytes go after the model's in its binary
-buffer (a new buffer where it has none, the data URI of a ``.gltf``), then new buffer views,
-accessors and one new animation whose channels target the model's matched nodes.
+byte of its buffers) and only grows: new buffer views, accessors and one new animation whose
+channels target the model's matched nodes. Its bytes go where the output format keeps bytes:
+a GLB has one binary chunk, so the model's buffers are laid one after the other in it (a GLB
+model's one buffer stays where it was) and the animation's after them, the model's buffer views
+moved with their buffers; a ``.gltf`` keeps the model's buffers (a GLB model's binary buffer
+becomes a data URI) and adds one data-URI buffer for the animation.
 
 Every accessor has its own buffer view, 4-byte aligned; an input accessor has ``min`` and
 ``max`` (the format requires them). ``read_model`` reads a model and refuses what it cannot
@@ -93,6 +96,9 @@ def read_model(data: bytes) -> Model:
     for i, view in enumerate(gltf.get("bufferViews", [])):
         if not (isinstance(view.get("buffer"), int) and 0 <= view["buffer"] < len(buffers)):
             raise ModelError(f"buffer view {i} of the model names no buffer")
+        offset = view.get("byteOffset", 0)
+        if not (isinstance(offset, int) and not isinstance(offset, bool) and offset >= 0):
+            raise ModelError(f"buffer view {i} of the model has a byteOffset that is not a count of bytes")
     if binary is not None and buffers and buffers[0].get("uri") is None:
         length = buffers[0].get("byteLength")
         if not (isinstance(length, int) and length <= len(binary)):
@@ -299,56 +305,79 @@ def gltf_bytes(
             gltf["scenes"] = [{"nodes": [i for i, n in enumerate(nodes) if n.parent is None]}]
             gltf["scene"] = 0
         node_of = {i: i for i in range(len(nodes))}
-        existing = b""
         buffers: list[dict[str, Any]] = []
+        blobs: list[bytes] = []
     else:
-        gltf = model.gltf
-        buffers = gltf.setdefault("buffers", [])
-        existing = model.binary or b""
         assert node_of is not None
+        gltf = model.gltf
+        buffers = gltf.get("buffers", [])
+        blobs = _resolved(model)
     if binary:
-        if model is not None and model.binary is None:
-            # The GLB's own buffer must be the first: the model's shift up by one.
-            for view in gltf.get("bufferViews", []):
-                view["buffer"] = view.get("buffer", 0) + 1
-            buffers.insert(0, {"byteLength": 0})
-        elif not buffers:
-            buffers.append({"byteLength": 0})
-        buffer_index = 0
-        start = len(existing)
+        # One binary chunk: the model's buffers one after the other (a GLB holds no data URI
+        # without a warning), its buffer views moved with them, then the animation.
+        chunk, starts = _packed(blobs)
+        for view in gltf.get("bufferViews", []):
+            view["byteOffset"] = view.get("byteOffset", 0) + starts[view["buffer"]]
+            view["buffer"] = 0
+        buffer = _Buffer(len(chunk))
+        _animation(gltf, buffer, 0, animation, node_of, name)
+        chunk += bytes(buffer.data)
+        first = {k: v for k, v in buffers[0].items() if k != "uri"} if len(buffers) == 1 else {}
+        gltf["buffers"] = [{**first, "byteLength": len(chunk)}] if chunk else []
     else:
-        buffers.append({"byteLength": 0})
-        buffer_index = len(buffers) - 1
-        start = 0
-    buffer = _Buffer(start)
-    _animation(gltf, buffer, buffer_index, animation, node_of, name)
-    added = bytes(buffer.data)
-    if binary:
-        chunk = existing + added
-        if chunk:
-            buffers[0]["byteLength"] = len(chunk)
-        else:
-            buffers.pop(0)
-    else:
-        if added:
-            buffers[buffer_index] = {
-                "byteLength": len(added),
-                "uri": _DATA_URI + base64.b64encode(added).decode("ascii"),
-            }
-        else:
-            buffers.pop()
+        buffer = _Buffer(0)
+        _animation(gltf, buffer, len(blobs), animation, node_of, name)
+        added = bytes(buffer.data)
+        # A GLB model's binary buffer becomes a data URI; the others stay as they were.
+        kept = [b if "uri" in b else {**b, "uri": _data_uri(blob)} for b, blob in zip(buffers, blobs, strict=True)]
+        gltf["buffers"] = kept + ([{"byteLength": len(added), "uri": _data_uri(added)}] if added else [])
         chunk = b""
-    if not buffers:
-        gltf.pop("buffers", None)
-    else:
-        gltf["buffers"] = buffers
+    if not gltf["buffers"]:
+        del gltf["buffers"]
     try:
         text = json.dumps(gltf, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
     except (RecursionError, ValueError) as error:
         raise ModelError(f"the model's JSON cannot be written back ({error})") from None
-    if not binary:
-        return text
-    return _glb(text, chunk)
+    return _glb(text, chunk) if binary else text
+
+
+def _data_uri(data: bytes) -> str:
+    return _DATA_URI + base64.b64encode(data).decode("ascii")
+
+
+def _resolved(model: Model) -> list[bytes]:
+    """The bytes of every buffer of the model (``read_model`` checked where each is)."""
+    blobs = []
+    for i, buffer in enumerate(model.gltf.get("buffers", [])):
+        uri = buffer.get("uri")
+        if uri is None:
+            assert model.binary is not None
+            blobs.append(model.binary)
+            continue
+        head, _, payload = uri.partition(",")
+        if not head.endswith(";base64"):
+            raise ModelError(f"buffer {i} of the model is a data URI that is not base64")
+        try:
+            data = base64.b64decode(payload, validate=True)
+        except ValueError:
+            raise ModelError(f"buffer {i} of the model is a data URI that is not base64") from None
+        length = buffer.get("byteLength")
+        if not (isinstance(length, int) and 0 <= length <= len(data)):
+            raise ModelError(f"buffer {i} of the model holds fewer bytes than its byteLength")
+        blobs.append(data[:length])
+    return blobs
+
+
+def _packed(blobs: Sequence[bytes]) -> tuple[bytes, list[int]]:
+    """The buffers one after the other, each starting on a multiple of 4 bytes (so every
+    accessor stays aligned), and where each starts."""
+    chunk = bytearray()
+    starts = []
+    for blob in blobs:
+        chunk.extend(b"\0" * (-len(chunk) % 4))
+        starts.append(len(chunk))
+        chunk.extend(blob)
+    return bytes(chunk), starts
 
 
 def _glb(text: bytes, chunk: bytes) -> bytes:
