@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Iterator
 from pathlib import Path
 
 import httpx
@@ -12,6 +12,8 @@ from hypothesis import HealthCheck, settings
 
 from animsdl.app import create_app
 from animsdl.settings import Settings
+
+from .node_tools import GltfValidator, validator_process
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -37,6 +39,12 @@ async def api() -> AsyncIterator[httpx.AsyncClient]:
         httpx.AsyncClient(transport=transport, base_url="http://animsdl.test") as client,
     ):
         yield client
+
+
+@pytest.fixture(scope="session")
+def gltf_validator() -> Iterator[GltfValidator]:
+    """The Khronos glTF-Validator, installed and started once per session (``node_tools``)."""
+    yield from validator_process()
 
 
 @pytest.fixture

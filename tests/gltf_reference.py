@@ -22,7 +22,7 @@ from __future__ import annotations
 import base64
 import json
 import struct
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -34,8 +34,14 @@ _COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 class Gltf:
     document: dict[str, Any]
     buffers: list[bytes]
+    _read: dict[int, np.ndarray] = field(default_factory=dict)
 
     def accessor(self, index: int) -> np.ndarray:
+        if index not in self._read:
+            self._read[index] = self._accessor(index)
+        return self._read[index]
+
+    def _accessor(self, index: int) -> np.ndarray:
         accessor = self.document["accessors"][index]
         assert accessor["componentType"] == 5126
         view = self.document["bufferViews"][accessor["bufferView"]]

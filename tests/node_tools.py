@@ -87,8 +87,8 @@ class GltfValidator:
         self._process.wait(timeout=60)
 
 
-@pytest.fixture(scope="session")
-def gltf_validator() -> Iterator[GltfValidator]:
+def validator_process() -> Iterator[GltfValidator]:
+    """The validator running until the generator is closed (the session fixture in conftest)."""
     validator = GltfValidator(_installed())
     try:
         yield validator

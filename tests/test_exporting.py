@@ -9,7 +9,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from animsdl.sdl.evaluate.channels import Evaluator
 from animsdl.sdl.evaluate.hermite import CurveEvaluator
 from animsdl.sdl.exporting import ExportError, ModelTree, NoRoot, gltf_animation, match, plan
 from animsdl.sdl.exporting.rotation import (
@@ -19,7 +18,7 @@ from animsdl.sdl.exporting.rotation import (
     sample,
     slerp_at,
 )
-from animsdl.sdl.exporting.tracks import Track, merge, of_curve
+from animsdl.sdl.exporting.tracks import SEAM, Track, merge, of_curve
 from animsdl.sdl.model import ParameterCurve
 from animsdl.sdl.reading import Result, read
 
@@ -60,19 +59,36 @@ def test_a_curve_is_carried_exactly_with_its_extrapolation_unrolled(pre: str, po
     curve = _curve(_file(pre, post), "p")
     track = of_curve(curve, -20.0, 31.0)
     times = np.linspace(-20, 31, 5001)
-    # Off the keys (a CYCLE seam or a step is a jump: at the key itself the right value holds).
+    # Off the keys (a CYCLE seam or a step is a jump: at the key itself the right value holds),
+    # and off the moment the first seam is held (``SEAM``).
     times = times[~np.isin(times, track.times)]
+    if track.seams:
+        times = times[(times <= 6.5) | (times >= 6.5 + SEAM)]
     assert np.max(np.abs(track(times) - CurveEvaluator(curve)(times))) < 1e-9
+
+
+@pytest.mark.parametrize("pre", _EXTRAPOLATIONS)
+@pytest.mark.parametrize("post", _EXTRAPOLATIONS)
+def test_a_single_vertex_is_carried_with_its_extrapolation(pre: str, post: str) -> None:
+    text = f"""DEFINITION
+parameter_curve p ( in = PRE_{pre}, out = POST_{post}, cvs = ( pv(0.5, 2, TAN_SMOOTH, (1, 0.25), TAN_SMOOTH, (1, 0.25)) ) );
+HIERARCHY
+{{ type "Dag Node" ( a ); channel "X Translate" ( p ); }}
+"""
+    curve = _curve(text, "p")
+    times = np.linspace(-3, 9, 1201)
+    assert np.max(np.abs(of_curve(curve, -3.0, 9.0)(times) - CurveEvaluator(curve)(times))) < 1e-12
 
 
 def test_a_stepped_vertex_is_a_jump_held_to_the_next() -> None:
     curve = _curve(_file("CONSTANT", "CYCLE", "TAN_STEP"), "p")
     track = of_curve(curve, 0.0, 20.0)
     assert track.jumps()
-    # At the last vertex time itself the reference has the last value for that one instant,
-    # between the held value before and the next cycle's first after: no track holds that.
+    # At the last vertex time the reference has the last value, the next cycle's first only
+    # after it: the track holds the last value SEAM frames longer, and says so.
+    assert track.seams == 1
     times = np.linspace(0, 20, 2001)
-    times = times[times != 6.5]
+    times = times[(times <= 6.5) | (times >= 6.5 + SEAM)]
     assert np.max(np.abs(track(times) - CurveEvaluator(curve)(times))) < 1e-9
 
 
@@ -99,6 +115,14 @@ def _rotation_matrix(degrees: np.ndarray) -> np.ndarray:
     ry = np.array([[np.cos(y), 0, np.sin(y)], [0, 1, 0], [-np.sin(y), 0, np.cos(y)]])
     rz = np.array([[np.cos(z), -np.sin(z), 0], [np.sin(z), np.cos(z), 0], [0, 0, 1]])
     return rz @ ry @ rx
+
+
+def test_the_angle_between_rotations_is_the_angle_of_the_turn_between_them() -> None:
+    a = quaternions(np.array([[10.0, 20.0, 30.0]]))
+    for turn in (1e-4, 0.5, 90.0, 179.0):
+        b = quaternions(np.array([[10.0, 20.0, 30.0 + turn]]))
+        assert rotation_angle(a, b)[0] == pytest.approx(turn, rel=1e-9)
+        assert rotation_angle(a, -b)[0] == pytest.approx(turn, rel=1e-9)
 
 
 def _quaternion_matrix(q: np.ndarray) -> np.ndarray:
@@ -171,11 +195,9 @@ def test_the_cylinder_plan_keeps_the_tree_and_leaves_the_cv_out() -> None:
         "X Scale": "exact",
         "Z Rotate": "fitted",
     }
-    animation = gltf_animation(planned)
-    evaluator = Evaluator(result.document)
-    for channel in animation.channels:
-        assert channel.error <= (channel.tolerance or 1e-6), channel
-    assert evaluator is not None
+    # Within the tolerance, and for glTF's 32-bit times and values a little more.
+    for channel in gltf_animation(planned).channels:
+        assert channel.error <= (channel.tolerance or 0.0) + 1e-6, channel
 
 
 def test_a_stepped_translation_goes_out_as_step_exactly() -> None:

@@ -329,7 +329,9 @@ def gltf_bytes(
         _animation(gltf, buffer, len(blobs), animation, node_of, name)
         added = bytes(buffer.data)
         # A GLB model's binary buffer becomes a data URI; the others stay as they were.
-        kept = [b if "uri" in b else {**b, "uri": _data_uri(blob)} for b, blob in zip(buffers, blobs, strict=True)]
+        kept = [
+            b if "uri" in b else {**b, "uri": _data_uri(blob)} for b, blob in zip(buffers, blobs, strict=True)
+        ]
         gltf["buffers"] = kept + ([{"byteLength": len(added), "uri": _data_uri(added)}] if added else [])
         chunk = b""
     if not gltf["buffers"]:

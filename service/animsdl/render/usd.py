@@ -10,7 +10,7 @@ own (none for an exact channel, the fit's for a fitted one). Time code ``f`` is 
 ``timeCodesPerSecond`` and ``framesPerSecond`` are the fps, the start and end time codes the
 range. The stage says Y up and centimetres (Alias's defaults: the values are carried as they
 are, not converted). Prim names are the SDL names made valid identifiers (``block_0_1`` for a placeholder),
-made unique among siblings with ``_2`` ...
+made unique among siblings with ``_2`` ...; each prim's ``customData`` has its ``sdl_node`` id.
 """
 
 from __future__ import annotations
@@ -103,6 +103,8 @@ def usda_text(plan: Plan, *, name: str, fps: float, tracks: Sequence[ChannelTrac
     stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, Sdf.Path(top)).GetPrim())
     paths = prim_paths(plan, name)
     xforms = [UsdGeom.Xform.Define(stage, Sdf.Path(path)) for path in paths]
+    for node, xform in zip(plan.nodes, xforms, strict=True):
+        xform.GetPrim().SetCustomDataByKey("sdl_node", node.id)
     chosen = plan.tracks if tracks is None else tracks
     for index, xform in enumerate(xforms):
         by_channel = {t.ref.channel.name: t for t in chosen if t.node == index}

@@ -267,12 +267,13 @@ def spline_report(plan: Plan, target_of: Mapping[str, str]) -> list[ChannelExpor
                 track.ref.name,
                 track.ref.channel.name,
                 target_of[track.ref.channel.name],
-                track.method,
+                "sampled" if track.track.seams else track.method,
                 "spline",
                 len(track.track),
                 error,
                 at,
                 track.tolerance,
+                track.track.seams,
             )
         )
     return reports

@@ -10,8 +10,10 @@ time where a component may have a kink (the vertex times of the curves it is mad
 halves every interval whose rotation, at its seven interior check points ``k/8``, is further than
 the tolerance (the angle of the rotation between the two, in degrees) from the slerp of its
 keys, until every interval is within it, or an interval is shorter than ``_SHORTEST`` frames (a
-jump: a stepped rotation, a CYCLE seam), or the keys reach ``max_keys``. The caller measures the
-result against the channel's own evaluation (``samplers``).
+jump the caller did not announce), or the keys reach ``max_keys``. A jump the caller knows of (a
+stepped vertex, a CYCLE seam) is a key at it and one just before it, and the steep interval
+between them is left alone. The caller measures the result against the channel's own evaluation
+(``samplers``).
 """
 
 from __future__ import annotations
@@ -76,10 +78,11 @@ def euler_from_quaternion(q: FloatArray) -> FloatArray:
 
 def rotation_angle(a: FloatArray, b: FloatArray) -> FloatArray:
     """Degrees of the rotation between rows of unit quaternions ``a`` and ``b``."""
-    # ``2·acos`` loses precision near 0: ``2·atan2(|a - b|, |a + b|)`` on the same hemisphere.
+    # The quaternions are half the turn's angle apart on the sphere, and ``acos`` loses
+    # precision near 0: on one hemisphere, |a - b| = 2·sin(θ/4) and |a + b| = 2·cos(θ/4).
     b = b * np.where(np.sum(a * b, axis=1) < 0, -1.0, 1.0)[:, None]
     angle: FloatArray = np.degrees(
-        2 * np.arctan2(np.linalg.norm(a - b, axis=1), np.linalg.norm(a + b, axis=1))
+        4 * np.arctan2(np.linalg.norm(a - b, axis=1), np.linalg.norm(a + b, axis=1))
     )
     return angle
 
@@ -123,9 +126,11 @@ def sample(
     kinks: FloatArray,
     tolerance: float,
     max_keys: int,
+    steep: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """Key times and quaternions (signs continuous) within ``tolerance`` degrees of the rotation
-    ``degrees(times)`` (rows X, Y, Z) at the check points of every interval (see the module)."""
+    ``degrees(times)`` (rows X, Y, Z) at the check points of every interval (see the module);
+    an interval that starts at a time of ``steep`` (a key just before a jump) is left as it is."""
     inner = kinks[(kinks > start) & (kinks < end)]
     times = np.unique(np.concatenate(([start, end], inner)))
     q = continuous(quaternions(degrees(times)))
@@ -133,6 +138,8 @@ def sample(
         points = check_points(times)
         error = rotation_angle(quaternions(degrees(points)), slerp_at(times, q, points))
         over = (error.reshape(-1, len(_CHECKS)).max(axis=1) > tolerance) & (np.diff(times) > _SHORTEST)
+        if steep is not None:
+            over &= ~np.isin(times[:-1], steep)
         if not over.any() or len(times) + int(over.sum()) > max_keys:
             break
         middles = (times[:-1][over] + times[1:][over]) / 2

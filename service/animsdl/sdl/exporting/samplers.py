@@ -125,18 +125,21 @@ def gltf_animation(
                 samplers.append(sampler)
                 for axis, track in chosen.items():
                     error, at = measure(plan, track, played[axis])
-                    method = "sampled" if jumps else track.method
-                    reports.append(_entry(track, sampler, method, error, at, jumps))
+                    method = "sampled" if jumps[axis] else track.method
+                    reports.append(_entry(track, sampler, method, error, at, jumps[axis]))
         chosen = _components(tracks, "rotate")
         if chosen:
-            sampler, error, at = _rotation(plan, index, chosen, own.rotation, fps, rotation_tolerance)
+            sampler, error, at, jumps = _rotation(plan, index, chosen, own.rotation, fps, rotation_tolerance)
             samplers.append(sampler)
-            exact = sampler.interpolation == "STEP" and all(t.method == "exact" for t in chosen.values())
-            for track in chosen.values():
+            exact = sampler.interpolation == "STEP" and not any(jumps)
+            exact = exact and all(t.method == "exact" for t in chosen.values())
+            for axis, track in chosen.items():
                 if exact:
                     reports.append(_entry(track, sampler, "exact", error, at, 0))
                 else:
-                    reports.append(_entry(track, sampler, "sampled", error, at, 0, rotation_tolerance))
+                    reports.append(
+                        _entry(track, sampler, "sampled", error, at, jumps[axis], rotation_tolerance)
+                    )
     return GltfAnimation(tuple(samplers), tuple(reports), fps, rotation_tolerance)
 
 
@@ -203,8 +206,14 @@ def _ramp(time: float, gap: float) -> float:
 
 
 def _seconds(times: FloatArray, fps: float) -> tuple[Float32Array, npt.NDArray[np.bool_]]:
-    """Times in seconds as 32-bit floats, and which keys stay (strictly increasing seconds)."""
-    seconds = (times / fps).astype(np.float32)
+    """Times in seconds as 32-bit floats, and which keys stay (strictly increasing seconds).
+
+    Rounded down, never up: a key (a step's jump above all) then takes effect at its frame, a
+    fraction of a 32-bit step early, never after it (frame 1 at 24 fps would round up)."""
+    exact = times / fps
+    seconds = exact.astype(np.float32)
+    late = seconds.astype(np.float64) > exact
+    seconds[late] = np.nextafter(seconds[late], np.float32(-np.inf))
     keep = np.ones(len(seconds), dtype=bool)
     keep[1:] = seconds[1:] > np.maximum.accumulate(seconds)[:-1]
     return seconds, keep
@@ -217,9 +226,9 @@ def _vector(
     chosen: Mapping[int, ChannelTrack],
     defaults: Sequence[float],
     fps: float,
-) -> tuple[Sampler, list[Track], int]:
-    """A translation or scale sampler, the tracks a glTF player plays from it (per axis), and
-    how many jumps became steep segments."""
+) -> tuple[Sampler, list[Track], list[int]]:
+    """A translation or scale sampler, the tracks a glTF player plays from it, and how many of
+    each component's jumps it does not hold (steep segments; a staircase's held seams), per axis."""
     tracks = _filled(chosen, defaults)
     times = _key_times(plan, tracks)
     keys = _split(tracks, times)
@@ -234,8 +243,9 @@ def _vector(
         values = keys.values[keep].astype(np.float32)
         played_times = seconds[keep].astype(np.float64) * fps
         played = [_staircase(played_times, values[:, axis].astype(np.float64)) for axis in range(3)]
-        return Sampler(node, path, "STEP", seconds[keep], values), played, 0
-    jump_rows = np.flatnonzero(np.any(keys.left[1:] != keys.values[1:], axis=1)) + 1
+        return Sampler(node, path, "STEP", seconds[keep], values), played, [t.seams for t in tracks]
+    jumping = keys.left[1:] != keys.values[1:]
+    jump_rows = np.flatnonzero(np.any(jumping, axis=1)) + 1
     if len(jump_rows):
         before = np.array([times[r] - _ramp(times[r], times[r] - times[r - 1]) for r in jump_rows])
         times = np.unique(np.concatenate((times, before)))
@@ -257,7 +267,8 @@ def _vector(
                 out_t[:, axis].astype(np.float64) / fps,
             )
         )
-    return Sampler(node, path, "CUBICSPLINE", seconds[keep], values, in_t, out_t), played, len(jump_rows)
+    jumps = [int(n) for n in np.count_nonzero(jumping, axis=0)]
+    return Sampler(node, path, "CUBICSPLINE", seconds[keep], values, in_t, out_t), played, jumps
 
 
 def _staircase(times: FloatArray, values: FloatArray) -> Track:
@@ -274,8 +285,9 @@ def _rotation(
     rest: Sequence[float],
     fps: float,
     tolerance: float,
-) -> tuple[Sampler, float, float]:
-    """The rotation sampler and its largest error (degrees) where measured, with its time."""
+) -> tuple[Sampler, float, float, list[int]]:
+    """The rotation sampler, its largest error (degrees) where measured with its time, and per
+    axis the jumps it holds only as steep intervals (a staircase: its held seams)."""
     euler = euler_from_quaternion(np.asarray(rest, dtype=np.float64))
     tracks = _filled(chosen, euler)
     if all(t.held() for t in tracks):
@@ -286,18 +298,45 @@ def _rotation(
         sampler = Sampler(node, "rotation", "STEP", seconds[keep], stairs)
         played_times = seconds[keep].astype(np.float64) * fps
         error, at = _rotation_error(plan, chosen, euler, sampler, played_times, step=True)
-        return sampler, error, at
+        return sampler, error, at, [t.seams for t in tracks]
 
     def degrees(times: FloatArray) -> FloatArray:
-        return np.column_stack([track(times) for track in tracks])
+        # The channels themselves, not their fitted tracks: a fit holds between its check
+        # times only nearly, and a slerp key is as cheap to take from the original.
+        return _euler(plan, chosen, euler, times)
 
+    # Every key time of the tracks (a fitted track has one at each kink) starts the sampling;
+    # a jump is a key at it and one just before it (a steep interval, as for translations).
     kinks = np.unique(np.concatenate([t.times for t in tracks]))
-    times, q = sample(degrees, plan.start, plan.end, kinks, tolerance, MAX_KEYS)
+    jumps = np.unique(np.concatenate([_jump_times(plan, t) for t in tracks]))
+    gaps = jumps - np.concatenate(([plan.start], kinks))[np.searchsorted(kinks, jumps, side="left")]
+    steep = np.array([t - _ramp(t, gap) for t, gap in zip(jumps, gaps, strict=True)])
+    times, q = sample(degrees, plan.start, plan.end, np.union1d(kinks, steep), tolerance, MAX_KEYS, steep)
     seconds, keep = _seconds(times, fps)
     sampler = Sampler(node, "rotation", "LINEAR", seconds[keep], q[keep].astype(np.float32))
     played_times = seconds[keep].astype(np.float64) * fps
-    error, at = _rotation_error(plan, chosen, euler, sampler, played_times, step=False)
-    return sampler, error, at
+    before_jump = np.isin(times, steep)[keep]
+    error, at = _rotation_error(plan, chosen, euler, sampler, played_times, step=False, skip=before_jump)
+    return sampler, error, at, [len(_jump_times(plan, t)) for t in tracks]
+
+
+def _jump_times(plan: Plan, track: Track) -> FloatArray:
+    """Times within the range (after its start) where the track jumps."""
+    times: FloatArray = track.times[track.left != track.values]
+    return times[(times > plan.start) & (times <= plan.end)]
+
+
+def _euler(plan: Plan, chosen: Mapping[int, ChannelTrack], rest: FloatArray, times: FloatArray) -> FloatArray:
+    """Rows of X, Y, Z degrees at ``times``: the channels' own values, the rest elsewhere."""
+    columns = []
+    for axis in range(3):
+        if axis in chosen:
+            values = plan.evaluator.channel(chosen[axis].ref.channel, times)
+            assert values is not None
+            columns.append(values)
+        else:
+            columns.append(np.full(len(times), rest[axis]))
+    return np.column_stack(columns)
 
 
 def _rotation_error(
@@ -308,20 +347,17 @@ def _rotation_error(
     played_times: FloatArray,
     *,
     step: bool,
+    skip: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[float, float]:
     """The largest angle between the original rotation and the sampler's, on the check grid and
-    at the check points of every key interval within the range."""
-    inside = played_times[(played_times >= plan.start) & (played_times <= plan.end)]
-    at = np.unique(np.concatenate((plan.grid, check_points(inside))))
-    columns = []
-    for axis in range(3):
-        if axis in chosen:
-            values = plan.evaluator.channel(chosen[axis].ref.channel, at)
-            assert values is not None
-            columns.append(values)
-        else:
-            columns.append(np.full(len(at), euler[axis]))
-    truth = quaternions(np.column_stack(columns))
+    at the check points of every key interval within the range but those starting at a key of
+    ``skip`` (the steep intervals before jumps, counted as jumps instead)."""
+    points = check_points(played_times)
+    if skip is not None and len(played_times) > 1:
+        points = points.reshape(len(played_times) - 1, -1)[~skip[:-1]].ravel()
+    points = points[(points >= plan.start) & (points <= plan.end)]
+    at = np.unique(np.concatenate((plan.grid, points)))
+    truth = quaternions(_euler(plan, chosen, euler, at))
     q: FloatArray = sampler.values.astype(np.float64)
     q /= np.linalg.norm(q, axis=1)[:, None]
     if step:
