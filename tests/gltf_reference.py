@@ -3,8 +3,11 @@
 
 * GLB: a 12-byte header (``glTF``, version 2, length), then chunks (length, type, data): JSON
   first, then an optional BIN chunk that is buffer 0.
-* Accessors of float components (5126) only, as the exporter writes; ``byteStride`` unset means
-  tightly packed.
+* Accessors of float (5126) or unsigned byte (5121) components, as the exporter writes;
+  ``byteStride`` unset means tightly packed.
+* ``KHR_animation_pointer`` (a channel whose target path is ``pointer``): a ``bool`` property
+  reads an unsigned byte, 0 false and anything else true, and is sampled with ``STEP``;
+  ``KHR_node_visibility``'s ``visible`` (default true) is such a property.
 * Interpolation, for a time ``t`` between keys ``t_k`` and ``t_{k+1}``, ``t_d = t_{k+1} - t_k``,
   ``s = (t - t_k) / t_d``:
   * STEP: ``v_k``;
@@ -43,13 +46,13 @@ class Gltf:
 
     def _accessor(self, index: int) -> np.ndarray:
         accessor = self.document["accessors"][index]
-        assert accessor["componentType"] == 5126
+        kind = {5126: "<f4", 5121: "u1"}[accessor["componentType"]]
         view = self.document["bufferViews"][accessor["bufferView"]]
         width = _COMPONENTS[accessor["type"]]
         data = self.buffers[view["buffer"]]
         start = view.get("byteOffset", 0) + accessor.get("byteOffset", 0)
         assert "byteStride" not in view
-        array = np.frombuffer(data, dtype="<f4", count=accessor["count"] * width, offset=start)
+        array = np.frombuffer(data, dtype=kind, count=accessor["count"] * width, offset=start)
         return array.reshape(accessor["count"], width).astype(np.float64)
 
 
@@ -141,9 +144,25 @@ def node_trs(gltf: Gltf, animation: int, node: int, t: float) -> dict[str, np.nd
     anim = gltf.document["animations"][animation]
     for channel in anim["channels"]:
         target = channel["target"]
-        if target.get("node") == node:
+        if target.get("node") == node and target["path"] in trs:
             trs[target["path"]] = sample(gltf, anim["samplers"][channel["sampler"]], target["path"], t)
     return trs
+
+
+def node_visible(gltf: Gltf, animation: int, node: int, t: float) -> bool:
+    """Whether the node is visible at time ``t`` (seconds): its ``KHR_node_visibility`` as
+    animated through ``KHR_animation_pointer``, else as it is."""
+    own = gltf.document["nodes"][node].get("extensions", {}).get("KHR_node_visibility", {})
+    visible = bool(own.get("visible", True))
+    anim = gltf.document["animations"][animation]
+    wanted = f"/nodes/{node}/extensions/KHR_node_visibility/visible"
+    for channel in anim["channels"]:
+        target = channel["target"]
+        if target["path"] == "pointer" and target["extensions"]["KHR_animation_pointer"]["pointer"] == wanted:
+            sampler = anim["samplers"][channel["sampler"]]
+            assert sampler["interpolation"] == "STEP"
+            visible = bool(sample(gltf, sampler, "pointer", t)[0] != 0)
+    return visible
 
 
 def quaternion_matrix(q: np.ndarray) -> np.ndarray:
@@ -156,11 +175,3 @@ def quaternion_matrix(q: np.ndarray) -> np.ndarray:
             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
         ]
     )
-
-
-def local_matrix(trs: dict[str, np.ndarray]) -> np.ndarray:
-    """``T · R · S`` as a 4x4 matrix for column vectors (glTF §3.5.3)."""
-    matrix = np.eye(4)
-    matrix[:3, :3] = quaternion_matrix(trs["rotation"]) @ np.diag(trs["scale"])
-    matrix[:3, 3] = trs["translation"]
-    return matrix

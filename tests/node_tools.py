@@ -82,9 +82,10 @@ class GltfValidator:
         return issues
 
     def close(self) -> None:
-        assert self._process.stdin is not None
+        assert self._process.stdin is not None and self._process.stdout is not None
         self._process.stdin.close()
         self._process.wait(timeout=60)
+        self._process.stdout.close()
 
 
 def validator_process() -> Iterator[GltfValidator]:

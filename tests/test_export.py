@@ -25,7 +25,7 @@ from animsdl.operations import ExportOptions, Reading, SampleRequest, Source
 from animsdl.sdl.baking import check_times
 
 from .conftest import FIXTURES
-from .gltf_reference import Gltf, load, node_trs, quaternion_matrix
+from .gltf_reference import Gltf, load, node_trs, node_visible, quaternion_matrix
 from .node_tools import GltfValidator
 
 CORPUS = Path("/work/shared/corpus")
@@ -108,6 +108,13 @@ def _check_gltf(text: str, data: bytes, report: ExportDocument, validator: GltfV
         played = [node_trs(gltf, len(gltf.document["animations"]) - 1, index, t / report.fps) for t in times]
         for channel in channels:
             values = expected[(node, channel.channel)]
+            if channel.channel == "Visibility":
+                last = len(gltf.document["animations"]) - 1
+                shown = np.array([node_visible(gltf, last, index, t / report.fps) for t in times])
+                wrong = shown != (values != 0)
+                assert channel.max_error == float(wrong.any()), channel
+                assert channel.method == "sampled" or not wrong.any(), channel
+                continue
             kind = channel.channel.split()[1]
             rounding = _FLOAT32 * max(1.0, float(np.max(np.abs(values))))
             if channel.method == "exact":
@@ -177,6 +184,11 @@ def _check_usd(text: str, usda: str, report: ExportDocument) -> None:
     bound_of: dict[str, float] = {}
     for channel in report.channels:
         values = expected[(channel.node, channel.channel)]
+        if channel.channel == "Visibility":
+            shown_attribute = prims[channel.node].GetAttribute("visibility")
+            shown = np.array([shown_attribute.Get(float(t)) == UsdGeom.Tokens.inherited for t in times])
+            assert channel.max_error == float(np.any(shown != (values != 0))), channel
+            continue
         attribute = prims[channel.node].GetAttribute(
             f"xformOp:{ops[channel.channel.split()[1]]}{channel.channel[0]}"
         )
@@ -298,6 +310,7 @@ def _scenes(draw: st.DrawFn) -> str:
     parts.append("motion_curve m ( c, in = PRE_CONSTANT, out = POST_CONSTANT );\nscalar k = 1.5;\n")
     actions = st.sampled_from(["p0", "p1", "p2", "p0 ( w )", "m [X] ( w )", "m [Y]", "k"])
     channels = [f"{axis} {kind}" for kind in ("Translate", "Rotate", "Scale") for axis in "XYZ"]
+    channels.append("Visibility")
 
     def block(depth: int) -> str:
         chosen = draw(st.lists(st.sampled_from(channels), max_size=4, unique=True))

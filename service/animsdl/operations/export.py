@@ -23,6 +23,7 @@ from ..sdl.exporting import (
     DEFAULT_FPS,
     DEFAULT_ROTATION_TOLERANCE,
     MATCH_MODES,
+    VISIBILITY,
     ExportError,
     LeftOut,
     Matching,
@@ -124,7 +125,8 @@ def _usd(path: str, planned: Plan, name: str, options: ExportOptions) -> tuple[b
     if not (options.fps > 0 and options.fps < float("inf")):
         raise ExportError(f"fps must be a positive number, not {options.fps}")
     text = usda_text(planned, name=name, fps=options.fps)
-    channels = spline_report(planned, {c: f"xformOp:{op}" for c, (op, _) in USD_OPS.items()})
+    targets = {c: f"xformOp:{op}" for c, (op, _) in USD_OPS.items()} | {VISIBILITY: "visibility"}
+    channels = spline_report(planned, targets)
     document = export_document(
         path, "usda", planned, channels, planned.left_out, fps=options.fps, rotation_tolerance=None
     )

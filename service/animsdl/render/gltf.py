@@ -3,7 +3,10 @@ binary container (``.glb``), standing alone or added to an existing model (``--o
 
 Standing alone, the file holds one node per scene node of the plan (named as in the SDL file,
 ``extras.sdl_node`` its node id, children in order), one scene of the top nodes, and one
-animation with a sampler per node and property (``exporting.samplers``). Onto a model, the
+animation with a sampler per node and property (``exporting.samplers``); a visibility sampler
+targets ``/nodes/N/extensions/KHR_node_visibility/visible`` through ``KHR_animation_pointer``
+(both listed in ``extensionsUsed``, not required: a viewer without them plays the rest). Onto
+a model, the
 model is kept as it is (meshes, materials, its nodes and their order, its own animations, every
 byte of its buffers) and only grows: new buffer views, accessors and one new animation whose
 channels target the model's matched nodes. Its bytes go where the output format keeps bytes:
@@ -38,6 +41,9 @@ GLB_MAGIC = b"glTF"
 _JSON_CHUNK = 0x4E4F534A
 _BIN_CHUNK = 0x004E4942
 _FLOAT = 5126
+_BYTE = 5121
+_POINTER = "KHR_animation_pointer"
+_VISIBILITY = "KHR_node_visibility"
 _DATA_URI = "data:application/octet-stream;base64,"
 #: The model's arrays this export reads or adds to: each must be a list of objects.
 _ARRAYS = ("nodes", "scenes", "buffers", "bufferViews", "accessors", "animations")
@@ -207,9 +213,10 @@ class _Buffer:
         self.data = bytearray()
 
     def add(self, array: np.ndarray) -> tuple[int, int]:
+        """Little-endian 32-bit floats, or bytes for an array of bytes."""
         self.data.extend(b"\0" * (-(self.start + len(self.data)) % 4))
         offset = self.start + len(self.data)
-        raw = np.ascontiguousarray(array, dtype="<f4").tobytes()
+        raw = np.ascontiguousarray(array, dtype="u1" if array.dtype == np.uint8 else "<f4").tobytes()
         self.data.extend(raw)
         return offset, len(raw)
 
@@ -230,7 +237,7 @@ def _accessors(gltf: dict[str, Any], buffer: _Buffer, buffer_index: int, sampler
         views.append({"buffer": buffer_index, "byteOffset": offset, "byteLength": length})
         entry: dict[str, Any] = {
             "bufferView": len(views) - 1,
-            "componentType": _FLOAT,
+            "componentType": _BYTE if array.dtype == np.uint8 else _FLOAT,
             "count": len(array),
             "type": _TYPES[columns],
         }
@@ -240,7 +247,7 @@ def _accessors(gltf: dict[str, Any], buffer: _Buffer, buffer_index: int, sampler
         accessors.append(entry)
         return len(accessors) - 1
 
-    values = sampler.values
+    values: np.ndarray = sampler.values
     if sampler.interpolation == "CUBICSPLINE":
         assert sampler.in_tangents is not None and sampler.out_tangents is not None
         values = np.stack((sampler.in_tangents, sampler.values, sampler.out_tangents), axis=1).reshape(
@@ -267,9 +274,25 @@ def _animation(
             continue
         source, output = _accessors(gltf, buffer, buffer_index, sampler)
         samplers.append({"input": source, "output": output, "interpolation": sampler.interpolation})
-        channels.append({"sampler": len(samplers) - 1, "target": {"node": target, "path": sampler.path}})
+        if sampler.path == "visibility":
+            _shown(gltf, target, bool(sampler.values[0, 0]))
+            pointer = f"/nodes/{target}/extensions/{_VISIBILITY}/visible"
+            goal: dict[str, Any] = {"path": "pointer", "extensions": {_POINTER: {"pointer": pointer}}}
+        else:
+            goal = {"node": target, "path": sampler.path}
+        channels.append({"sampler": len(samplers) - 1, "target": goal})
     if channels:
         gltf.setdefault("animations", []).append({"name": name, "channels": channels, "samplers": samplers})
+
+
+def _shown(gltf: dict[str, Any], node: int, visible: bool) -> None:
+    """The node's ``KHR_node_visibility`` as at the start, and both extensions declared used."""
+    extensions = gltf["nodes"][node].setdefault("extensions", {})
+    if isinstance(extensions, dict):
+        extensions.setdefault(_VISIBILITY, {"visible": visible})
+    used = gltf.setdefault("extensionsUsed", [])
+    if isinstance(used, list):
+        used.extend(name for name in (_POINTER, _VISIBILITY) if name not in used)
 
 
 def _nodes(nodes: Sequence[SceneNode]) -> list[dict[str, Any]]:

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 
 from pxr import Sdf, Tf, Ts, Usd, UsdGeom
 
-from ..sdl.exporting import TRANSFORM_CHANNELS, ChannelTrack, Plan, Track
+from ..sdl.exporting import TRANSFORM_CHANNELS, VISIBILITY, ChannelTrack, Plan, Track, visibility_keys
 
 __all__ = ["USD_OPS", "prim_paths", "usda_text"]
 
@@ -108,6 +108,12 @@ def usda_text(plan: Plan, *, name: str, fps: float, tracks: Sequence[ChannelTrac
     chosen = plan.tracks if tracks is None else tracks
     for index, xform in enumerate(xforms):
         by_channel = {t.ref.channel.name: t for t in chosen if t.node == index}
+        shown = by_channel.get(VISIBILITY)
+        if shown is not None:
+            switches = visibility_keys(plan, shown)
+            attribute = xform.CreateVisibilityAttr()
+            for time, visible in zip(switches.times.tolist(), switches.visible.tolist(), strict=True):
+                attribute.Set(UsdGeom.Tokens.inherited if visible else UsdGeom.Tokens.invisible, time)
         for channel, (_, kind) in USD_OPS.items():
             track = by_channel.get(channel)
             if track is None:

@@ -7,6 +7,7 @@ from .onto import MATCH_MODES, Matching, ModelTree, NoRoot, match
 from .plan import (
     CV_TYPES,
     TRANSFORM_CHANNELS,
+    VISIBILITY,
     ChannelExport,
     ChannelTrack,
     ExportError,
@@ -16,6 +17,7 @@ from .plan import (
     measure,
     plan,
     spline_report,
+    visibility_keys,
 )
 from .samplers import DEFAULT_FPS, DEFAULT_ROTATION_TOLERANCE, GltfAnimation, Rest, Sampler, gltf_animation
 from .tracks import Track
@@ -26,6 +28,7 @@ __all__ = [
     "DEFAULT_ROTATION_TOLERANCE",
     "MATCH_MODES",
     "TRANSFORM_CHANNELS",
+    "VISIBILITY",
     "ChannelExport",
     "ChannelTrack",
     "ExportError",
@@ -44,4 +47,5 @@ __all__ = [
     "measure",
     "plan",
     "spline_report",
+    "visibility_keys",
 ]

@@ -12,7 +12,9 @@
   range; a scalar exactly, as a constant; anything else (time warps, a motion path) is fitted
   with the bake's fitting (``baking.fit``, on the bake's check grid, ten times per step) and
   goes out as the fitted curve: within the fit's tolerance at every time of the check grid.
-  Visibility and the channels of other item types are left out with the reason.
+  Visibility goes out as the times it turns on or off (``visibility_keys``). The channels of
+  other item types (a camera's, a light's) are left out with the reason: no item type but the
+  Dag Node makes anything in the exported scene for them to animate.
 * **Errors.** ``measure`` gives the largest difference between what a target plays and the core's
   own evaluation of the channel at every time of the check grid.
 """
@@ -24,6 +26,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ..baking.bake import MAX_TIMES, BakingError, check_times
 from ..baking.fit import NotFinite, fit
@@ -35,15 +38,18 @@ from .tracks import TooManyKeys, Track, constant, of_curve
 __all__ = [
     "CV_TYPES",
     "TRANSFORM_CHANNELS",
+    "VISIBILITY",
     "ChannelExport",
     "ChannelTrack",
     "ExportError",
     "LeftOut",
     "Plan",
     "SceneNode",
+    "Switches",
     "measure",
     "plan",
     "spline_report",
+    "visibility_keys",
 ]
 
 #: Item types whose blocks animate a point of their parent's geometry (no node of their own).
@@ -54,6 +60,10 @@ TRANSFORM_CHANNELS: dict[str, tuple[str, int, float]] = {
     for kind in ("Translate", "Rotate", "Scale")
     for i, axis in enumerate("XYZ")
 }
+
+
+#: The Dag Node channel that shows or hides the node: visible where its value is not 0.
+VISIBILITY = "Visibility"
 
 
 class ExportError(BakingError):
@@ -182,6 +192,44 @@ def measure(plan: Plan, track: ChannelTrack, played: Track) -> tuple[float, floa
     return float(error[worst]), float(plan.grid[worst])
 
 
+@dataclass(frozen=True, slots=True)
+class Switches:
+    """A visibility channel as the times where it turns on or off (held between them)."""
+
+    times: FloatArray
+    visible: npt.NDArray[np.bool_]
+    #: ``exact`` (the track is a staircase: its own keys) or ``sampled`` (the check grid's
+    #: times where the channel turns).
+    method: str
+    #: 1 where the keys disagree with the channel at some time of the check grid, else 0.
+    error: float
+    at: float
+
+
+def visibility_keys(plan: Plan, track: ChannelTrack) -> Switches:
+    """Where the channel turns the node on or off: visible where its value is not 0 (as
+    ``KHR_animation_pointer`` reads a byte); at the track's own keys when it is a staircase,
+    else at the first time of the check grid after each turn."""
+    original = plan.evaluator.channel(track.ref.channel, plan.grid, ordered=True)
+    assert original is not None
+    wanted = original != 0
+    own = track.track
+    if own.held() and not own.seams:
+        inner = own.times[(own.times > plan.start) & (own.times <= plan.end)]
+        times = np.concatenate(([plan.start], inner))
+        visible = own.split(times).values != 0
+        method = "exact"
+    else:
+        turns = np.flatnonzero(wanted[1:] != wanted[:-1]) + 1
+        times = np.concatenate(([plan.start], plan.grid[turns]))
+        visible = np.concatenate((wanted[:1], wanted[turns]))
+        method = "sampled"
+    index = np.clip(np.searchsorted(times, plan.grid, side="right") - 1, 0, len(times) - 1)
+    wrong = np.flatnonzero(visible[index] != wanted)
+    at = float(plan.grid[wrong[0]]) if len(wrong) else float(plan.grid[0])
+    return Switches(times, visible, method, 1.0 if len(wrong) else 0.0, at)
+
+
 def _scene(doc: Document) -> tuple[list[SceneNode], dict[str, int], list[LeftOut]]:
     """The object blocks as nodes (see the module), the index of each by node id, and the CV
     blocks left out."""
@@ -215,8 +263,8 @@ def _left_out_reason(ref: ChannelRef, has_node: bool) -> str | None:
         return "under a CV block: no node of its own"
     if ref.item_type != "Dag Node":
         return f"a {ref.item_type or 'placeholder'} channel: not exported (only a Dag Node's transform is)"
-    if ref.channel.name not in TRANSFORM_CHANNELS:
-        return f"{ref.channel.name}: not exported (only translate, rotate and scale are)"
+    if ref.channel.name not in TRANSFORM_CHANNELS and ref.channel.name != VISIBILITY:
+        return f"{ref.channel.name}: not exported (only translate, rotate, scale and visibility are)"
     if ref.channel.errors:
         return "its actions are broken: " + ", ".join(sorted(ref.channel.errors))
     return None
@@ -256,10 +304,27 @@ def _track(
 
 
 def spline_report(plan: Plan, target_of: Mapping[str, str]) -> list[ChannelExport]:
-    """The report of a target that holds every track as it is (USD splines): per channel its
-    method and the largest difference of its track from the original on the check grid."""
+    """The report of a target that holds every track as it is (USD splines; visibility as its
+    switches): per channel its method and the largest difference from the original on the
+    check grid."""
     reports = []
     for track in plan.tracks:
+        if track.ref.channel.name == VISIBILITY:
+            switches = visibility_keys(plan, track)
+            reports.append(
+                ChannelExport(
+                    track.ref.node,
+                    track.ref.name,
+                    VISIBILITY,
+                    target_of[VISIBILITY],
+                    switches.method,
+                    "held",
+                    len(switches.times),
+                    switches.error,
+                    switches.at,
+                )
+            )
+            continue
         error, at = measure(plan, track, track.track)
         reports.append(
             ChannelExport(

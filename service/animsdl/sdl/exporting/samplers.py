@@ -16,6 +16,8 @@ first key and after the last. So per node:
 * **Rotation.** Euler angles in Alias's order as quaternions (``rotation``): ``STEP`` when every
   component is a staircase, else ``LINEAR`` (slerp) keys sampled within the rotation tolerance
   (degrees).
+* **Visibility.** ``KHR_node_visibility``'s ``visible``, animated through
+  ``KHR_animation_pointer`` with a ``STEP`` sampler of bytes (``plan.visibility_keys``).
 * **Errors** are measured against the core's own evaluation of each channel on the check grid
   (and, for rotations, at the check points of every key interval), reading back what the file
   holds: times and values rounded to 32-bit floats.
@@ -30,7 +32,16 @@ import numpy as np
 import numpy.typing as npt
 
 from ..model import FloatArray
-from .plan import TRANSFORM_CHANNELS, ChannelExport, ChannelTrack, ExportError, Plan, measure
+from .plan import (
+    TRANSFORM_CHANNELS,
+    VISIBILITY,
+    ChannelExport,
+    ChannelTrack,
+    ExportError,
+    Plan,
+    measure,
+    visibility_keys,
+)
 from .rotation import (
     check_points,
     continuous,
@@ -75,13 +86,13 @@ class Sampler:
 
     #: Index of the node in ``Plan.nodes``.
     node: int
-    #: ``translation``, ``rotation`` or ``scale``.
+    #: ``translation``, ``rotation``, ``scale`` or ``visibility`` (``KHR_node_visibility``).
     path: str
     #: ``STEP``, ``LINEAR`` or ``CUBICSPLINE``.
     interpolation: str
     seconds: Float32Array
-    #: One row per key (3 or 4 columns).
-    values: Float32Array
+    #: One row per key (3 or 4 columns; one column of bytes, 0 or 1, for visibility).
+    values: npt.NDArray[np.float32] | npt.NDArray[np.uint8]
     #: For ``CUBICSPLINE``: in- and out-tangents per key (value per second); else None.
     in_tangents: Float32Array | None = None
     out_tangents: Float32Array | None = None
@@ -140,6 +151,14 @@ def gltf_animation(
                     reports.append(
                         _entry(track, sampler, "sampled", error, at, jumps[axis], rotation_tolerance)
                     )
+        visibility = tracks.get(VISIBILITY)
+        if visibility is not None:
+            switches = visibility_keys(plan, visibility)
+            seconds, keep = _seconds(switches.times, fps)
+            values = switches.visible[keep].astype(np.uint8)[:, None]
+            sampler = Sampler(index, "visibility", "STEP", seconds[keep], values)
+            samplers.append(sampler)
+            reports.append(_entry(visibility, sampler, switches.method, switches.error, switches.at, 0))
     return GltfAnimation(tuple(samplers), tuple(reports), fps, rotation_tolerance)
 
 
@@ -172,9 +191,8 @@ def _components(tracks: Mapping[str, ChannelTrack], kind: str) -> dict[int, Chan
     """The node's tracks of one property by axis index."""
     found: dict[int, ChannelTrack] = {}
     for name, track in tracks.items():
-        prop, axis, _ = TRANSFORM_CHANNELS[name]
-        if prop == kind:
-            found[axis] = track
+        if name in TRANSFORM_CHANNELS and TRANSFORM_CHANNELS[name][0] == kind:
+            found[TRANSFORM_CHANNELS[name][1]] = track
     return found
 
 
