@@ -55,6 +55,7 @@ bench: $(VENV)/.test
 	$(BIN)/python bench/evaluate.py
 	$(BIN)/python bench/format.py
 	$(BIN)/python bench/bake.py
+	$(BIN)/python bench/export.py
 	$(BIN)/python bench/documents.py
 	$(BIN)/python bench/http.py
 	$(BIN)/python bench/hardening.py

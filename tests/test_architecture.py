@@ -74,14 +74,14 @@ def _lint_imports_with(tmp_path: Path, module: str, line: str) -> subprocess.Com
             "from ..operations import validate",
             "Front doors -> operations -> renderers -> documents -> core",
         ),
-        ("animsdl.sdl.model", "from .reading import read", "The core: baking and comparing over"),
+        ("animsdl.sdl.model", "from .reading import read", "The core: exporting over baking and comparing"),
         ("animsdl.sdl.syntax.lexer", "from .parser import parse", "Syntax: the parser over declarations"),
         (
             "animsdl.sdl.evaluate.nurbs",
             "from ..checks.actions import check_actions",
-            "The core: baking and comparing over",
+            "The core: exporting over baking and comparing",
         ),
-        ("animsdl.sdl.reading", "from .baking import bake", "The core: baking and comparing over"),
+        ("animsdl.sdl.reading", "from .baking import bake", "The core: exporting over baking and comparing"),
         ("animsdl.sdl.baking.fit", "from .bake import bake", "Baking: the document over the curve fitting"),
     ],
 )

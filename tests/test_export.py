@@ -77,6 +77,14 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
 
 
+def _rounding(times: np.ndarray, values: np.ndarray) -> float:
+    """What 32-bit floats may move a value by: its own rounding, and the rounding of the times
+    (a few 2^-24 of the time) at the channel's steepest slope on the grid."""
+    steepest = float(np.max(np.abs(np.gradient(values, times)))) if len(times) > 1 else 0.0
+    largest = max(1.0, float(np.max(np.abs(values))))
+    return _FLOAT32 * largest + 4 * 2.0**-24 * max(1.0, float(np.max(np.abs(times)))) * steepest
+
+
 def _grid(report: ExportDocument) -> np.ndarray:
     return check_times(report.start, report.end, report.step)
 
@@ -116,7 +124,7 @@ def _check_gltf(text: str, data: bytes, report: ExportDocument, validator: GltfV
                 assert channel.method == "sampled" or not wrong.any(), channel
                 continue
             kind = channel.channel.split()[1]
-            rounding = _FLOAT32 * max(1.0, float(np.max(np.abs(values))))
+            rounding = _rounding(times, values)
             if channel.method == "exact":
                 assert channel.max_error <= rounding, channel
             elif channel.jumps == 0:
@@ -128,7 +136,7 @@ def _check_gltf(text: str, data: bytes, report: ExportDocument, validator: GltfV
             axis = _AXES[channel.channel[0]]
             path = "translation" if kind == "Translate" else "scale"
             got = np.array([trs[path][axis] for trs in played])
-            slack = _FLOAT32 * np.maximum(1.0, np.abs(values))
+            slack = _rounding(times, values)
             assert np.all(np.abs(got - values) <= channel.max_error + slack), channel
         rotations = [c for c in channels if c.channel.endswith("Rotate")]
         if rotations:

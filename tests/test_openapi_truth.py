@@ -83,6 +83,7 @@ def test_a_body_is_required_only_where_it_is(spec: dict[str, Any]) -> None:
         "/v1/evaluate": False,
         "/v1/format": False,
         "/v1/bake": False,
+        "/v1/export": False,
         "/v1/diff": True,
         "/v1/webhooks/ci": True,
     }

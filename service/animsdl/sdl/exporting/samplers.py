@@ -56,6 +56,7 @@ from .tracks import MAX_KEYS, Keys, Track, constant
 __all__ = [
     "DEFAULT_FPS",
     "DEFAULT_ROTATION_TOLERANCE",
+    "LEAST_ROTATION_TOLERANCE",
     "GltfAnimation",
     "Rest",
     "Sampler",
@@ -65,6 +66,10 @@ __all__ = [
 DEFAULT_FPS = 24.0
 #: Degrees: the largest rotation between the sampled and the original orientation.
 DEFAULT_ROTATION_TOLERANCE = 1e-3
+#: Degrees: 32-bit quaternion components are about 6e-8 apart, a few 1e-6 degrees of turn.
+LEAST_ROTATION_TOLERANCE = 1e-5
+#: Sampled rotation keys at most per time of the check grid (the rest is reported as error).
+_KEYS_PER_CHECK = 10
 #: Frames: the least length of the steep segment that stands for a jump.
 _RAMP = 1e-3
 Float32Array = npt.NDArray[np.float32]
@@ -117,8 +122,11 @@ def gltf_animation(
     starts before frame 0 (glTF has no negative time) or a bad frame rate or tolerance."""
     if not (np.isfinite(fps) and fps > 0):
         raise ExportError(f"fps must be a positive number, not {fps}")
-    if not (np.isfinite(rotation_tolerance) and rotation_tolerance > 0):
-        raise ExportError(f"the rotation tolerance must be a positive number, not {rotation_tolerance}")
+    if not (np.isfinite(rotation_tolerance) and rotation_tolerance >= LEAST_ROTATION_TOLERANCE):
+        raise ExportError(
+            f"the rotation tolerance must be at least {LEAST_ROTATION_TOLERANCE:g} degrees (what 32-bit "
+            f"quaternions hold), not {rotation_tolerance}"
+        )
     if plan.start < 0:
         raise ExportError(
             f"the range starts at frame {plan.start:g}: glTF animations start at time 0 (give a start of 0 or later)"
@@ -305,7 +313,8 @@ def _rotation(
     tolerance: float,
 ) -> tuple[Sampler, float, float, list[int]]:
     """The rotation sampler, its largest error (degrees) where measured with its time, and per
-    axis the jumps it holds only as steep intervals (a staircase: its held seams)."""
+    axis the jumps it holds only as steep intervals (all of the sampler's; a staircase: the
+    axis's held seams)."""
     euler = euler_from_quaternion(np.asarray(rest, dtype=np.float64))
     tracks = _filled(chosen, euler)
     if all(t.held() for t in tracks):
@@ -327,15 +336,21 @@ def _rotation(
     # a jump is a key at it and one just before it (a steep interval, as for translations).
     kinks = np.unique(np.concatenate([t.times for t in tracks]))
     jumps = np.unique(np.concatenate([_jump_times(plan, t) for t in tracks]))
-    gaps = jumps - np.concatenate(([plan.start], kinks))[np.searchsorted(kinks, jumps, side="left")]
-    steep = np.array([t - _ramp(t, gap) for t, gap in zip(jumps, gaps, strict=True)])
-    times, q = sample(degrees, plan.start, plan.end, np.union1d(kinks, steep), tolerance, MAX_KEYS, steep)
+    previous = np.concatenate(([plan.start], kinks))[np.searchsorted(kinks, jumps, side="left")]
+    ramps = np.array([_ramp(t, t - p) for t, p in zip(jumps, previous, strict=True)])
+    # A key within two ramps before the jump starts the steep interval itself (a held seam's
+    # hold: the channel jumps right after it).
+    steep = np.where(jumps - previous <= 2 * ramps, previous, jumps - ramps)
+    # At most ten keys per check time (and MAX_KEYS): work in proportion to the range asked.
+    most = min(MAX_KEYS, _KEYS_PER_CHECK * len(plan.grid) + len(kinks) + 2 * len(jumps) + 2)
+    times, q = sample(degrees, plan.start, plan.end, np.union1d(kinks, steep), tolerance, most, steep)
     seconds, keep = _seconds(times, fps)
     sampler = Sampler(node, "rotation", "LINEAR", seconds[keep], q[keep].astype(np.float32))
     played_times = seconds[keep].astype(np.float64) * fps
     before_jump = np.isin(times, steep)[keep]
     error, at = _rotation_error(plan, chosen, euler, sampler, played_times, step=False, skip=before_jump)
-    return sampler, error, at, [len(_jump_times(plan, t)) for t in tracks]
+    # One sampler holds all three: its steep intervals are every rotation channel's.
+    return sampler, error, at, [len(jumps)] * 3
 
 
 def _jump_times(plan: Plan, track: Track) -> FloatArray:
