@@ -11,6 +11,7 @@ asserts nothing (``tests/test_export.py`` checks the errors against the toleranc
 
 from __future__ import annotations
 
+import functools
 import sys
 import time
 from collections.abc import Callable
@@ -47,7 +48,7 @@ def main(arguments: list[str]) -> None:
     reading = Reading(on_disk=True)
     for path in _files(arguments):
         source = Source(str(path), path.read_bytes())
-        baking, bake_ms = _timed(lambda: operations.bake_source(source, reading))
+        baking, bake_ms = _timed(functools.partial(operations.bake_source, source, reading))
         if not baking.valid:
             totals.append(f"| {path.name} | refused (errors) | | | | | | | | |")
             continue
@@ -57,7 +58,7 @@ def main(arguments: list[str]) -> None:
         end = max(start, first.document.end)
         for to in ("glb", "usda"):
             options = ExportOptions(to=to, start=start, end=end)
-            exporting, spent = _timed(lambda: operations.export_source(source, reading, options))
+            exporting, spent = _timed(functools.partial(operations.export_source, source, reading, options))
             assert exporting.document is not None
             document = exporting.document
             largest = max((c.max_error for c in document.channels if c.target != "rotation"), default=0.0)
