@@ -1,4 +1,6 @@
-"""Schemathesis hooks for ``test_schemathesis``: the webhook's requests are signed.
+"""Schemathesis hooks for ``test_schemathesis``: the webhook's requests are signed, and glTF
+JSON answers (``model/gltf+json``, ``POST /v1/export?to=gltf``) are read as the JSON they are,
+so their schema is checked too.
 
 Schemathesis cannot compute an HMAC of the body it sends, so a ``before_call`` hook hands
 ``requests`` an auth object that signs the prepared body, exactly the bytes that go out. Loaded
@@ -8,6 +10,7 @@ the same variable the server reads.
 
 from __future__ import annotations
 
+import json
 import os
 from typing import Any
 
@@ -37,3 +40,8 @@ def before_call(context: Any, case: Any, kwargs: dict[str, Any]) -> None:
     secret = os.environ.get("ANIMSDL_WEBHOOK_SECRET")
     if secret and case.operation.path == WEBHOOK:
         kwargs["auth"] = Signed(secret)
+
+
+@schemathesis.deserializer("model/gltf+json")
+def gltf_json(context: Any, response: Any) -> Any:
+    return json.loads(response.content)

@@ -83,7 +83,7 @@ HIERARCHY
 def test_a_stepped_vertex_is_a_jump_held_to_the_next() -> None:
     curve = _curve(_file("CONSTANT", "CYCLE", "TAN_STEP"), "p")
     track = of_curve(curve, 0.0, 20.0)
-    assert track.jumps()
+    assert np.any(track.left != track.values)
     # At the last vertex time the reference has the last value, the next cycle's first only
     # after it: the track holds the last value SEAM frames longer, and says so.
     assert track.seams == 1

@@ -172,7 +172,8 @@ def _gltf(
         )
     except ModelError as error:
         raise ExportError(f"the model cannot take the animation: {error}") from None
-    kept = [c for c in animation.channels if _index(planned, c.node) in node_of]
+    index_of = {node.id: i for i, node in enumerate(planned.nodes)}
+    kept = [c for c in animation.channels if index_of[c.node] in node_of]
     reasons = dict(unmatched)
     left_out = list(planned.left_out) + [
         LeftOut(t.ref.node, t.ref.name, t.ref.channel.name, f"its block has no model node: {reasons[t.node]}")
@@ -204,10 +205,6 @@ def _gltf(
         onto=onto,
     )
     return content, document
-
-
-def _index(planned: Plan, node_id: str) -> int:
-    return next(i for i, n in enumerate(planned.nodes) if n.id == node_id)
 
 
 def _targets(

@@ -164,7 +164,8 @@ def plan(
     high = default[1] if end is None else end
     grid = check_times(low, high, step, max_times)
     low, high = float(grid[0]), float(grid[-1])
-    nodes, index_of, left_out = _scene(doc)
+    nodes, index_of = _scene(doc)
+    left_out: list[LeftOut] = []
     evaluator = Evaluator(doc)
     tracks: list[ChannelTrack] = []
     for ref in channels_in_order(doc):
@@ -230,13 +231,12 @@ def visibility_keys(plan: Plan, track: ChannelTrack) -> Switches:
     return Switches(times, visible, method, 1.0 if len(wrong) else 0.0, at)
 
 
-def _scene(doc: Document) -> tuple[list[SceneNode], dict[str, int], list[LeftOut]]:
-    """The object blocks as nodes (see the module), the index of each by node id, and the CV
-    blocks left out."""
+def _scene(doc: Document) -> tuple[list[SceneNode], dict[str, int]]:
+    """The object blocks as nodes (see the module) and the index of each by node id (a CV
+    block and what is under it have none: their channels are left out)."""
     nodes: list[SceneNode] = []
     index_of: dict[str, int] = {}
     children: dict[int, list[int]] = {}
-    left_out: list[LeftOut] = []
     skipped: set[str] = set()
     for node in doc.nodes():
         parent_id = node.id.rpartition(".")[0] or None
@@ -251,7 +251,7 @@ def _scene(doc: Document) -> tuple[list[SceneNode], dict[str, int], list[LeftOut
         if parent is not None:
             children[parent].append(index)
     final = [SceneNode(n.id, n.name, n.item_type, n.parent, tuple(children[i])) for i, n in enumerate(nodes)]
-    return final, index_of, left_out
+    return final, index_of
 
 
 def _left_out_reason(ref: ChannelRef, has_node: bool) -> str | None:

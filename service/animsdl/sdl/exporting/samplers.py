@@ -51,7 +51,7 @@ from .rotation import (
     sample,
     slerp_at,
 )
-from .tracks import MAX_KEYS, Keys, Track, constant
+from .tracks import MAX_KEYS, Track, constant, split_all
 
 __all__ = [
     "DEFAULT_FPS",
@@ -214,17 +214,6 @@ def _key_times(plan: Plan, tracks: Sequence[Track]) -> FloatArray:
     return np.unique(np.concatenate([[plan.start, plan.end], *inner]))
 
 
-def _split(tracks: Sequence[Track], times: FloatArray) -> Keys:
-    parts = [track.split(times) for track in tracks]
-    return Keys(
-        times,
-        np.column_stack([p.values for p in parts]),
-        np.column_stack([p.left for p in parts]),
-        np.column_stack([p.in_slopes for p in parts]),
-        np.column_stack([p.out_slopes for p in parts]),
-    )
-
-
 def _ramp(time: float, gap: float) -> float:
     """The length of the steep segment before a jump at ``time``: ``_RAMP`` frames, or more
     where 32-bit times could not tell its ends apart, at most half the gap to the key before."""
@@ -257,7 +246,7 @@ def _vector(
     each component's jumps it does not hold (steep segments; a staircase's held seams), per axis."""
     tracks = _filled(chosen, defaults)
     times = _key_times(plan, tracks)
-    keys = _split(tracks, times)
+    keys = split_all(tracks, times)
     path = "translation" if kind == "translate" else "scale"
     staircase = bool(
         np.all(keys.in_slopes == 0)
@@ -275,7 +264,7 @@ def _vector(
     if len(jump_rows):
         before = np.array([times[r] - _ramp(times[r], times[r] - times[r - 1]) for r in jump_rows])
         times = np.unique(np.concatenate((times, before)))
-        keys = _split(tracks, times)
+        keys = split_all(tracks, times)
     seconds, keep = _seconds(times, fps)
     values = keys.values[keep].astype(np.float32)
     in_t = (keys.in_slopes[keep] * fps).astype(np.float32)
@@ -319,7 +308,7 @@ def _rotation(
     tracks = _filled(chosen, euler)
     if all(t.held() for t in tracks):
         times = _key_times(plan, tracks)
-        keys = _split(tracks, times)
+        keys = split_all(tracks, times)
         seconds, keep = _seconds(times, fps)
         stairs = continuous(quaternions(keys.values))[keep].astype(np.float32)
         sampler = Sampler(node, "rotation", "STEP", seconds[keep], stairs)

@@ -11,10 +11,10 @@ Before the first key and after the last the track holds the end value (slopes 0 
   one as a constant segment ending in a jump), and outside its vertices what its extrapolation
   makes: LINEAR and IDENTITY as one straight segment, CYCLE and OSCILLATE as copies of the
   segments (reversed ones, with slopes negated, for the odd cycles of OSCILLATE).
-* ``of_fit`` carries a fitted curve (``baking.fit``) the same way: within the fit's tolerance.
+  A fitted curve (``baking.fit``) goes through it the same way: within the fit's tolerance.
 * ``split`` gives the track's value, left value and slopes at any times: a segment split at a
-  time is two cubic segments that are the same cubic, so merging the X, Y and Z tracks of one
-  transform onto the union of their key times is exact (``merge``).
+  time is two cubic segments that are the same cubic, so splitting the X, Y and Z tracks of one
+  transform at common times (``split_all``; the union of their key times: ``merge``) is exact.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import numpy as np
 
 from ..model import Extrapolation, FloatArray, ParameterCurve, Tangent
 
-__all__ = ["MAX_KEYS", "SEAM", "Keys", "TooManyKeys", "Track", "constant", "merge", "of_curve"]
+__all__ = ["MAX_KEYS", "SEAM", "Keys", "TooManyKeys", "Track", "constant", "merge", "of_curve", "split_all"]
 
 #: Frames the last value of a cycling curve is held past its last vertex (``_held_seam``).
 SEAM = 1e-3
@@ -55,10 +55,6 @@ class Track:
 
     def __len__(self) -> int:
         return len(self.times)
-
-    def jumps(self) -> bool:
-        """Whether the function jumps at some key (its left value differs from its value)."""
-        return bool(np.any(self.left != self.values))
 
     def held(self) -> bool:
         """Whether every segment is constant (the track is a staircase: glTF's ``STEP``)."""
@@ -317,10 +313,15 @@ def _joined(pieces: Sequence[Track]) -> Track:
 
 
 def merge(tracks: Sequence[Track]) -> Keys:
-    """The tracks split at the union of their key times: rows are times, columns the tracks."""
+    """The tracks split at the union of their key times (``split_all``)."""
     times = tracks[0].times
     for track in tracks[1:]:
         times = np.union1d(times, track.times)
+    return split_all(tracks, times)
+
+
+def split_all(tracks: Sequence[Track], times: FloatArray) -> Keys:
+    """The tracks split at ``times`` (sorted): rows are times, columns the tracks."""
     parts = [track.split(times) for track in tracks]
     return Keys(
         times,
