@@ -6,7 +6,7 @@ first key and after the last. So per node:
 
 * **Translation and scale.** The X, Y and Z tracks (a component nothing animates holds the node's
   rest value: 0 or 1, or the model's with ``--onto``) are split at the union of their key times
-  within the range, plus the range's ends (``tracks.merge``: exact). When every segment of every
+  within the range, plus the range's ends (``tracks.split_all``: exact). When every segment of every
   component is constant the sampler is ``STEP`` (exact); otherwise ``CUBICSPLINE``, whose
   segment is the same cubic Hermite with the slopes times the interval (glTF's tangents are the
   slopes in value per second: ``slope · fps``). A jump (a stepped vertex next to a moving

@@ -20,15 +20,16 @@ Before the first key and after the last the track holds the end value (slopes 0 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..evaluate.hermite import CurveEvaluator
 from ..model import Extrapolation, FloatArray, ParameterCurve, Tangent
 
 __all__ = ["MAX_KEYS", "SEAM", "Keys", "TooManyKeys", "Track", "constant", "merge", "of_curve", "split_all"]
 
-#: Frames the last value of a cycling curve is held past its last vertex (``_held_seam``).
+#: Frames a key holds the curve's value where the curve has it at one instant (``_held_instants``).
 SEAM = 1e-3
 #: Keys at most in one track (a CYCLE of a short period over a long range unrolls into many).
 MAX_KEYS = 1_000_000
@@ -48,9 +49,8 @@ class Track:
     left: FloatArray
     in_slopes: FloatArray
     out_slopes: FloatArray
-    #: Instants the track does not hold (the first seam of a CYCLE or OSCILLATE, ``_held_seam``;
-    #: a jump in a backward cycle of OSCILLATE, ``_held_after``): it differs from the curve for
-    #: ``SEAM`` frames after each.
+    #: Instants the track holds a moment longer (``_held_instants``: a cycle's seam, a jump in a
+    #: backward cycle of OSCILLATE): it differs from the curve for ``SEAM`` frames after each.
     seams: int = 0
 
     def __len__(self) -> int:
@@ -153,64 +153,42 @@ def of_curve(curve: ParameterCurve, start: float, end: float) -> Track:
     after = (
         _extension(raw, curve.post, end, before=False) if end > t[-1] and _moves(curve.post, len(t)) else []
     )
-    seams = 0
-    if after and curve.post in (Extrapolation.CYCLE, Extrapolation.OSCILLATE) and after[0].values[0] != v[-1]:
-        after = [*_held_seam(after[0], float(v[-1])), *after[1:]]
-        seams = 1
     if not (before or after):
         return base
-    seams += sum(piece.seams for piece in (*before, *after))
-    return replace(_joined([*before, base, *after]), seams=seams)
+    joined = _joined([*before, base, *after])
+    return _held_instants(joined, CurveEvaluator(curve)(joined.times), start, end)
 
 
-def _held_after(track: Track, jumps: np.ndarray) -> Track:
-    """The track with its value at each key of ``jumps`` set to the value it approaches from the
-    left, held ``SEAM`` frames (at most half the segment) before it jumps to the track's own."""
-    index = np.flatnonzero(jumps)
-    delay = np.minimum(SEAM, (track.times[index + 1] - track.times[index]) / 2)
-    later = track.split(track.times[index] + delay)
+def _held_instants(track: Track, wanted: FloatArray, start: float, end: float) -> Track:
+    """The track with the curve's own value at every key of ``[start, end]`` where that is
+    neither side's.
+
+    Unrolled cycles meet the reference's floored modulo at their seams: at the last vertex time
+    of a CYCLE or OSCILLATE curve the reference takes the last value, and only after it the next
+    cycle's; a jump of the curve seen backwards in an OSCILLATE copy keeps the curve's value at
+    its instant, a value neither side of it has. A key holds its own value from its time on, so
+    such a key takes the curve's value and holds it ``SEAM`` frames (at most half the segment),
+    then the segment goes on as it was; ``seams`` counts them.
+    """
+    scale = max(1.0, float(np.max(np.abs(wanted))))
+    inside = (track.times >= start) & (track.times <= end)
+    index = np.flatnonzero(inside & (np.abs(wanted - track.values) > 1e-9 * scale))
+    if not len(index):
+        return track
     values = track.values.copy()
-    values[index] = track.left[index]
+    values[index] = wanted[index]
+    inner = index[index < len(track) - 1]
+    delay = np.minimum(SEAM, (track.times[inner + 1] - track.times[inner]) / 2)
+    later = track.split(track.times[inner] + delay)
     out_slopes = track.out_slopes.copy()
-    out_slopes[index] = 0.0
-    # The new keys: held at the left value up to the jump, then the segment as it was.
+    out_slopes[inner] = 0.0
     merged = [
         (track.times, values, track.left, track.in_slopes, out_slopes),
-        (later.times, later.values, track.left[index], np.zeros(len(index)), later.out_slopes),
+        (later.times, later.values, wanted[inner], np.zeros(len(inner)), later.out_slopes),
     ]
-    times = np.concatenate([m[0] for m in merged])
-    order = np.argsort(times, kind="stable")
+    order = np.argsort(np.concatenate([m[0] for m in merged]), kind="stable")
     times, values, left, m_in, m_out = (np.concatenate([m[k] for m in merged])[order] for k in range(5))
-    return Track(times, values, left, m_in, m_out, seams=track.seams + len(index))
-
-
-def _held_seam(first: Track, last_value: float) -> list[Track]:
-    """The first copy after the curve, starting ``SEAM`` frames late, and a constant piece of the
-    curve's last value before it.
-
-    At the last vertex time itself the reference takes the last value (the time is in range),
-    and only after it the next cycle's value (the floored modulo). A target's key holds its own
-    value from its time on, so no key holds one value at an instant and another right after it:
-    the last value is held a moment longer, and the channel differs from the reference there.
-    """
-    t1 = float(first.times[0])
-    delay = min(SEAM, float(first.times[1] - t1) / 2)
-    later = first.split(np.array([t1 + delay]))
-    hold = Track(
-        np.array([t1, t1 + delay]),
-        np.full(2, last_value),
-        np.full(2, last_value),
-        np.zeros(2),
-        np.zeros(2),
-    )
-    moved = Track(
-        np.concatenate((later.times, first.times[1:])),
-        np.concatenate((later.values, first.values[1:])),
-        np.concatenate((later.left, first.left[1:])),
-        np.concatenate((later.in_slopes, first.in_slopes[1:])),
-        np.concatenate((later.out_slopes, first.out_slopes[1:])),
-    )
-    return [hold, moved]
+    return Track(times, values, left, m_in, m_out, seams=len(index))
 
 
 def _moves(kind: Extrapolation, count: int) -> bool:
@@ -282,12 +260,6 @@ def _copies(track: Track, kind: Extrapolation, to: float, *, before: bool) -> li
                 -track.out_slopes[::-1],
                 -track.in_slopes[::-1],
             )
-            # A jump of the curve, mirrored, holds the curve's value at its instant and jumps
-            # right after: a key holds its value from its time on, so it is held a moment.
-            inner = np.zeros(len(piece), dtype=bool)
-            inner[1:-1] = piece.left[1:-1] != piece.values[1:-1]
-            if inner.any():
-                piece = _held_after(piece, inner)
         else:
             piece = Track(track.times + shift, track.values, track.left, track.in_slopes, track.out_slopes)
         pieces.append(piece)
