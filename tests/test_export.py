@@ -444,6 +444,19 @@ def test_a_model_that_cannot_take_the_animation_is_refused(model: bytes, message
         )
 
 
+def test_a_model_node_with_a_matrix_or_an_odd_name_is_reported_not_animated() -> None:
+    model = (
+        b'{"asset": {"version": "2.0"}, "nodes": [{"name": 5, "matrix": "x", "children": [1]}, {"name": 7}]}'
+    )
+    exporting = _export(CYLINDER.read_text(), "c.sdl", ExportOptions(to="glb"), model=model)
+    assert exporting.document is not None and exporting.document.onto is not None
+    onto = exporting.document.onto
+    assert [(m.node, m.model_node, m.model_name) for m in onto.matched] == [("0.0", 1, None)]
+    assert ("0", "model node 0 has a matrix, which glTF lets no animation target") in [
+        (u.node, u.reason) for u in onto.unmatched
+    ]
+
+
 def test_the_cli_refuses_a_file_with_errors_and_bad_options(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -153,7 +153,8 @@ def _gltf(
         return content, document
     try:
         model = read_model(model_bytes)
-        matching = match(planned.nodes, model_tree(model), options.match, options.root)
+        tree = model_tree(model)
+        matching = match(planned.nodes, tree, options.match, options.root)
     except (ModelError, NoRoot) as error:
         raise ExportError(f"the model cannot take the animation: {error}") from None
     node_of, rest, unmatched = _targets(planned, model, matching)
@@ -184,7 +185,7 @@ def _gltf(
         match=options.match,
         root=matching.root,
         matched=[
-            MatchedNode(node=planned.nodes[i].id, model_node=m, model_name=model.nodes[m].get("name"))
+            MatchedNode(node=planned.nodes[i].id, model_node=m, model_name=tree.names[m])
             for i, m in sorted(node_of.items())
         ],
         unmatched=[
