@@ -1,4 +1,4 @@
-"""The operations every front door calls: validate, parse, evaluate, format, diff, bake and the catalogue, as plain
+"""The operations every front door calls: validate, parse, evaluate, format, diff, bake, export and the catalogue, as plain
 functions from sources and options to documents.
 
 Front doors (the CLI, the HTTP API, the webhook, the page's server side) reach the core only
@@ -20,6 +20,7 @@ from .check import parse, render_report, validate
 from .deadline import Deadline, DeadlineExceeded, until
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
+from .export import EXPORT_MEDIA_TYPES, EXPORT_TARGETS, ExportError, Exporting, ExportOptions, export_source
 from .format import format_source
 from .jobs import validate_in_jobs
 from .paths import DuplicatePath
@@ -31,6 +32,8 @@ __all__ = [
     "DEFAULT_LIMITS",
     "DEFAULT_TOLERANCE",
     "DIFF_FORMATS",
+    "EXPORT_MEDIA_TYPES",
+    "EXPORT_TARGETS",
     "BakeReport",
     "Baked",
     "Baking",
@@ -42,6 +45,9 @@ __all__ = [
     "DiffOutcome",
     "DiffSide",
     "DuplicatePath",
+    "ExportError",
+    "ExportOptions",
+    "Exporting",
     "Limits",
     "ReadCache",
     "Reading",
@@ -55,6 +61,7 @@ __all__ = [
     "bake_source",
     "diff",
     "evaluate",
+    "export_source",
     "format_source",
     "local_render_context",
     "parse",
