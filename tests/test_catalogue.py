@@ -98,16 +98,11 @@ def test_a_name_is_derived_from_the_title_unless_given() -> None:
 
 
 def test_render_gives_the_message_and_each_field_as_the_message_shows_it() -> None:
-    message, arguments = RULES["SDL001"].render(byte=0xE7, offset=18)
-    assert message == "the file is not UTF-8 text: byte 0xE7 at byte offset 18 cannot be decoded"
-    assert arguments == ("E7", "18")
-    assert RULES["SDL001"].pieces() == (
-        "the file is not UTF-8 text: byte 0x",
-        0,
-        " at byte offset ",
-        1,
-        " cannot be decoded",
-    )
+    rule = _rule("SDL999", Severity.ERROR, "t", "byte '0x{byte:02X}' at '{offset}' of '{byte:d}'", "d", "h")
+    message, arguments = rule.render(byte=0xE7, offset=18)
+    assert message == "byte '0xE7' at '18' of '231'"
+    assert arguments == ("E7", "18", "231")
+    assert rule.pieces() == ("byte '0x", 0, "' at '", 1, "' of '", 2, "'")
 
 
 def test_a_field_used_twice_is_one_argument_and_text_fields_are_escaped() -> None:
@@ -116,8 +111,8 @@ def test_a_field_used_twice_is_one_argument_and_text_fields_are_escaped() -> Non
     )
     assert arguments == ("a\\x00b", "cv", "parameter_vertex", "curve")
     assert (
-        message
-        == "'a\\x00b' is a cv, not a parameter_vertex: a curve's cvs list takes parameter_vertex items"
+        message == "'a\\x00b' is a 'cv', not a 'parameter_vertex': the cvs list of a 'curve' takes "
+        "'parameter_vertex' items"
     )
 
 
@@ -134,3 +129,21 @@ def test_every_template_renders_as_str_format_writes_it() -> None:
             names = {name: spec for _, name, spec, _ in string.Formatter().parse(template) if name}
             fields: dict[str, object] = {name: 231 if spec else f"<{name}>" for name, spec in names.items()}
             assert rule.render(variant, **fields)[0] == template.format(**fields), (rule.code, variant)
+
+
+def test_every_value_in_a_message_is_in_single_quotes_but_what_the_parser_expected() -> None:
+    """The wording every output shares (docs/semantics.md): each field directly inside single
+    quotes, as SARIF2015 checks; only SDL201's and SDL204's ``expected`` is a phrase."""
+    unquoted = {
+        (rule.code, variant, name)
+        for rule in RULES.values()
+        for variant, template in rule.messages.items()
+        for _, name, _, _ in string.Formatter().parse(template)
+        if name is not None
+    } - {
+        (rule.code, variant, name)
+        for rule in RULES.values()
+        for variant, template in rule.messages.items()
+        for name in re.findall(r"'\{(\w+)(?::[^}]*)?\}'", template)
+    }
+    assert unquoted == {("SDL201", "default", "expected"), ("SDL204", "default", "expected")}

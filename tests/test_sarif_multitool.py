@@ -8,10 +8,11 @@ it must run: then it fails.
 
 The files are checked where the recipe of docs/ci.md runs: a git work tree whose ``origin`` is a
 URL, with ``ANIMSDL_PUBLIC_URL`` set. Both hosts are reserved names (RFC 2606), which the
-Multitool's reachability check (SARIF2006) leaves alone, so the test needs no network. One
-finding kind is tolerated, only where it can occur, the message templates: SARIF2014 and SARIF2015
-judge the catalogue's wording (every message should hold a placeholder, each placeholder in
-single quotes), which every output format shares; see docs/ci.md.
+Multitool's reachability check (SARIF2006) leaves alone, so the test needs no network. Nothing is
+tolerated but what is named where it is allowed (see docs/ci.md): the context of a region that is
+the whole file (``_whole_file_without_context``), which cannot be written; the unquoted phrase of
+SDL201 and SDL204 (``_parser_phrase``), which is left to do; and without a public URL the links
+to pages no server holds (``test_without_a_public_url_the_multitool_misses_only_the_links``).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from urllib.parse import unquote, urlsplit
 import pytest
 
 from animsdl.cli import main
+from animsdl.sdl.catalogue import RULES
 from animsdl.settings import get_settings
 
 from .conftest import FIXTURES
@@ -43,8 +45,6 @@ BINARY = FOLDER / "node_modules" / "@microsoft" / "sarif-multitool-linux" / "Sar
 CORPUS = Path("/work/shared/corpus")
 PUBLIC_URL = "https://animsdl.example.org"
 ORIGIN = "https://git.example.org/studio/shots.git"
-#: What the Multitool may say, and only about the rules' message strings (see the docstring).
-TOLERATED = {"SARIF2014", "SARIF2015"}
 
 
 def _unavailable(reason: str) -> None:
@@ -139,12 +139,30 @@ def _multitool_findings(binary: Path, logs: list[Path], where: Path) -> list[dic
     return results
 
 
-def _tolerated(finding: dict[str, Any]) -> bool:
-    """The wording notes on message strings, and SARIF2011 on a location whose region is the
-    whole file: its context would be the region itself, which SARIF1008 forbids."""
+#: The templates whose first field is what the parser expected, a phrase it writes (``';' after
+#: the type statement``) rather than a value: SARIF2015 wants it in single quotes, which would
+#: quote the quotes. Left to do: one fixed variant per expectation.
+PARSER_PHRASES = {("SDL201", "default"), ("SDL204", "default")}
+
+
+def _parser_phrase(finding: dict[str, Any]) -> bool:
+    """SARIF2015 on one of ``PARSER_PHRASES`` or its ``.hint`` form (the note's arguments are
+    the pointer, the rule's id and the message string's key), nowhere else."""
+    if finding["ruleId"] != "SARIF2015":
+        return False
+    pointer, code, key = finding["message"]["arguments"]
+    prefix = f"runs[0].tool.driver.rules[{list(RULES).index(code)}].messageStrings"
+    return (code, key.removesuffix(".hint")) in PARSER_PHRASES and pointer.startswith(prefix)
+
+
+def _allowed(finding: dict[str, Any]) -> bool:
+    return _parser_phrase(finding) or _whole_file_without_context(finding)
+
+
+def _whole_file_without_context(finding: dict[str, Any]) -> bool:
+    """SARIF2011 (no ``contextRegion``) on a location whose region is the whole file: its
+    context would be the region itself, which SARIF1008 forbids, so none is written."""
     pointer = (finding["message"].get("arguments") or [""])[0]
-    if finding["ruleId"] in TOLERATED:
-        return re.search(r"\.messageStrings[.\[]", pointer) is not None
     if finding["ruleId"] != "SARIF2011":
         return False
     log = json.loads(
@@ -183,7 +201,7 @@ def test_the_multitool_finds_nothing_in_the_sarif_of_every_fixture_and_the_corpu
     unexpected = [
         f"{f['ruleId']} {f.get('level', 'warning')}: {f['message'].get('arguments')}"
         for f in findings
-        if not _tolerated(f)
+        if not _allowed(f)
     ]
     assert unexpected == []
 
@@ -192,8 +210,11 @@ def test_without_a_public_url_the_multitool_misses_only_the_links(
     multitool: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """No ``ANIMSDL_PUBLIC_URL``: no rule page is linked (no link to a server that is not there),
-    and the Multitool asks for what it would have held: the tool's informationUri (SARIF2005) and
-    each rule's helpUri (SARIF2012). Nothing else."""
+    and the Multitool asks for what it would have held, which cannot be given honestly: SARIF2005
+    wants the driver's ``informationUri`` (unless its policy is changed) and SARIF2012 notes every
+    rule whose ``helpUri`` is null, whatever else it has (the rules' ``help`` text does not
+    count). The tool has no public home of its own to name instead: the only pages there are are
+    the server's. Nothing else, and the wording notes (SARIF2014, SARIF2015) are gone here too."""
     monkeypatch.delenv("ANIMSDL_PUBLIC_URL", raising=False)
     get_settings.cache_clear()
     tree = _checkout(tmp_path)
@@ -202,5 +223,5 @@ def test_without_a_public_url_the_multitool_misses_only_the_links(
     log = tmp_path / "ik-manual.sarif"
     log.write_text(capsys.readouterr().out)
     findings = _multitool_findings(multitool, [log], tmp_path)
-    kinds = {(f["ruleId"], f["message"]["id"]) for f in findings if not _tolerated(f)}
+    kinds = {(f["ruleId"], f["message"]["id"]) for f in findings if not _allowed(f)}
     assert kinds == {("SARIF2005", "Warning_ProvideToolnformationUri"), ("SARIF2012", "Note_ProvideHelpUri")}

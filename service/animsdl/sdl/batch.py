@@ -33,7 +33,8 @@ class Source:
 
 
 #: ``(including path, target) -> (path of the target, problem)``: exactly one is not None;
-#: the problem is ``"missing"`` or ``"unsafe: <reason>"``.
+#: the problem is ``"missing"`` or ``"unsafe: <why>"``, ``<why>`` an SDL106 variant
+#: (``"absolute"``, or ``"climbs"`` out of the batch with ``..``).
 FindInclude = Callable[[str, str], tuple[str | None, str | None]]
 #: Reads a located path that is not in the batch (on disk), or None.
 Load = Callable[[str], bytes | None]
@@ -52,8 +53,8 @@ def find_in_batch(paths: Sequence[str]) -> FindInclude:
 
     def locate(including: str, target: str) -> tuple[str | None, str | None]:
         target = target.replace("\\", "/")
-        if label_problem(target) == "is absolute":
-            return None, "unsafe: an absolute path is never opened"
+        if label_problem(target) == "default":
+            return None, "unsafe: absolute"
         # An including path is a label too: an absolute one is taken from the batch's root.
         folder = posixpath.dirname(posixpath.normpath(including.replace("\\", "/").lstrip("/")))
         for base in (folder, ""):
@@ -63,7 +64,7 @@ def find_in_batch(paths: Sequence[str]) -> FindInclude:
             if candidate in known:
                 return known[candidate], None
         if posixpath.normpath(posixpath.join(folder, target)).startswith(".."):
-            return None, "unsafe: it climbs out of the batch with '..'"
+            return None, "unsafe: climbs"
         return None, "missing"
 
     return locate

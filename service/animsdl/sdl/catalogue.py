@@ -151,10 +151,10 @@ _ALL = [
         E,
         "not UTF-8 text / binary SDL",
         {
-            "default": "the file is not UTF-8 text: byte 0x{byte:02X} at byte offset {offset} "
+            "default": "the file is not UTF-8 text: byte '{byte}' at byte offset '{offset}' "
             "cannot be decoded",
-            "nul": "the file contains a NUL byte at byte offset {offset}: it looks like binary SDL, not text",
-            "control": "the file contains the control byte 0x{byte:02X} at byte offset {offset}: it looks "
+            "nul": "the file contains a NUL byte at byte offset '{offset}': it looks like binary SDL, not text",
+            "control": "the file contains the control byte '{byte}' at byte offset '{offset}': it looks "
             "like binary SDL, not text",
         },
         "Animation SDL is text. A file with a NUL byte or another control byte (other than tab, "
@@ -178,7 +178,7 @@ _ALL = [
         "SDL003",
         W,
         "not UTF-8: read as Windows-1252",
-        "the file is not UTF-8: byte 0x{byte:02X} at byte offset {offset} is not UTF-8, so the file "
+        "the file is not UTF-8: byte '{byte}' at byte offset '{offset}' is not UTF-8, so the file "
         "is read as Windows-1252 text",
         "Files written by older tools are often in an 8-bit code page (accented names in comments, "
         "curly quotes). Such a file is read as Windows-1252 (the five bytes that code page leaves "
@@ -190,8 +190,10 @@ _ALL = [
         E,
         "unexpected character",
         {
-            "default": "unexpected character {char}",
-            "run": "unexpected characters {chars}",
+            "default": "unexpected character '{char}'",
+            "code": "unexpected character '{char}' (code point '{code}')",
+            "run": "unexpected characters '{chars}'",
+            "run_codes": "unexpected characters '{chars}' (code points '{codes}')",
         },
         "The character cannot start any token of the language. Non-ASCII look-alikes (curly "
         "quotes, no-break spaces, typographic dashes) from copied text are a common cause.",
@@ -229,7 +231,7 @@ _ALL = [
         "SDL105",
         W,
         "preprocessor directive ignored",
-        "preprocessor directive '#{name}' is ignored",
+        "preprocessor directive '{directive}' is ignored",
         "Alias's renderer passes SDL through the C preprocessor, but animation import does not: "
         "conditional sections and macros are not applied, so both branches are read as written.",
         "Expand macros and conditionals before importing the file into Alias.",
@@ -239,10 +241,11 @@ _ALL = [
         E,
         "#include not resolved",
         {
-            "default": '#include "{target}" is not resolved: no file of that name was submitted '
+            "default": "#include '{target}' is not resolved: no file of that name was submitted "
             "with this one",
             "syntax": "#include needs a file name in double quotes",
-            "unsafe": '#include "{target}" is not followed: {reason}',
+            "absolute": "#include '{target}' is not followed: an absolute path is never opened",
+            "climbs": "#include '{target}' is not followed: it climbs out of the batch with '..'",
         },
         "An #include is resolved only against the other files of the same request or batch "
         "(or, on the command line, the file beside the including one), never against a server's "
@@ -253,7 +256,7 @@ _ALL = [
         "SDL107",
         E,
         "#include cycle",
-        '#include "{target}" closes a cycle: {chain}',
+        "#include '{target}' closes a cycle: '{chain}'",
         "Files that include each other, directly or through others, have no order in which their "
         "declarations can be read; the #include that closes the cycle is not followed.",
         "Move the shared declarations into a file that includes none of the others.",
@@ -262,7 +265,10 @@ _ALL = [
         "SDL108",
         W,
         "file path is absolute or leaves the batch",
-        "the path '{path}' {reason}; it is only a label here",
+        {
+            "default": "the path '{path}' is absolute; it is only a label here",
+            "climbs": "the path '{path}' climbs out with '..'; it is only a label here",
+        },
         "In a batch (a request with several files, the CI webhook) a file's path names it in reports "
         "and lets #include lines find it; it is never opened on any file system, so an absolute "
         "path or one climbing out with '..' cannot mean what it says.",
@@ -272,7 +278,7 @@ _ALL = [
         "SDL201",
         E,
         "expected token missing",
-        "expected {expected}, found {found}",
+        "expected {expected}, found '{found}'",
         "The parser expected a particular token here. It skips to the next ';' or brace and goes "
         "on, so each independent mistake is reported once.",
         "Insert or correct the token the message names.",
@@ -294,9 +300,9 @@ _ALL = [
         E,
         "statement outside any section, or unknown statement",
         {
-            "default": "{found} is outside any section; {section} is assumed",
-            "unknown": "unknown statement {found} in the {section} section",
-            "block": "a block is not allowed in the {section} section",
+            "default": "'{found}' is outside any section; '{section}' is assumed",
+            "unknown": "unknown statement '{found}' in the '{section}' section",
+            "block": "a block is not allowed in the '{section}' section",
         },
         "Every statement belongs to a section introduced by its title (DEFINITION, IK, "
         "HIERARCHY). Blocks hold only type and channel statements and child blocks.",
@@ -315,8 +321,8 @@ _ALL = [
         E,
         "section repeated or out of order",
         {
-            "default": "section {section} appears again (first at line {line})",
-            "order": "section {section} comes after {later}; the order is DEFINITION, IK, HIERARCHY",
+            "default": "section '{section}' appears again (first at line '{line}')",
+            "order": "section '{section}' comes after '{later}'; the order is DEFINITION, IK, HIERARCHY",
         },
         "An Animation SDL file has its sections once each, in the order DEFINITION, IK, "
         "HIERARCHY. The statements of a misplaced section are still read.",
@@ -326,7 +332,7 @@ _ALL = [
         "SDL207",
         INFO,
         "ENVIRONMENT/MODEL section skipped",
-        "{section} section skipped: it belongs to rendering SDL and is not checked",
+        "section '{section}' is skipped: it belongs to rendering SDL and is not checked",
         "Rendering SDL files have ENVIRONMENT and MODEL sections. Their DEFINITION actions can "
         "still be checked and evaluated; the other sections are skipped as balanced text.",
         "Nothing to do, unless the file was meant to be Animation SDL.",
@@ -335,7 +341,7 @@ _ALL = [
         "SDL208",
         E,
         "nesting too deep",
-        "nesting deeper than {limit} levels",
+        "nesting deeper than '{limit}' levels",
         "Braces, parentheses and expressions may nest up to a configured limit (1,000 by "
         "default); deeper nesting is skipped as a whole so that no input can exhaust the checker.",
         "Flatten the structure; real hierarchies and expressions are far shallower.",
@@ -344,7 +350,7 @@ _ALL = [
         "SDL209",
         INFO,
         "diagnostic limit reached",
-        "{count} further diagnostics are not listed (the limit is {limit} per file)",
+        "'{count}' further diagnostics are not listed (the limit is '{limit}' per file)",
         "A file with very many problems is reported up to a limit so reports stay usable.",
         "Fix the problems listed and check again.",
     ),
@@ -363,7 +369,7 @@ _ALL = [
         "undefined name",
         {
             "default": "undefined name '{name}'",
-            "later": "'{name}' is used before its declaration at line {line}",
+            "later": "'{name}' is used before its declaration at line '{line}'",
         },
         "A name must be declared before it is used. A channel that names something undefined "
         "cannot be evaluated.",
@@ -373,7 +379,7 @@ _ALL = [
         "SDL303",
         W,
         "unknown component, skipped",
-        "unknown component '{component}' in {kind} '{name}' is skipped",
+        "unknown component '{component}' in '{name}' (kind '{kind}') is skipped",
         "Only the documented components of a declaration are read; anything else is ignored.",
         "Remove the component or correct its spelling.",
     ),
@@ -382,8 +388,8 @@ _ALL = [
         E,
         "required component missing",
         {
-            "default": "{kind} '{name}' has no '{component}' component",
-            "defaulted": "{kind} '{name}' has no '{component}' component; {value} is assumed",
+            "default": "'{name}' (kind '{kind}') has no '{component}' component",
+            "defaulted": "'{name}' (kind '{kind}') has no '{component}' component; '{value}' is assumed",
         },
         "A curve needs degree, knots and cvs; a parameter curve needs cvs; a motion curve names "
         "its curve. A missing in or out extrapolation is only a warning: CONSTANT is assumed.",
@@ -394,7 +400,7 @@ _ALL = [
         "SDL305",
         E,
         "component given twice",
-        "component '{component}' is given twice in {kind} '{name}'",
+        "component '{component}' is given twice in '{name}' (kind '{kind}')",
         "A component may appear once; which value Alias would keep is not defined.",
         "Remove one of the two.",
     ),
@@ -403,8 +409,8 @@ _ALL = [
         E,
         "degree out of range",
         {
-            "default": "degree {degree} is out of range: the degree is an integer from 1 to 33",
-            "integer": "degree {degree} is not an integer",
+            "default": "degree '{degree}' is out of range: the degree is an integer from 1 to 33",
+            "integer": "degree '{degree}' is not an integer",
         },
         "Alias NURBS curves have degrees 1 to 33.",
         "Use an integer degree from 1 to 33 (3 for the usual cubic curve).",
@@ -413,7 +419,7 @@ _ALL = [
         "SDL311",
         E,
         "knot count does not match the CVs",
-        "curve '{name}' has {count} knots; {cvs} CVs of degree {degree} need {expected}",
+        "curve '{name}' has '{count}' knots; '{cvs}' CVs of degree '{degree}' need '{expected}'",
         "Alias writes n + degree - 1 knots for n CVs (a textbook vector has two more). Any other "
         "count leaves the curve undefined.",
         "Correct the knot list or the CV list so that their lengths agree.",
@@ -422,7 +428,7 @@ _ALL = [
         "SDL312",
         E,
         "knots decrease",
-        "knot {index} ({value}) is less than the knot before it ({previous})",
+        "knot '{index}' ('{value}') is less than the knot before it ('{previous}')",
         "A knot vector must not decrease.",
         "Sort the knots, or correct the mistyped one.",
     ),
@@ -430,7 +436,7 @@ _ALL = [
         "SDL313",
         E,
         "too few CVs for the degree",
-        "curve '{name}' has {count} CVs; degree {degree} needs at least {needed}",
+        "curve '{name}' has '{count}' CVs; degree '{degree}' needs at least '{needed}'",
         "A NURBS curve of degree d needs at least d + 1 CVs.",
         "Add CVs or lower the degree.",
     ),
@@ -438,7 +444,7 @@ _ALL = [
         "SDL314",
         E,
         "CV weight not positive",
-        "CV {index} of curve '{name}' has weight {weight}; weights must be positive",
+        "CV '{index}' of curve '{name}' has weight '{weight}'; weights must be positive",
         "Rational weights must be positive for the curve to stay inside its CVs' hull and "
         "to be defined everywhere.",
         "Use a positive weight (1.0 for a non-rational curve).",
@@ -447,7 +453,7 @@ _ALL = [
         "SDL315",
         W,
         "full (textbook) knot vector given",
-        "curve '{name}' gives the full textbook knot vector ({count} knots); its first and last "
+        "curve '{name}' gives the full textbook knot vector ('{count}' knots); its first and last "
         "knots are dropped",
         "Alias writes n + degree - 1 knots; a list with two more is the textbook form, whose "
         "first and last knots have no effect.",
@@ -457,7 +463,7 @@ _ALL = [
         "SDL316",
         W,
         "knot multiplicity above degree",
-        "knot {value} is repeated {multiplicity} times, more than the degree {degree}: the curve "
+        "knot '{value}' is repeated '{multiplicity}' times, more than the degree '{degree}': the curve "
         "is discontinuous there",
         "An interior knot repeated more than the degree splits the curve into separate pieces.",
         "Remove the extra repetitions unless the break is intended.",
@@ -466,7 +472,7 @@ _ALL = [
         "SDL317",
         E,
         "empty parameter domain",
-        "curve '{name}' has an empty parameter domain [{low}, {high}]",
+        "curve '{name}' has an empty parameter domain, from '{low}' to '{high}'",
         "The domain of an Alias curve is [k[degree-1], k[n-1]] in its knot list; when those "
         "knots are equal the curve has no extent.",
         "Correct the knot values.",
@@ -484,9 +490,9 @@ _ALL = [
         E,
         "vertex times not strictly increasing",
         {
-            "default": "vertex {index} of '{name}' is at time {time}, before the previous "
-            "vertex's time {previous}: times must strictly increase",
-            "equal": "vertex {index} of '{name}' has the same time {time} as the vertex before "
+            "default": "vertex '{index}' of '{name}' is at time '{time}', before the previous "
+            "vertex's time '{previous}': times must strictly increase",
+            "equal": "vertex '{index}' of '{name}' has the same time '{time}' as the vertex before "
             "it; the later one stands (the earlier is dropped for evaluation)",
         },
         "Vertices are keyframes in time order. Two at the same time are ambiguous (the later "
@@ -506,7 +512,7 @@ _ALL = [
         "SDL323",
         E,
         "tangent vector (0, 0)",
-        "the {side}-tangent of vertex {index} is (0, 0), which has no direction",
+        "the '{side}' tangent of vertex '{index}' is (0, 0), which has no direction",
         "The tangent pair gives a direction in the (time, value) plane; (0, 0) gives none, so "
         "the curve's shape is undefined.",
         "Give the tangent a direction, e.g. (1, 0) for flat.",
@@ -516,9 +522,9 @@ _ALL = [
         W,
         "vertical tangent",
         {
-            "default": "the {side}-tangent of vertex {index} is vertical; its slope is taken as {slope}",
-            "steep": "the {side}-tangent of vertex {index} is steeper than Alias allows; its slope is "
-            "taken as {slope}",
+            "default": "the '{side}' tangent of vertex '{index}' is vertical; its slope is taken as '{slope}'",
+            "steep": "the '{side}' tangent of vertex '{index}' is steeper than Alias allows; its slope is "
+            "taken as '{slope}'",
         },
         "A tangent with x = 0 has infinite slope. Alias clamps tangent angles at 89.99999 "
         "degrees, so the slope is taken as ±5729577.95.",
@@ -529,11 +535,11 @@ _ALL = [
         W,
         "tangent vector disagrees with its type",
         {
-            "flat": "the {side}-tangent of vertex {index} is TAN_FLAT but its slope is {slope}",
-            "linear": "the {side}-tangent of vertex {index} is TAN_LINEAR but its slope {slope} "
-            "differs from the chord slope {chord}",
-            "smooth": "vertex {index} is TAN_SMOOTH but its in-slope {in_slope} and out-slope "
-            "{out_slope} differ: the smooth tangent is broken",
+            "flat": "the '{side}' tangent of vertex '{index}' is TAN_FLAT but its slope is '{slope}'",
+            "linear": "the '{side}' tangent of vertex '{index}' is TAN_LINEAR but its slope '{slope}' "
+            "differs from the chord slope '{chord}'",
+            "smooth": "vertex '{index}' is TAN_SMOOTH but its in-slope '{in_slope}' and out-slope "
+            "'{out_slope}' differ: the smooth tangent is broken",
         },
         "The stored tangent is what is evaluated. When it contradicts its type, the curve does "
         "not move as the type promises: typically a file edited by hand or by another program.",
@@ -543,7 +549,7 @@ _ALL = [
         "SDL326",
         INFO,
         "TAN_STEP in-tangent has no effect",
-        "the TAN_STEP in-tangent of vertex {index} has no effect: the previous vertex's "
+        "the TAN_STEP in-tangent of vertex '{index}' has no effect: the previous vertex's "
         "out-tangent decides the segment's shape",
         "A segment is stepped when its left vertex's out-tangent is TAN_STEP, as in Maya; a "
         "TAN_STEP in-tangent alone changes nothing.",
@@ -562,7 +568,7 @@ _ALL = [
         "SDL331",
         E,
         "PRE_ type given to out or POST_ to in",
-        "{word} is a {prefix} type and cannot be given to '{component}'",
+        "'{word}' is a '{prefix}' type and cannot be given to '{component}'",
         "'in' (before the first vertex) takes PRE_ types, 'out' (after the last) POST_ types.",
         "Swap the prefix.",
     ),
@@ -570,7 +576,7 @@ _ALL = [
         "SDL332",
         W,
         "IDENTITY on a motion path",
-        "{word} has no meaning on a motion path; it behaves as CONSTANT",
+        "'{word}' has no meaning on a motion path; it behaves as CONSTANT",
         "A motion path maps a percentage of arc length to a point; there is no identity mapping for it.",
         "Use CONSTANT, LINEAR, CYCLE or OSCILLATE.",
     ),
@@ -578,7 +584,7 @@ _ALL = [
         "SDL333",
         E,
         "motion_curve does not name a curve",
-        "motion_curve '{name}' names '{target}', which is a {kind}, not a curve",
+        "motion_curve '{name}' names '{target}', which is a '{kind}', not a curve",
         "The first argument of a motion_curve must be a declared NURBS curve.",
         "Name the curve the path follows.",
     ),
@@ -587,9 +593,9 @@ _ALL = [
         INFO,
         "declaration not used by animation, skipped",
         {
-            "default": "{keyword} declaration is not used by animation and is skipped",
-            "literal": "a {keyword} literal standing alone declares nothing: name it "
-            "({keyword} NAME (...);) to use it in cvs lists",
+            "default": "the '{keyword}' declaration is not used by animation and is skipped",
+            "literal": "a '{keyword}' literal standing alone declares nothing: name it "
+            "('{keyword}' NAME (...);) to use it in cvs lists",
         },
         "Regular SDL declarations (lights, shaders, system variables ...) may appear in the "
         "DEFINITION section; they are kept as text and not checked.",
@@ -602,7 +608,7 @@ _ALL = [
         {
             "default": "division by zero",
             "finite": "the expression's value is not finite",
-            "kind": "'{name}' is a {kind}, not a scalar, and cannot be used in an expression",
+            "kind": "'{name}' is a '{kind}', not a scalar, and cannot be used in an expression",
         },
         "Numbers may be written as arithmetic expressions over numbers and scalars; the value "
         "must be a finite number.",
@@ -612,7 +618,7 @@ _ALL = [
         "SDL342",
         E,
         "not a vertex or CV of the list's kind",
-        "'{name}' is a {kind}, not a {expected}: a {owner}'s cvs list takes {expected} items",
+        "'{name}' is a '{kind}', not a '{expected}': the cvs list of a '{owner}' takes '{expected}' items",
         "A cvs list may name vertices or CVs declared on their own (parameter_vertex k1 (...); "
         "cv u0 (...);); a parameter curve's list takes parameter vertices and a curve's list "
         "takes CVs. Anything else leaves the item, and the curve, undefined.",
@@ -647,7 +653,7 @@ _ALL = [
         "SDL404",
         E,
         "second type statement in a block",
-        "second type statement in this block (the first is at line {line})",
+        "second type statement in this block (the first is at line '{line}')",
         "A block describes one object and holds one type statement.",
         "Move the second item into a block of its own.",
     ),
@@ -655,7 +661,7 @@ _ALL = [
         "SDL405",
         W,
         "unknown item type",
-        'unknown item type "{type}"; its channels are not checked',
+        "unknown item type '{type}'; its channels are not checked",
         "Known item types are Dag Node, Surface CV, Curve CV, Polyset Vertex, Camera, Light, "
         "Shader, Texture and Environment.",
         "Correct the item type's spelling.",
@@ -664,7 +670,10 @@ _ALL = [
         "SDL406",
         E,
         "wrong type-statement arguments",
-        '"{type}" takes {expected}; found {found}',
+        {
+            "default": "'{type}' takes '{expected}'; found '{found}'",
+            "none": "'{type}' takes '{expected}'; found none",
+        },
         "Each item type takes particular arguments: a Dag Node an optional name, a Surface CV "
         "its u and v indices, a Curve CV its CV index (or curve and CV), a Polyset Vertex its "
         "vertex index.",
@@ -674,7 +683,7 @@ _ALL = [
         "SDL407",
         E,
         "channel not valid for the item type",
-        '"{channel}" is not a channel of {type}',
+        "'{channel}' is not a channel of '{type}'",
         "Each item type has a fixed set of animatable channels. For cameras, lights, shaders, "
         "textures and environments only part of the set is documented, so an unknown name is "
         "a warning there.",
@@ -685,7 +694,7 @@ _ALL = [
         "SDL408",
         W,
         "channel given twice on one item",
-        'channel "{channel}" is given twice on this item; the later one is used',
+        "channel '{channel}' is given twice on this item; the later one is used",
         "A channel can be driven by one action; the earlier statement is overridden.",
         "Remove one of the two statements.",
     ),
@@ -701,7 +710,7 @@ _ALL = [
         "SDL410",
         E,
         "axis on an action that is not a motion path",
-        "'{name}' is a {kind}; only a motion path takes an axis",
+        "'{name}' is a '{kind}'; only a motion path takes an axis",
         "Parameter curves and scalars yield one number; an axis has nothing to select.",
         "Remove the axis.",
     ),
@@ -710,8 +719,8 @@ _ALL = [
         E,
         "bad axis",
         {
-            "default": "[{axis}] is not an axis: use [X], [Y] or [Z]",
-            "lower": "axis [{axis}] should be upper case: [{upper}]",
+            "default": "'{axis}' is not an axis: use [X], [Y] or [Z]",
+            "lower": "axis '{axis}' should be upper case: '{upper}'",
         },
         "A motion path's component is selected with [X], [Y] or [Z].",
         "Use an upper-case X, Y or Z.",
@@ -729,7 +738,7 @@ _ALL = [
         "SDL413",
         W,
         "time warp runs backwards",
-        "time warp '{name}' runs backwards between frames {first} and {last}",
+        "time warp '{name}' runs backwards between frames '{first}' and '{last}'",
         "A warp that decreases makes the animation play in reverse over that range, which is "
         "rarely intended.",
         "Make the warp's values increase with time.",
@@ -738,7 +747,7 @@ _ALL = [
         "SDL414",
         W,
         "scalar used as a time warp",
-        "scalar '{name}' used as a time warp freezes time at {value}",
+        "scalar '{name}' used as a time warp freezes time at '{value}'",
         "A constant warp reads the action below it at one time only.",
         "Use a parameter curve if the animation should move.",
     ),
@@ -746,7 +755,7 @@ _ALL = [
         "SDL415",
         W,
         "unknown IK solver type",
-        'unknown IK solver "{solver}"; expected single chain, multi chain or spline',
+        "unknown IK solver '{solver}'; expected single chain, multi chain or spline",
         "IK handles use the single chain, multi chain or spline solver.",
         "Correct the solver name.",
     ),
@@ -754,7 +763,11 @@ _ALL = [
         "SDL416",
         E,
         "IK type statement needs handle, root and end effector",
-        "the IK type statement needs three names (handle, root joint, end effector); found {found}",
+        {
+            "default": "the IK type statement needs three names (handle, root joint, end effector); "
+            "found '{found}'",
+            "none": "the IK type statement needs three names (handle, root joint, end effector); found none",
+        },
         "An IK block names its handle, the root joint and the end effector, in that order.",
         "Give the three names.",
     ),
@@ -763,8 +776,8 @@ _ALL = [
         INFO,
         "action declared but used by no channel",
         {
-            "default": "{kind} '{name}' is declared but used by no channel",
-            "item": "{kind} '{name}' is declared but used by no cvs list",
+            "default": "'{name}' (kind '{kind}') is declared but used by no channel",
+            "item": "'{name}' (kind '{kind}') is declared but used by no cvs list",
         },
         "An action no channel uses, or a named vertex or CV no cvs list uses, has no effect on "
         "the animation; it may be a leftover or a channel or list may name the wrong one.",
@@ -774,7 +787,7 @@ _ALL = [
         "SDL421",
         E,
         "channel names something that is not an action",
-        "'{name}' is a {kind}, not an action: a channel takes a parameter curve, a motion path or a scalar",
+        "'{name}' is a '{kind}', not an action: a channel takes a parameter curve, a motion path or a scalar",
         "Only actions can drive a channel; curves, triples and skipped declarations cannot.",
         "Name an action; for a curve, declare a motion_curve on it.",
     ),

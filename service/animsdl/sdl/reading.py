@@ -63,7 +63,8 @@ class Include:
     """What one ``#include`` target resolved to: the declarations it brings, or why none."""
 
     declarations: Exports | None = None
-    #: ``"missing"``, ``"unsafe"`` or ``"cycle"`` when nothing is brought in.
+    #: ``"missing"``, ``"unsafe"`` or ``"cycle"`` when nothing is brought in; ``detail`` is the
+    #: SDL106 variant of an unsafe target (``"absolute"``, ``"climbs"``) or the cycle's chain.
     problem: str | None = None
     detail: str = ""
 
@@ -109,10 +110,10 @@ def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
     if binary is not None:
         byte = data[limit]
         variant = "nul" if byte == 0 else "control"
-        sink.add("SDL001", len(text), len(text) + 1, variant=variant, byte=byte, offset=limit)
+        sink.add("SDL001", len(text), len(text) + 1, variant=variant, byte=f"0x{byte:02X}", offset=limit)
         return text, False
     if first is not None:
-        sink.add("SDL003", first, first + 1, byte=data[first], offset=first)
+        sink.add("SDL003", first, first + 1, byte=f"0x{data[first]:02X}", offset=first)
     return text, True
 
 
@@ -143,7 +144,7 @@ def read(
     sink = DiagnosticSink(limit=limits.max_diagnostics)
     reason = label_problem(path) if labels else None
     if reason is not None:
-        sink.add("SDL108", 0, 0, path=path, reason=reason)
+        sink.add("SDL108", 0, 0, variant=reason, path=path)
     if isinstance(data, str) and _NOT_TEXT.search(data):
         data = _as_bytes(data)
     if isinstance(data, bytes):
@@ -184,11 +185,12 @@ def include_targets(data: bytes) -> list[str]:
 
 
 def label_problem(path: str) -> str | None:
-    """Why a path cannot be a relative label inside a batch (SDL108), or None."""
+    """Why a path cannot be a relative label inside a batch, as SDL108's variant (``"default"``:
+    it is absolute; ``"climbs"``: it climbs out with ``..``), or None."""
     if path.startswith(("/", "\\")) or (len(path) > 1 and path[1] == ":"):
-        return "is absolute"
+        return "default"
     if ".." in path.replace("\\", "/").split("/"):
-        return "climbs out with '..'"
+        return "climbs"
     return None
 
 
@@ -227,6 +229,6 @@ def _report_includes(document: Document, sink: DiagnosticSink, includes: Mapping
         if outcome is None or outcome.problem == "missing":
             sink.add("SDL106", *span, target=directive.target)
         elif outcome.problem == "unsafe":
-            sink.add("SDL106", *span, variant="unsafe", target=directive.target, reason=outcome.detail)
+            sink.add("SDL106", *span, variant=outcome.detail, target=directive.target)
         elif outcome.problem == "cycle":
             sink.add("SDL107", *span, target=directive.target, chain=outcome.detail)

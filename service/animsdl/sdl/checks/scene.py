@@ -84,8 +84,11 @@ class _Scene:
                 handle.solver = channel_key(handle.solver)
             if handle.handle is None:
                 at = span if handle.arguments_span is None else handle.arguments_span
-                found = _describe_arguments(handle.arguments)
-                self.sink.add("SDL416", span_start(at), span_end(at), found=found, where=where)
+                found = _shown_arguments(handle.arguments)
+                variant = "default" if found else "none"
+                self.sink.add(
+                    "SDL416", span_start(at), span_end(at), variant=variant, found=found, where=where
+                )
         self.channels(handle.channels, _DAG, where)
 
     def node(self, node: Body) -> None:
@@ -114,8 +117,9 @@ class _Scene:
                         span_start(at),
                         span_end(at),
                         type=item_type.name,
+                        variant="default" if node.arguments else "none",
                         expected=item_type.arguments,
-                        found=_describe_arguments(node.arguments),
+                        found=_shown_arguments(node.arguments),
                         where=where,
                     )
                 elif item_type.name == "Dag Node" and node.arguments:
@@ -300,8 +304,7 @@ def _hint(word: str, names: Sequence[str]) -> Hint:
     return functools.partial(did_you_mean, word, names, key=channel_key)
 
 
-def _describe_arguments(arguments: list[str | float]) -> str:
-    if not arguments:
-        return "no arguments"
+def _shown_arguments(arguments: list[str | float]) -> str:
+    """The arguments as a message quotes them (the first five), empty for none."""
     shown = ", ".join(a if isinstance(a, str) else f"{a:g}" for a in arguments[:5])
-    return f"({shown}{', ...' if len(arguments) > 5 else ''})"
+    return shown + (", ..." if len(arguments) > 5 else "")

@@ -17,7 +17,7 @@ from ..diagnostics import Related
 from ..model import ActionRef, Body, Channel, Hierarchy, IKHandle, Span, make_span, span_end, span_start
 from ..suggest import did_you_mean
 from .braces import read_braces
-from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
+from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, source_text
 from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["read_hierarchy", "read_ik"]
@@ -163,7 +163,13 @@ def _stray(r: Reader, token: Token, section: str) -> None:
     else:
         hint = None
     r.report(
-        "SDL203", token.start, token.end, variant="unknown", found=describe(token), section=section, hint=hint
+        "SDL203",
+        token.start,
+        token.end,
+        variant="unknown",
+        found=source_text(token, lex.src),
+        section=section,
+        hint=hint,
     )
     if token.kind == PUNCT and not token.punct_in("(["):
         lex.advance()
@@ -202,7 +208,7 @@ def _statement(r: Reader, target: Body | IKHandle, where: str) -> None:
                     token.start,
                     token.end,
                     variant="unknown",
-                    found=describe(token),
+                    found=source_text(token, lex.src),
                     section=section,
                     hint=hint,
                     where=where,

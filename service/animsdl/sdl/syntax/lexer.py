@@ -13,7 +13,6 @@ import re
 from typing import Any, Final, NamedTuple
 
 from ..diagnostics import DiagnosticSink
-from ..escapes import escape_text
 from ..model import Directive
 
 __all__ = [
@@ -27,11 +26,11 @@ __all__ = [
     "Lexer",
     "Problem",
     "Token",
-    "describe",
     "describe_char",
-    "describe_run",
     "scan",
     "scan_directives",
+    "source_text",
+    "unexpected_characters",
 ]
 
 NAME: Final = "name"
@@ -159,18 +158,23 @@ def _directive_end(src: str, pos: int) -> int:
         pos = end + (2 if src.startswith("\r\n", end) else 1)
 
 
-def describe(token: Token) -> str:
-    """How a token is named in a message: ``';'``, ``'curve'``, ``a number``, ``end of file``."""
-    if token.kind == EOF:
-        return "end of file"
-    if token.kind == NUMBER:
-        return "a number"
-    if token.kind == STRING:
-        return "a string"
-    if token.kind == DIRECTIVE:
-        return "a preprocessor line"
-    text = str(token.value)
-    return f"'{text[:40]}'" + ("..." if len(text) > 40 else "")
+def source_text(token: Token, src: str) -> str:
+    """A token as a message quotes it: its text in the source, cut after 40 characters."""
+    text = src[token.start : token.end]
+    return text[:40] + ("..." if len(text) > 40 else "")
+
+
+def unexpected_characters(text: str) -> tuple[str, dict[str, str]]:
+    """The SDL101 variant and fields for a run of characters that start no token: the text (cut
+    after 40 characters), and the code points of those that are not plain printable ASCII so
+    invisible and look-alike characters show up (``'“x”' (code points 'U+201C U+201D')``)."""
+    shown = text[:40]
+    codes = [f"U+{ord(c):04X}" for c in shown if not (c.isascii() and c.isprintable())]
+    if len(text) == 1:
+        return ("code", {"char": shown, "code": codes[0]}) if codes else ("default", {"char": shown})
+    if codes:
+        return "run_codes", {"chars": shown, "codes": " ".join(codes[:8])}
+    return "run", {"chars": shown}
 
 
 def describe_char(char: str) -> str:
@@ -179,13 +183,6 @@ def describe_char(char: str) -> str:
         return f"'{char}'"
     shown = char if char.isprintable() else ""
     return f"'{shown}' (U+{ord(char):04X})" if shown else f"U+{ord(char):04X}"
-
-
-def describe_run(text: str) -> str:
-    """``'::'``, or ``'“x”' (U+201C U+201D)`` when some characters are not plain ASCII."""
-    shown = escape_text(text[:40])
-    codes = [f"U+{ord(c):04X}" for c in text[:40] if not (c.isascii() and c.isprintable())]
-    return f"'{shown}'" + (f" ({' '.join(codes[:8])})" if codes else "")
 
 
 class Lexer:

@@ -21,7 +21,7 @@ from ..model import (
 from ..suggest import MANY, Vocabulary
 from .blocks import read_hierarchy, read_ik
 from .declarations import READERS, read_skipped, starts_declaration
-from .lexer import BAD, EOF, NAME, PUNCT, describe
+from .lexer import BAD, EOF, NAME, PUNCT, source_text
 from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["DEFAULT_MAX_DEPTH", "parse"]
@@ -59,7 +59,7 @@ def parse(
         elif section is None:
             section = "HIERARCHY" if lex.is_punct("{") else "DEFINITION"
             if token.kind == NAME or lex.is_punct("{"):
-                sink.add("SDL203", token.start, token.end, found=describe(token), section=section)
+                sink.add("SDL203", token.start, token.end, found=source_text(token, lex.src), section=section)
             r.doc.sections.append((section, token.start))
         if section == "DEFINITION":
             _read_definition(r)
@@ -73,7 +73,7 @@ def parse(
     r.doc.directives = lex.directives
     for directive in lex.directives:
         if directive.name != "include":
-            sink.add("SDL105", directive.start, directive.end, name=directive.name or "#")
+            sink.add("SDL105", directive.start, directive.end, directive="#" + (directive.name or ""))
         elif directive.target is None:
             sink.add("SDL106", directive.start, directive.end, variant="syntax")
     return r.doc

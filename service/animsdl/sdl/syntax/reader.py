@@ -18,7 +18,18 @@ from typing import Any, NoReturn
 from ..diagnostics import DiagnosticSink, SourceMap
 from ..model import Declaration, Document, Scalar, location
 from .buffers import Buffers
-from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, Lexer, Token, describe, describe_char, describe_run
+from .lexer import (
+    BAD,
+    EOF,
+    NAME,
+    NUMBER,
+    PUNCT,
+    Lexer,
+    Token,
+    describe_char,
+    source_text,
+    unexpected_characters,
+)
 
 __all__ = ["SECTION_TITLES", "Reader", "Syntax"]
 
@@ -139,7 +150,9 @@ class Reader:
         elif self.sink.full:
             self.sink.count("SDL201")
         else:
-            self.report("SDL201", token.start, token.end, expected=expected, found=describe(token))
+            self.report(
+                "SDL201", token.start, token.end, expected=expected, found=source_text(token, self.lex.src)
+            )
 
     def bad(self, token: Token, expected: str | None = None) -> None:
         """Report a run of characters that start no token.
@@ -155,14 +168,12 @@ class Reader:
             return
         if replaces:
             assert expected is not None
-            found = describe_char(text)
             mark = expected.split(" ")[0]
-            hint = f"replace {found} with {mark}"
-            self.report("SDL201", token.start, token.end, expected=expected, found=found, hint=hint)
-        elif len(text) == 1:
-            self.report("SDL101", token.start, token.end, char=describe_char(text))
+            hint = f"replace {describe_char(text)} with {mark}"
+            self.report("SDL201", token.start, token.end, expected=expected, found=text, hint=hint)
         else:
-            self.report("SDL101", token.start, token.end, variant="run", chars=describe_run(text))
+            variant, fields = unexpected_characters(text)
+            self.report("SDL101", token.start, token.end, variant=variant, **fields)
 
     def _is_stray(self, token: Token) -> bool:
         return token.value != "}" and self.lex.depth <= 0
@@ -212,7 +223,7 @@ class Reader:
                 lex.prev_end,
                 lex.prev_end,
                 expected=expected,
-                found=describe(token),
+                found=source_text(token, lex.src),
                 hint="insert ';' at the end of the statement",
             )
             return
