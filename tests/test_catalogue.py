@@ -131,6 +131,17 @@ def test_every_template_renders_as_str_format_writes_it() -> None:
             assert rule.render(variant, **fields)[0] == template.format(**fields), (rule.code, variant)
 
 
+def test_every_message_holds_a_value() -> None:
+    """A message says which one (SARIF2014): the file, the token, the expression, a count."""
+    fixed = [
+        (rule.code, variant)
+        for rule in RULES.values()
+        for variant in rule.messages
+        if not any(isinstance(piece, int) for piece in rule.pieces(variant))
+    ]
+    assert fixed == []
+
+
 def test_every_value_in_a_message_is_in_single_quotes_but_what_the_parser_expected() -> None:
     """The wording every output shares (docs/semantics.md): each field directly inside single
     quotes, as SARIF2015 checks; only SDL201's and SDL204's ``expected`` is a phrase."""

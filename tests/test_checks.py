@@ -77,7 +77,7 @@ def test_motion_curve_needs_its_curve_declared_first() -> None:
     text += "curve c ( degree = 1, knots = (0, 1), cvs = ( cv((0,0,0),1), cv((1,0,0),1) ) );\n"
     result = read(text + channel("m [X]"))
     (diagnostic,) = result.diagnostics
-    assert diagnostic.code == "SDL302" and "line 3" in diagnostic.message
+    assert diagnostic.code == "SDL302" and "line '3'" in diagnostic.message
 
 
 def test_a_typo_does_not_also_call_its_target_unused() -> None:

@@ -43,12 +43,12 @@ def test_positions_count_code_points_and_lines() -> None:
 def test_past_the_limit_diagnostics_are_counted_by_severity() -> None:
     sink = DiagnosticSink(limit=2)
     for code in ("SDL101", "SDL105", "SDL101", "SDL105", "SDL340"):
-        sink.add(code, 0, 1, char="'@'", name="x", keyword="light")
+        sink.add(code, 0, 1, char="@", directive="#if", keyword="light")
     sink.count("SDL202", times=3)
     assert len(sink.items) == 2 and sink.dropped == 6
     assert sink.unlisted == {Severity.ERROR: 4, Severity.WARNING: 1, Severity.INFO: 1}
     assert sink.errors_since(0) == {"SDL101", "SDL202"} and sink.mark() == 5
-    assert sink.finish(10)[-1].message.startswith("6 further diagnostics")
+    assert sink.finish(10)[-1].message.startswith("'6' further diagnostics")
 
 
 def test_a_hint_is_made_only_for_a_listed_diagnostic() -> None:

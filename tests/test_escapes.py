@@ -32,14 +32,14 @@ def test_every_character_that_is_not_printable_is_an_escape(text: str, shown: st
 def test_an_include_target_with_a_next_line_character_is_quoted_escaped() -> None:
     result = read('#include "a\u0085b.sdl"\nDEFINITION\nscalar s = 1;\n'.encode(), "scene.sdl")
     (unresolved,) = [d for d in result.diagnostics if d.code == "SDL106"]
-    assert '"a\\u0085b.sdl"' in unresolved.message
+    assert "'a\\u0085b.sdl'" in unresolved.message
     assert all(c.isprintable() for d in result.diagnostics for c in d.message + (d.hint or ""))
 
 
 def test_a_channel_name_with_control_characters_is_quoted_escaped() -> None:
     text = 'DEFINITION\nscalar s = 1;\nHIERARCHY\n{ type "Dag Node" (); channel "X\x85Translate\u202e" ( s ); }\n'
     (wrong,) = [d for d in read(text).diagnostics if d.code == "SDL407"]
-    assert wrong.message.startswith('"X\\u0085Translate\\u202e" is not a channel')
+    assert wrong.message.startswith("'X\\u0085Translate\\u202e' is not a channel")
 
 
 def test_lone_surrogates_in_text_are_read_like_undecodable_bytes() -> None:
@@ -51,7 +51,7 @@ def test_lone_surrogates_in_text_are_read_like_undecodable_bytes() -> None:
         (d.code, d.message, d.start) for d in as_bytes.diagnostics
     ]
     (_library, windows) = as_text.diagnostics
-    assert windows.code == "SDL003" and "byte 0xE9 at byte offset 31" in windows.message
+    assert windows.code == "SDL003" and "byte '0xE9' at byte offset '31'" in windows.message
     assert as_text.document is not None and as_text.text == "DEFINITION\nscalar s = 1; // caf\u00e9\n"
 
 
@@ -59,18 +59,18 @@ def test_a_surrogate_that_stands_for_no_byte_reads_as_its_utf8_bytes_would() -> 
     """U+D800 stands for the bytes ED A0 80, which are not UTF-8: Windows-1252 text."""
     result = read("DEFINITION\n// \ud800\n", "a.sdl")
     windows = [d for d in result.diagnostics if d.code == "SDL003"]
-    assert len(windows) == 1 and "byte 0xED at byte offset 14" in windows[0].message
+    assert len(windows) == 1 and "byte '0xED' at byte offset '14'" in windows[0].message
     assert result.text == "DEFINITION\n// \u00ed\u00a0\u20ac\n"
 
 
 def test_a_control_character_in_text_is_binary_as_in_a_file() -> None:
     (binary,) = read("DEFINITION\nscalar s = 1;\x01\n", "a.sdl").diagnostics
-    assert binary.code == "SDL001" and "control byte 0x01 at byte offset 24" in binary.message
+    assert binary.code == "SDL001" and "control byte '0x01' at byte offset '24'" in binary.message
 
 
 def test_a_nul_in_text_is_binary_as_in_a_file() -> None:
     (binary,) = read("DEFINITION\n\x00", "a.sdl").diagnostics
-    assert binary.code == "SDL001" and "NUL byte at byte offset 11" in binary.message
+    assert binary.code == "SDL001" and "NUL byte at byte offset '11'" in binary.message
 
 
 def test_documents_of_text_or_paths_with_surrogates_read_back() -> None:

@@ -86,7 +86,7 @@ def test_a_misspelled_literal_keyword_is_not_taken_for_a_name() -> None:
     )
     codes = [(d.code, d.message) for d in read(text, "manual.sdl").diagnostics]
     assert codes == [
-        ("SDL420", "parameter_vertex 'k2' is declared but used by no cvs list"),
+        ("SDL420", "'k2' (kind 'parameter_vertex') is declared but used by no cvs list"),
         ("SDL201", "expected 'parameter_vertex' (or 'pv'), or the name of one, found 'pvv'"),
     ]
 

@@ -18,7 +18,7 @@ def test_text_in_a_code_page_is_read_as_windows_1252_with_one_warning() -> None:
     assert [d.code for d in result.diagnostics] == ["SDL401", "SDL003"]
     windows = result.diagnostics[1]
     assert windows.severity.value == "warning" and windows.start == 14
-    assert "byte 0x93 at byte offset 14" in windows.message
+    assert "byte '0x93' at byte offset '14'" in windows.message
     assert result.text.startswith("DEFINITION\n// \u201cFran\u00e7ois\u201d \u20ac \u0081\n")
     assert result.document is not None and "a" in result.document.declarations
 
@@ -45,9 +45,12 @@ def test_utf8_text_is_read_as_utf8() -> None:
 
 
 def test_binary_bytes_stay_sdl001_whatever_the_encoding() -> None:
-    for data, byte in ((b"DEFINITION\n\xe9\x00", "NUL byte"), (b"DEFINITION\n\xe9\x02", "control byte 0x02")):
+    for data, byte in (
+        (b"DEFINITION\n\xe9\x00", "NUL byte"),
+        (b"DEFINITION\n\xe9\x02", "control byte '0x02'"),
+    ):
         (binary,) = read(data, "a.sdl").diagnostics
-        assert binary.code == "SDL001" and byte in binary.message and "offset 12" in binary.message
+        assert binary.code == "SDL001" and byte in binary.message and "offset '12'" in binary.message
 
 
 def test_tab_form_feed_and_line_breaks_are_not_binary() -> None:

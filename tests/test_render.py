@@ -222,7 +222,7 @@ def test_sarif_region_of_the_first_ik_manual_error() -> None:
     }
     assert location["physicalLocation"]["artifactLocation"]["uri"] == IK_MANUAL
     assert location["logicalLocations"] == [{"fullyQualifiedName": "ik.1"}]
-    message = "expected ';' after the type statement, found ':'. Hint: replace ':' with ';'."
+    message = "expected ';' after the type statement, found ':'. Hint: 'replace ':' with ';''."
     assert first["message"]["text"] == message
     assert first["ruleIndex"] == list(RULES).index("SDL201")
 
@@ -260,7 +260,7 @@ def test_sarif_related_locations_carry_ids_and_messages() -> None:
     "name",
     [
         "invalid/ik-manual.sdl",
-        "invalid/sdl206-repeated-section.sdl",  # the message names a line: "first at line 1"
+        "invalid/sdl206-repeated-section.sdl",  # the message names a line: "first at line '1'"
         "invalid/sdl001-binary.sdl",  # the message names a byte offset
     ],
 )

@@ -16,7 +16,6 @@ from animsdl.cli import main
 from animsdl.documents import validation_report
 from animsdl.render import RenderContext
 from animsdl.render.sarif import render_sarif
-from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import read
 from animsdl.settings import get_settings
 
@@ -47,33 +46,29 @@ def test_every_message_is_its_message_string_filled_with_its_arguments() -> None
     run = log["runs"][0]
     rules = run["tool"]["driver"]["rules"]
     assert run["results"]
-    filled = 0
     for result in run["results"]:
         message = result["message"]
+        template = rules[result["ruleIndex"]]["messageStrings"][message["id"]]["text"]
+        assert _fill(template, message["arguments"]) == message["text"]
         assert message["text"].endswith(".")
-        if "id" in message:
-            template = rules[result["ruleIndex"]]["messageStrings"][message["id"]]["text"]
-            assert _fill(template, message["arguments"]) == message["text"]
-            filled += 1
-    assert filled > len(run["results"]) / 2
 
 
-def test_a_message_with_nothing_to_fill_in_is_text_only_and_no_message_string() -> None:
+def test_every_message_has_an_id_and_every_message_string_a_quoted_placeholder() -> None:
+    """What the Multitool's SARIF2002 (a message by ``id``), SARIF2014 (a template holds a
+    value) and SARIF2015 (each in single quotes) ask, but for SDL201's and SDL204's phrase."""
     log, _ = every_fixture_sarif()
     run = log["runs"][0]
-    plain = [r for r in run["results"] if "id" not in r["message"]]
-    assert plain
-    for result in plain:
-        rule = RULES[result["ruleId"]]
-        fixed = {v for v in rule.messages if rule.pieces(v) == (result["message"]["text"][:-1],)}
-        assert fixed and "arguments" not in result["message"]
-        strings = run["tool"]["driver"]["rules"][result["ruleIndex"]]["messageStrings"]
-        assert not fixed & strings.keys() and {f"{v}.hint" for v in fixed} <= strings.keys()
+    assert all("id" in result["message"] for result in run["results"])
+    for rule in run["tool"]["driver"]["rules"]:
+        for key, string in rule["messageStrings"].items():
+            assert re.search(r"\{\d+\}", string["text"]), (rule["id"], key)
+            unquoted = re.findall(r"(?:^|[^'])\{(\d+)\}", string["text"])
+            assert unquoted == ([] if rule["id"] not in ("SDL201", "SDL204") else ["0"]), (rule["id"], key)
 
 
 def test_a_hint_is_the_last_argument_of_the_hint_form() -> None:
     log, _ = every_fixture_sarif()
-    hinted = [r for r in log["runs"][0]["results"] if r["message"].get("id", "").endswith(".hint")]
+    hinted = [r for r in log["runs"][0]["results"] if r["message"]["id"].endswith(".hint")]
     assert hinted
     for result in hinted:
         assert result["message"]["text"].endswith(f" Hint: '{result['message']['arguments'][-1]}'.")

@@ -12,8 +12,7 @@ the root is a folder on disk, ``originalUriBaseIds`` says which. Columns count U
 like the report. A result's message has ``id`` and ``arguments`` (the catalogue's template and its
 fields, ``Rule.render``) and the ``text`` they make, ending with a period; with a hint, the
 template's ``<id>.hint`` form takes the hint as its last argument (in single quotes, like every
-field); a message with no field and no hint is ``text`` only, and its template is not among the
-rule's ``messageStrings`` (a string with nothing to fill in is no template). A region carries a ``snippet``
+field). A region carries a ``snippet``
 and the location a ``contextRegion`` (``sdl.excerpts``: bounded, escaped) when the report has the
 file's text. ``versionControlProvenance`` is written when the context knows the repository.
 
@@ -74,15 +73,13 @@ def _ends_sentence(pieces: tuple[str | int, ...]) -> bool:
 
 
 def _message_strings(rule: Rule) -> Json:
-    """Each template with a field by its variant, and every template's ``.hint`` form (the hint
-    its last argument, in single quotes like every field). A template with no field is no
-    template: its results carry the message as ``text`` only (``_message``)."""
+    """Each template by its variant, and its ``.hint`` form (the hint its last argument, in
+    single quotes like every field)."""
     strings: Json = {}
     for variant in rule.messages:
         pieces = rule.pieces(variant)
         base = _message_string(pieces)
-        if _argument_count(pieces):
-            strings[variant] = {"text": base}
+        strings[variant] = {"text": base}
         strings[f"{variant}.hint"] = {"text": f"{base} Hint: '{{{_argument_count(pieces)}}}'."}
     return strings
 
@@ -125,8 +122,6 @@ def _message(d: DiagnosticModel) -> Json:
     if d.hint:
         hint = d.hint[:-1] if d.hint.endswith(".") else d.hint
         return {"text": f"{text} Hint: '{hint}'.", "id": f"{variant}.hint", "arguments": [*arguments, hint]}
-    if not arguments:
-        return {"text": text}
     return {"text": text, "id": variant, "arguments": list(arguments)}
 
 

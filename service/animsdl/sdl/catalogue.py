@@ -166,9 +166,9 @@ _ALL = [
         E,
         "empty file",
         {
-            "default": "the file is empty",
-            "blank": "the file holds only white space",
-            "comments": "the file holds only comments and white space",
+            "default": "the file '{path}' is empty",
+            "blank": "the file '{path}' holds only white space",
+            "comments": "the file '{path}' holds only comments and white space",
         },
         "A file with no statement at all has nothing to animate; it is usually a failed export "
         "or a truncated copy.",
@@ -191,9 +191,9 @@ _ALL = [
         "unexpected character",
         {
             "default": "unexpected character '{char}'",
-            "code": "unexpected character '{char}' (code point '{code}')",
+            "code": "unexpected character '{char}' (code point '{codepoint}')",
             "run": "unexpected characters '{chars}'",
-            "run_codes": "unexpected characters '{chars}' (code points '{codes}')",
+            "run_codes": "unexpected characters '{chars}' (code points '{codepoints}')",
         },
         "The character cannot start any token of the language. Non-ASCII look-alikes (curly "
         "quotes, no-break spaces, typographic dashes) from copied text are a common cause.",
@@ -203,7 +203,7 @@ _ALL = [
         "SDL102",
         E,
         "unterminated comment",
-        "unterminated comment: this '/*' is never closed",
+        "unterminated comment: '{text}' is never closed",
         "A block comment runs to the end of the file, so everything after it is ignored.",
         "Close the comment with '*/'. Block comments do not nest.",
     ),
@@ -211,7 +211,7 @@ _ALL = [
         "SDL103",
         E,
         "unterminated string",
-        "unterminated string: the closing '\"' is missing before the end of the line",
+        "unterminated string '{text}': the closing '\"' is missing before the end of the line",
         "Strings (channel names, item types) must end on the line where they start.",
         'Add the closing double quote; write \\" for a quote inside the string.',
     ),
@@ -243,7 +243,7 @@ _ALL = [
         {
             "default": "#include '{target}' is not resolved: no file of that name was submitted "
             "with this one",
-            "syntax": "#include needs a file name in double quotes",
+            "syntax": "'{directive}' needs a file name in double quotes",
             "absolute": "#include '{target}' is not followed: an absolute path is never opened",
             "climbs": "#include '{target}' is not followed: it climbs out of the batch with '..'",
         },
@@ -606,8 +606,8 @@ _ALL = [
         E,
         "expression error",
         {
-            "default": "division by zero",
-            "finite": "the expression's value is not finite",
+            "default": "division by zero in '{expression}'",
+            "finite": "the value of '{expression}' is not finite",
             "kind": "'{name}' is a '{kind}', not a scalar, and cannot be used in an expression",
         },
         "Numbers may be written as arithmetic expressions over numbers and scalars; the value "
@@ -628,7 +628,8 @@ _ALL = [
         "SDL401",
         W,
         "no HIERARCHY section",
-        "the file has no HIERARCHY section: it is a library of actions and cannot be imported into Alias",
+        "the file has no HIERARCHY section: its '{count}' declarations animate nothing, and it cannot be "
+        "imported into Alias",
         "Without HIERARCHY the actions apply to nothing. The actions are still checked and evaluable.",
         "Add a HIERARCHY section if the file is meant to animate objects.",
     ),
@@ -636,7 +637,7 @@ _ALL = [
         "SDL402",
         E,
         "HIERARCHY without any block",
-        "the HIERARCHY section holds no block",
+        "the HIERARCHY section at line '{line}' holds no block",
         "HIERARCHY must hold at least one brace block, for the picked object.",
         "Add a block, or remove the HIERARCHY title to make a library of actions.",
     ),
@@ -644,7 +645,7 @@ _ALL = [
         "SDL403",
         E,
         "channel before any type statement",
-        "channel statement before any type statement in this block",
+        "channel '{channel}' comes before any type statement in this block",
         "A channel applies to the item named by its block's type statement; without one, the "
         "item type is unknown.",
         "Add a type statement at the start of the block.",
@@ -764,9 +765,10 @@ _ALL = [
         E,
         "IK type statement needs handle, root and end effector",
         {
-            "default": "the IK type statement needs three names (handle, root joint, end effector); "
-            "found '{found}'",
-            "none": "the IK type statement needs three names (handle, root joint, end effector); found none",
+            "default": "the IK type statement gives '{count}' arguments, not the three names (handle, "
+            "root joint, end effector): '{found}'",
+            "none": "the IK type statement gives '{count}' arguments, not the three names (handle, "
+            "root joint, end effector)",
         },
         "An IK block names its handle, the root joint and the end effector, in that order.",
         "Give the three names.",

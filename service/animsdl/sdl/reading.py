@@ -154,11 +154,11 @@ def read(
     else:
         text = data
     if _NOT_BLANK.search(text) is None:
-        sink.add("SDL002", 0, len(text), variant="blank" if text else "default")
+        sink.add("SDL002", 0, len(text), variant="blank" if text else "default", path=path)
         return _result(path, text, None, sink)
     first = scan(text, 1 if text.startswith("\ufeff") else 0)
     if first.kind == EOF and first.problem is None:
-        sink.add("SDL002", 0, len(text), variant="comments")
+        sink.add("SDL002", 0, len(text), variant="comments", path=path)
         return _result(path, text, None, sink)
     includes = includes or {}
     exports = [outcome.declarations for outcome in includes.values() if outcome.declarations]

@@ -42,7 +42,7 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
     # Asked of every error recorded: past the listing limit the SDL204 is only counted.
     truncated = sink.has_error("SDL204")
     if not doc.has_section("HIERARCHY") and not rendering and not truncated:
-        sink.add("SDL401", 0, 0)
+        sink.add("SDL401", 0, 0, count=len(doc.declarations))
     scene = _Scene(doc, sink)
     for handle in doc.ik:
         scene.ik_handle(handle)
@@ -84,10 +84,16 @@ class _Scene:
                 handle.solver = channel_key(handle.solver)
             if handle.handle is None:
                 at = span if handle.arguments_span is None else handle.arguments_span
-                found = _shown_arguments(handle.arguments)
+                count, found = len(handle.arguments), _shown_arguments(handle.arguments)
                 variant = "default" if found else "none"
                 self.sink.add(
-                    "SDL416", span_start(at), span_end(at), variant=variant, found=found, where=where
+                    "SDL416",
+                    span_start(at),
+                    span_end(at),
+                    variant=variant,
+                    count=count,
+                    found=found,
+                    where=where,
                 )
         self.channels(handle.channels, _DAG, where)
 

@@ -126,7 +126,7 @@ def read_hierarchy(r: Reader) -> None:
             tree.close()
     if tree.node_count == blocks:
         title = doc.sections[-1][1]
-        r.report("SDL402", title, title + len("HIERARCHY"))
+        r.report("SDL402", title, title + len("HIERARCHY"), line=r.source.position(title).line)
 
 
 def _brace_run(r: Reader, tree: Hierarchy) -> bool:
@@ -193,7 +193,7 @@ def _statement(r: Reader, target: Body | IKHandle, where: str) -> None:
         elif lex.is_name("channel"):
             channel = _plain_channel(r) or _channel_statement(r)
             if isinstance(target, Body) and target.type_span is None:
-                r.report("SDL403", token.start, token.end, where=where)
+                r.report("SDL403", token.start, token.end, channel=channel.written, where=where)
             target.channels.append(channel)
         elif lex.is_punct(";"):
             lex.advance()

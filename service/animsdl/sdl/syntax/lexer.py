@@ -29,6 +29,7 @@ __all__ = [
     "describe_char",
     "scan",
     "scan_directives",
+    "shortened",
     "source_text",
     "unexpected_characters",
 ]
@@ -104,7 +105,8 @@ def scan(src: str, pos: int) -> Token:
             return _token(Token, (NAME, start, end, m.group(group), None))
         if group == _PUNCT_GROUP:
             if src.startswith("/*", start):
-                problem = Problem("SDL102", "default", start, start + 2)
+                opening = shortened(src[start : _LINE_END.match(src, start).end()])  # type: ignore[union-attr]
+                problem = Problem("SDL102", "default", start, start + 2, (("text", opening),))
                 return Token(EOF, len(src), len(src), None, problem)
             return _token(Token, (PUNCT, start, end, m.group(group), None))
         if group == _NUMBER_GROUP:
@@ -116,7 +118,7 @@ def scan(src: str, pos: int) -> Token:
     char = src[pos]
     if char == '"':
         end = _STRING_REST.match(src, pos).end()  # type: ignore[union-attr]
-        problem = Problem("SDL103", "default", pos, pos + 1)
+        problem = Problem("SDL103", "default", pos, pos + 1, (("text", shortened(src[pos:end])),))
         return Token(STRING, pos, end, _ESCAPE.sub(r"\1", src[pos + 1 : end]), problem)
     if char == "#" and _DIRECTIVE_NAME.match(src, pos) and _at_line_start(src, pos):
         return Token(DIRECTIVE, pos, _directive_end(src, pos), "#")
@@ -128,17 +130,17 @@ def _number(src: str, start: int, end: int) -> Token:
     tail = _NUMBER_TAIL.match(src, end)
     if tail is not None and tail.end() > end:
         end = tail.end()
-        problem = Problem("SDL104", "default", start, end, (("text", _quoted(src[start:end])),))
+        problem = Problem("SDL104", "default", start, end, (("text", shortened(src[start:end])),))
         return Token(NUMBER, start, end, None, problem)
     value = float(src[start:end])
     if math.isinf(value):
-        problem = Problem("SDL104", "overflow", start, end, (("text", _quoted(src[start:end])),))
+        problem = Problem("SDL104", "overflow", start, end, (("text", shortened(src[start:end])),))
         return Token(NUMBER, start, end, None, problem)
     return Token(NUMBER, start, end, value)
 
 
-def _quoted(text: str) -> str:
-    """A number as a message quotes it: a 400-digit one by its first 40 characters."""
+def shortened(text: str) -> str:
+    """Text of the file as a message quotes it: a 400-digit number by its first 40 characters."""
     return text if len(text) <= 40 else text[:40] + "..."
 
 
@@ -160,8 +162,7 @@ def _directive_end(src: str, pos: int) -> int:
 
 def source_text(token: Token, src: str) -> str:
     """A token as a message quotes it: its text in the source, cut after 40 characters."""
-    text = src[token.start : token.end]
-    return text[:40] + ("..." if len(text) > 40 else "")
+    return shortened(src[token.start : token.end])
 
 
 def unexpected_characters(text: str) -> tuple[str, dict[str, str]]:
@@ -171,9 +172,9 @@ def unexpected_characters(text: str) -> tuple[str, dict[str, str]]:
     shown = text[:40]
     codes = [f"U+{ord(c):04X}" for c in shown if not (c.isascii() and c.isprintable())]
     if len(text) == 1:
-        return ("code", {"char": shown, "code": codes[0]}) if codes else ("default", {"char": shown})
+        return ("code", {"char": shown, "codepoint": codes[0]}) if codes else ("default", {"char": shown})
     if codes:
-        return "run_codes", {"chars": shown, "codes": " ".join(codes[:8])}
+        return "run_codes", {"chars": shown, "codepoints": " ".join(codes[:8])}
     return "run", {"chars": shown}
 
 

@@ -21,7 +21,7 @@ from ..model import (
 from ..suggest import MANY, Vocabulary
 from .blocks import read_hierarchy, read_ik
 from .declarations import READERS, read_skipped, starts_declaration
-from .lexer import BAD, EOF, NAME, PUNCT, source_text
+from .lexer import BAD, EOF, NAME, PUNCT, shortened, source_text
 from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["DEFAULT_MAX_DEPTH", "parse"]
@@ -75,7 +75,8 @@ def parse(
         if directive.name != "include":
             sink.add("SDL105", directive.start, directive.end, directive="#" + (directive.name or ""))
         elif directive.target is None:
-            sink.add("SDL106", directive.start, directive.end, variant="syntax")
+            written = shortened(text[directive.start : directive.end])
+            sink.add("SDL106", directive.start, directive.end, variant="syntax", directive=written)
     return r.doc
 
 

@@ -27,6 +27,7 @@ from .lexer import (
     Lexer,
     Token,
     describe_char,
+    shortened,
     source_text,
     unexpected_characters,
 )
@@ -402,10 +403,10 @@ class Reader:
     def _finish(self, value: float | None, failed: list[str], start: int) -> float | None:
         end = self.lex.prev_end
         if "division" in failed:
-            self.report("SDL341", start, end)
+            self.report("SDL341", start, end, expression=shortened(self.lex.src[start:end]))
             return None
         if value is not None and not math.isfinite(value):
-            self.report("SDL341", start, end, variant="finite")
+            self.report("SDL341", start, end, variant="finite", expression=shortened(self.lex.src[start:end]))
             return None
         return value
 
