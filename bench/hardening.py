@@ -132,7 +132,11 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
     "CVs near 1e300 x 20, evaluate": (lambda k: _paths(max(1, int(20 * k)), 3, 40, 1e300), "evaluate", {}),
     # As many paths as make a megabyte or two: past the small-input allowance, so per MB counts.
     "degree-33 paths x 1,000, evaluate": (lambda k: _paths(max(1, int(1000 * k)), 33, 34), "evaluate", {}),
-    "CVs near 1e300 x 1,000, evaluate": (lambda k: _paths(max(1, int(1000 * k)), 3, 40, 1e300), "evaluate", {}),
+    "CVs near 1e300 x 1,000, evaluate": (
+        lambda k: _paths(max(1, int(1000 * k)), 3, 40, 1e300),
+        "evaluate",
+        {},
+    ),
     "no channel, count=5,000,000, evaluate": (
         lambda k: _no_channel_huge_count(),
         "evaluate",

@@ -12,9 +12,9 @@ the root is a folder on disk, ``originalUriBaseIds`` says which. Columns count U
 like the report. A result's message has ``id`` and ``arguments`` (the catalogue's template and its
 fields, ``Rule.render``) and the ``text`` they make, ending with a period; with a hint, the
 template's ``<id>.hint`` form takes the hint as its last argument (in single quotes, like every
-field). A region carries a ``snippet``
-and the location a ``contextRegion`` (``sdl.excerpts``: bounded, escaped) when the report has the
-file's text. ``versionControlProvenance`` is written when the context knows the repository.
+field). A region carries a ``snippet`` and the location a ``contextRegion`` (``sdl.excerpts``:
+bounded, escaped) when the report has the file's text. ``versionControlProvenance`` is written
+when the context knows the repository.
 
 Each result carries a ``partialFingerprints`` entry that ignores where the problem is: it hashes
 the code, the file, the logical location and the message (with line numbers and offsets taken
