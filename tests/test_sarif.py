@@ -53,12 +53,25 @@ def test_every_message_is_its_message_string_filled_with_its_arguments() -> None
         assert message["text"].endswith(".")
 
 
+def test_every_message_has_an_id_and_every_message_string_a_quoted_placeholder() -> None:
+    """What the Multitool's SARIF2002 (a message by ``id``), SARIF2014 (a template holds a
+    value) and SARIF2015 (each in single quotes) ask, but for SDL201's and SDL204's phrase."""
+    log, _ = every_fixture_sarif()
+    run = log["runs"][0]
+    assert all("id" in result["message"] for result in run["results"])
+    for rule in run["tool"]["driver"]["rules"]:
+        for key, string in rule["messageStrings"].items():
+            assert re.search(r"\{\d+\}", string["text"]), (rule["id"], key)
+            unquoted = re.findall(r"(?:^|[^'])\{(\d+)\}", string["text"])
+            assert unquoted == ([] if rule["id"] not in ("SDL201", "SDL204") else ["0"]), (rule["id"], key)
+
+
 def test_a_hint_is_the_last_argument_of_the_hint_form() -> None:
     log, _ = every_fixture_sarif()
     hinted = [r for r in log["runs"][0]["results"] if r["message"]["id"].endswith(".hint")]
     assert hinted
     for result in hinted:
-        assert result["message"]["text"].endswith(f" Hint: {result['message']['arguments'][-1]}.")
+        assert result["message"]["text"].endswith(f" Hint: '{result['message']['arguments'][-1]}'.")
 
 
 def test_snippets_are_the_regions_text_and_contexts_hold_their_regions() -> None:

@@ -17,7 +17,7 @@ from ..diagnostics import Related
 from ..model import ActionRef, Body, Channel, Hierarchy, IKHandle, Span, make_span, span_end, span_start
 from ..suggest import did_you_mean
 from .braces import read_braces
-from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, describe
+from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, source_text
 from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["read_hierarchy", "read_ik"]
@@ -126,7 +126,7 @@ def read_hierarchy(r: Reader) -> None:
             tree.close()
     if tree.node_count == blocks:
         title = doc.sections[-1][1]
-        r.report("SDL402", title, title + len("HIERARCHY"))
+        r.report("SDL402", title, title + len("HIERARCHY"), line=r.source.position(title).line)
 
 
 def _brace_run(r: Reader, tree: Hierarchy) -> bool:
@@ -163,7 +163,13 @@ def _stray(r: Reader, token: Token, section: str) -> None:
     else:
         hint = None
     r.report(
-        "SDL203", token.start, token.end, variant="unknown", found=describe(token), section=section, hint=hint
+        "SDL203",
+        token.start,
+        token.end,
+        variant="unknown",
+        found=source_text(token, lex.src),
+        section=section,
+        hint=hint,
     )
     if token.kind == PUNCT and not token.punct_in("(["):
         lex.advance()
@@ -187,7 +193,7 @@ def _statement(r: Reader, target: Body | IKHandle, where: str) -> None:
         elif lex.is_name("channel"):
             channel = _plain_channel(r) or _channel_statement(r)
             if isinstance(target, Body) and target.type_span is None:
-                r.report("SDL403", token.start, token.end, where=where)
+                r.report("SDL403", token.start, token.end, channel=channel.written, where=where)
             target.channels.append(channel)
         elif lex.is_punct(";"):
             lex.advance()
@@ -202,7 +208,7 @@ def _statement(r: Reader, target: Body | IKHandle, where: str) -> None:
                     token.start,
                     token.end,
                     variant="unknown",
-                    found=describe(token),
+                    found=source_text(token, lex.src),
                     section=section,
                     hint=hint,
                     where=where,
