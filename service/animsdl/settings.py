@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -24,7 +25,9 @@ class Settings(BaseSettings):
     max_diagnostics: int = Field(10_000, ge=1, description="diagnostics listed per file")
     webhook_secret: str | None = Field(None, description="shared secret of the CI webhook")
     cors_origins: str = Field("", description="comma-separated origins allowed by CORS")
-    public_url: str = Field("http://127.0.0.1:8000", description="base of rule links in SARIF")
+    public_url: str | None = Field(
+        None, description="where animsdl is served: base of the rule links in SARIF (none without it)"
+    )
     cache_entries: int = Field(256, ge=0, description="small files whose results are kept (0: none)")
     state_dir: str | None = Field(None, description="folder the workers share for webhook delivery ids")
     redis_url: str | None = Field(
@@ -32,6 +35,10 @@ class Settings(BaseSettings):
     )
     redis_timeout: float = Field(
         2.0, gt=0, le=60, description="seconds to connect to Redis or wait for its answer"
+    )
+    kernels: Literal["compiled", "numpy"] = Field(
+        "compiled",
+        description="curve evaluation by compiled loops warmed up at start (numba), or numpy alone",
     )
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
     max_request_seconds: float = Field(

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from ..sdl.baking import Baked, BakeReport, BakingError, ChannelBake
 from ..sdl.batch import Source
+from ..sdl.evaluate.kernels import warm_up
 from ..sdl.reading import DEFAULT_LIMITS, Limits
 from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .bake import Baking, bake_source
@@ -20,7 +21,9 @@ from .deadline import Deadline, DeadlineExceeded, until
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
 from .format import format_source
+from .jobs import validate_in_jobs
 from .paths import DuplicatePath
+from .provenance import local_render_context, webhook_provenance
 from .reading import Reading
 from .rules import UnknownRule, rule, rules
 
@@ -53,6 +56,7 @@ __all__ = [
     "diff",
     "evaluate",
     "format_source",
+    "local_render_context",
     "parse",
     "parse_times",
     "render_report",
@@ -60,4 +64,7 @@ __all__ = [
     "rules",
     "until",
     "validate",
+    "validate_in_jobs",
+    "warm_up",
+    "webhook_provenance",
 ]
