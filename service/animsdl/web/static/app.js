@@ -17,6 +17,7 @@ import { el, plural, setStatus } from "./js/dom.js";
 import { batchDownloads, sampleDownload } from "./js/downloads.js";
 import { fromDropped, fromPicked, textOf } from "./js/files.js";
 import { plot } from "./js/plots.js";
+import { preview } from "./js/preview.js";
 import { checkedRange } from "./js/range.js";
 import { sourceView } from "./js/source.js";
 import { hierarchy } from "./js/tree.js";
@@ -70,6 +71,9 @@ async function showModel(entry, check, page) {
   entry.tree.replaceWith(tree);
   entry.tree = tree;
   const animated = doc.hierarchy.some((n) => n.channels.length) || doc.ik.length || doc.actions.some((a) => a.kind === "parameter_curve");
+  if (animated && entry.report.valid && doc.hierarchy.length) {
+    entry.body.append(section("3D preview", preview(entry, check)));
+  }
   if (animated) {
     entry.article.querySelector(".downloads")?.remove();
     entry.heading.after(sampleDownload(entry, parts, () => {

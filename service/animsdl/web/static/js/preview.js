@@ -4,7 +4,7 @@
 // drives the glTF animation; beside it, the value of every channel at that frame as /v1/evaluate
 // gives it (the source's own values, not read back from the preview's pose).
 
-import { explain, json, post } from "./api.js";
+import { explain, json, post, withIncludes } from "./api.js";
 import { el, setStatus } from "./dom.js";
 
 // Frames per second of the export (frame f is f / FPS seconds in glTF), as /v1/export's default.
@@ -93,7 +93,7 @@ function valuesTable(samples) {
 }
 
 // Builds the player inside `box` for the exported `bytes`; returns the frame range it plays.
-async function player(box, entry, bytes) {
+async function player(box, entry, check, bytes) {
   const { THREE, GLTFLoader, OrbitControls } = await three();
   const gltf = await parse(GLTFLoader, bytes);
   const scene = new THREE.Scene();
@@ -120,7 +120,7 @@ async function player(box, entry, bytes) {
   grid.position.y = bounds.min.y;
   scene.add(grid);
 
-  const canvas = el("canvas", { class: "preview-canvas", width: 640, height: 400, "aria-label": `3D preview of ${entry.name}`, role: "img" });
+  const canvas = el("canvas", { class: "preview-canvas", width: 640, height: 400, "aria-label": `3D preview of ${entry.path}`, role: "img" });
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
   const camera = new THREE.PerspectiveCamera(45, 640 / 400, size / 1000, size * 100);
   const centre = bounds.getCenter(new THREE.Vector3());
@@ -147,7 +147,7 @@ async function player(box, entry, bytes) {
       asked?.abort();
       asked = new AbortController();
       try {
-        const response = await post("/v1/evaluate", entry, { times: String(frame) }, asked.signal);
+        const response = await post("/v1/evaluate", withIncludes(entry, check.batch), { times: String(frame) }, asked.signal);
         values.replaceChildren(valuesTable(await json(response)));
       } catch (error) {
         if (error.name !== "AbortError") values.replaceChildren(el("p", { class: "broken", text: error.message }));
@@ -181,8 +181,8 @@ async function player(box, entry, bytes) {
   return [first, last];
 }
 
-// The preview's section for one checked file: a button that exports and plays it.
-export function preview(entry) {
+// The preview's section for one checked file of `check`: a button that exports and plays it.
+export function preview(entry, check) {
   const box = el("div", { class: "preview", "aria-live": "polite" });
   const status = el("p", { class: "preview-status" });
   const open = el("button", { type: "button", text: "Show the 3D preview" });
@@ -190,9 +190,9 @@ export function preview(entry) {
     open.disabled = true;
     setStatus(status, "Exporting to glTF…", true);
     try {
-      const response = await post("/v1/export", entry, { to: "glb" });
+      const response = await post("/v1/export", [["file", entry]], { to: "glb" }, check.signal);
       if (!response.ok) throw new Error(await explain(response));
-      const [first, last] = await player(box, entry, await response.arrayBuffer());
+      const [first, last] = await player(box, entry, check, await response.arrayBuffer());
       setStatus(status, `Playing frames ${first} to ${last} at ${FPS} frames per second.`);
       open.remove();
     } catch (error) {
