@@ -52,7 +52,7 @@ def _open_preview(page: Page) -> None:
 
 
 def _at(page: Page, frame: int) -> tuple[float, float, int]:
-    page.get_by_label("Frame", exact=True).fill(str(frame))
+    page.get_by_label("Preview frame", exact=True).fill(str(frame))
     expect(page.locator(".preview")).to_have_attribute("data-frame", str(frame))
     x, y, count = page.evaluate(_MARKER_CENTRE, list(_MARKER))
     return x, y, count
@@ -75,7 +75,9 @@ def test_the_table_holds_the_values_evaluate_gives_at_the_frame(page: Page, serv
     table = page.locator(".preview-panel .frame-values")
     expect(table.locator("caption")).to_have_text("Channel values at frame 17")
     samples = httpx.post(
-        f"{server}/v1/evaluate?times=17", content=CYLINDER.read_bytes(), headers={"content-type": "text/plain"}
+        f"{server}/v1/evaluate?times=17",
+        content=CYLINDER.read_bytes(),
+        headers={"content-type": "text/plain"},
     ).json()
     cells = table.locator("tbody td.number")
     expect(cells).to_have_count(len(samples["channels"]))
@@ -83,7 +85,10 @@ def test_the_table_holds_the_values_evaluate_gives_at_the_frame(page: Page, serv
         if channel["values"] is None:
             assert cell == "not evaluated"
         else:  # shown to ten significant digits
-            assert math.isclose(float(cell), channel["values"][0], rel_tol=1e-9, abs_tol=1e-12), (cell, channel)
+            assert math.isclose(float(cell), channel["values"][0], rel_tol=1e-9, abs_tol=1e-12), (
+                cell,
+                channel,
+            )
 
 
 def test_play_advances_the_frame_and_pause_holds_it(page: Page) -> None:

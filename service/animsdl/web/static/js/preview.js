@@ -38,7 +38,9 @@ function frameRange(clip) {
     first = Math.min(first, track.times[0]);
     last = Math.max(last, track.times[track.times.length - 1]);
   }
-  return Number.isFinite(first) ? [first * FPS, last * FPS] : [0, 0];
+  // glTF keeps times as float32 seconds (rounded down by the export): back to frames to 1e-4.
+  const frames = (seconds) => Math.round(seconds * FPS * 1e4) / 1e4;
+  return Number.isFinite(first) ? [frames(first), frames(last)] : [0, 0];
 }
 
 // A marker on every node without a mesh of its own (the export's Dag Nodes are empty nodes).
@@ -55,12 +57,12 @@ function markers(THREE, root, size) {
 }
 
 // The world position of each animated node at PATH_POINTS frames: the path it travels.
-function travelled(THREE, scene, mixer, nodes, first, last) {
+function travelled(THREE, scene, pose, nodes, first, last) {
   const paths = new Map(nodes.map((n) => [n, []]));
   const at = new THREE.Vector3();
   for (let i = 0; i < PATH_POINTS; i += 1) {
     const frame = first + ((last - first) * i) / (PATH_POINTS - 1);
-    mixer.setTime(frame / FPS);
+    pose(frame);
     scene.updateMatrixWorld(true);
     for (const node of nodes) paths.get(node).push(node.getWorldPosition(at).clone());
   }
@@ -101,15 +103,17 @@ async function player(box, entry, check, bytes) {
   scene.add(gltf.scene);
   const clip = gltf.animations[0];
   const mixer = new THREE.AnimationMixer(gltf.scene);
-  let [first, last] = clip ? frameRange(clip) : [0, 0];
-  if (clip) {
-    const action = mixer.clipAction(clip);
-    action.setLoop(THREE.LoopOnce, 1);
-    action.clampWhenFinished = true;
-    action.play();
-  }
+  const [first, last] = clip ? frameRange(clip) : [0, 0];
+  const action = clip ? mixer.clipAction(clip) : null;
+  action?.play();
+  // The pose at a frame: the action's time set, then a step of zero (the mixer's own stepping
+  // would wrap a looping clip at its end, or stop a finished one at its start).
+  const pose = (frame) => {
+    if (action) action.time = Math.min(Math.max(frame / FPS, 0), clip.duration);
+    mixer.update(0);
+  };
   const animated = clip ? animatedNodes(clip, gltf.scene) : [];
-  const path = travelled(THREE, scene, mixer, animated.length ? animated : [gltf.scene], first, last);
+  const path = travelled(THREE, scene, pose, animated.length ? animated : [gltf.scene], first, last);
   const bounds = new THREE.Box3().setFromPoints(path.points.length ? path.points : [new THREE.Vector3()]);
   gltf.scene.traverse((o) => { if (!o.isMesh) bounds.expandByPoint(o.getWorldPosition(new THREE.Vector3())); });
   const size = Math.max(bounds.getSize(new THREE.Vector3()).length(), 1);
@@ -129,15 +133,15 @@ async function player(box, entry, check, bytes) {
   controls.target.copy(centre);
   controls.update();
 
-  const scrub = el("input", { type: "range", min: first, max: last, step: "any", value: first, "aria-label": "Frame" });
+  const scrub = el("input", { type: "range", min: first, max: last, step: "any", value: first, "aria-label": "Preview frame" });
   const number = el("output", { class: "frame", "aria-live": "off" });
   const play = el("button", { type: "button", class: "play", text: "Play" });
   const values = el("div", { class: "values" });
-  box.replaceChildren(canvas, el("div", { class: "transport" }, play, el("label", {}, "Frame ", scrub), number), values);
+  box.replaceChildren(canvas, el("div", { class: "transport" }, play, el("label", {}, "Preview frame ", scrub), number), values);
 
   let frame = first, playing = false, previous = 0, pending = null, asked = null;
   const draw = () => {
-    mixer.setTime(frame / FPS);
+    pose(frame);
     renderer.render(scene, camera);
     box.dataset.frame = String(frame);
   };
