@@ -8,6 +8,12 @@
 * ``KHR_animation_pointer`` (a channel whose target path is ``pointer``): a ``bool`` property
   reads an unsigned byte, 0 false and anything else true, and is sampled with ``STEP``;
   ``KHR_node_visibility``'s ``visible`` (default true) is such a property.
+* ``KHR_animation_pointer`` on other properties: the pointer is a JSON Pointer (RFC 6901:
+  ``/``-separated reference tokens, ``~1`` for ``/`` and ``~0`` for ``~``) into the glTF JSON;
+  the animated value of a ``float`` property (a camera's ``perspective/yfov``, ``znear``,
+  ``zfar``; a ``KHR_lights_punctual`` light's ``intensity``, ``spot/innerConeAngle``,
+  ``spot/outerConeAngle``) is a SCALAR float output sampled like any other, the property as
+  written (or the schema's default) where no channel animates it.
 * Interpolation, for a time ``t`` between keys ``t_k`` and ``t_{k+1}``, ``t_d = t_{k+1} - t_k``,
   ``s = (t - t_k) / t_d``:
   * STEP: ``v_k``;
@@ -175,3 +181,47 @@ def quaternion_matrix(q: np.ndarray) -> np.ndarray:
             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
         ]
     )
+
+
+#: Schema defaults of the float properties this reader follows, by the pointer's last tokens.
+_DEFAULTS = {
+    ("lights", "intensity"): 1.0,
+    ("spot", "innerConeAngle"): 0.0,
+    ("spot", "outerConeAngle"): np.pi / 4,
+}
+
+
+def _tokens(pointer: str) -> list[str]:
+    assert pointer.startswith("/")
+    return [t.replace("~1", "/").replace("~0", "~") for t in pointer[1:].split("/")]
+
+
+def resolve(gltf: Gltf, pointer: str) -> float | None:
+    """The value the JSON Pointer names in the document (None where it names nothing)."""
+    here: Any = gltf.document
+    tokens = _tokens(pointer)
+    for token in tokens:
+        if isinstance(here, list):
+            if not (token.isdigit() and int(token) < len(here)):
+                return None
+            here = here[int(token)]
+        elif isinstance(here, dict) and token in here:
+            here = here[token]
+        else:
+            key = (tokens[-3], tokens[-1]) if tokens[-2].isdigit() else (tokens[-2], tokens[-1])
+            return _DEFAULTS.get(key)
+    return float(here)
+
+
+def pointer_value(gltf: Gltf, animation: int, pointer: str, t: float) -> float | None:
+    """The float property at ``pointer`` at time ``t`` (seconds): as animated through
+    ``KHR_animation_pointer`` (the last channel that targets it), else as the document has it."""
+    value = resolve(gltf, pointer)
+    anim = gltf.document["animations"][animation]
+    for channel in anim["channels"]:
+        target = channel["target"]
+        if target["path"] != "pointer":
+            continue
+        if target["extensions"]["KHR_animation_pointer"]["pointer"] == pointer:
+            value = float(sample(gltf, anim["samplers"][channel["sampler"]], "pointer", t)[0])
+    return value

@@ -25,15 +25,25 @@ from animsdl.operations import ExportOptions, Reading, SampleRequest, Source
 from animsdl.sdl.baking import check_times
 
 from .conftest import FIXTURES
-from .gltf_reference import Gltf, load, node_trs, node_visible, quaternion_matrix
+from .gltf_reference import Gltf, load, node_trs, node_visible, pointer_value, quaternion_matrix
 from .node_tools import GltfValidator
 
 CORPUS = Path("/work/shared/corpus")
 CYLINDER = FIXTURES / "valid" / "cylinder.sdl"
+CAMERA_LIGHT = FIXTURES / "valid" / "camera-light-export.sdl"
 MODELS = FIXTURES / "export"
 #: Slack for values read back from 32-bit floats (relative to the value, at least 1).
 _FLOAT32 = 2e-6
 _AXES = {"X": 0, "Y": 1, "Z": 2}
+#: A camera's or a light's channel: its glTF property and the factor to glTF's unit (radians;
+#: a spot light's Spread is its whole cone, glTF's outerConeAngle the half angle).
+_PROPERTIES = {
+    "Angle of View": ("perspective/yfov", np.pi / 180),
+    "Near Clipping Plane": ("perspective/znear", 1.0),
+    "Far Clipping Plane": ("perspective/zfar", 1.0),
+    "Intensity": ("intensity", 1.0),
+    "Spread": ("spot/outerConeAngle", np.pi / 360),
+}
 
 
 def _corpus() -> Iterator[Path]:
@@ -116,6 +126,9 @@ def _check_gltf(text: str, data: bytes, report: ExportDocument, validator: GltfV
         played = [node_trs(gltf, len(gltf.document["animations"]) - 1, index, t / report.fps) for t in times]
         for channel in channels:
             values = expected[(node, channel.channel)]
+            if channel.channel in _PROPERTIES:
+                _check_property(gltf, own, channel, times, report.fps, values)
+                continue
             if channel.channel == "Visibility":
                 last = len(gltf.document["animations"]) - 1
                 shown = np.array([node_visible(gltf, last, index, t / report.fps) for t in times])
@@ -153,6 +166,26 @@ def _check_gltf(text: str, data: bytes, report: ExportDocument, validator: GltfV
                 if report.onto is not None and animated != {"X", "Y", "Z"}:
                     continue  # the rest's Euler split is the exporter's; checked by the core tests
                 assert _angle(quaternion_matrix(trs["rotation"]), want) <= bound, (node, times[k])
+
+
+def _check_property(
+    gltf: Gltf, node: dict[str, Any], channel: Any, times: np.ndarray, fps: float, values: np.ndarray
+) -> None:
+    """A camera's or a light's channel, read back through its ``KHR_animation_pointer``
+    property on the node's camera or light, within its reported error of ``animsdl eval``."""
+    prop, factor = _PROPERTIES[channel.channel]
+    if "camera" in node:
+        pointer = f"/cameras/{node['camera']}/{prop}"
+    else:
+        light = node["extensions"]["KHR_lights_punctual"]["light"]
+        pointer = f"/extensions/KHR_lights_punctual/lights/{light}/{prop}"
+    assert channel.target == pointer, channel
+    last = len(gltf.document["animations"]) - 1
+    got = np.array([pointer_value(gltf, last, pointer, t / fps) for t in times], dtype=np.float64) / factor
+    rounding = _rounding(times, values)
+    if channel.method == "exact":
+        assert channel.max_error <= rounding, channel
+    assert np.all(np.abs(got - values) <= channel.max_error + rounding), channel
 
 
 def _expected_local(node: str, values: dict[tuple[str, str], np.ndarray], k: int) -> np.ndarray:
@@ -359,6 +392,49 @@ def _without_animation(gltf: dict[str, Any], views: int, accessors: int, animati
         for view in gltf["bufferViews"][:views]
     ]
     return kept
+
+
+@pytest.mark.parametrize("to", ["glb", "gltf"])
+def test_a_camera_and_a_light_go_out_as_gltf_objects_with_their_properties_animated(
+    to: str, gltf_validator: GltfValidator
+) -> None:
+    text = CAMERA_LIGHT.read_text()
+    exporting = _export(text, "camera-light-export.sdl", ExportOptions(to=to))
+    assert exporting.content is not None and exporting.document is not None
+    report = exporting.document
+    _check_gltf(text, exporting.content, report, gltf_validator)
+    # The validator checks no pointer's target: its infos say so, and nothing else.
+    issues = gltf_validator.validate(exporting.content, f"x.{to}")
+    assert {m["code"] for m in issues["messages"]} == {"INCOMPLETE_EXTENSION_SUPPORT"}
+    document = load(exporting.content).document
+    assert {"KHR_animation_pointer", "KHR_lights_punctual"} <= set(document["extensionsUsed"])
+    camera, light = document["nodes"][1], document["nodes"][2]
+    assert document["cameras"][camera["camera"]]["type"] == "perspective"
+    lights = document["extensions"]["KHR_lights_punctual"]["lights"]
+    assert lights[light["extensions"]["KHR_lights_punctual"]["light"]]["type"] == "spot"
+    targets = {c.channel: (c.target, c.interpolation, c.method) for c in report.channels if c.node != "0"}
+    assert targets == {
+        "Angle of View": ("/cameras/0/perspective/yfov", "CUBICSPLINE", "exact"),
+        "Near Clipping Plane": ("/cameras/0/perspective/znear", "STEP", "exact"),
+        "Far Clipping Plane": ("/cameras/0/perspective/zfar", "STEP", "exact"),
+        "Intensity": ("/extensions/KHR_lights_punctual/lights/0/intensity", "CUBICSPLINE", "sampled"),
+        "Spread": ("/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle", "CUBICSPLINE", "exact"),
+    }
+    assert [c.jumps for c in report.channels if c.channel == "Intensity"] == [1]
+    assert [(x.node, x.channel) for x in report.left_out] == [("0.0", "F Stop"), ("0.1", "Penumbra")]
+
+
+def test_usd_and_onto_a_model_list_the_camera_and_light_channels_as_left_out() -> None:
+    text = CAMERA_LIGHT.read_text()
+    wanted = ["Angle of View", "Near Clipping Plane", "Far Clipping Plane", "Intensity", "Spread"]
+    usd = _export(text, "c.sdl", ExportOptions(to="usda")).document
+    assert usd is not None
+    assert [x.channel for x in usd.left_out if "writes no cameras" in x.reason] == wanted
+    onto = _export(text, "c.sdl", ExportOptions(to="glb"), model=(MODELS / "model.glb").read_bytes())
+    assert onto.document is not None and onto.content is not None
+    assert [x.channel for x in onto.document.left_out if "adds no cameras" in x.reason] == wanted
+    assert all(c.channel not in wanted for c in onto.document.channels)
+    assert "cameras" not in load(onto.content).document
 
 
 def _view_bytes(gltf: Gltf, count: int) -> list[bytes]:

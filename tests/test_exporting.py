@@ -275,3 +275,55 @@ def test_name_matching_and_a_root_by_name() -> None:
     assert rooted.node_of == {0: 1} and rooted.root == 1
     with pytest.raises(NoRoot):
         match(planned.nodes, _tree(), "structure", root="absent")
+
+
+_BOUNDS = """DEFINITION
+parameter_curve down ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = (
+  pv(0, 1, TAN_LINEAR, (1, 0), TAN_LINEAR, (1, 0)),
+  pv(10, -1, TAN_LINEAR, (1, 0), TAN_LINEAR, (1, 0)) ) );
+scalar zero = 0;
+scalar wide = 200;
+scalar deep = 50;
+scalar shallow = 20;
+HIERARCHY
+{ type "Camera" (); channel "Angle of View" ( wide ); channel "Near Clipping Plane" ( zero ); }
+{ type "Camera" (); channel "Near Clipping Plane" ( deep ); channel "Far Clipping Plane" ( shallow ); }
+{ type "Light" (); channel "Intensity" ( down ); channel "Glow Intensity" ( down ); }
+"""
+
+
+def test_a_camera_or_light_channel_outside_gltfs_bounds_is_left_out_with_the_reason() -> None:
+    document = _read(_BOUNDS).document
+    assert document is not None
+    planned = plan(document, start=0, end=10)
+    assert [(t.ref.node, t.ref.channel.name) for t in planned.properties] == [("1", "Near Clipping Plane")]
+    reasons = {(x.node, x.channel): x.reason for x in planned.left_out}
+    assert reasons == {
+        (
+            "0",
+            "Angle of View",
+        ): "glTF's perspective/yfov must be between 0 and 180 degrees: it is 200 at frame 0",
+        ("0", "Near Clipping Plane"): "glTF's perspective/znear must be above 0: it is 0 at frame 0",
+        ("1", "Far Clipping Plane"): (
+            "glTF's perspective/zfar must be beyond the near clipping plane: it is 20 at frame 0"
+        ),
+        ("2", "Intensity"): "glTF's intensity must be at least 0: it is -0.029996 at frame 5.1",
+        ("2", "Glow Intensity"): (
+            "Glow Intensity: glTF's light has no such property (only Intensity, Spread go out)"
+        ),
+    }
+
+
+def test_cameras_and_lights_are_numbered_in_node_order_with_gltf_defaults() -> None:
+    document = _read(_BOUNDS).document
+    assert document is not None
+    planned = plan(document, start=0, end=10)
+    animation = gltf_animation(planned)
+    made = [(o.node, o.kind, o.index, o.type, o.values) for o in animation.objects]
+    defaults = {"perspective/yfov": np.pi / 4, "perspective/znear": 0.1}
+    assert made == [
+        (0, "camera", 0, "perspective", defaults),
+        (1, "camera", 1, "perspective", {**defaults, "perspective/znear": 50.0}),
+        (2, "light", 0, "point", {}),
+    ]
+    assert gltf_animation(planned, objects=False).objects == ()

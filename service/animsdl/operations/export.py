@@ -127,8 +127,9 @@ def _usd(path: str, planned: Plan, name: str, options: ExportOptions) -> tuple[b
     text = usda_text(planned, name=name, fps=options.fps)
     targets = {c: f"xformOp:{op}" for c, (op, _) in USD_OPS.items()} | {VISIBILITY: "visibility"}
     channels = spline_report(planned, targets)
+    left_out = [*planned.left_out, *_objects_left_out(planned, "the USD export writes no cameras or lights")]
     document = export_document(
-        path, "usda", planned, channels, planned.left_out, fps=options.fps, rotation_tolerance=None
+        path, "usda", planned, channels, left_out, fps=options.fps, rotation_tolerance=None
     )
     return text.encode("utf-8"), document
 
@@ -159,7 +160,7 @@ def _gltf(
         raise ExportError(f"the model cannot take the animation: {error}") from None
     node_of, rest, unmatched = _targets(planned, model, matching)
     animation = gltf_animation(
-        planned, fps=options.fps, rotation_tolerance=options.rotation_tolerance, rest=rest
+        planned, fps=options.fps, rotation_tolerance=options.rotation_tolerance, rest=rest, objects=False
     )
     try:
         content = gltf_bytes(
@@ -181,6 +182,7 @@ def _gltf(
         for t in planned.tracks
         if t.node not in node_of
     ]
+    left_out += _objects_left_out(planned, "onto a model the export adds no cameras or lights")
     onto = OntoModel(
         match=options.match,
         root=matching.root,
@@ -206,6 +208,11 @@ def _gltf(
         onto=onto,
     )
     return content, document
+
+
+def _objects_left_out(planned: Plan, reason: str) -> list[LeftOut]:
+    """The camera and light channels a target that makes no camera or light leaves out."""
+    return [LeftOut(t.ref.node, t.ref.name, t.ref.channel.name, reason) for t in planned.properties]
 
 
 def _targets(

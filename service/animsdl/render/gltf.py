@@ -5,8 +5,10 @@ Standing alone, the file holds one node per scene node of the plan (named as in 
 ``extras.sdl_node`` its node id, children in order), one scene of the top nodes, and one
 animation with a sampler per node and property (``exporting.samplers``); a visibility sampler
 targets ``/nodes/N/extensions/KHR_node_visibility/visible`` through ``KHR_animation_pointer``
-(both listed in ``extensionsUsed``, not required: a viewer without them plays the rest). Onto
-a model, the
+(both listed in ``extensionsUsed``, not required: a viewer without them plays the rest). A
+camera's node holds its perspective camera (``camera``), a light's node its
+``KHR_lights_punctual`` light, and their animated properties are channels whose target is the
+property's JSON pointer (``KHR_animation_pointer``). Onto a model, the
 model is kept as it is (meshes, materials, its nodes and their order, its own animations, every
 byte of its buffers) and only grows: new buffer views, accessors and one new animation whose
 channels target the model's matched nodes. Its bytes go where the output format keeps bytes:
@@ -33,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from ..sdl.exporting import GltfAnimation, ModelTree, Rest, Sampler, SceneNode
+from ..sdl.exporting import LIGHTS, GltfAnimation, ModelTree, Rest, Sampler, SceneNode, SceneObject
 
 __all__ = ["GLB_MAGIC", "Model", "ModelError", "gltf_bytes", "model_tree", "read_model", "rest_of"]
 
@@ -278,6 +280,9 @@ def _animation(
             _shown(gltf, target, bool(sampler.values[0, 0]))
             pointer = f"/nodes/{target}/extensions/{_VISIBILITY}/visible"
             goal: dict[str, Any] = {"path": "pointer", "extensions": {_POINTER: {"pointer": pointer}}}
+        elif sampler.pointer is not None:
+            _used(gltf, _POINTER)
+            goal = {"path": "pointer", "extensions": {_POINTER: {"pointer": sampler.pointer}}}
         else:
             goal = {"node": target, "path": sampler.path}
         channels.append({"sampler": len(samplers) - 1, "target": goal})
@@ -290,9 +295,41 @@ def _shown(gltf: dict[str, Any], node: int, visible: bool) -> None:
     extensions = gltf["nodes"][node].setdefault("extensions", {})
     if isinstance(extensions, dict):
         extensions.setdefault(_VISIBILITY, {"visible": visible})
+    _used(gltf, _POINTER, _VISIBILITY)
+
+
+def _used(gltf: dict[str, Any], *names: str) -> None:
     used = gltf.setdefault("extensionsUsed", [])
     if isinstance(used, list):
-        used.extend(name for name in (_POINTER, _VISIBILITY) if name not in used)
+        used.extend(name for name in names if name not in used)
+
+
+def _objects(gltf: dict[str, Any], objects: Sequence[SceneObject]) -> None:
+    """The cameras and lights on their nodes, with their values at the range's start."""
+    cameras: list[dict[str, Any]] = []
+    lights: list[dict[str, Any]] = []
+    for item in objects:
+        node = gltf["nodes"][item.node]
+        if item.kind == "camera":
+            perspective = {key.split("/")[1]: _finite(v) for key, v in sorted(item.values.items())}
+            cameras.append({"type": "perspective", "perspective": perspective})
+            node["camera"] = item.index
+            continue
+        light: dict[str, Any] = {"type": item.type}
+        for key, value in sorted(item.values.items()):
+            if key.startswith("spot/"):
+                light.setdefault("spot", {})[key.split("/")[1]] = _finite(value)
+            else:
+                light[key] = _finite(value)
+        if item.type == "spot":
+            light.setdefault("spot", {})
+        lights.append(light)
+        node.setdefault("extensions", {})[LIGHTS] = {"light": item.index}
+    if cameras:
+        gltf["cameras"] = cameras
+    if lights:
+        gltf.setdefault("extensions", {})[LIGHTS] = {"lights": lights}
+        _used(gltf, LIGHTS)
 
 
 def _nodes(nodes: Sequence[SceneNode]) -> list[dict[str, Any]]:
@@ -327,6 +364,7 @@ def gltf_bytes(
             gltf["nodes"] = _nodes(nodes)
             gltf["scenes"] = [{"nodes": [i for i, n in enumerate(nodes) if n.parent is None]}]
             gltf["scene"] = 0
+        _objects(gltf, animation.objects)
         node_of = {i: i for i in range(len(nodes))}
         buffers: list[dict[str, Any]] = []
         blobs: list[bytes] = []

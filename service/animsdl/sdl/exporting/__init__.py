@@ -1,7 +1,8 @@
 """Exporting the animation to another tool's format (service §2 ``export``): the plan of which
 node gets which channel and how each goes out (``plan``), the tracks that carry a channel
-exactly (``tracks``), rotations as quaternions (``rotation``) and glTF's samplers
-(``samplers``). The writers of the files themselves are in ``animsdl.render``."""
+exactly (``tracks``), rotations as quaternions (``rotation``), the camera and light properties
+glTF has (``properties``) and glTF's samplers (``samplers``). The writers of the files
+themselves are in ``animsdl.render``."""
 
 from .onto import MATCH_MODES, Matching, ModelTree, NoRoot, match
 from .plan import (
@@ -19,14 +20,26 @@ from .plan import (
     spline_report,
     visibility_keys,
 )
-from .samplers import DEFAULT_FPS, DEFAULT_ROTATION_TOLERANCE, GltfAnimation, Rest, Sampler, gltf_animation
+from .properties import PROPERTIES
+from .samplers import (
+    DEFAULT_FPS,
+    DEFAULT_ROTATION_TOLERANCE,
+    LIGHTS,
+    GltfAnimation,
+    Rest,
+    Sampler,
+    SceneObject,
+    gltf_animation,
+)
 from .tracks import Track
 
 __all__ = [
     "CV_TYPES",
     "DEFAULT_FPS",
     "DEFAULT_ROTATION_TOLERANCE",
+    "LIGHTS",
     "MATCH_MODES",
+    "PROPERTIES",
     "TRANSFORM_CHANNELS",
     "VISIBILITY",
     "ChannelExport",
@@ -41,6 +54,7 @@ __all__ = [
     "Rest",
     "Sampler",
     "SceneNode",
+    "SceneObject",
     "Track",
     "gltf_animation",
     "match",

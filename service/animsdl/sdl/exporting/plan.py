@@ -12,9 +12,10 @@
   range; a scalar exactly, as a constant; anything else (time warps, a motion path) is fitted
   with the bake's fitting (``baking.fit``, on the bake's check grid, ten times per step) and
   goes out as the fitted curve: within the fit's tolerance at every time of the check grid.
-  Visibility goes out as the times it turns on or off (``visibility_keys``). The channels of
-  other item types (a camera's, a light's) are left out with the reason: no item type but the
-  Dag Node makes anything in the exported scene for them to animate.
+  Visibility goes out as the times it turns on or off (``visibility_keys``). A Camera's or a
+  Light's channel that glTF has a property for (``properties``) becomes a track the same way
+  (``Plan.properties``), if its values stay within glTF's bounds on the check grid; the other
+  channels of a camera or a light, and those of other item types, are left out with the reason.
 * **Errors.** ``measure`` gives the largest difference between what a target plays and the core's
   own evaluation of the channel at every time of the check grid.
 """
@@ -33,6 +34,7 @@ from ..baking.fit import NotFinite, fit
 from ..evaluate.channels import ChannelRef, Evaluator, channels_in_order
 from ..evaluate.ranges import default_range
 from ..model import Document, FloatArray, ParameterCurve, Scalar
+from .properties import CAMERA_DEFAULTS, PROPERTIES, out_of_bounds
 from .tracks import TooManyKeys, Track, constant, of_curve
 
 __all__ = [
@@ -140,6 +142,8 @@ class Plan:
     grid: FloatArray
     tolerance: float | None
     evaluator: Evaluator
+    #: The camera and light channels glTF holds (``properties``), in channel order.
+    properties: tuple[ChannelTrack, ...] = ()
 
     def node_tracks(self, index: int) -> dict[str, ChannelTrack]:
         """The tracks of one node by channel name."""
@@ -168,9 +172,13 @@ def plan(
     left_out: list[LeftOut] = []
     evaluator = Evaluator(doc)
     tracks: list[ChannelTrack] = []
-    for ref in channels_in_order(doc):
+    properties: list[ChannelTrack] = []
+    refs = channels_in_order(doc)
+    for ref in refs:
         where = index_of.get(ref.node)
         reason = _left_out_reason(ref, where is not None)
+        if reason is None and ref.item_type in PROPERTIES:
+            reason = _bounds_reason(evaluator, ref, refs, grid)
         if reason is not None:
             left_out.append(LeftOut(ref.node, ref.name, ref.channel.name, reason))
             continue
@@ -180,8 +188,20 @@ def plan(
             left_out.append(LeftOut(ref.node, ref.name, ref.channel.name, made))
         else:
             track, method, limit = made
-            tracks.append(ChannelTrack(where, ref, track, method, limit))
-    return Plan(tuple(nodes), tuple(tracks), tuple(left_out), low, high, step, grid, tolerance, evaluator)
+            chosen = properties if ref.item_type in PROPERTIES else tracks
+            chosen.append(ChannelTrack(where, ref, track, method, limit))
+    return Plan(
+        tuple(nodes),
+        tuple(tracks),
+        tuple(left_out),
+        low,
+        high,
+        step,
+        grid,
+        tolerance,
+        evaluator,
+        tuple(properties),
+    )
 
 
 def measure(plan: Plan, track: ChannelTrack, played: Track) -> tuple[float, float]:
@@ -261,13 +281,50 @@ def _left_out_reason(ref: ChannelRef, has_node: bool) -> str | None:
         if ref.item_type in CV_TYPES:
             return f"a {ref.item_type} channel: glTF and USD animate no single CV of a surface or curve"
         return "under a CV block: no node of its own"
-    if ref.item_type != "Dag Node":
-        return f"a {ref.item_type or 'placeholder'} channel: not exported (only a Dag Node's transform is)"
-    if ref.channel.name not in TRANSFORM_CHANNELS and ref.channel.name != VISIBILITY:
+    if ref.item_type in PROPERTIES:
+        held = PROPERTIES[ref.item_type]
+        if ref.channel.name not in held:
+            return (
+                f"{ref.channel.name}: glTF's {ref.item_type.lower()} has no such property "
+                f"(only {', '.join(held)} go out)"
+            )
+    elif ref.item_type != "Dag Node":
+        return (
+            f"a {ref.item_type or 'placeholder'} channel: not exported (only a Dag Node's transform and "
+            "a camera's or a light's glTF properties are)"
+        )
+    elif ref.channel.name not in TRANSFORM_CHANNELS and ref.channel.name != VISIBILITY:
         return f"{ref.channel.name}: not exported (only translate, rotate, scale and visibility are)"
     if ref.channel.errors:
         return "its actions are broken: " + ", ".join(sorted(ref.channel.errors))
     return None
+
+
+def _bounds_reason(
+    evaluator: Evaluator, ref: ChannelRef, refs: list[ChannelRef], grid: FloatArray
+) -> str | None:
+    """Why a camera's or a light's channel leaves glTF's bound on the check grid (a far plane:
+    also where it is not beyond the near plane the camera gets: its channel's if that goes out,
+    else the default), or None."""
+    assert ref.item_type is not None
+    values = evaluator.channel(ref.channel, grid, ordered=True)
+    assert values is not None
+    near = None
+    if ref.channel.name == "Far Clipping Plane":
+        near = np.full(len(grid), CAMERA_DEFAULTS["perspective/znear"])
+        for other in refs:
+            if (
+                other.node == ref.node
+                and other.channel.name == "Near Clipping Plane"
+                and not other.channel.errors
+            ):
+                own = evaluator.channel(other.channel, grid, ordered=True)
+                if (
+                    own is not None
+                    and out_of_bounds(PROPERTIES["Camera"][other.channel.name], grid, own) is None
+                ):
+                    near = own
+    return out_of_bounds(PROPERTIES[ref.item_type][ref.channel.name], grid, values, near)
 
 
 def _track(

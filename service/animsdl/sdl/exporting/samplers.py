@@ -18,6 +18,13 @@ first key and after the last. So per node:
   (degrees).
 * **Visibility.** ``KHR_node_visibility``'s ``visible``, animated through
   ``KHR_animation_pointer`` with a ``STEP`` sampler of bytes (``plan.visibility_keys``).
+* **Cameras and lights.** Every Camera block is a perspective camera (``/cameras/N``), every
+  Light block a ``KHR_lights_punctual`` light (``/extensions/KHR_lights_punctual/lights/N``: a
+  spot light when it has a Spread channel that goes out, else a point light), numbered in node
+  order (``SceneObject``), holding their properties' values at the range's start. Each of the
+  plan's ``properties`` is a scalar sampler through ``KHR_animation_pointer``, made as one
+  component of a translation is (``STEP`` or ``CUBICSPLINE``, jumps as steep segments), its
+  values times the property's unit factor (``properties``); its error is in the channel's units.
 * **Errors** are measured against the core's own evaluation of each channel on the check grid
   (and, for rotations, at the check points of every key interval), reading back what the file
   holds: times and values rounded to 32-bit floats.
@@ -26,7 +33,7 @@ first key and after the last. So per node:
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -42,6 +49,7 @@ from .plan import (
     measure,
     visibility_keys,
 )
+from .properties import CAMERA_DEFAULTS, PROPERTIES
 from .rotation import (
     check_points,
     continuous,
@@ -57,9 +65,11 @@ __all__ = [
     "DEFAULT_FPS",
     "DEFAULT_ROTATION_TOLERANCE",
     "LEAST_ROTATION_TOLERANCE",
+    "LIGHTS",
     "GltfAnimation",
     "Rest",
     "Sampler",
+    "SceneObject",
     "gltf_animation",
 ]
 
@@ -73,6 +83,8 @@ _KEYS_PER_CHECK = 10
 #: Frames: the least length of the steep segment that stands for a jump.
 _RAMP = 1e-3
 Float32Array = npt.NDArray[np.float32]
+#: The glTF extension of lights.
+LIGHTS = "KHR_lights_punctual"
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,6 +113,22 @@ class Sampler:
     #: For ``CUBICSPLINE``: in- and out-tangents per key (value per second); else None.
     in_tangents: Float32Array | None = None
     out_tangents: Float32Array | None = None
+    #: For a camera's or a light's property (``path`` ``pointer``): its JSON pointer.
+    pointer: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class SceneObject:
+    """A camera or a light on a node, as the file holds it at the range's start."""
+
+    node: int
+    #: ``camera`` or ``light``; ``index`` in ``cameras`` or in ``KHR_lights_punctual.lights``.
+    kind: str
+    index: int
+    #: ``perspective`` (a camera), ``point`` or ``spot`` (a light).
+    type: str
+    #: Property path (``perspective/yfov``, ``intensity`` ...) to its value in glTF units.
+    values: dict[str, float]
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,6 +137,7 @@ class GltfAnimation:
     channels: tuple[ChannelExport, ...]
     fps: float
     rotation_tolerance: float
+    objects: tuple[SceneObject, ...] = ()
 
 
 def gltf_animation(
@@ -117,9 +146,11 @@ def gltf_animation(
     fps: float = DEFAULT_FPS,
     rotation_tolerance: float = DEFAULT_ROTATION_TOLERANCE,
     rest: Mapping[int, Rest] | None = None,
+    objects: bool = True,
 ) -> GltfAnimation:
     """Every node's samplers (see the module), in node order; ``ExportError`` for a range that
-    starts before frame 0 (glTF has no negative time) or a bad frame rate or tolerance."""
+    starts before frame 0 (glTF has no negative time) or a bad frame rate or tolerance. Without
+    ``objects`` (onto a model) no camera or light is made and their properties are not sampled."""
     if not (np.isfinite(fps) and fps > 0):
         raise ExportError(f"fps must be a positive number, not {fps}")
     if not (np.isfinite(rotation_tolerance) and rotation_tolerance >= LEAST_ROTATION_TOLERANCE):
@@ -167,7 +198,54 @@ def gltf_animation(
             sampler = Sampler(index, "visibility", "STEP", seconds[keep], values)
             samplers.append(sampler)
             reports.append(_entry(visibility, sampler, switches.method, switches.error, switches.at, 0))
-    return GltfAnimation(tuple(samplers), tuple(reports), fps, rotation_tolerance)
+    if not objects:
+        return GltfAnimation(tuple(samplers), tuple(reports), fps, rotation_tolerance)
+    made = _objects(plan)
+    where = {(o.node, o.kind): o for o in made}
+    for track in plan.properties:
+        ref = track.ref
+        assert ref.item_type is not None
+        prop = PROPERTIES[ref.item_type][ref.channel.name]
+        owner = where[track.node, "camera" if ref.item_type == "Camera" else "light"]
+        base = "/cameras" if owner.kind == "camera" else f"/extensions/{LIGHTS}/lights"
+        scaled = _scaled(track.track, prop.factor)
+        sampler, played, jumps = _spline(plan, track.node, "pointer", [scaled], fps)
+        sampler = replace(sampler, pointer=f"{base}/{owner.index}/{prop.path}")
+        samplers.append(sampler)
+        owner.values[prop.path] = float(sampler.values[0, 0])
+        error, at = measure(plan, track, _scaled(played[0], 1 / prop.factor))
+        reports.append(_entry(track, sampler, "sampled" if jumps[0] else track.method, error, at, jumps[0]))
+    return GltfAnimation(tuple(samplers), tuple(reports), fps, rotation_tolerance, made)
+
+
+def _objects(plan: Plan) -> tuple[SceneObject, ...]:
+    """A camera per Camera node and a light per Light node, numbered in node order, with the
+    defaults a camera needs (``CAMERA_DEFAULTS``); the animated values are set by the caller."""
+    spots = {t.node for t in plan.properties if t.ref.channel.name == "Spread"}
+    objects = []
+    counts = {"camera": 0, "light": 0}
+    for index, node in enumerate(plan.nodes):
+        if node.item_type == "Camera":
+            kind, kind_type, values = "camera", "perspective", dict(CAMERA_DEFAULTS)
+        elif node.item_type == "Light":
+            kind, kind_type, values = "light", "spot" if index in spots else "point", {}
+        else:
+            continue
+        objects.append(SceneObject(index, kind, counts[kind], kind_type, values))
+        counts[kind] += 1
+    return tuple(objects)
+
+
+def _scaled(track: Track, factor: float) -> Track:
+    """The track times ``factor`` (a unit's change: exact on every segment)."""
+    return Track(
+        track.times,
+        track.values * factor,
+        track.left * factor,
+        track.in_slopes * factor,
+        track.out_slopes * factor,
+        track.seams,
+    )
 
 
 def _entry(
@@ -184,7 +262,7 @@ def _entry(
         ref.node,
         ref.name,
         ref.channel.name,
-        sampler.path,
+        sampler.pointer or sampler.path,
         method,
         sampler.interpolation,
         len(sampler.seconds),
@@ -244,10 +322,16 @@ def _vector(
 ) -> tuple[Sampler, list[Track], list[int]]:
     """A translation or scale sampler, the tracks a glTF player plays from it, and how many of
     each component's jumps it does not hold (steep segments; a staircase's held seams), per axis."""
-    tracks = _filled(chosen, defaults)
+    path = "translation" if kind == "translate" else "scale"
+    return _spline(plan, node, path, _filled(chosen, defaults), fps)
+
+
+def _spline(
+    plan: Plan, node: int, path: str, tracks: Sequence[Track], fps: float
+) -> tuple[Sampler, list[Track], list[int]]:
+    """A ``STEP`` or ``CUBICSPLINE`` sampler of the tracks as its components (``_vector``)."""
     times = _key_times(plan, tracks)
     keys = split_all(tracks, times)
-    path = "translation" if kind == "translate" else "scale"
     staircase = bool(
         np.all(keys.in_slopes == 0)
         and np.all(keys.out_slopes == 0)
@@ -257,7 +341,7 @@ def _vector(
         seconds, keep = _seconds(times, fps)
         values = keys.values[keep].astype(np.float32)
         played_times = seconds[keep].astype(np.float64) * fps
-        played = [_staircase(played_times, values[:, axis].astype(np.float64)) for axis in range(3)]
+        played = [_staircase(played_times, values[:, axis].astype(np.float64)) for axis in range(len(tracks))]
         return Sampler(node, path, "STEP", seconds[keep], values), played, [t.seams for t in tracks]
     jumping = keys.left[1:] != keys.values[1:]
     jump_rows = np.flatnonzero(np.any(jumping, axis=1)) + 1
@@ -271,7 +355,7 @@ def _vector(
     out_t = (keys.out_slopes[keep] * fps).astype(np.float32)
     played_times = seconds[keep].astype(np.float64) * fps
     played = []
-    for axis in range(3):
+    for axis in range(len(tracks)):
         v = values[:, axis].astype(np.float64)
         played.append(
             Track(
