@@ -35,7 +35,11 @@ class ExportChannel(_Model):
     item: str | None = Field(description="the animated item's name, if it has one")
     channel: str = Field(examples=["X Translate"])
     target: str = Field(
-        description="what holds it: the glTF node property (translation, rotation, scale) or the USD op",
+        description=(
+            "what holds it: the glTF node property (translation, rotation, scale, visibility), a "
+            "camera's or a light's property as its KHR_animation_pointer JSON pointer "
+            "(/cameras/0/perspective/yfov), or the USD op"
+        ),
         examples=["translation"],
     )
     method: str = Field(
