@@ -30,7 +30,6 @@ from ..model import FloatArray
 
 __all__ = [
     "CAMERA_DEFAULTS",
-    "OBJECT_TYPES",
     "PROPERTIES",
     "Property",
     "out_of_bounds",
@@ -71,8 +70,6 @@ PROPERTIES: dict[str, dict[str, Property]] = {
         ),
     },
 }
-#: The item types that make a glTF object on their node.
-OBJECT_TYPES = frozenset(PROPERTIES)
 #: A camera's properties in glTF units where no channel gives them (glTF requires ``yfov`` and
 #: ``znear``; ``zfar`` absent is an infinite projection) **[choice]**: 45 degrees, 0.1 units.
 CAMERA_DEFAULTS = {"perspective/yfov": math.pi / 4, "perspective/znear": 0.1}
