@@ -142,9 +142,9 @@ def test_every_message_holds_a_value() -> None:
     assert fixed == []
 
 
-def test_every_value_in_a_message_is_in_single_quotes_but_what_the_parser_expected() -> None:
+def test_every_value_in_a_message_is_in_single_quotes() -> None:
     """The wording every output shares (docs/semantics.md): each field directly inside single
-    quotes, as SARIF2015 checks; only SDL201's and SDL204's ``expected`` is a phrase."""
+    quotes, as SARIF2015 checks, what the parser expected (SDL201, SDL204) included."""
     unquoted = {
         (rule.code, variant, name)
         for rule in RULES.values()
@@ -157,4 +157,4 @@ def test_every_value_in_a_message_is_in_single_quotes_but_what_the_parser_expect
         for variant, template in rule.messages.items()
         for name in re.findall(r"'\{(\w+)(?::[^}]*)?\}'", template)
     }
-    assert unquoted == {("SDL201", "default", "expected"), ("SDL204", "default", "expected")}
+    assert unquoted == set()

@@ -55,7 +55,7 @@ def test_every_message_is_its_message_string_filled_with_its_arguments() -> None
 
 def test_every_message_has_an_id_and_every_message_string_a_quoted_placeholder() -> None:
     """What the Multitool's SARIF2002 (a message by ``id``), SARIF2014 (a template holds a
-    value) and SARIF2015 (each in single quotes) ask, but for SDL201's and SDL204's phrase."""
+    value) and SARIF2015 (each in single quotes) ask."""
     log, _ = every_fixture_sarif()
     run = log["runs"][0]
     assert all("id" in result["message"] for result in run["results"])
@@ -63,7 +63,7 @@ def test_every_message_has_an_id_and_every_message_string_a_quoted_placeholder()
         for key, string in rule["messageStrings"].items():
             assert re.search(r"\{\d+\}", string["text"]), (rule["id"], key)
             unquoted = re.findall(r"(?:^|[^'])\{(\d+)\}", string["text"])
-            assert unquoted == ([] if rule["id"] not in ("SDL201", "SDL204") else ["0"]), (rule["id"], key)
+            assert unquoted == [], (rule["id"], key)
 
 
 def test_a_hint_is_the_last_argument_of_the_hint_form() -> None:

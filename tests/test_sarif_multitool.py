@@ -10,9 +10,8 @@ The files are checked where the recipe of docs/ci.md runs: a git work tree whose
 URL, with ``ANIMSDL_PUBLIC_URL`` set. Both hosts are reserved names (RFC 2606), which the
 Multitool's reachability check (SARIF2006) leaves alone, so the test needs no network. Nothing is
 tolerated but what is named where it is allowed (see docs/ci.md): the context of a region that is
-the whole file (``_whole_file_without_context``), which cannot be written; the unquoted phrase of
-SDL201 and SDL204 (``_parser_phrase``), which is left to do; and without a public URL the links
-to pages no server holds (``test_without_a_public_url_the_multitool_misses_only_the_links``).
+the whole file (``_whole_file_without_context``), which cannot be written; and without a public
+URL the links to pages no server holds (``test_without_a_public_url_the_multitool_misses_only_the_links``).
 """
 
 from __future__ import annotations
@@ -31,7 +30,6 @@ from urllib.parse import unquote, urlsplit
 import pytest
 
 from animsdl.cli import main
-from animsdl.sdl.catalogue import RULES
 from animsdl.settings import get_settings
 
 from .conftest import FIXTURES
@@ -139,24 +137,8 @@ def _multitool_findings(binary: Path, logs: list[Path], where: Path) -> list[dic
     return results
 
 
-#: The templates whose first field is what the parser expected, a phrase it writes (``';' after
-#: the type statement``) rather than a value: SARIF2015 wants it in single quotes, which would
-#: quote the quotes. Left to do: one fixed variant per expectation.
-PARSER_PHRASES = {("SDL201", "default"), ("SDL204", "default")}
-
-
-def _parser_phrase(finding: dict[str, Any]) -> bool:
-    """SARIF2015 on one of ``PARSER_PHRASES`` or its ``.hint`` form (the note's arguments are
-    the pointer, the rule's id and the message string's key), nowhere else."""
-    if finding["ruleId"] != "SARIF2015":
-        return False
-    pointer, code, key = finding["message"]["arguments"]
-    prefix = f"runs[0].tool.driver.rules[{list(RULES).index(code)}].messageStrings"
-    return (code, key.removesuffix(".hint")) in PARSER_PHRASES and pointer.startswith(prefix)
-
-
 def _allowed(finding: dict[str, Any]) -> bool:
-    return _parser_phrase(finding) or _whole_file_without_context(finding)
+    return _whole_file_without_context(finding)
 
 
 def _whole_file_without_context(finding: dict[str, Any]) -> bool:

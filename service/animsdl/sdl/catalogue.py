@@ -14,6 +14,9 @@ A message is made from its template with ``Rule.render``, which also gives the *
 field as formatted into the message, in the order the fields first appear. With ``Rule.pieces``
 (the template as literal text and argument numbers) a consumer that fills in arguments itself
 (SARIF's ``messageStrings``) gets exactly the message ``render`` wrote.
+
+SDL201 and SDL204 have one variant per expectation of the parser (``sdl/expectations.py``), so
+that what was expected is fixed text with its names as quoted fields, never a phrase in a field.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 from .escapes import escape_text
+from .expectations import EXPECTED
 
 __all__ = ["RULES", "Rule", "Severity"]
 
@@ -278,7 +282,7 @@ _ALL = [
         "SDL201",
         E,
         "expected token missing",
-        "expected {expected}, found '{found}'",
+        {variant: f"expected {phrase}, found '{{found}}'" for variant, phrase in EXPECTED.items()},
         "The parser expected a particular token here. It skips to the next ';' or brace and goes "
         "on, so each independent mistake is reported once.",
         "Insert or correct the token the message names.",
@@ -312,7 +316,10 @@ _ALL = [
         "SDL204",
         E,
         "unexpected end of file",
-        "unexpected end of file: expected {expected}",
+        {
+            variant: f"unexpected end of file at line '{{line}}': expected {phrase}"
+            for variant, phrase in EXPECTED.items()
+        },
         "The file ends in the middle of a statement; it may have been truncated.",
         "Complete the statement, or check that the file was copied completely.",
     ),

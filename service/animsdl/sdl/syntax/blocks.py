@@ -214,7 +214,7 @@ def _statement(r: Reader, target: Body | IKHandle, where: str) -> None:
                     where=where,
                 )
             else:
-                r.unexpected("a type or channel statement")
+                r.unexpected("statement")
             if token.punct_in(")]"):
                 lex.advance()
                 return
@@ -286,9 +286,9 @@ def _type_statement(r: Reader) -> _TypeStatement:
     lex.advance()
     item = lex.token
     if item.kind != STRING:
-        r.fail("the item type in double quotes after 'type'")
+        r.fail("item_type")
     lex.advance()
-    opened = r.open_paren(f"'(' after the item type \"{item.value}\"")
+    opened = r.open_paren("open_type", type=str(item.value))
     arguments: list[str | float] = []
     spans: list[Span] = []
     if not lex.is_punct(")"):
@@ -298,16 +298,16 @@ def _type_statement(r: Reader) -> _TypeStatement:
             if lex.kind in (NAME, STRING) and following.punct_in(",)"):
                 arguments.append(str(lex.advance().value))
             else:
-                value = r.number("a type-statement argument")
+                value = r.number("type_argument")
                 arguments.append(float("nan") if value is None else value)
             spans.append(make_span(start, lex.prev_end))
             if lex.is_punct(","):
                 lex.advance()
                 continue
             break
-    r.expect(")", "')' to close the type statement's arguments")
+    r.expect(")", "close_type")
     arguments_span = make_span(opened.start, lex.prev_end)
-    r.terminator("the type statement")
+    r.terminator("end_type")
     return _TypeStatement(str(item.value), make_span(item.start, item.end), arguments, spans, arguments_span)
 
 
@@ -338,20 +338,20 @@ def _channel_statement(r: Reader) -> Channel:
     keyword = lex.advance()
     name = lex.token
     if name.kind != STRING:
-        r.fail("the channel name in double quotes after 'channel'")
+        r.fail("channel_name")
     lex.advance()
-    r.open_paren(f"'(' after the channel name \"{name.value}\"")
+    r.open_paren("open_channel", channel=str(name.value))
     named: list[str] = []
     try:
         action = _action(r, named)
-        r.expect(")", f"')' after the action '{_last_name(action)}'")
+        r.expect(")", "close_action", name=_last_name(action))
     except Syntax:
         # The actions a broken statement names count as used (no SDL420 cascade); those of a
         # sound one are marked used by the checks, which look each one up anyway.
         r.doc.mentioned.update(named)
         raise
     end = lex.prev_end
-    r.terminator("the channel statement")
+    r.terminator("end_channel")
     written = sys.intern(str(name.value))
     return Channel(written, written, make_span(keyword.start, end), make_span(name.start, name.end), action)
 
@@ -370,7 +370,7 @@ def _action(r: Reader, named: list[str]) -> ActionRef:
     after_head = True
     while True:
         if after_head and lex.is_punct("("):
-            r.open_paren("'('")
+            r.open_paren("paren")
             warps = [_action_head(r, named)]
             open_lists.append((current, warps))
             current = warps[0]
@@ -388,12 +388,12 @@ def _action(r: Reader, named: list[str]) -> ActionRef:
             current, warps = open_lists.pop()
             current.warps = tuple(warps)
         else:
-            r.fail(f"',' or ')' in the time warps of '{open_lists[-1][0].name}'")
+            r.fail("after_warp", name=open_lists[-1][0].name)
 
 
 def _action_head(r: Reader, named: list[str]) -> ActionRef:
     lex = r.lex
-    token = r.name("the name of an action")
+    token = r.name("action_name")
     name = str(token.value)
     named.append(name)
     ref = ActionRef(name, make_span(token.start, token.end))
@@ -401,9 +401,9 @@ def _action_head(r: Reader, named: list[str]) -> ActionRef:
         lex.advance()
         axis = lex.token
         if axis.kind == PUNCT:
-            r.fail("an axis X, Y or Z")
+            r.fail("axis")
         lex.advance()
         ref.axis = r.src[axis.start : axis.end] if axis.kind in (NUMBER, STRING) else str(axis.value)
         ref.axis_span = make_span(axis.start, axis.end)
-        r.expect("]", "']' to close the axis")
+        r.expect("]", "close_axis")
     return ref

@@ -77,8 +77,9 @@ def _declare(r: Reader, declaration: Declaration) -> None:
     r.doc.declarations[declaration.name] = declaration
 
 
-def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], statement: str) -> None:
-    """Read a declaration's body, then register it, broken or not, and read its ``;``.
+def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], keyword: str) -> None:
+    """Read a declaration's body, then register it, broken or not, and read the ``;`` after it
+    (the ``keyword`` that opened it named if it is missing).
 
     A broken declaration is registered too, so that names using it are not reported undefined
     as well: the errors found while reading it mark it unusable instead.
@@ -93,7 +94,7 @@ def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], 
         r.resync(r.statement_depth, starts_declaration)
         return
     _register(r, declaration, mark)
-    r.terminator(statement)
+    r.terminator("end_declaration", keyword=keyword)
 
 
 def _register(r: Reader, declaration: Declaration, mark: int) -> None:
@@ -108,7 +109,7 @@ def _head(r: Reader, kind: str) -> tuple[Token, Token]:
     lex = r.lex
     keyword = lex.advance()
     if lex.token.kind != NAME:
-        r.fail(f"a name after '{keyword.value}'")
+        r.fail("declaration_name", keyword=str(keyword.value))
     return keyword, lex.advance()
 
 
@@ -118,7 +119,7 @@ def _read_curve(r: Reader) -> None:
 
     def degree() -> None:
         start = r.lex.token.start
-        value = r.number("the degree")
+        value = r.number("degree")
         end = r.lex.prev_end
         if value is None:
             return
@@ -144,13 +145,13 @@ def _read_curve(r: Reader) -> None:
         curve.references = tuple(references)
 
     def body() -> None:
-        r.open_paren(f"'(' after the curve name '{curve.name}'")
+        r.open_paren("open_curve", name=curve.name)
         seen = _components(r, "curve", curve.name, {"degree": degree, "knots": knots, "cvs": cvs})
         for component in ("degree", "knots", "cvs"):
             if component not in seen:
                 _missing(r, curve, component)
 
-    _declaration(r, curve, body, "the curve declaration")
+    _declaration(r, curve, body, "curve")
 
 
 _WS = r"[ \t\n\r\f\v]*+"
@@ -222,7 +223,7 @@ def _read_parameter_curve(r: Reader) -> None:
 
     def body() -> None:
         if not given:
-            r.open_paren(f"'(' after the parameter_curve name '{curve.name}'")
+            r.open_paren("open_parameter_curve", name=curve.name)
         handlers = {
             "in": _extrapolation_of(r, curve, "in"),
             "out": _extrapolation_of(r, curve, "out"),
@@ -233,7 +234,7 @@ def _read_parameter_curve(r: Reader) -> None:
         if "cvs" not in seen:
             _missing(r, curve, "cvs")
 
-    _declaration(r, curve, body, "the parameter_curve declaration")
+    _declaration(r, curve, body, "parameter_curve")
 
 
 def _read_motion_curve(r: Reader) -> None:
@@ -241,19 +242,19 @@ def _read_motion_curve(r: Reader) -> None:
     path = MotionCurve(str(name.value), make_span(keyword.start, name.end), make_span(name.start, name.end))
 
     def curve() -> None:
-        token = r.name("the name of the curve the path follows")
+        token = r.name("path_curve")
         path.curve = str(token.value)
         path.curve_span = make_span(token.start, token.end)
 
     def body() -> None:
-        r.open_paren(f"'(' after the motion_curve name '{path.name}'")
+        r.open_paren("open_motion_curve", name=path.name)
         handlers = {"in": _extrapolation_of(r, path, "in"), "out": _extrapolation_of(r, path, "out")}
         seen = _components(r, "motion_curve", path.name, handlers, positional=curve)
         _defaults(r, path, seen)
         if path.curve is None and "curve" not in seen:
             _missing(r, path, "curve")
 
-    _declaration(r, path, body, "the motion_curve declaration")
+    _declaration(r, path, body, "motion_curve")
 
 
 #: A scalar as Alias writes it, ``scalar NAME = NUMBER;``, read in one match (the fast path).
@@ -283,7 +284,7 @@ def _plain_scalar(r: Reader) -> bool:
         mark = r.sink.mark()
         lex.prev_end = r.src.rindex("=", 0, match.end()) + 1
         lex.reset(match.end())
-        r.unexpected(f"a number for the scalar '{scalar.name}'")
+        r.unexpected("number_scalar", name=scalar.name)
         _register(r, scalar, mark)
         r.resync(r.statement_depth, starts_declaration)
         return True
@@ -293,7 +294,7 @@ def _plain_scalar(r: Reader) -> bool:
     lex.prev_end = match.end()
     lex.reset(match.end())
     if match.group(3) is not None:
-        r.terminator("the scalar declaration")
+        r.terminator("end_declaration", keyword="scalar")
     return True
 
 
@@ -324,11 +325,11 @@ def _read_scalar(r: Reader) -> None:
 
     def body() -> None:
         if not r.lex.is_punct("="):
-            r.fail(f"'=' after the scalar name '{scalar.name}'")
+            r.fail("scalar_equals", name=scalar.name)
         r.lex.advance()
-        scalar.value = r.number(f"the scalar '{scalar.name}'")
+        scalar.value = r.number("scalar", name=scalar.name)
 
-    _declaration(r, scalar, body, "the scalar declaration")
+    _declaration(r, scalar, body, "scalar")
 
 
 def _read_triple(r: Reader) -> None:
@@ -336,12 +337,12 @@ def _read_triple(r: Reader) -> None:
     triple = Triple(str(name.value), make_span(keyword.start, name.end), make_span(name.start, name.end))
 
     def body() -> None:
-        r.expect("=", f"'=' after the triple name '{triple.name}'")
-        x, y, z = r.components(f"the triple '{triple.name}'")
+        r.expect("=", "triple_equals", name=triple.name)
+        x, y, z = r.components("triple", name=triple.name)
         if x is not None and y is not None and z is not None:
             triple.value = (x, y, z)
 
-    _declaration(r, triple, body, "the triple declaration")
+    _declaration(r, triple, body, "triple")
 
 
 def _read_item(r: Reader) -> None:
@@ -368,7 +369,7 @@ def _read_item(r: Reader) -> None:
         item.words = np.array(words, dtype=np.int8)
         item.literal_span = make_span(keyword.start, lex.prev_end)
 
-    _declaration(r, item, body, f"the {keyword.value} declaration")
+    _declaration(r, item, body, str(keyword.value))
 
 
 def read_skipped(r: Reader) -> None:
@@ -414,7 +415,7 @@ def read_skipped(r: Reader) -> None:
     r.doc.skipped.append(skipped)
     if skipped.name is not None:
         _declare(r, skipped)
-    r.terminator(f"the {word} declaration")
+    r.terminator("end_declaration", keyword=word)
 
 
 READERS: dict[str, Callable[[Reader], None]] = {
@@ -468,9 +469,9 @@ def _components(
             except Syntax:
                 r.skip_item(depth, starts_component)
         else:
-            key = r.name(f"a component of the {kind} '{name}'")
+            key = r.name("component_name", name=name, kind=kind)
             word = str(key.value)
-            r.expect("=", f"'=' after '{word}'")
+            r.expect("=", "component_equals", component=word)
             handler = handlers.get(word)
             if handler is None:
                 hint = functools.partial(did_you_mean, word, list(handlers), key=str)
@@ -492,7 +493,7 @@ def _components(
             lex.advance()
             return seen
         else:
-            r.fail(f"',' or ')' after a component of the {kind} '{name}'")
+            r.fail("after_component", name=name, kind=kind)
 
 
 def _skip_value(r: Reader, depth: int, starts_component: Callable[[Token], bool], word: str) -> None:
@@ -500,7 +501,7 @@ def _skip_value(r: Reader, depth: int, starts_component: Callable[[Token], bool]
     try:
         r.skip_item(depth, starts_component)
     except Syntax:
-        r.fail(f"',' or ')' after the value of '{word}'")
+        r.fail("after_value", component=word)
 
 
 def _is_assignment(r: Reader) -> bool:
@@ -524,7 +525,7 @@ def _extrapolation_of(r: Reader, target: ParameterCurve | MotionCurve, component
 
 def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
     prefix = "PRE" if component == "in" else "POST"
-    token = r.name(f"an extrapolation type such as {prefix}_CONSTANT for '{component}'")
+    token = r.name("extrapolation", example=f"{prefix}_CONSTANT", component=component)
     word = str(token.value)
     found = EXTRAPOLATION_WORDS.get(word)
     if found is None and r.at_end(token):

@@ -49,7 +49,7 @@ def read_list(r: Reader, spec: ListSpec, assign: Assign, references: list[Refere
     """
     lex = r.lex
     start = lex.token.start
-    r.open_paren(f"'(' to open the {spec.label} list")
+    r.open_paren(f"open_{spec.label.lower()}_list")
     list_depth = lex.depth
     parts: list[Part] = []
     numbers: list[float] = []
@@ -101,7 +101,7 @@ def _items(
             lex.advance()
             return make_span(start, lex.prev_end)
         else:
-            r.fail(f"',' or ')' after the {spec.label}")
+            r.fail(f"after_{spec.label.lower()}_item")
 
 
 def _is_reference(r: Reader, spec: ListSpec, token: Token) -> bool:
@@ -147,7 +147,7 @@ def _flush(parts: list[Part], numbers: list[float], words: list[int], spec: List
 
 
 def _tangent(r: Reader) -> int:
-    token = r.name("a tangent type such as TAN_SMOOTH")
+    token = r.name("tangent_type")
     word = str(token.value)
     kind = TANGENT_WORDS.get(word)
     if kind is None:
@@ -162,46 +162,46 @@ def _tangent(r: Reader) -> int:
 def _vertex(r: Reader) -> tuple[list[float | None], list[int]]:
     token = r.lex.token
     if not _starts_vertex(token):
-        r.fail("'parameter_vertex' (or 'pv'), or the name of one")
+        r.fail("vertex_item")
     r.lex.advance()
     return _vertex_arguments(r)
 
 
 def _vertex_arguments(r: Reader) -> tuple[list[float | None], list[int]]:
-    r.open_paren("'(' after parameter_vertex")
-    time = r.number("the vertex time")
-    r.expect(",", "',' after the vertex time")
-    value = r.number("the vertex value")
-    r.expect(",", "',' after the vertex value")
+    r.open_paren("open_vertex")
+    time = r.number("vertex_time")
+    r.expect(",", "after_vertex_time")
+    value = r.number("vertex_value")
+    r.expect(",", "after_vertex_value")
     in_type = _tangent(r)
-    r.expect(",", "',' after the in-tangent type")
-    in_pair = r.components("the in-tangent", "xy")
-    r.expect(",", "',' after the in-tangent")
+    r.expect(",", "after_in_tangent_type")
+    in_pair = r.components("in_tangent", "xy")
+    r.expect(",", "after_in_tangent")
     out_type = _tangent(r)
-    r.expect(",", "',' after the out-tangent type")
-    out_pair = r.components("the out-tangent", "xy")
-    r.expect(")", "')' to close the parameter_vertex")
+    r.expect(",", "after_out_tangent_type")
+    out_pair = r.components("out_tangent", "xy")
+    r.expect(")", "close_vertex")
     return [time, value, *in_pair, *out_pair], [in_type, out_type]
 
 
 def _cv(r: Reader) -> tuple[list[float | None], list[int]]:
     if not _starts_cv(r.lex.token):
-        r.fail("'cv', or the name of one")
+        r.fail("cv_item")
     r.lex.advance()
     return _cv_arguments(r)
 
 
 def _cv_arguments(r: Reader) -> tuple[list[float | None], list[int]]:
-    r.open_paren("'(' after cv")
-    x, y, z = r.components("the CV's coordinates")
-    r.expect(",", "',' before the CV's weight")
-    w = r.number("the CV's weight")
-    r.expect(")", "')' to close the cv")
+    r.open_paren("open_cv")
+    x, y, z = r.components("coordinates")
+    r.expect(",", "before_cv_weight")
+    w = r.number("cv_weight")
+    r.expect(")", "close_cv")
     return [x, y, z, w], []
 
 
 def _knot(r: Reader) -> tuple[list[float | None], list[int]]:
-    return [r.number("a knot")], []
+    return [r.number("knot")], []
 
 
 def _starts_vertex(token: Token) -> bool:

@@ -154,7 +154,7 @@ def _read_definition(r: Reader) -> None:
             elif kind == BAD:
                 r.bad(lex.advance())
             else:
-                r.fail("a declaration")
+                r.fail("declaration")
         except Syntax:
             r.resync(base, starts_declaration)
 

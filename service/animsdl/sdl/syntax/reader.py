@@ -12,10 +12,11 @@ from __future__ import annotations
 import array
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, NoReturn
 
 from ..diagnostics import DiagnosticSink, SourceMap
+from ..expectations import mark
 from ..model import Declaration, Document, Scalar, location
 from .buffers import Buffers
 from .lexer import (
@@ -131,31 +132,32 @@ class Reader:
 
     # -- expectations ----------------------------------------------------------------------
 
-    def fail(self, expected: str) -> NoReturn:
-        self.unexpected(expected)
+    def fail(self, expected: str, **fields: str) -> NoReturn:
+        self.unexpected(expected, **fields)
         raise Syntax
 
-    def unexpected(self, expected: str) -> None:
-        """Report that ``expected`` is missing at the current token (SDL201/202/204)."""
+    def unexpected(self, expected: str, **fields: str) -> None:
+        """Report that ``expected`` (an ``EXPECTED`` variant, its names in ``fields``) is missing
+        at the current token (SDL201/202/204)."""
         token = self.lex.token
         if self.lex.prev_problem and token.kind != EOF:
             return
         if token.kind == EOF:
             self.lex.flush()
-            self.report("SDL204", token.start, token.end, expected=expected)
+            line = self.source.position(token.start).line
+            self.report("SDL204", token.start, token.end, variant=expected, line=line, **fields)
         elif token.kind == PUNCT and token.value in _CLOSERS and self._is_stray(token):
             close = str(token.value)
             self.report("SDL202", token.start, token.end, variant="close", close=close, open=_CLOSERS[close])
         elif token.kind == BAD:
-            self.bad(token, expected)
+            self.bad(token, expected, fields)
         elif self.sink.full:
             self.sink.count("SDL201")
         else:
-            self.report(
-                "SDL201", token.start, token.end, expected=expected, found=source_text(token, self.lex.src)
-            )
+            found = source_text(token, self.lex.src)
+            self.report("SDL201", token.start, token.end, variant=expected, found=found, **fields)
 
-    def bad(self, token: Token, expected: str | None = None) -> None:
+    def bad(self, token: Token, expected: str | None = None, fields: Mapping[str, str] | None = None) -> None:
         """Report a run of characters that start no token.
 
         Where one character stands in for an expected punctuation mark (``):`` for ``);``) it is
@@ -163,15 +165,15 @@ class Reader:
         an unexpected character (SDL101).
         """
         text = str(token.value)
-        replaces = expected is not None and expected.startswith("'") and len(text) == 1
+        replaced = mark(expected) if expected is not None and len(text) == 1 else None
         if self.sink.full:  # only counted: nothing to describe
-            self.sink.count("SDL201" if replaces else "SDL101")
+            self.sink.count("SDL201" if replaced else "SDL101")
             return
-        if replaces:
-            assert expected is not None
-            mark = expected.split(" ")[0]
-            hint = f"replace {describe_char(text)} with {mark}"
-            self.report("SDL201", token.start, token.end, expected=expected, found=text, hint=hint)
+        if replaced:
+            hint = f"replace {describe_char(text)} with {replaced}"
+            self.report(
+                "SDL201", token.start, token.end, variant=expected, found=text, hint=hint, **(fields or {})
+            )
         else:
             variant, fields = unexpected_characters(text)
             self.report("SDL101", token.start, token.end, variant=variant, **fields)
@@ -179,27 +181,28 @@ class Reader:
     def _is_stray(self, token: Token) -> bool:
         return token.value != "}" and self.lex.depth <= 0
 
-    def expect(self, char: str, expected: str) -> Token:
+    def expect(self, char: str, expected: str, **fields: str) -> Token:
         """Consume punctuation ``char`` or fail with "expected ``expected``"."""
         if not self.lex.is_punct(char):
-            self.fail(expected)
+            self.fail(expected, **fields)
         return self.lex.advance()
 
-    def open_paren(self, expected: str) -> Token:
+    def open_paren(self, expected: str, **fields: str) -> Token:
         """Consume ``(``, refusing to nest deeper than the limit (SDL208)."""
         if self.lex.is_punct("(") and self.lex.depth >= self.max_depth:
             token = self.lex.token
             self.report("SDL208", token.start, token.end, limit=self.max_depth)
             raise Syntax
-        return self.expect("(", expected)
+        return self.expect("(", expected, **fields)
 
-    def name(self, expected: str) -> Token:
+    def name(self, expected: str, **fields: str) -> Token:
         if self.lex.kind != NAME:
-            self.fail(expected)
+            self.fail(expected, **fields)
         return self.lex.advance()
 
-    def terminator(self, statement: str) -> None:
-        """Consume the ``;`` ending ``statement``, repairing the two common slips in place.
+    def terminator(self, expected: str, **fields: str) -> None:
+        """Consume the ``;`` ending a statement (``expected`` names which, ``end_type``),
+        repairing the two common slips in place.
 
         A single stray character where the ``;`` belongs (``):`` for ``);``) is taken as the
         ``;``; a statement whose ``;`` is missing at the end of its line is taken as ended.
@@ -210,25 +213,25 @@ class Reader:
         if token.kind == PUNCT and token.value == ";":
             lex.advance()
             return
-        expected = f"';' after {statement}"
         if token.kind == BAD and len(str(token.value)) == 1 and not self.on_new_line(token):
-            self.unexpected(expected)
+            self.unexpected(expected, **fields)
             lex.advance()
             return
         if token.kind == EOF:
-            self.unexpected(expected)
+            self.unexpected(expected, **fields)
             return
         if self.on_new_line(token) or self.at_boundary(token):
             self.report(
                 "SDL201",
                 lex.prev_end,
                 lex.prev_end,
-                expected=expected,
+                variant=expected,
                 found=source_text(token, lex.src),
                 hint="insert ';' at the end of the statement",
+                **fields,
             )
             return
-        self.fail(expected)
+        self.fail(expected, **fields)
 
     # -- recovery --------------------------------------------------------------------------
 
@@ -334,8 +337,9 @@ class Reader:
 
     # -- expressions -----------------------------------------------------------------------
 
-    def number(self, what: str) -> float | None:
-        """An arithmetic expression over numbers and scalars (language reference §3).
+    def number(self, what: str, **fields: str) -> float | None:
+        """An arithmetic expression over numbers and scalars (language reference §3), read for
+        ``what`` (an ``EXPECTED`` variant's suffix: ``number_<what>``, its names in ``fields``).
 
         Returns None when the value is unknown: the reason has been reported, or noted for a
         scalar that is itself broken. Operator precedence is evaluated with explicit stacks
@@ -359,12 +363,12 @@ class Reader:
                 lex.advance()
                 continue
             elif kind == PUNCT and token.value == "(":
-                self.open_paren("'('")
+                self.open_paren("paren")
                 ops.append("(")
                 open_parens += 1
                 continue
             else:
-                self.fail(f"a number for {what}")
+                self.fail(f"number_{what}", **fields)
             lex.advance()
             # After an operand: binary operators and closing parentheses.
             while True:
@@ -384,20 +388,21 @@ class Reader:
                     lex.advance()
                     continue
                 if open_parens:
-                    self.fail(f"')' to close the expression for {what}")
+                    self.fail(f"close_expression_{what}", **fields)
                 while ops:
                     self._apply(ops.pop(), values, failed)
                 return self._finish(values[0], failed, start)
 
-    def components(self, what: str, names: str = "xyz") -> list[float | None]:
-        """``( e, e, ... )``: one number per letter of ``names`` (a tangent, coordinates)."""
-        self.open_paren(f"'(' to open {what}")
+    def components(self, what: str, names: str = "xyz", **fields: str) -> list[float | None]:
+        """``( e, e, ... )``: one number per letter of ``names`` (a tangent, coordinates), read
+        for ``what`` (the suffix of ``EXPECTED``'s ``open_<what>``, its names in ``fields``)."""
+        self.open_paren(f"open_{what}", **fields)
         values: list[float | None] = []
         for index, name in enumerate(names):
             if index:
-                self.expect(",", f"',' before {what}'s {name}")
-            values.append(self.number(f"{what}'s {name}"))
-        self.expect(")", f"')' to close {what}")
+                self.expect(",", f"before_{what}", component=name, **fields)
+            values.append(self.number(what, component=name, **fields))
+        self.expect(")", f"close_{what}", **fields)
         return values
 
     def _finish(self, value: float | None, failed: list[str], start: int) -> float | None:
