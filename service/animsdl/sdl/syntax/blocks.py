@@ -288,7 +288,7 @@ def _type_statement(r: Reader) -> _TypeStatement:
     if item.kind != STRING:
         r.fail("item_type")
     lex.advance()
-    opened = r.open_paren("open_type", type=str(item.value))
+    opened = r.open_paren("open_type", {"type": str(item.value)})
     arguments: list[str | float] = []
     spans: list[Span] = []
     if not lex.is_punct(")"):
@@ -340,11 +340,11 @@ def _channel_statement(r: Reader) -> Channel:
     if name.kind != STRING:
         r.fail("channel_name")
     lex.advance()
-    r.open_paren("open_channel", channel=str(name.value))
+    r.open_paren("open_channel", {"channel": str(name.value)})
     named: list[str] = []
     try:
         action = _action(r, named)
-        r.expect(")", "close_action", name=_last_name(action))
+        r.expect(")", "close_action", {"name": _last_name(action)})
     except Syntax:
         # The actions a broken statement names count as used (no SDL420 cascade); those of a
         # sound one are marked used by the checks, which look each one up anyway.
@@ -388,7 +388,7 @@ def _action(r: Reader, named: list[str]) -> ActionRef:
             current, warps = open_lists.pop()
             current.warps = tuple(warps)
         else:
-            r.fail("after_warp", name=open_lists[-1][0].name)
+            r.fail("after_warp", {"name": open_lists[-1][0].name})
 
 
 def _action_head(r: Reader, named: list[str]) -> ActionRef:

@@ -94,7 +94,7 @@ def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], 
         r.resync(r.statement_depth, starts_declaration)
         return
     _register(r, declaration, mark)
-    r.terminator("end_declaration", keyword=keyword)
+    r.terminator("end_declaration", {"keyword": keyword})
 
 
 def _register(r: Reader, declaration: Declaration, mark: int) -> None:
@@ -109,7 +109,7 @@ def _head(r: Reader, kind: str) -> tuple[Token, Token]:
     lex = r.lex
     keyword = lex.advance()
     if lex.token.kind != NAME:
-        r.fail("declaration_name", keyword=str(keyword.value))
+        r.fail("declaration_name", {"keyword": str(keyword.value)})
     return keyword, lex.advance()
 
 
@@ -145,7 +145,7 @@ def _read_curve(r: Reader) -> None:
         curve.references = tuple(references)
 
     def body() -> None:
-        r.open_paren("open_curve", name=curve.name)
+        r.open_paren("open_curve", {"name": curve.name})
         seen = _components(r, "curve", curve.name, {"degree": degree, "knots": knots, "cvs": cvs})
         for component in ("degree", "knots", "cvs"):
             if component not in seen:
@@ -223,7 +223,7 @@ def _read_parameter_curve(r: Reader) -> None:
 
     def body() -> None:
         if not given:
-            r.open_paren("open_parameter_curve", name=curve.name)
+            r.open_paren("open_parameter_curve", {"name": curve.name})
         handlers = {
             "in": _extrapolation_of(r, curve, "in"),
             "out": _extrapolation_of(r, curve, "out"),
@@ -247,7 +247,7 @@ def _read_motion_curve(r: Reader) -> None:
         path.curve_span = make_span(token.start, token.end)
 
     def body() -> None:
-        r.open_paren("open_motion_curve", name=path.name)
+        r.open_paren("open_motion_curve", {"name": path.name})
         handlers = {"in": _extrapolation_of(r, path, "in"), "out": _extrapolation_of(r, path, "out")}
         seen = _components(r, "motion_curve", path.name, handlers, positional=curve)
         _defaults(r, path, seen)
@@ -284,7 +284,7 @@ def _plain_scalar(r: Reader) -> bool:
         mark = r.sink.mark()
         lex.prev_end = r.src.rindex("=", 0, match.end()) + 1
         lex.reset(match.end())
-        r.unexpected("number_scalar", name=scalar.name)
+        r.unexpected("number_scalar", {"name": scalar.name})
         _register(r, scalar, mark)
         r.resync(r.statement_depth, starts_declaration)
         return True
@@ -294,7 +294,7 @@ def _plain_scalar(r: Reader) -> bool:
     lex.prev_end = match.end()
     lex.reset(match.end())
     if match.group(3) is not None:
-        r.terminator("end_declaration", keyword="scalar")
+        r.terminator("end_declaration", {"keyword": "scalar"})
     return True
 
 
@@ -325,9 +325,9 @@ def _read_scalar(r: Reader) -> None:
 
     def body() -> None:
         if not r.lex.is_punct("="):
-            r.fail("scalar_equals", name=scalar.name)
+            r.fail("scalar_equals", {"name": scalar.name})
         r.lex.advance()
-        scalar.value = r.number("scalar", name=scalar.name)
+        scalar.value = r.number("scalar", {"name": scalar.name})
 
     _declaration(r, scalar, body, "scalar")
 
@@ -337,8 +337,8 @@ def _read_triple(r: Reader) -> None:
     triple = Triple(str(name.value), make_span(keyword.start, name.end), make_span(name.start, name.end))
 
     def body() -> None:
-        r.expect("=", "triple_equals", name=triple.name)
-        x, y, z = r.components("triple", name=triple.name)
+        r.expect("=", "triple_equals", {"name": triple.name})
+        x, y, z = r.components("triple", fields={"name": triple.name})
         if x is not None and y is not None and z is not None:
             triple.value = (x, y, z)
 
@@ -415,7 +415,7 @@ def read_skipped(r: Reader) -> None:
     r.doc.skipped.append(skipped)
     if skipped.name is not None:
         _declare(r, skipped)
-    r.terminator("end_declaration", keyword=word)
+    r.terminator("end_declaration", {"keyword": word})
 
 
 READERS: dict[str, Callable[[Reader], None]] = {
@@ -469,9 +469,9 @@ def _components(
             except Syntax:
                 r.skip_item(depth, starts_component)
         else:
-            key = r.name("component_name", name=name, kind=kind)
+            key = r.name("component_name", {"name": name, "kind": kind})
             word = str(key.value)
-            r.expect("=", "component_equals", component=word)
+            r.expect("=", "component_equals", {"component": word})
             handler = handlers.get(word)
             if handler is None:
                 hint = functools.partial(did_you_mean, word, list(handlers), key=str)
@@ -493,7 +493,7 @@ def _components(
             lex.advance()
             return seen
         else:
-            r.fail("after_component", name=name, kind=kind)
+            r.fail("after_component", {"name": name, "kind": kind})
 
 
 def _skip_value(r: Reader, depth: int, starts_component: Callable[[Token], bool], word: str) -> None:
@@ -501,7 +501,7 @@ def _skip_value(r: Reader, depth: int, starts_component: Callable[[Token], bool]
     try:
         r.skip_item(depth, starts_component)
     except Syntax:
-        r.fail("after_value", component=word)
+        r.fail("after_value", {"component": word})
 
 
 def _is_assignment(r: Reader) -> bool:
@@ -525,7 +525,7 @@ def _extrapolation_of(r: Reader, target: ParameterCurve | MotionCurve, component
 
 def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
     prefix = "PRE" if component == "in" else "POST"
-    token = r.name("extrapolation", example=f"{prefix}_CONSTANT", component=component)
+    token = r.name("extrapolation", {"example": f"{prefix}_CONSTANT", "component": component})
     word = str(token.value)
     found = EXTRAPOLATION_WORDS.get(word)
     if found is None and r.at_end(token):

@@ -13,6 +13,7 @@ import array
 import math
 import re
 from collections.abc import Callable, Mapping
+from types import MappingProxyType
 from typing import Any, NoReturn
 
 from ..diagnostics import DiagnosticSink, SourceMap
@@ -48,6 +49,11 @@ def _where(where: str | Declaration | None) -> str | None:
     if where is None or isinstance(where, str):
         return where
     return location(where)
+
+
+#: The names an expectation quotes, by field (none for most).
+Fields = Mapping[str, str]
+_NO_FIELDS: Fields = MappingProxyType({})
 
 
 class Syntax(Exception):
@@ -132,11 +138,11 @@ class Reader:
 
     # -- expectations ----------------------------------------------------------------------
 
-    def fail(self, expected: str, **fields: str) -> NoReturn:
-        self.unexpected(expected, **fields)
+    def fail(self, expected: str, fields: Fields = _NO_FIELDS) -> NoReturn:
+        self.unexpected(expected, fields)
         raise Syntax
 
-    def unexpected(self, expected: str, **fields: str) -> None:
+    def unexpected(self, expected: str, fields: Fields = _NO_FIELDS) -> None:
         """Report that ``expected`` (an ``EXPECTED`` variant, its names in ``fields``) is missing
         at the current token (SDL201/202/204)."""
         token = self.lex.token
@@ -157,7 +163,7 @@ class Reader:
             found = source_text(token, self.lex.src)
             self.report("SDL201", token.start, token.end, variant=expected, found=found, **fields)
 
-    def bad(self, token: Token, expected: str | None = None, fields: Mapping[str, str] | None = None) -> None:
+    def bad(self, token: Token, expected: str | None = None, fields: Fields = _NO_FIELDS) -> None:
         """Report a run of characters that start no token.
 
         Where one character stands in for an expected punctuation mark (``):`` for ``);``) it is
@@ -171,36 +177,36 @@ class Reader:
             return
         if replaced:
             hint = f"replace {describe_char(text)} with {replaced}"
-            self.report(
-                "SDL201", token.start, token.end, variant=expected, found=text, hint=hint, **(fields or {})
-            )
+            self.report("SDL201", token.start, token.end, variant=expected, found=text, hint=hint, **fields)
         else:
-            variant, fields = unexpected_characters(text)
-            self.report("SDL101", token.start, token.end, variant=variant, **fields)
+            variant, described = unexpected_characters(text)
+            self.report("SDL101", token.start, token.end, variant=variant, **described)
 
     def _is_stray(self, token: Token) -> bool:
         return token.value != "}" and self.lex.depth <= 0
 
-    def expect(self, char: str, expected: str, **fields: str) -> Token:
-        """Consume punctuation ``char`` or fail with "expected ``expected``"."""
+    def expect(self, char: str, expected: str, fields: Fields = _NO_FIELDS) -> Token:
+        """Consume punctuation ``char`` or fail with "expected ``expected``" (an ``EXPECTED``
+        variant, the names it quotes in ``fields``: a mapping, so that no call that succeeds
+        pays for one)."""
         if not self.lex.is_punct(char):
-            self.fail(expected, **fields)
+            self.fail(expected, fields)
         return self.lex.advance()
 
-    def open_paren(self, expected: str, **fields: str) -> Token:
+    def open_paren(self, expected: str, fields: Fields = _NO_FIELDS) -> Token:
         """Consume ``(``, refusing to nest deeper than the limit (SDL208)."""
         if self.lex.is_punct("(") and self.lex.depth >= self.max_depth:
             token = self.lex.token
             self.report("SDL208", token.start, token.end, limit=self.max_depth)
             raise Syntax
-        return self.expect("(", expected, **fields)
+        return self.expect("(", expected, fields)
 
-    def name(self, expected: str, **fields: str) -> Token:
+    def name(self, expected: str, fields: Fields = _NO_FIELDS) -> Token:
         if self.lex.kind != NAME:
-            self.fail(expected, **fields)
+            self.fail(expected, fields)
         return self.lex.advance()
 
-    def terminator(self, expected: str, **fields: str) -> None:
+    def terminator(self, expected: str, fields: Fields = _NO_FIELDS) -> None:
         """Consume the ``;`` ending a statement (``expected`` names which, ``end_type``),
         repairing the two common slips in place.
 
@@ -214,11 +220,11 @@ class Reader:
             lex.advance()
             return
         if token.kind == BAD and len(str(token.value)) == 1 and not self.on_new_line(token):
-            self.unexpected(expected, **fields)
+            self.unexpected(expected, fields)
             lex.advance()
             return
         if token.kind == EOF:
-            self.unexpected(expected, **fields)
+            self.unexpected(expected, fields)
             return
         if self.on_new_line(token) or self.at_boundary(token):
             self.report(
@@ -231,7 +237,7 @@ class Reader:
                 **fields,
             )
             return
-        self.fail(expected, **fields)
+        self.fail(expected, fields)
 
     # -- recovery --------------------------------------------------------------------------
 
@@ -337,7 +343,7 @@ class Reader:
 
     # -- expressions -----------------------------------------------------------------------
 
-    def number(self, what: str, **fields: str) -> float | None:
+    def number(self, what: str, fields: Fields = _NO_FIELDS) -> float | None:
         """An arithmetic expression over numbers and scalars (language reference §3), read for
         ``what`` (an ``EXPECTED`` variant's suffix: ``number_<what>``, its names in ``fields``).
 
@@ -368,7 +374,7 @@ class Reader:
                 open_parens += 1
                 continue
             else:
-                self.fail(f"number_{what}", **fields)
+                self.fail(f"number_{what}", fields)
             lex.advance()
             # After an operand: binary operators and closing parentheses.
             while True:
@@ -388,21 +394,22 @@ class Reader:
                     lex.advance()
                     continue
                 if open_parens:
-                    self.fail(f"close_expression_{what}", **fields)
+                    self.fail(f"close_expression_{what}", fields)
                 while ops:
                     self._apply(ops.pop(), values, failed)
                 return self._finish(values[0], failed, start)
 
-    def components(self, what: str, names: str = "xyz", **fields: str) -> list[float | None]:
+    def components(self, what: str, names: str = "xyz", fields: Fields = _NO_FIELDS) -> list[float | None]:
         """``( e, e, ... )``: one number per letter of ``names`` (a tangent, coordinates), read
         for ``what`` (the suffix of ``EXPECTED``'s ``open_<what>``, its names in ``fields``)."""
-        self.open_paren(f"open_{what}", **fields)
+        self.open_paren(f"open_{what}", fields)
         values: list[float | None] = []
         for index, name in enumerate(names):
+            each = {**fields, "component": name}
             if index:
-                self.expect(",", f"before_{what}", component=name, **fields)
-            values.append(self.number(what, component=name, **fields))
-        self.expect(")", f"close_{what}", **fields)
+                self.expect(",", f"before_{what}", each)
+            values.append(self.number(what, each))
+        self.expect(")", f"close_{what}", fields)
         return values
 
     def _finish(self, value: float | None, failed: list[str], start: int) -> float | None:
