@@ -402,14 +402,19 @@ class Reader:
     def components(self, what: str, names: str = "xyz", fields: Fields = _NO_FIELDS) -> list[float | None]:
         """``( e, e, ... )``: one number per letter of ``names`` (a tangent, coordinates), read
         for ``what`` (the suffix of ``EXPECTED``'s ``open_<what>``, its names in ``fields``)."""
+        lex = self.lex
         self.open_paren(f"open_{what}", fields)
         values: list[float | None] = []
         for index, name in enumerate(names):
-            each = {**fields, "component": name}
+            each = {"component": name, **fields} if fields else {"component": name}
             if index:
-                self.expect(",", f"before_{what}", each)
+                if not lex.is_punct(","):  # the variant is named only when it is reported
+                    self.fail(f"before_{what}", each)
+                lex.advance()
             values.append(self.number(what, each))
-        self.expect(")", f"close_{what}", fields)
+        if not lex.is_punct(")"):
+            self.fail(f"close_{what}", fields)
+        lex.advance()
         return values
 
     def _finish(self, value: float | None, failed: list[str], start: int) -> float | None:
