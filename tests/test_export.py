@@ -141,9 +141,12 @@ def _check_gltf(text: str, data: bytes, report: ExportDocument, validator: GltfV
             if channel.method == "exact":
                 assert channel.max_error <= rounding, channel
             elif channel.jumps == 0:
-                assert channel.tolerance is not None and channel.max_error <= channel.tolerance + rounding, (
-                    channel
-                )
+                # Within the tolerance, unless the sampling spent its budget of keys (ten per
+                # check time, ten check times a frame: work in proportion to the range), past
+                # which the report gives the error as it is (docs/semantics.md, "Export").
+                budget = 10 * (10 * (report.end - report.start) + 1)
+                assert channel.tolerance is not None, channel
+                assert channel.max_error <= channel.tolerance + rounding or channel.keys >= budget, channel
             if kind == "Rotate":
                 continue
             axis = _AXES[channel.channel[0]]

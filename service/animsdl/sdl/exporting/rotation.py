@@ -137,16 +137,25 @@ def sample(
     while len(times) > 1:
         points = check_points(times)
         error = rotation_angle(quaternions(degrees(points)), slerp_at(times, q, points))
-        over = (error.reshape(-1, len(_CHECKS)).max(axis=1) > tolerance) & (np.diff(times) > _SHORTEST)
+        worst = error.reshape(-1, len(_CHECKS)).max(axis=1)
+        over = (worst > tolerance) & (np.diff(times) > _SHORTEST)
         if steep is not None:
             over &= ~np.isin(times[:-1], steep)
-        if not over.any() or len(times) + int(over.sum()) > max_keys:
+        room = max_keys - len(times)
+        if not over.any() or room <= 0:
             break
+        last = int(over.sum()) > room
+        if last:  # the keys left go to the intervals furthest from the rotation, then stop
+            chosen = np.flatnonzero(over)[np.argsort(-worst[over], kind="stable")[:room]]
+            over = np.zeros_like(over)
+            over[chosen] = True
         middles = (times[:-1][over] + times[1:][over]) / 2
         merged = np.concatenate((times, middles))
         order = np.argsort(merged, kind="stable")
         times = merged[order]
         q = continuous(np.concatenate((q, quaternions(degrees(middles))))[order])
+        if last:
+            break
     return times, q
 
 
