@@ -72,15 +72,21 @@ class PathCache:
     def get(self, key: Hashable, build: Callable[[], PathEvaluator]) -> PathEvaluator:
         """The path for ``key``, built by ``build`` when it is not kept."""
         with self._lock:
-            self._measure_last()
             found = self._entries.get(key)
+            if found is not None and key == self._last:
+                # The path in use (the next chunk, the next axis): it is kept whatever its
+                # size, so it is measured once another path is asked for, not at every call.
+                return found[0]
+            self._measure_last()
+            measured = self._last
             if found is not None:
                 self._entries.move_to_end(key)
                 self._last = key
                 return found[0]
         path = build()
         with self._lock:
-            self._measure_last()
+            if self._last != measured:  # another thread used a path meanwhile
+                self._measure_last()
             if key not in self._entries:
                 size = held_bytes(path)
                 self._entries[key] = (path, size)
