@@ -7,7 +7,8 @@ import string
 
 import pytest
 
-from animsdl.sdl.catalogue import RULES, Severity, _rule
+from animsdl import read
+from animsdl.sdl.catalogue import QUOTED_LIMIT, RULES, Severity, _rule
 
 #: Every code's SARIF name. A name is published like a code: this list only ever grows; a title
 #: reworded after publication keeps its name with ``name=`` in the catalogue.
@@ -114,6 +115,24 @@ def test_a_field_used_twice_is_one_argument_and_text_fields_are_escaped() -> Non
         message == "'a\\x00b' is a 'cv', not a 'parameter_vertex': the cvs list of a 'curve' takes "
         "'parameter_vertex' items"
     )
+
+
+def test_a_long_text_field_is_quoted_up_to_the_limit_and_the_rest_counted() -> None:
+    name = "\x00" + "n" * (3 * QUOTED_LIMIT)
+    message, (argument, *_) = RULES["SDL342"].render(name=name, kind="cv", expected="e", owner="o")
+    assert argument == "\\x00" + "n" * (QUOTED_LIMIT - 1) + f"[... {2 * QUOTED_LIMIT + 1:,} more characters]"
+    assert message.startswith(f"'{argument}' is a 'cv'")
+    assert RULES["SDL342"].render(name="n" * QUOTED_LIMIT, kind="cv", expected="e", owner="o")[1][0] == (
+        "n" * QUOTED_LIMIT
+    )
+
+
+def test_a_megabyte_keyword_makes_a_message_of_a_line_with_the_whole_range() -> None:
+    keyword = "k" * (1 << 20)
+    (diagnostic,) = [d for d in read(f"DEFINITION\n{keyword} x;\n").diagnostics if d.code == "SDL340"]
+    assert len(diagnostic.message) < 4 * QUOTED_LIMIT
+    assert "1,048,456 more characters" in diagnostic.message
+    assert diagnostic.end - diagnostic.start == len(keyword)
 
 
 def test_a_template_with_anything_but_plain_fields_is_refused() -> None:

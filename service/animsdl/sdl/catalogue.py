@@ -30,7 +30,7 @@ from enum import StrEnum
 from .escapes import escape_text
 from .expectations import EXPECTED
 
-__all__ = ["RULES", "Rule", "Severity"]
+__all__ = ["QUOTED_LIMIT", "RULES", "Rule", "Severity"]
 
 
 class Severity(StrEnum):
@@ -66,7 +66,7 @@ class Rule:
         """The message of ``variant`` and its arguments (each field as the message shows it, as
         ``str.format`` would write it); the message is made from the arguments."""
         arguments = tuple(
-            format(escape_text(value) if isinstance(value, str) else value, spec)
+            format(_quoted(value) if isinstance(value, str) else value, spec)
             for value, spec in ((fields[name], spec) for name, spec in self._fields[variant])
         )
         message = "".join(
@@ -82,6 +82,20 @@ class Rule:
     @property
     def all_severities(self) -> tuple[Severity, ...]:
         return self.severities or (self.severity,)
+
+
+#: Characters of a file's text a message quotes at most; the rest is counted, not copied.
+QUOTED_LIMIT = 120
+
+
+def _quoted(text: str) -> str:
+    """A text field as a message shows it: escaped (``escape_text``) and, past ``QUOTED_LIMIT``
+    characters, cut with the count of the rest, so that a megabyte-long name makes a message of
+    a line, not a copy of itself in every output (the range still covers all of it)."""
+    if len(text) <= QUOTED_LIMIT:
+        return escape_text(text)
+    rest = len(text) - QUOTED_LIMIT
+    return f"{escape_text(text[:QUOTED_LIMIT])}[... {rest:,} more characters]"
 
 
 E, W, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO
