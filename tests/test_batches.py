@@ -75,6 +75,20 @@ async def test_multipart_files_with_one_path_are_a_400_naming_it(second: str) ->
         assert [f["path"] for f in report["files"]] == ["a.sdl", "b/a.sdl"]
 
 
+@pytest.mark.anyio
+@pytest.mark.parametrize("named", ["file1.sdl", "./file1.sdl"])
+async def test_a_part_without_a_filename_is_never_named_like_a_named_part(named: str) -> None:
+    app = create_app(Settings())
+    async with httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://t") as api:
+        # httpx sends form fields (no filename) before files: the unnamed part comes first.
+        response = await api.post(
+            "/v1/validate", data={"file": BROKEN.decode()}, files=[("file", (named, CLEAN))]
+        )
+        assert response.status_code == 200, response.text
+        files = [(f["path"], f["valid"]) for f in response.json()["files"]]
+        assert files == [("file2.sdl", False), (named, True)]
+
+
 def _run(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
     status = main(list(args))
     out, err = capsys.readouterr()

@@ -17,6 +17,7 @@ from fastapi import Request
 from starlette.datastructures import UploadFile
 from starlette.formparsers import MultiPartException, MultiPartParser
 
+from ..operations import label_key
 from .encodings import decoder_for, too_large
 from .problems import ProblemError
 
@@ -122,20 +123,37 @@ async def read_uploads(request: Request, limit: int, max_files: int, default_nam
         raise ProblemError(
             "malformed-request", f"the multipart body cannot be read: {error.message}"
         ) from error
+    parts = [(field, include, part) for field, include in _FIELDS for part in form.getlist(field)]
+    named = {
+        label_key(part.filename) for _, _, part in parts if isinstance(part, UploadFile) and part.filename
+    }
     uploads: list[Upload] = []
-    for field, include in (("file", False), ("include", True)):
-        for part in form.getlist(field):
-            if isinstance(part, UploadFile):
-                name = part.filename or f"{field}{len(uploads) + 1}.sdl"
-                uploads.append(Upload(name, await part.read(), include))
-            else:
-                uploads.append(Upload(f"{field}{len(uploads) + 1}.sdl", part.encode(), include))
+    for field, include, part in parts:
+        if isinstance(part, UploadFile) and part.filename:
+            uploads.append(Upload(part.filename, await part.read(), include))
+            continue
+        data = await part.read() if isinstance(part, UploadFile) else part.encode()
+        uploads.append(Upload(_unnamed(field, len(uploads) + 1, named), data, include))
     await form.close()
     if not any(not u.include for u in uploads):
         raise ProblemError("malformed-request", "the multipart body has no 'file' part")
     if len(uploads) > max_files:
         raise _too_many(max_files)
     return uploads
+
+
+#: The multipart fields of a batch: the files checked, and those only included.
+_FIELDS = (("file", False), ("include", True))
+
+
+def _unnamed(field: str, number: int, named: set[str]) -> str:
+    """A name for a part sent without a filename: ``file3.sdl`` for the third part, or the next
+    number free when a part of the request is really named that (a name is never taken from a
+    file the user named, which would make a 400 for a path the user never gave twice)."""
+    while (name := f"{field}{number}.sdl") in named:
+        number += 1
+    named.add(name)
+    return name
 
 
 async def read_named_parts(

@@ -23,7 +23,7 @@ from .evaluate import Sampling, TooManySamples, evaluate
 from .export import EXPORT_MEDIA_TYPES, EXPORT_TARGETS, ExportError, Exporting, ExportOptions, export_source
 from .format import format_source
 from .jobs import validate_in_jobs
-from .paths import DuplicatePath
+from .paths import DuplicatePath, label_key
 from .provenance import local_render_context, webhook_provenance
 from .reading import Reading
 from .rules import UnknownRule, rule, rules
@@ -63,6 +63,7 @@ __all__ = [
     "evaluate",
     "export_source",
     "format_source",
+    "label_key",
     "local_render_context",
     "parse",
     "parse_times",
