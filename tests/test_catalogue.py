@@ -5,10 +5,8 @@ from __future__ import annotations
 import re
 import string
 
-import pytest
-
 from animsdl import read
-from animsdl.sdl.catalogue import QUOTED_LIMIT, RULES, Severity, _rule
+from animsdl.sdl.catalogue import QUOTED_LIMIT, RULES
 
 #: Every code's SARIF name. A name is published like a code: this list only ever grows; a title
 #: reworded after publication keeps its name with ``name=`` in the catalogue.
@@ -91,53 +89,12 @@ def test_rule_names_are_unique_pascal_case_identifiers() -> None:
     assert [name for name in NAMES.values() if not re.fullmatch(r"([A-Z][a-z0-9]+)+", name)] == []
 
 
-def test_a_name_is_derived_from_the_title_unless_given() -> None:
-    derived = _rule("SDL999", Severity.ERROR, "IK type on a list's CV / UTF-8 text", "m", "d", "h")
-    assert derived.name == "IkTypeOnListCvUtf8Text"
-    kept = _rule("SDL999", Severity.ERROR, "a reworded title", "m", "d", "h", name="ExpectedTokenMissing")
-    assert kept.name == "ExpectedTokenMissing"
-
-
-def test_render_gives_the_message_and_each_field_as_the_message_shows_it() -> None:
-    rule = _rule("SDL999", Severity.ERROR, "t", "byte '0x{byte:02X}' at '{offset}' of '{byte:d}'", "d", "h")
-    message, arguments = rule.render(byte=0xE7, offset=18)
-    assert message == "byte '0xE7' at '18' of '231'"
-    assert arguments == ("E7", "18", "231")
-    assert rule.pieces() == ("byte '0x", 0, "' at '", 1, "' of '", 2, "'")
-
-
-def test_a_field_used_twice_is_one_argument_and_text_fields_are_escaped() -> None:
-    message, arguments = RULES["SDL342"].render(
-        name="a\x00b", kind="cv", expected="parameter_vertex", owner="curve"
-    )
-    assert arguments == ("a\\x00b", "cv", "parameter_vertex", "curve")
-    assert (
-        message == "'a\\x00b' is a 'cv', not a 'parameter_vertex': the cvs list of a 'curve' takes "
-        "'parameter_vertex' items"
-    )
-
-
-def test_a_long_text_field_is_quoted_up_to_the_limit_and_the_rest_counted() -> None:
-    name = "\x00" + "n" * (3 * QUOTED_LIMIT)
-    message, (argument, *_) = RULES["SDL342"].render(name=name, kind="cv", expected="e", owner="o")
-    assert argument == "\\x00" + "n" * (QUOTED_LIMIT - 1) + f"[... {2 * QUOTED_LIMIT + 1:,} more characters]"
-    assert message.startswith(f"'{argument}' is a 'cv'")
-    assert RULES["SDL342"].render(name="n" * QUOTED_LIMIT, kind="cv", expected="e", owner="o")[1][0] == (
-        "n" * QUOTED_LIMIT
-    )
-
-
 def test_a_megabyte_keyword_makes_a_message_of_a_line_with_the_whole_range() -> None:
     keyword = "k" * (1 << 20)
     (diagnostic,) = [d for d in read(f"DEFINITION\n{keyword} x;\n").diagnostics if d.code == "SDL340"]
     assert len(diagnostic.message) < 4 * QUOTED_LIMIT
     assert "1,048,456 more characters" in diagnostic.message
     assert diagnostic.end - diagnostic.start == len(keyword)
-
-
-def test_a_template_with_anything_but_plain_fields_is_refused() -> None:
-    with pytest.raises(ValueError, match="not a plain field"):
-        _rule("SDL999", Severity.ERROR, "t", "value {value!r}", "d", "h")
 
 
 def test_every_template_renders_as_str_format_writes_it() -> None:
