@@ -3,6 +3,7 @@ serves (``--factory``); ``openapi`` writes the document it publishes."""
 
 from __future__ import annotations
 
+import gc
 import os
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -40,6 +41,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             # Before the first request, so that none pays the compilation (numba's cache
             # makes it a load after the first start).
             operations.warm_up()
+        # What is made by now (modules, the app, the compiled loops) lives as long as the worker:
+        # kept out of the collector's sight, a full collection walks only what requests made
+        # since, not some 180,000 objects (tens of milliseconds: a request's p99, 5x its mean).
+        gc.collect()
+        gc.freeze()
         app.state.ready = True
         try:
             yield

@@ -534,6 +534,10 @@ def _serve(args: argparse.Namespace) -> int:
             host=args.host,
             port=args.port,
             workers=args.workers,
+            # The C HTTP parser and event loop (dependencies of their own): with h11 and
+            # asyncio's loop, the stack costs more CPU than reading a small file.
+            http="httptools",
+            loop="uvloop",
             log_config=uvicorn_log_config(),
             proxy_headers=False,
         )

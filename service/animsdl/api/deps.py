@@ -44,7 +44,7 @@ class Services:
         )
 
 
-def _services(request: Request) -> Services:
+async def _services(request: Request) -> Services:
     services: Services = request.app.state.services
     return services
 
@@ -61,7 +61,7 @@ async def _uploads(request: Request, services: ServicesDep) -> list[Upload]:
 UploadsDep = Annotated[list[Upload], Depends(_uploads)]
 
 
-def _deadline(request: Request) -> Deadline | None:
+async def _deadline(request: Request) -> Deadline | None:
     deadline: Deadline | None = getattr(request.state, "deadline", None)
     return deadline
 

@@ -1,0 +1,66 @@
+"""How the server runs: the C HTTP parser and event loop, no thread trip for a dependency, and
+the start-up heap kept out of the garbage collector's full collections."""
+
+from __future__ import annotations
+
+import asyncio
+import gc
+import inspect
+from typing import Any
+
+import pytest
+from fastapi.dependencies.models import Dependant
+from fastapi.routing import APIRoute
+
+from animsdl.api.params import single_valued_query
+from animsdl.api.routes import ROUTERS
+from animsdl.app import create_app
+from animsdl.cli import main
+from animsdl.settings import Settings
+
+
+def test_serve_runs_uvicorn_with_httptools_and_uvloop(monkeypatch: pytest.MonkeyPatch) -> None:
+    import uvicorn
+
+    asked: dict[str, Any] = {}
+    monkeypatch.setattr(uvicorn, "run", lambda app, **options: asked.update(options, app=app))
+    assert main(["serve", "--port", "0", "--workers", "2"]) == 0
+    assert (asked["http"], asked["loop"], asked["workers"]) == ("httptools", "uvloop", 2)
+    # Both are dependencies: uvicorn finds them (it would fail to start otherwise).
+    import httptools  # noqa: F401
+    import uvloop  # noqa: F401
+
+
+def _calls(dependant: Dependant) -> list[Any]:
+    found, pending = [], [dependant]
+    while pending:
+        current = pending.pop()
+        found += [d.call for d in current.dependencies]
+        pending.extend(current.dependencies)
+    return found
+
+
+def test_no_api_dependency_is_a_plain_function() -> None:
+    """FastAPI runs a plain ``def`` dependency in its thread pool: a trip there and back per
+    request, each a wait for the GIL behind the CPU threads, for what costs a microsecond."""
+    routes = [r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)]
+    assert len(routes) > 5 and any(_calls(r.dependant) for r in routes)
+    plain = {
+        f"{route.path}: {getattr(call, '__qualname__', call)}"
+        for route in routes
+        for call in _calls(route.dependant)
+        if not inspect.iscoroutinefunction(call)
+    }
+    assert inspect.iscoroutinefunction(single_valued_query)  # every router's, added by ``install``
+    assert not plain
+
+
+def test_the_lifespan_freezes_the_start_up_heap() -> None:
+    async def start() -> int:
+        app = create_app(Settings(kernels="numpy"))
+        async with app.router.lifespan_context(app):
+            return gc.get_freeze_count()
+
+    gc.unfreeze()
+    assert gc.get_freeze_count() == 0
+    assert asyncio.run(start()) > 0
