@@ -9,6 +9,7 @@ from this model by ``documents``; nothing here knows about JSON.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
@@ -45,8 +46,10 @@ __all__ = [
     "Span",
     "Tangent",
     "Triple",
+    "divide",
     "location",
     "make_span",
+    "slope",
     "slopes",
     "span_end",
     "span_start",
@@ -90,6 +93,24 @@ def slopes(pairs: FloatArray) -> FloatArray:
         result = np.where(steep, np.copysign(VERTICAL_SLOPE, y), y / np.where(steep, 1.0, x))
     # ``+ 0.0`` turns -0.0 (a flat tangent pointing back) into 0.0.
     return result.astype(np.float64, copy=False) + 0.0
+
+
+def slope(x: float, y: float) -> float:
+    """``slopes`` of one pair, on Python floats (the same IEEE operations, the same result): what
+    a check of a few vertices uses, where a numpy call costs more than the arithmetic."""
+    if abs(y) >= VERTICAL_SLOPE * abs(x):
+        return math.copysign(VERTICAL_SLOPE, y) + 0.0
+    return divide(y, x) + 0.0
+
+
+def divide(a: float, b: float) -> float:
+    """``a / b`` as numpy divides (with its warnings off): by zero gives a signed infinity, or
+    NaN for ``0 / 0`` and ``NaN / 0``, where Python raises."""
+    if b == 0:
+        if a == 0 or math.isnan(a):
+            return math.nan
+        return math.copysign(math.inf, a) * math.copysign(1.0, b)
+    return a / b
 
 
 @dataclass(frozen=True, slots=True)

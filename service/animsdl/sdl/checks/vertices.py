@@ -1,0 +1,316 @@
+"""Checks of parameter curves' vertices (reference §3.2): times in order, tangents usable and
+consistent with their types.
+
+Every parameter curve of a file is checked at once, on the vertices of all of them in one
+sequence, rows mapped back to their curve when reported. Two paths find the same rows: numpy
+over whole arrays, for files of thousands of curves or a million vertices, where checking them
+one by one would cost more in numpy's overhead per call than in arithmetic; and Python floats,
+for a file of a few dozen vertices, where that overhead (some forty calls of a microsecond or
+more) is most of the check. Both do the same IEEE operations in the same order, and report the
+same findings in the same order (the tests compare them on the corpus and on generated files).
+Of two vertices at one time the later stands (SDL321 ``equal``): the checks that look at a
+vertex's neighbours look past a dropped one, as evaluation does.
+"""
+
+from __future__ import annotations
+
+import bisect
+import itertools
+import math
+from collections.abc import Iterator, Sequence
+from typing import Any, TypeAlias
+
+import numpy as np
+
+from ..diagnostics import DiagnosticSink
+from ..model import (
+    VERTICAL_SLOPE,
+    ParameterCurve,
+    Tangent,
+    divide,
+    location,
+    slope,
+    slopes,
+    span_end,
+    span_start,
+    with_errors,
+)
+from ..syntax.spans import ItemSpans
+
+__all__ = ["SLOPE_TOLERANCE", "SMALL_VERTICES", "check_parameter_curves"]
+
+#: Relative tolerance for comparing slopes: Alias writes tangents with five decimals.
+SLOPE_TOLERANCE = 1e-4
+#: Up to this many vertices in all, the checks run on Python floats.
+SMALL_VERTICES = 64
+
+#: What one check found: its code, the rows (in order), the argument of the vertex it points at
+#: (None: the whole vertex) and the message's fields, a column (one value per row) or one value.
+_Finding: TypeAlias = tuple[str, Sequence[int], int | None, dict[str, Any]]
+
+_SMOOTH, _LINEAR, _FLAT, _STEP = (
+    int(t) for t in (Tangent.SMOOTH, Tangent.LINEAR, Tangent.FLAT, Tangent.STEP)
+)
+#: Errors that leave a curve without a defined shape (equal times are worked around).
+_BREAKING = frozenset({"SDL323"})
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.10g}"
+
+
+def check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, locator: ItemSpans) -> None:
+    """Report every finding of the vertices of ``curves``, on Python floats when they are at
+    most ``SMALL_VERTICES`` in all (read at each call: the tests set it to take either path)."""
+    listed = [c for c in curves if c.cvs_span is not None]
+    for curve in listed:
+        if len(curve.times) == 0:
+            sink.add(
+                "SDL320",
+                span_start(curve.name_span),
+                span_end(curve.name_span),
+                name=curve.name,
+                where=location(curve),
+            )
+            curve.errors = with_errors(curve.errors, ("SDL320",))
+    listed = [c for c in listed if len(c.times)]
+    if not listed:
+        return
+    offsets = [0, *itertools.accumulate(len(c.times) for c in listed)]
+    small = offsets[-1] <= SMALL_VERTICES
+    findings = _plain_findings(listed) if small else _array_findings(listed, offsets)
+    for code, rows, argument, fields in findings:
+        if len(rows):  # the usual case: nothing to say, and nothing to prepare
+            _report(code, rows, argument, fields, listed, offsets, sink, locator)
+
+
+def _report(
+    code: str,
+    rows: Sequence[int],
+    argument: int | None,
+    fields: dict[str, Any],
+    listed: list[ParameterCurve],
+    offsets: list[int],
+    sink: DiagnosticSink,
+    locator: ItemSpans,
+) -> None:
+    variant = str(fields.get("variant", "default"))
+    columns = {k: v for k, v in fields.items() if isinstance(v, (np.ndarray, list))}
+    plain: dict[str, Any] = {k: v for k, v in fields.items() if k not in columns and k != "variant"}
+    for row in rows:
+        owner = bisect.bisect_right(offsets, int(row)) - 1
+        curve = listed[owner]
+        index = int(row) - offsets[owner]
+        assert curve.cvs_span is not None
+        if argument is None:
+            at = locator.item(curve.cvs_span, index)
+        else:
+            at = locator.argument(curve.cvs_span, index, argument)
+        values_here: dict[str, Any] = {k: _fmt(float(v[row])) for k, v in columns.items()}
+        sink.add(
+            code,
+            span_start(at),
+            span_end(at),
+            variant=variant,
+            where=location(curve),
+            index=index,
+            name=curve.name,
+            **plain,
+            **values_here,
+        )
+        if code in _BREAKING or (code == "SDL321" and variant == "default"):
+            curve.errors = with_errors(curve.errors, (code,))
+
+
+def _array_findings(listed: list[ParameterCurve], offsets: list[int]) -> Iterator[_Finding]:
+    """The findings over whole arrays (numpy)."""
+    times = np.concatenate([c.times for c in listed])
+    values = np.concatenate([c.values for c in listed])
+    in_types = np.concatenate([c.in_types for c in listed])
+    out_types = np.concatenate([c.out_types for c in listed])
+    in_pairs = np.concatenate([c.in_tangents for c in listed])
+    out_pairs = np.concatenate([c.out_tangents for c in listed])
+    total = len(times)
+    has_previous = np.ones(total, dtype=bool)
+    has_previous[offsets[:-1]] = False
+    has_next = _after(has_previous)
+    has_next[-1] = False
+
+    previous_time = _before(times)
+    steps = np.where(has_previous, times - previous_time, np.inf)
+    yield (
+        "SDL321",
+        np.flatnonzero(steps == 0),
+        0,
+        {"variant": "equal", "time": times, "previous": previous_time},
+    )
+    yield "SDL321", np.flatnonzero(steps < 0), 0, {"time": times, "previous": previous_time}
+    dropped = _after(steps == 0) & has_next
+    chord_in, chord_out, previous_out = _neighbours(~dropped, has_previous, times, values, out_types)
+    in_slopes, out_slopes = slopes(in_pairs), slopes(out_pairs)
+    for side, pairs, types, slope_, chord, argument in (
+        ("in", in_pairs, in_types, in_slopes, chord_in, 3),
+        ("out", out_pairs, out_types, out_slopes, chord_out, 5),
+    ):
+        x, y = pairs[:, 0], pairs[:, 1]
+        zero = (x == 0) & (y == 0)
+        yield "SDL323", np.flatnonzero(zero), argument, {"side": side}
+        yield "SDL324", np.flatnonzero((x == 0) & ~zero), argument, {"side": side, "slope": slope_}
+        with np.errstate(over="ignore"):
+            steep = (x != 0) & (np.abs(y) >= VERTICAL_SLOPE * np.abs(x))
+        yield "SDL324", np.flatnonzero(steep), argument, {"variant": "steep", "side": side, "slope": slope_}
+        flat = (types == _FLAT) & ~zero & (np.abs(slope_) > 1e-9)
+        yield "SDL325", np.flatnonzero(flat), argument, {"variant": "flat", "side": side, "slope": slope_}
+        linear = (types == _LINEAR) & ~zero & np.isfinite(chord) & ~_agree(slope_, chord)
+        fields = {"variant": "linear", "side": side, "slope": slope_, "chord": chord}
+        yield "SDL325", np.flatnonzero(linear), argument, fields
+    in_zero = (in_pairs == 0).all(axis=1)
+    out_zero = (out_pairs == 0).all(axis=1)
+    smooth = (in_types == _SMOOTH) & (out_types == _SMOOTH) & ~in_zero & ~out_zero
+    smooth &= ~_agree(in_slopes, out_slopes)
+    fields = {"variant": "smooth", "in_slope": in_slopes, "out_slope": out_slopes}
+    yield "SDL325", np.flatnonzero(smooth), None, fields
+    step_in = ~dropped & (previous_out >= 0) & (in_types == _STEP) & (previous_out != _STEP)
+    yield "SDL326", np.flatnonzero(step_in), 2, {}
+
+
+def _neighbours(
+    stands: np.ndarray, has_previous: np.ndarray, times: np.ndarray, values: np.ndarray, out_types: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per vertex, the chord slopes to the standing vertices before and after it in its curve and
+    the out-tangent type of the one before (-1 where none); NaN chords for a dropped vertex.
+
+    ``has_previous`` is false at each curve's first vertex, which always stands (only the earlier
+    of two equal times is dropped), so curves stay apart in the standing sequence.
+    """
+    rows = np.flatnonzero(stands)
+    t, v, first = times[rows], values[rows], ~has_previous[rows]
+    # Values and tangents may be any finite double: a chord or a product near the largest one
+    # overflows to infinity, which compares as it should, so the overflow is not a problem.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        chord = np.where(first, np.nan, (v - _before(v)) / (t - _before(t)))
+    after = _after(chord)
+    after[_after(first)] = np.nan
+    if len(after):
+        after[-1] = np.nan
+    chord_in, chord_out = np.full(len(times), np.nan), np.full(len(times), np.nan)
+    chord_in[rows], chord_out[rows] = chord, after
+    previous_out = np.full(len(times), -1, dtype=np.int64)
+    previous_out[rows] = np.where(first, -1, _before(out_types[rows]))
+    return chord_in, chord_out, previous_out
+
+
+def _before(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, 1)`` of a 1-D array (each element's predecessor, the last first), without
+    the general-axis overhead of ``roll``, which a small file paid a dozen times."""
+    return np.concatenate((a[-1:], a[:-1]))
+
+
+def _after(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, -1)`` of a 1-D array (each element's successor, the first last)."""
+    return np.concatenate((a[1:], a[:1]))
+
+
+def _agree(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Slopes equal within SLOPE_TOLERANCE, relative to the larger (absolute below 1)."""
+    scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1.0)
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.asarray(np.abs(a - b) <= SLOPE_TOLERANCE * scale)
+
+
+def _plain_findings(listed: list[ParameterCurve]) -> Iterator[_Finding]:
+    """The findings of ``_array_findings``, row by row on Python floats (a step for each of its
+    steps, wrap-arounds at the ends included)."""
+    times: list[float] = []
+    values: list[float] = []
+    in_types: list[int] = []
+    out_types: list[int] = []
+    in_pairs: list[list[float]] = []
+    out_pairs: list[list[float]] = []
+    first: list[bool] = []
+    for curve in listed:
+        times += curve.times.tolist()
+        values += curve.values.tolist()
+        in_types += curve.in_types.tolist()
+        out_types += curve.out_types.tolist()
+        in_pairs += curve.in_tangents.tolist()
+        out_pairs += curve.out_tangents.tolist()
+        first += [True] + [False] * (len(curve.times) - 1)
+    rows = range(len(times))
+    previous_time = [times[r - 1] for r in rows]
+    steps = [math.inf if first[r] else times[r] - previous_time[r] for r in rows]
+    equal = [r for r in rows if steps[r] == 0]
+    yield "SDL321", equal, 0, {"variant": "equal", "time": times, "previous": previous_time}
+    yield "SDL321", [r for r in rows if steps[r] < 0], 0, {"time": times, "previous": previous_time}
+    last = len(times) - 1
+    dropped = [r < last and steps[r + 1] == 0 and not first[r + 1] for r in rows]
+    chord_in, chord_out, previous_out = _plain_neighbours(dropped, first, times, values, out_types)
+    in_slopes = [slope(x, y) for x, y in in_pairs]
+    out_slopes = [slope(x, y) for x, y in out_pairs]
+    for side, pairs, types, slope_, chord, argument in (
+        ("in", in_pairs, in_types, in_slopes, chord_in, 3),
+        ("out", out_pairs, out_types, out_slopes, chord_out, 5),
+    ):
+        zero = [x == 0 and y == 0 for x, y in pairs]
+        yield "SDL323", [r for r in rows if zero[r]], argument, {"side": side}
+        vertical = [r for r in rows if pairs[r][0] == 0 and not zero[r]]
+        yield "SDL324", vertical, argument, {"side": side, "slope": slope_}
+        steep = [
+            r for r in rows if pairs[r][0] != 0 and abs(pairs[r][1]) >= VERTICAL_SLOPE * abs(pairs[r][0])
+        ]
+        yield "SDL324", steep, argument, {"variant": "steep", "side": side, "slope": slope_}
+        flat = [r for r in rows if types[r] == _FLAT and not zero[r] and abs(slope_[r]) > 1e-9]
+        yield "SDL325", flat, argument, {"variant": "flat", "side": side, "slope": slope_}
+        linear = [
+            r
+            for r in rows
+            if types[r] == _LINEAR
+            and not zero[r]
+            and math.isfinite(chord[r])
+            and not _agrees(slope_[r], chord[r])
+        ]
+        fields = {"variant": "linear", "side": side, "slope": slope_, "chord": chord}
+        yield "SDL325", linear, argument, fields
+    smooth = [
+        r
+        for r in rows
+        if in_types[r] == _SMOOTH
+        and out_types[r] == _SMOOTH
+        and in_pairs[r] != [0, 0]
+        and out_pairs[r] != [0, 0]
+        and not _agrees(in_slopes[r], out_slopes[r])
+    ]
+    yield "SDL325", smooth, None, {"variant": "smooth", "in_slope": in_slopes, "out_slope": out_slopes}
+    step_in = [
+        r
+        for r in rows
+        if not dropped[r] and previous_out[r] >= 0 and in_types[r] == _STEP and previous_out[r] != _STEP
+    ]
+    yield "SDL326", step_in, 2, {}
+
+
+def _plain_neighbours(
+    dropped: list[bool], first: list[bool], times: list[float], values: list[float], out_types: list[int]
+) -> tuple[list[float], list[float], list[int]]:
+    """``_neighbours`` on Python floats: the standing vertices in one sequence, each one's
+    predecessor the one before it (the last for the first, as ``_before`` wraps)."""
+    stands = [r for r, gone in enumerate(dropped) if not gone]
+    chords = [
+        math.nan if first[r] else divide(values[r] - values[p], times[r] - times[p])
+        for r, p in zip(stands, [stands[-1], *stands[:-1]], strict=True)
+    ]
+    chord_in, chord_out = [math.nan] * len(times), [math.nan] * len(times)
+    previous_out = [-1] * len(times)
+    for i, r in enumerate(stands):
+        chord_in[r] = chords[i]
+        following = i + 1 < len(stands) and not first[stands[i + 1]]
+        chord_out[r] = chords[i + 1] if following else math.nan
+        previous_out[r] = -1 if first[r] else out_types[stands[i - 1]]
+    return chord_in, chord_out, previous_out
+
+
+def _agrees(a: float, b: float) -> bool:
+    """``_agree`` of two floats: NaN agrees with nothing (numpy's maximum propagates it)."""
+    if math.isnan(a) or math.isnan(b):
+        return False
+    return abs(a - b) <= SLOPE_TOLERANCE * max(abs(a), abs(b), 1.0)

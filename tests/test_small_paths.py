@@ -1,0 +1,89 @@
+"""The plain-Python paths of small files (``checks.vertices``, ``evaluate.ranges``) find exactly
+what the numpy paths find: the same diagnostics, in the same order, with the same fields, and
+the same document (the errors each declaration and channel carries)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from animsdl.documents import document_model, to_json
+from animsdl.sdl.checks import vertices
+from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
+from bench.sdlgen import generate
+
+from .conftest import FIXTURES
+
+FILES = sorted(p for folder in ("valid", "invalid", "fuzz") for p in (FIXTURES / folder).glob("*.sdl"))
+
+
+def _both(monkeypatch: pytest.MonkeyPatch, data: bytes, limits: Limits = DEFAULT_LIMITS) -> tuple[str, str]:
+    """The file's diagnostics and document read with numpy alone, then with Python alone."""
+    outputs = []
+    for small in (-1, 1 << 62):
+        monkeypatch.setattr(vertices, "SMALL_VERTICES", small)
+        result = read(data, "f.sdl", limits)
+        diagnostics = [(d.code, d.variant, d.message, d.start, d.end, d.where) for d in result.diagnostics]
+        document = to_json(document_model(result)) if result.document is not None else ""
+        outputs.append(f"{diagnostics}\n{document}")
+    return outputs[0], outputs[1]
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_the_corpus_reads_the_same_on_both_paths(monkeypatch: pytest.MonkeyPatch, path: Path) -> None:
+    options = path.with_suffix(".options.json")
+    limits = Limits(**json.loads(options.read_text())) if options.exists() else Limits()
+    arrays, plain = _both(monkeypatch, path.read_bytes(), limits)
+    assert plain == arrays
+
+
+def test_a_generated_file_reads_the_same_on_both_paths(monkeypatch: pytest.MonkeyPatch) -> None:
+    arrays, plain = _both(monkeypatch, generate(400_000, depth=20).encode())
+    assert plain == arrays
+
+
+#: Numbers where the two paths could part: zeros of both signs, the vertical clamp, overflows,
+#: underflows, equal times, and the ends of the doubles.
+_NUMBERS = st.sampled_from(
+    ["0", "-0.0", "1", "-1", "2", "0.5", "1e-300", "-1e-300", "1e308", "-1e308", "5729577.95", "3", "1e400"]
+) | st.floats(-1e6, 1e6, allow_nan=False).map(repr)
+_TANGENTS = st.sampled_from(["TAN_SMOOTH", "TAN_LINEAR", "TAN_FLAT", "TAN_STEP", "TAN_FIXED", "TAN_SLOW"])
+
+
+@st.composite
+def _vertex(draw: st.DrawFn) -> str:
+    if draw(st.integers(0, 12)) == 0:
+        return draw(st.sampled_from(["k1", "missing"]))  # named: found, or a row left undefined
+    time, value, a, b, c, d = (draw(_NUMBERS) for _ in range(6))
+    return f"parameter_vertex({time}, {value}, {draw(_TANGENTS)}, ({a}, {b}), {draw(_TANGENTS)}, ({c}, {d}))"
+
+
+_EXTRAPOLATIONS = ["CONSTANT", "LINEAR", "CYCLE", "OSCILLATE", "IDENTITY"]
+
+
+@st.composite
+def _file(draw: st.DrawFn) -> str:
+    count = draw(st.integers(1, 4))
+    lines = ["DEFINITION", "parameter_vertex k1 ( 1, 0, TAN_FIXED, (-1, -1), TAN_LINEAR, (1, 1) );"]
+    for i in range(count):
+        pre, post = draw(st.sampled_from(_EXTRAPOLATIONS)), draw(st.sampled_from(_EXTRAPOLATIONS))
+        cvs = ", ".join(draw(st.lists(_vertex(), min_size=0, max_size=6)))
+        lines.append(f"parameter_curve c{i} ( in = PRE_{pre}, out = POST_{post}, cvs = ( {cvs} ) );")
+    lines += ["HIERARCHY", "{", 'type "Dag Node" ( n );']
+    for i in range(count):
+        warps = " ( ".join(f"c{j}" for j in range(i + 1, count))
+        chain = f"c{i} ( {warps}{' )' * (count - i - 2)} )" if warps else f"c{i}"
+        lines.append(f'channel "X Translate" ( {chain} );' if i == 0 else f'channel "Y Scale" ( c{i} );')
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=_file())
+def test_generated_curves_read_the_same_on_both_paths(monkeypatch: pytest.MonkeyPatch, text: str) -> None:
+    arrays, plain = _both(monkeypatch, text.encode())
+    assert plain == arrays
