@@ -5,14 +5,18 @@ the same document (the errors each declaration and channel carries)."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from animsdl.documents import document_model, to_json
 from animsdl.sdl.checks import vertices
+from animsdl.sdl.evaluate import ranges
+from animsdl.sdl.model import Extrapolation, ParameterCurve, Tangent, make_span, slope, slopes
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
 from bench.sdlgen import generate
 
@@ -26,6 +30,7 @@ def _both(monkeypatch: pytest.MonkeyPatch, data: bytes, limits: Limits = DEFAULT
     outputs = []
     for small in (-1, 1 << 62):
         monkeypatch.setattr(vertices, "SMALL_VERTICES", small)
+        monkeypatch.setattr(ranges, "SMALL_VERTICES", small)
         result = read(data, "f.sdl", limits)
         diagnostics = [(d.code, d.variant, d.message, d.start, d.end, d.where) for d in result.diagnostics]
         document = to_json(document_model(result)) if result.document is not None else ""
@@ -87,3 +92,56 @@ def _file(draw: st.DrawFn) -> str:
 def test_generated_curves_read_the_same_on_both_paths(monkeypatch: pytest.MonkeyPatch, text: str) -> None:
     arrays, plain = _both(monkeypatch, text.encode())
     assert plain == arrays
+
+
+_VALUES = st.sampled_from([0.0, -0.0, 1.0, -1.0, 0.5, 1e-300, 1e300, -1e300, 5729577.95]) | st.floats(
+    -1e3, 1e3, allow_nan=False
+)
+
+
+@st.composite
+def _warp(draw: st.DrawFn) -> ParameterCurve:
+    """A curve in time order (equal times too), as a time warp that SDL413 judges."""
+    times = sorted(draw(st.lists(st.sampled_from([0.0, 1.0, 2.5, 3.0, 7.0, 1e300]) | _VALUES, max_size=7)))
+    n = len(times)
+
+    def column(size: int) -> np.ndarray:
+        return np.array(draw(st.lists(_VALUES, min_size=size, max_size=size)), dtype=np.float64)
+
+    types = st.lists(st.sampled_from(list(Tangent)), min_size=n, max_size=n)
+    return ParameterCurve(
+        "w",
+        make_span(0, 1),
+        make_span(0, 1),
+        pre=draw(st.sampled_from(list(Extrapolation))),
+        post=draw(st.sampled_from(list(Extrapolation))),
+        times=np.array(times, dtype=np.float64),
+        values=column(n),
+        in_types=np.array(draw(types), dtype=np.int8),
+        out_types=np.array(draw(types), dtype=np.int8),
+        in_tangents=column(2 * n).reshape(n, 2),
+        out_tangents=column(2 * n).reshape(n, 2),
+    )
+
+
+@settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(warp=_warp(), low=_VALUES, length=st.sampled_from([0.0, 1.0, 5.0, 1e300]))
+def test_a_warp_runs_backwards_alike_on_both_paths(
+    monkeypatch: pytest.MonkeyPatch, warp: ParameterCurve, low: float, length: float
+) -> None:
+    found = []
+    for small in (-1, 1 << 62):
+        monkeypatch.setattr(ranges, "SMALL_VERTICES", small)
+        found.append(ranges.backwards_interval(warp, low, low + length))
+    assert found[0] == found[1]
+
+
+@pytest.mark.parametrize(
+    "x", [0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e308, -1e308, 5e-324, math.inf, -math.inf, math.nan]
+)
+def test_one_slope_is_the_slope_of_the_arrays(x: float) -> None:
+    ys = [0.0, -0.0, 1.0, -2.0, 5729577.95, 1e308, -1e308, 5e-324, math.inf, -math.inf, math.nan]
+    pairs = np.array([(x, y) for y in ys])
+    expected = slopes(pairs).tolist()
+    got = [slope(x, y) for y in ys]
+    assert [repr(v) for v in got] == [repr(v) for v in expected]

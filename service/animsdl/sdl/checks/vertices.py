@@ -137,7 +137,8 @@ def _array_findings(listed: list[ParameterCurve], offsets: list[int]) -> Iterato
     has_next[-1] = False
 
     previous_time = _before(times)
-    steps = np.where(has_previous, times - previous_time, np.inf)
+    with np.errstate(over="ignore", invalid="ignore"):  # times near the largest double: infinite steps
+        steps = np.where(has_previous, times - previous_time, np.inf)
     yield (
         "SDL321",
         np.flatnonzero(steps == 0),

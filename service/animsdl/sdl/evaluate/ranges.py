@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import TypeAlias
 
 import numpy as np
 
-from ..model import Document, Extrapolation, ParameterCurve, Tangent
+from ..model import Document, Extrapolation, ParameterCurve, Tangent, slope
 
 __all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
 
@@ -53,6 +55,11 @@ def default_range(doc: Document) -> tuple[float, float]:
     return min(firsts), max(lasts)
 
 
+#: Up to this many vertices, a curve's monotonicity is judged on Python floats (the same IEEE
+#: operations, the same result: numpy's cost per call is most of the time there).
+SMALL_VERTICES = 64
+
+
 def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[float, float] | None:
     """The first interval of ``[low, high]`` where the curve decreases, if any (SDL413).
 
@@ -61,6 +68,42 @@ def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[
     vertex is lower. Outside, LINEAR extrapolation decreases with a negative end slope and
     OSCILLATE runs every other cycle backwards.
     """
+    small = len(curve.times) <= SMALL_VERTICES
+    ends = _plain_segments(curve, low, high) if small else _array_segments(curve, low, high)
+    if not isinstance(ends, _Ends):
+        return ends
+    first, last, varies, m_first, m_last = ends.first, ends.last, ends.varies, ends.m_first, ends.m_last
+    if low < first:
+        if curve.pre is Extrapolation.LINEAR and m_first < 0:
+            return low, first
+        if curve.pre is Extrapolation.OSCILLATE and varies:
+            return max(low, 2 * first - last), first
+    if high > last:
+        if curve.post is Extrapolation.LINEAR and m_last < 0:
+            return last, high
+        if curve.post is Extrapolation.OSCILLATE and varies:
+            return last, min(high, 2 * last - first)
+    return None
+
+
+@dataclass(frozen=True, slots=True)
+class _Ends:
+    """What the extrapolations are judged on: the first and last standing times, whether the
+    values vary, the first in-slope and the last out-slope."""
+
+    first: float
+    last: float
+    varies: bool
+    m_first: float
+    m_last: float
+
+
+#: What the vertices say of a curve: None (no standing vertex, or one not finite), the first
+#: segment of ``[low, high]`` that decreases, or the ends for the extrapolations.
+_Segments: TypeAlias = tuple[float, float] | _Ends | None
+
+
+def _array_segments(curve: ParameterCurve, low: float, high: float) -> _Segments:
     keep = curve.standing()
     t, v = curve.times[keep], curve.values[keep]
     if len(t) == 0 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
@@ -69,16 +112,18 @@ def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[
     m_in, m_out = in_slopes[keep], out_slopes[keep]
     scale = max(1.0, float(np.max(np.abs(v))))
     if len(t) >= 2:
-        d = np.diff(t)
-        va, vb, ma, mb = v[:-1], v[1:], m_out[:-1] * d, m_in[1:] * d
-        a = 6 * va + 3 * ma - 6 * vb + 3 * mb
-        b = -6 * va - 4 * ma + 6 * vb - 2 * mb
-        c = ma
-        lowest = np.minimum(c, a + b + c)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        # Slopes and values may be any finite double: products near the largest overflow to
+        # infinity (and their differences to NaN), which compare as they should.
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            d = np.diff(t)
+            va, vb, ma, mb = v[:-1], v[1:], m_out[:-1] * d, m_in[1:] * d
+            a = 6 * va + 3 * ma - 6 * vb + 3 * mb
+            b = -6 * va - 4 * ma + 6 * vb - 2 * mb
+            c = ma
+            lowest = np.minimum(c, a + b + c)
             u = np.where(a > 0, -b / (2 * a), -1.0)
-        inside = (u > 0) & (u < 1)
-        lowest = np.where(inside, np.minimum(lowest, c - b * b / (4 * np.where(a > 0, a, 1.0))), lowest)
+            inside = (u > 0) & (u < 1)
+            lowest = np.where(inside, np.minimum(lowest, c - b * b / (4 * np.where(a > 0, a, 1.0))), lowest)
         stepped = curve.out_types[keep][:-1] == Tangent.STEP
         decreasing = np.where(stepped, vb < va - 1e-12 * scale, lowest < -1e-9 * scale)
         decreasing &= (t[1:] > low) & (t[:-1] < high)
@@ -86,16 +131,41 @@ def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[
         if len(found):
             i = int(found[0])
             return float(t[i]), float(t[i + 1])
-    first, last = float(t[0]), float(t[-1])
     varies = len(t) >= 2 and bool(np.ptp(v) > 0)
-    if low < first:
-        if curve.pre is Extrapolation.LINEAR and m_in[0] < 0:
-            return low, first
-        if curve.pre is Extrapolation.OSCILLATE and varies:
-            return max(low, 2 * first - last), first
-    if high > last:
-        if curve.post is Extrapolation.LINEAR and m_out[-1] < 0:
-            return last, high
-        if curve.post is Extrapolation.OSCILLATE and varies:
-            return last, min(high, 2 * last - first)
-    return None
+    return _Ends(float(t[0]), float(t[-1]), varies, float(m_in[0]), float(m_out[-1]))
+
+
+def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments:
+    """``_array_segments`` on Python floats, step for step (NaN propagated as numpy's
+    ``minimum`` does)."""
+    times, values = curve.times.tolist(), curve.values.tolist()
+    last = len(times) - 1
+    keep = [i for i in range(len(times)) if i == last or times[i] != times[i + 1]]
+    t, v = [times[i] for i in keep], [values[i] for i in keep]
+    if not t or not all(math.isfinite(x) for x in t + v):
+        return None
+    ins, outs, types = curve.in_tangents.tolist(), curve.out_tangents.tolist(), curve.out_types.tolist()
+    m_in, m_out = [slope(*ins[i]) for i in keep], [slope(*outs[i]) for i in keep]
+    scale = max(1.0, max(abs(x) for x in v))
+    step = int(Tangent.STEP)
+    for i in range(len(t) - 1):
+        d = t[i + 1] - t[i]
+        va, vb, ma, mb = v[i], v[i + 1], m_out[i] * d, m_in[i + 1] * d
+        a = 6 * va + 3 * ma - 6 * vb + 3 * mb
+        b = -6 * va - 4 * ma + 6 * vb - 2 * mb
+        c = ma
+        lowest = _minimum(c, a + b + c)
+        u = -b / (2 * a) if a > 0 else -1.0
+        if 0 < u < 1:
+            lowest = _minimum(lowest, c - b * b / (4 * a))
+        decreasing = vb < va - 1e-12 * scale if types[keep[i]] == step else lowest < -1e-9 * scale
+        if decreasing and t[i + 1] > low and t[i] < high:
+            return t[i], t[i + 1]
+    return _Ends(t[0], t[-1], len(t) >= 2 and max(v) - min(v) > 0, m_in[0], m_out[-1])
+
+
+def _minimum(a: float, b: float) -> float:
+    """``np.minimum`` of two floats: NaN if either is."""
+    if math.isnan(a) or math.isnan(b):
+        return math.nan
+    return min(a, b)
