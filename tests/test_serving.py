@@ -5,9 +5,13 @@ from __future__ import annotations
 
 import asyncio
 import gc
+import hashlib
 import inspect
+import os
+import uuid
 from typing import Any
 
+import httpx
 import pytest
 from fastapi.dependencies.models import Dependant
 from fastapi.routing import APIRoute
@@ -16,6 +20,7 @@ from animsdl.api.params import single_valued_query
 from animsdl.api.routes import ROUTERS
 from animsdl.app import create_app
 from animsdl.cli import main
+from animsdl.operations.cache import _digest
 from animsdl.settings import Settings
 
 
@@ -64,3 +69,24 @@ def test_the_lifespan_freezes_the_start_up_heap() -> None:
     gc.unfreeze()
     assert gc.get_freeze_count() == 0
     assert asyncio.run(start()) > 0
+
+
+@pytest.mark.anyio
+async def test_a_request_id_is_made_without_the_os_random_source(
+    api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``os.urandom`` lets the event loop's GIL go (a wait behind a request thread for it)."""
+
+    def refused(size: int) -> bytes:
+        raise AssertionError("os.urandom on the event loop")
+
+    monkeypatch.setattr(os, "urandom", refused)
+    ids = [(await api.get("/healthz")).headers["x-request-id"] for _ in range(3)]
+    assert all(uuid.UUID(hex=i).version == 4 and uuid.UUID(hex=i).hex == i for i in ids)
+    assert len(set(ids)) == 3
+
+
+@pytest.mark.parametrize("size", [0, 1, 2046, 2047, 2048, 4094, 4095, 300_000])
+def test_the_cache_key_is_blake2b_of_the_whole_file(size: int) -> None:
+    data = (bytes(range(256)) * (size // 256 + 1))[:size]
+    assert _digest(data) == hashlib.blake2b(data, digest_size=20).digest()

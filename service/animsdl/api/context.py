@@ -13,6 +13,7 @@ closed request".
 from __future__ import annotations
 
 import logging
+import random
 import re
 import time
 import uuid
@@ -33,6 +34,13 @@ _ACCEPTABLE_ID = re.compile(r"[A-Za-z0-9._:-]{1,128}")
 CLIENT_CLOSED_REQUEST = 499
 
 
+def _new_id() -> str:
+    """A version-4 UUID in hex, from ``random`` (seeded from the OS in each worker): an id must
+    be unique, not secret, and ``uuid4``'s ``os.urandom`` lets the event loop's GIL go, to wait
+    for it behind a request thread (up to the switch interval) on every request."""
+    return uuid.UUID(int=random.getrandbits(128), version=4).hex
+
+
 class RequestContext:
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
@@ -42,7 +50,7 @@ class RequestContext:
             await self.app(scope, receive, send)
             return
         incoming = dict(scope.get("headers") or []).get(b"x-request-id", b"").decode("latin-1")
-        request_id = incoming if _ACCEPTABLE_ID.fullmatch(incoming) else uuid.uuid4().hex
+        request_id = incoming if _ACCEPTABLE_ID.fullmatch(incoming) else _new_id()
         scope.setdefault("state", {})["request_id"] = request_id
         started = time.perf_counter()
         status = 500

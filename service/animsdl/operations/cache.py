@@ -16,6 +16,20 @@ from ..sdl.reading import Limits, Result, read
 
 __all__ = ["ReadCache"]
 
+#: Pieces hashed with the GIL held: hashlib lets it go for a piece of 2048 bytes or more, and a
+#: request thread that lets it go waits for it behind the event loop (up to the interpreter's
+#: switch interval, 5 ms) for what hashes in a microsecond or two.
+_PIECE = 2047
+
+
+def _digest(data: bytes) -> bytes:
+    """blake2b of ``data`` (20 bytes), hashed in pieces that keep the GIL."""
+    digest = hashlib.blake2b(digest_size=20)
+    view = memoryview(data)
+    for start in range(0, len(data), _PIECE):
+        digest.update(view[start : start + _PIECE])
+    return digest.digest()
+
 
 class ReadCache:
     __slots__ = ("_entries", "_lock", "max_entries", "max_file_bytes")
@@ -29,7 +43,7 @@ class ReadCache:
     def read(self, data: bytes, name: str, limits: Limits) -> Result:
         if self.max_entries <= 0 or len(data) > self.max_file_bytes:
             return read(data, name, limits)
-        key = (hashlib.blake2b(data, digest_size=20).digest(), name, limits)
+        key = (_digest(data), name, limits)
         with self._lock:
             found = self._entries.get(key)
             if found is not None:
