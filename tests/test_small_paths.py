@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from animsdl.documents import document_model, to_json
-from animsdl.sdl.checks import vertices
+from animsdl.sdl.checks import actions, vertices
 from animsdl.sdl.evaluate import ranges
 from animsdl.sdl.model import Extrapolation, ParameterCurve, Tangent, make_span, slope, slopes
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
@@ -31,6 +31,7 @@ def _both(monkeypatch: pytest.MonkeyPatch, data: bytes, limits: Limits = DEFAULT
     for small in (-1, 1 << 62):
         monkeypatch.setattr(vertices, "SMALL_VERTICES", small)
         monkeypatch.setattr(ranges, "SMALL_VERTICES", small)
+        monkeypatch.setattr(actions, "SMALL_ITEMS", small)
         result = read(data, "f.sdl", limits)
         diagnostics = [(d.code, d.variant, d.message, d.start, d.end, d.where) for d in result.diagnostics]
         document = to_json(document_model(result)) if result.document is not None else ""
@@ -67,6 +68,25 @@ def _vertex(draw: st.DrawFn) -> str:
     return f"parameter_vertex({time}, {value}, {draw(_TANGENTS)}, ({a}, {b}), {draw(_TANGENTS)}, ({c}, {d}))"
 
 
+_KNOTS = st.sampled_from(["0", "-0.0", "0.0", "1", "1", "2", "0.5", "3", "-1", "1e400"])
+
+
+@st.composite
+def _nurbs(draw: st.DrawFn, name: str) -> str:
+    """A NURBS curve whose knots may be out of order, repeated or of the wrong count."""
+    degree = draw(st.integers(1, 3))
+    count = draw(st.integers(1, 6))
+    knots = draw(st.lists(_KNOTS, min_size=max(0, count + degree - 3), max_size=count + degree + 1))
+    if draw(st.booleans()):  # in order, inner knots often repeated (SDL316, SDL317)
+        pool = st.sampled_from(["-0.0", "0", "0.0", "1", "1", "1", "2", "2"])
+        knots = sorted(
+            draw(st.lists(pool, min_size=count + degree - 1, max_size=count + degree - 1)), key=float
+        )
+    weights = st.sampled_from(["1", "1.0", "0", "-0.0", "-2", "0.5"])
+    cvs = ", ".join(f"cv(({i}, {2 * i}, 0), {draw(weights)})" for i in range(count))
+    return f"curve {name} ( degree = {degree}, knots = ( {', '.join(knots)} ), cvs = ( {cvs} ) );"
+
+
 _EXTRAPOLATIONS = ["CONSTANT", "LINEAR", "CYCLE", "OSCILLATE", "IDENTITY"]
 
 
@@ -78,6 +98,9 @@ def _file(draw: st.DrawFn) -> str:
         pre, post = draw(st.sampled_from(_EXTRAPOLATIONS)), draw(st.sampled_from(_EXTRAPOLATIONS))
         cvs = ", ".join(draw(st.lists(_vertex(), min_size=0, max_size=6)))
         lines.append(f"parameter_curve c{i} ( in = PRE_{pre}, out = POST_{post}, cvs = ( {cvs} ) );")
+    for i in range(draw(st.integers(0, 2))):
+        lines.append(draw(_nurbs(f"p{i}")))
+        lines.append(f"motion_curve m{i} ( p{i}, in = PRE_CONSTANT, out = POST_CONSTANT );")
     lines += ["HIERARCHY", "{", 'type "Dag Node" ( n );']
     for i in range(count):
         warps = " ( ".join(f"c{j}" for j in range(i + 1, count))
@@ -132,6 +155,7 @@ def test_a_warp_runs_backwards_alike_on_both_paths(
     found = []
     for small in (-1, 1 << 62):
         monkeypatch.setattr(ranges, "SMALL_VERTICES", small)
+        monkeypatch.setattr(actions, "SMALL_ITEMS", small)
         found.append(ranges.backwards_interval(warp, low, low + length))
     assert found[0] == found[1]
 

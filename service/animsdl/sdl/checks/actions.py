@@ -9,12 +9,16 @@ around (the later vertex stands, the earlier is dropped), so it does not.
 
 from __future__ import annotations
 
+import math
+from collections import Counter
+
 import numpy as np
 
 from ..diagnostics import DiagnosticSink, SourceMap
 from ..model import (
     Curve,
     Document,
+    FloatArray,
     MotionCurve,
     ParameterCurve,
     location,
@@ -26,7 +30,11 @@ from ..suggest import Vocabulary
 from ..syntax.spans import ItemSpans
 from .vertices import check_parameter_curves
 
-__all__ = ["check_actions"]
+__all__ = ["SMALL_ITEMS", "check_actions"]
+
+#: Up to this many knots and CVs, a curve is checked on Python floats: the same comparisons,
+#: the same findings, where numpy's cost per call is most of the check.
+SMALL_ITEMS = 64
 
 
 def check_actions(doc: Document, sink: DiagnosticSink, locator: ItemSpans, source: SourceMap) -> None:
@@ -50,6 +58,7 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
     where = location(curve)
     degree, knots, cvs = curve.degree, curve.knots, curve.cvs
     n = len(cvs)
+    small = len(knots) + n <= SMALL_ITEMS
     counts_ok = False
     if degree is not None and curve.cvs_span is not None and curve.knots_span is not None:
         if n < degree + 1:
@@ -89,38 +98,53 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
             counts_ok = n >= degree + 1
     ordered = True
     if curve.knots_span is not None and len(knots) > 1:
-        for i in np.flatnonzero(knots[1:] < knots[:-1]) + 1:
+        for i in _unordered(knots, small):
             ordered = False
-            span = locator.item(curve.knots_span, int(i))
+            span = locator.item(curve.knots_span, i)
             sink.add(
                 "SDL312",
                 span_start(span),
                 span_end(span),
-                index=int(i),
+                index=i,
                 value=_fmt(knots[i]),
                 previous=_fmt(knots[i - 1]),
                 where=where,
             )
     if curve.cvs_span is not None:
-        for i in np.flatnonzero(cvs[:, 3] <= 0):
-            span = locator.argument(curve.cvs_span, int(i), 1)
+        for i in _weightless(cvs, small):
+            span = locator.argument(curve.cvs_span, i, 1)
             sink.add(
                 "SDL314",
                 span_start(span),
                 span_end(span),
-                index=int(i),
+                index=i,
                 name=curve.name,
                 weight=_fmt(cvs[i, 3]),
                 where=where,
             )
     # An unknown knot (an invalid number, reported where it is written) leaves no domain to judge.
-    known = bool(np.isfinite(knots).all())
+    known = all(map(math.isfinite, knots.tolist())) if small else bool(np.isfinite(knots).all())
     if degree is not None and counts_ok and ordered and known and curve.knots_span is not None:
-        _check_domain(curve, degree, sink, where)
+        _check_domain(curve, degree, sink, where, small)
     curve.errors = with_errors(curve.errors, sink.errors_since(mark))
 
 
-def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -> None:
+def _unordered(knots: FloatArray, small: bool) -> list[int]:
+    """The index of every knot below the one before it (SDL312)."""
+    if small:
+        values = knots.tolist()
+        return [i for i in range(1, len(values)) if values[i] < values[i - 1]]
+    return [int(i) for i in np.flatnonzero(knots[1:] < knots[:-1]) + 1]
+
+
+def _weightless(cvs: FloatArray, small: bool) -> list[int]:
+    """The index of every CV whose weight is not positive (SDL314)."""
+    if small:
+        return [i for i, weight in enumerate(cvs[:, 3].tolist()) if weight <= 0]
+    return [int(i) for i in np.flatnonzero(cvs[:, 3] <= 0)]
+
+
+def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str, small: bool) -> None:
     knots = curve.alias_knots()
     domain = curve.domain()
     assert domain is not None
@@ -138,6 +162,8 @@ def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str) -
             where=where,
         )
         return
+    if small and max(Counter(k for k in knots.tolist() if low < k < high).values(), default=0) <= degree:
+        return  # no inner knot repeated past the degree: nothing to report, and nothing to sort
     inside = knots[(knots > low) & (knots < high)]
     values, multiplicity = np.unique(inside, return_counts=True)
     for value, count in zip(values[multiplicity > degree], multiplicity[multiplicity > degree], strict=True):
