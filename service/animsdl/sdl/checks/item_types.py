@@ -6,6 +6,7 @@ the others come from ``channel_names`` and are only as complete as the documenta
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -69,8 +70,12 @@ def _is_index(value: float) -> bool:
     return math.isfinite(value) and value >= 0 and value == int(value)
 
 
+@functools.lru_cache(maxsize=4096)
 def channel_key(name: str) -> str:
-    """Channel names match case-insensitively, with spaces or underscores: ``Z_Rotate``."""
+    """Channel names match case-insensitively, with spaces or underscores: ``Z_Rotate``.
+
+    Remembered: a file names a handful of channels and types thousands of times each, and each
+    is matched twice (its type's channels, then duplicates)."""
     return " ".join(name.replace("_", " ").lower().split())
 
 
