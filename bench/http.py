@@ -7,9 +7,10 @@ clients for each case: ``GET /healthz`` (the baseline: the cheapest request the 
 answer), ``POST /v1/validate`` of ``cylinder.sdl`` and ``POST /v1/evaluate`` of ``cylinder.sdl``
 on 100 frames. The clients are wrk when it is installed (``apt-get install wrk``; C, cheap on the
 CPU it shares with the server) and httpx with asyncio otherwise (``--client httpx`` forces it).
-Prints requests per second, p50 and p99 latency, and each case's rate as a fraction of healthz's.
-The clients share the machine with the server, so the figures are a floor of what the server
-alone would do.
+Prints requests per second, p50 and p99 latency, each case's rate as a fraction of healthz's,
+and the CPU the server's processes spent per request (from ``/proc``: a figure that a busy
+machine disturbs far less than the rates and latencies). The clients share the machine with the
+server, so the rates are a floor of what the server alone would do.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ sys.path[0] = str(ROOT)
 
 import argparse  # noqa: E402
 import asyncio  # noqa: E402
+import os  # noqa: E402
 import re  # noqa: E402
 import shutil  # noqa: E402
 import statistics  # noqa: E402
@@ -123,6 +125,36 @@ def _wrk(
     return rate, latency("50"), latency("99")
 
 
+def server_cpu_seconds(base: str) -> float:
+    """User and system CPU time of the ``animsdl serve`` listening at ``base`` and of all its
+    descendants (uvicorn's workers), from ``/proc`` (Linux; 0 elsewhere)."""
+    port = f"--port\0{base.rsplit(':', 1)[1]}\0".encode()
+    tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    parents: dict[int, int] = {}
+    cpu: dict[int, float] = {}
+    roots = set()
+    for entry in Path("/proc").glob("[0-9]*"):
+        try:
+            stat = (entry / "stat").read_text()
+            command = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        fields = stat.rsplit(")", 1)[1].split()
+        pid = int(entry.name)
+        parents[pid] = int(fields[1])
+        cpu[pid] = (int(fields[11]) + int(fields[12])) / tick
+        if b"serve\0" in command and port in command:
+            roots.add(pid)
+    tree, grew = set(roots), True
+    while grew:
+        grew = False
+        for pid, parent in parents.items():
+            if parent in tree and pid not in tree:
+                tree.add(pid)
+                grew = True
+    return sum(cpu[pid] for pid in tree)
+
+
 def _percentile(values: list[float], fraction: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, int(fraction * len(ordered)))]
@@ -139,14 +171,17 @@ def main() -> None:
     )
     args = parser.parse_args()
     print(f"{args.clients} concurrent clients ({args.client}), {args.seconds:g} s per case, loopback\n")
+    print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores\n")
     print(
-        f"| {'workers':>7} | {'case':<44} | {'req/s':>8} | {'p50 ms':>7} | {'p99 ms':>7} | {'x healthz':>9} |"
+        f"| {'workers':>7} | {'case':<44} | {'req/s':>8} | {'p50 ms':>7} | {'p99 ms':>7} | {'x healthz':>9} "
+        f"| {'cpu ms/req':>10} |"
     )
-    print(f"|{'-' * 9}|{'-' * 46}|{'-' * 10}|{'-' * 9}|{'-' * 9}|{'-' * 11}|")
+    print(f"|{'-' * 9}|{'-' * 46}|{'-' * 10}|{'-' * 9}|{'-' * 9}|{'-' * 11}|{'-' * 12}|")
     for workers in (1, 2):
         with running_server(workers=workers) as base:
             baseline = None
             for label, (method, path, body, vary) in CASES.items():
+                cpu = server_cpu_seconds(base)
                 if args.client == "wrk":
                     rate, p50, p99 = _wrk(base, method, path, body, vary, args.clients, args.seconds)
                 else:
@@ -154,11 +189,14 @@ def main() -> None:
                         _load(base, method, path, body, vary, args.clients, args.seconds)
                     )
                     p50, p99 = statistics.median(latencies), _percentile(latencies, 0.99)
+                per_request = (server_cpu_seconds(base) - cpu) / (rate * args.seconds) * 1000
                 baseline = baseline or rate
                 p50, p99 = p50 * 1000, p99 * 1000
                 print(
-                    f"| {workers:>7} | {label:<44} | {rate:8.0f} | {p50:7.2f} | {p99:7.2f} | {rate / baseline:9.2f} |"
+                    f"| {workers:>7} | {label:<44} | {rate:8.0f} | {p50:7.2f} | {p99:7.2f} | {rate / baseline:9.2f} "
+                    f"| {per_request:10.2f} |"
                 )
+    print(f"\nload average at the end: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -45,7 +45,7 @@ from animsdl.sdl.evaluate.paths import PathEvaluator  # noqa: E402
 from animsdl.sdl.model import Curve, Extrapolation, make_span  # noqa: E402
 from animsdl.sdl.reading import read  # noqa: E402
 from bench.evaluate import _curve  # noqa: E402
-from bench.http import CYLINDER, _load, _percentile, _wrk  # noqa: E402
+from bench.http import CYLINDER, _load, _percentile, _wrk, server_cpu_seconds  # noqa: E402
 from bench.sdlgen import generate  # noqa: E402
 from tests.server import running_server  # noqa: E402
 
@@ -192,7 +192,9 @@ def http(seconds: float, clients: int) -> list[Row]:
 
     with running_server(workers=2) as base:
         healthz, _ = measure(base, "GET", "/healthz", None, False)
+        cpu = server_cpu_seconds(base)
         rate, p99 = measure(base, "POST", "/v1/validate", CYLINDER, True)
+        per_request = (server_cpu_seconds(base) - cpu) / (rate * seconds) * 1000
         with httpx.Client(base_url=base, timeout=120) as client:
             client.post("/v1/parse", content=CYLINDER, headers={"content-type": "text/plain"})
 
@@ -205,7 +207,7 @@ def http(seconds: float, clients: int) -> list[Row]:
         Row(
             "HTTP: validate never-seen cylinder bodies, 2 workers",
             ">= 0.5x healthz",
-            f"{rate:.0f} req/s = {rate / healthz:.2f}x",
+            f"{rate:.0f} req/s = {rate / healthz:.2f}x, server CPU {per_request:.2f} ms/req",
             f"healthz {healthz:.0f} req/s",
             "",
             rate >= 0.5 * healthz,

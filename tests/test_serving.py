@@ -18,7 +18,7 @@ from fastapi.routing import APIRoute
 
 from animsdl.api.params import single_valued_query
 from animsdl.api.routes import ROUTERS
-from animsdl.app import create_app
+from animsdl.app import YOUNG_COLLECTION, create_app
 from animsdl.cli import main
 from animsdl.operations.cache import _digest
 from animsdl.settings import Settings
@@ -60,15 +60,21 @@ def test_no_api_dependency_is_a_plain_function() -> None:
     assert not plain
 
 
-def test_the_lifespan_freezes_the_start_up_heap() -> None:
-    async def start() -> int:
+def test_the_lifespan_freezes_the_start_up_heap_and_collects_less_often() -> None:
+    before = gc.get_threshold()
+
+    async def start() -> tuple[int, tuple[int, int, int]]:
         app = create_app(Settings(kernels="numpy"))
         async with app.router.lifespan_context(app):
-            return gc.get_freeze_count()
+            return gc.get_freeze_count(), gc.get_threshold()
 
     gc.unfreeze()
     assert gc.get_freeze_count() == 0
-    assert asyncio.run(start()) > 0
+    frozen, thresholds = asyncio.run(start())
+    assert frozen > 0
+    assert thresholds == (YOUNG_COLLECTION, *before[1:]) and before[0] < YOUNG_COLLECTION
+    # Undone at the end: a process that runs many apps (the tests) collects their garbage.
+    assert gc.get_freeze_count() == 0 and gc.get_threshold() == before
 
 
 @pytest.mark.anyio

@@ -17,7 +17,10 @@ from . import __version__, api, operations, web
 from .api.problems import PROBLEM_JSON, Problem
 from .settings import Settings, get_settings
 
-__all__ = ["create_app"]
+__all__ = ["YOUNG_COLLECTION", "create_app"]
+
+#: Objects allocated (less those freed) between two young collections while the app serves.
+YOUNG_COLLECTION = 10_000
 
 DESCRIPTION = """
 Checks and evaluates Alias|Wavefront Animation SDL files.
@@ -41,15 +44,22 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             # Before the first request, so that none pays the compilation (numba's cache
             # makes it a load after the first start).
             operations.warm_up()
-        # What is made by now (modules, the app, the compiled loops) lives as long as the worker:
+        # What is made by now (modules, the app, the compiled loops) lives as long as the app:
         # kept out of the collector's sight, a full collection walks only what requests made
         # since, not some 180,000 objects (tens of milliseconds: a request's p99, 5x its mean).
+        # And a young collection waits for 10,000 objects, not 700: a small file's read makes a
+        # few thousand that die with it, so a request no longer pays one collection (or more)
+        # for nothing. Both are undone when the app stops (a test process runs many apps).
         gc.collect()
         gc.freeze()
+        thresholds = gc.get_threshold()
+        gc.set_threshold(YOUNG_COLLECTION, *thresholds[1:])
         app.state.ready = True
         try:
             yield
         finally:
+            gc.set_threshold(*thresholds)
+            gc.unfreeze()
             app.state.ready = False
             # The spent-delivery store holds a Redis connection pool (or nothing): let it go.
             app.state.services.deliveries.close()
