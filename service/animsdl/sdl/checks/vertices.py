@@ -21,6 +21,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any, TypeAlias
 
 import numpy as np
+import numpy.typing as npt
 
 from ..diagnostics import DiagnosticSink
 from ..model import (
@@ -46,7 +47,8 @@ SMALL_VERTICES = 64
 
 #: What one check found: its code, the rows (in order), the argument of the vertex it points at
 #: (None: the whole vertex) and the message's fields, a column (one value per row) or one value.
-_Finding: TypeAlias = tuple[str, Sequence[int], int | None, dict[str, Any]]
+_Rows: TypeAlias = Sequence[int] | npt.NDArray[Any]
+_Finding: TypeAlias = tuple[str, _Rows, int | None, dict[str, Any]]
 
 _SMOOTH, _LINEAR, _FLAT, _STEP = (
     int(t) for t in (Tangent.SMOOTH, Tangent.LINEAR, Tangent.FLAT, Tangent.STEP)
@@ -86,7 +88,7 @@ def check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, l
 
 def _report(
     code: str,
-    rows: Sequence[int],
+    rows: _Rows,
     argument: int | None,
     fields: dict[str, Any],
     listed: list[ParameterCurve],
