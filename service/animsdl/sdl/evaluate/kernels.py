@@ -24,11 +24,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from types import FunctionType
 from typing import Any
 
 import numpy as np
 
+from ..compiling import Compile, compiler, rebound
 from ..model import FloatArray
 
 __all__ = ["Kernels", "active", "bucket_table", "compiled", "evaluate_with", "warm_up"]
@@ -310,23 +310,12 @@ class Kernels:
 
     __slots__ = ("hermite", "path", "speed")
 
-    def __init__(self, compile: Callable[[Callable[..., Any]], Callable[..., Any]]) -> None:
-        segment = compile(_with(_segment, _search=compile(_search)))
+    def __init__(self, compile: Compile) -> None:
+        segment = compile(rebound(_segment, _search=compile(_search)))
         floor_mod = compile(_floor_mod)
-        self.hermite: Callable[..., None] = compile(_with(_hermite, _segment=segment, _floor_mod=floor_mod))
-        self.path: Callable[..., None] = compile(_with(_path, _segment=segment, _floor_mod=floor_mod))
-        self.speed: Callable[..., None] = compile(_with(_speed, _segment=segment))
-
-
-def _with(function: Callable[..., Any], **names: Any) -> Callable[..., Any]:
-    """``function`` seeing ``names`` (compiled helpers) instead of the module's globals: numba
-    compiles a call to a global only when that global is itself compiled."""
-    assert isinstance(function, FunctionType)
-    scope = dict(function.__globals__, **names)
-    rebound = FunctionType(function.__code__, scope, function.__name__, function.__defaults__)
-    rebound.__qualname__ = function.__qualname__
-    rebound.__doc__ = function.__doc__
-    return rebound
+        self.hermite: Callable[..., None] = compile(rebound(_hermite, _segment=segment, _floor_mod=floor_mod))
+        self.path: Callable[..., None] = compile(rebound(_path, _segment=segment, _floor_mod=floor_mod))
+        self.speed: Callable[..., None] = compile(rebound(_speed, _segment=segment))
 
 
 _ACTIVE: Kernels | None = None
@@ -352,15 +341,9 @@ def compiled() -> Kernels | None:
     """The loops compiled (or loaded from numba's cache) and each run once, made on the first
     call; None without numba. Does not put them in use (``warm_up`` does)."""
     if not _COMPILED:
-        try:
-            import numba
-        except ImportError:
+        compile = compiler()
+        if compile is None:
             return None
-
-        def compile(function: Callable[..., Any]) -> Callable[..., Any]:
-            loop: Callable[..., Any] = numba.njit(cache=True, nogil=True)(function)
-            return loop
-
         kernels = Kernels(compile)
         _exercise(kernels)
         _COMPILED.append(kernels)
@@ -395,7 +378,7 @@ def _exercise(kernels: Kernels) -> None:
     kernels.speed(np.array([0.5]), np.empty(1), spans, *bucket_table(spans[:, 0]), np.ones((1, 2, 4)))
 
 
-def evaluate_with(function: Callable[..., None], times: FloatArray, *args: Any) -> FloatArray:
+def evaluaterebound(function: Callable[..., None], times: FloatArray, *args: Any) -> FloatArray:
     """``function(times, out, *args)`` into a new array, the times contiguous float64."""
     times = np.ascontiguousarray(times, dtype=np.float64)
     out = np.empty(times.shape)

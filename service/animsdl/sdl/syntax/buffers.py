@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import TANGENT_WORDS, FloatArray, IntArray
+from . import bulk
 
 __all__ = [
     "CV_ITEM",
@@ -94,6 +95,8 @@ class Layout:
     fast: re.Pattern[str]
     #: How many items a fast-matched run holds, counted in its text.
     count: Callable[[str, int, int], int]
+    #: The item as the compiled loop knows it (``bulk.VERTEX``, ``CV``, ``KNOT``).
+    kind: int
 
     @property
     def width(self) -> int:
@@ -117,15 +120,41 @@ class _Runs:
     numbers: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
     words: IntArray = field(default_factory=lambda: np.zeros((0, 0), np.int8))
     offsets: list[int] = field(default_factory=list)
+    #: The compiled loop's rows, item after item (``numbers`` and ``words`` once finished), and
+    #: how many of them belong to kept runs.
+    rows: FloatArray | None = None
+    kinds: IntArray | None = None
+    used: int = 0
 
     def add(self, start: int, end: int, count: int) -> int:
         self.spans.append((start, end))
         self.counts.append(count)
         return len(self.spans) - 1
 
+    def room(self) -> tuple[FloatArray, IntArray]:
+        """The rows with space for one more run after the kept ones."""
+        spec = self.spec
+        needed = (self.used + _CHUNK) * spec.width
+        if self.rows is None or len(self.rows) < needed:
+            capacity = max(needed, 2 * (0 if self.rows is None else len(self.rows)))
+            rows = np.empty(capacity)
+            kinds = np.empty(capacity // spec.width * spec.words, np.int8)
+            if self.rows is not None and self.kinds is not None:
+                rows[: len(self.rows)] = self.rows
+                kinds[: len(self.kinds)] = self.kinds
+            self.rows, self.kinds = rows, kinds
+        assert self.kinds is not None
+        return self.rows, self.kinds
+
     def convert(self, src: str) -> None:
         """Numbers as ``(width, items)`` and keywords as ``(words, items)``, column-major."""
         spec = self.spec
+        self.offsets = [0, *itertools.accumulate(self.counts)]
+        if self.rows is not None and self.kinds is not None:
+            used = self.used
+            self.numbers = self.rows[: used * spec.width].copy().reshape(used, spec.width).T
+            self.words = self.kinds[: used * spec.words].copy().reshape(used, spec.words).T
+            return
         number_blocks: list[FloatArray] = []
         word_blocks: list[IntArray] = []
         batch: list[str] = []
@@ -146,7 +175,6 @@ class _Runs:
                 size = 0
         self.numbers = number_blocks[0] if len(number_blocks) == 1 else np.concatenate(number_blocks, axis=1)
         self.words = word_blocks[0] if len(word_blocks) == 1 else np.concatenate(word_blocks, axis=1)
-        self.offsets = [0, *itertools.accumulate(self.counts)]
 
     def block(self, index: int) -> tuple[FloatArray, IntArray]:
         start, end = self.offsets[index], self.offsets[index + 1]
@@ -158,13 +186,24 @@ Part = int | tuple[FloatArray, IntArray]
 
 
 class Buffers:
-    """Everything the fast path located in one parse; ``finish`` converts and assigns it."""
+    """Everything the fast path located in one parse; ``finish`` converts and assigns it.
 
-    __slots__ = ("_lists", "_runs")
+    A run is matched (``match``), then kept (``keep``) if what follows it is right too. With the
+    compiled loop in use (``bulk.warm_up``), matching a run converts it; otherwise the regular
+    expression matches it and ``finish`` converts every kept run at once.
+    """
 
-    def __init__(self) -> None:
+    __slots__ = ("_bytes", "_handed", "_lists", "_runs", "_scanner", "_src", "_staged")
+
+    def __init__(self, src: str) -> None:
+        self._src = src
         self._runs: dict[str, _Runs] = {}
         self._lists: list[tuple[Layout, list[Part], Assign]] = []
+        self._scanner = bulk.active()
+        self._bytes: np.ndarray | None = None
+        #: Numbers of the matched run that ``float`` converts, by offset: ``(row index, start, end)``.
+        self._handed = np.empty((0, 3), np.int64)
+        self._staged = 0
 
     def runs(self, spec: Layout) -> _Runs:
         found = self._runs.get(spec.label)
@@ -172,10 +211,42 @@ class Buffers:
             found = self._runs[spec.label] = _Runs(spec)
         return found
 
+    def match(self, spec: Layout, pos: int) -> tuple[int, int]:
+        """``(end, items)`` of the run of plain items at ``pos`` (no items: ``(pos, 0)``)."""
+        src = self._src
+        if self._scanner is None:
+            found = spec.fast.match(src, pos)
+            if found is None:
+                return pos, 0
+            return found.end(), spec.count(src, pos, found.end())
+        if self._bytes is None:
+            self._bytes = bulk.text_bytes(src)
+        runs = self.runs(spec)
+        rows, kinds = runs.room()
+        if len(self._handed) < _CHUNK * spec.width:
+            self._handed = np.empty((_CHUNK * bulk.WIDTHS[bulk.VERTEX], 3), np.int64)
+        end, count, self._staged = self._scanner.run(
+            self._bytes, pos, spec.kind, _CHUNK, rows, kinds, self._handed, runs.used
+        )
+        return end, count
+
+    def keep(self, spec: Layout, start: int, end: int, count: int) -> int:
+        """Keep the run ``match`` just found: its index among the runs of its kind."""
+        runs = self.runs(spec)
+        index = runs.add(start, end, count)
+        if self._scanner is not None:
+            assert runs.rows is not None
+            src = self._src
+            for at, first, last in self._handed[: self._staged].tolist():
+                runs.rows[at] = float(src[first:last])
+            runs.used += count
+        return index
+
     def deliver(self, spec: Layout, parts: list[Part], assign: Assign) -> None:
         self._lists.append((spec, parts, assign))
 
-    def finish(self, src: str) -> None:
+    def finish(self) -> None:
+        src = self._src
         for runs in self._runs.values():
             runs.convert(src)
         for spec, parts, assign in self._lists:

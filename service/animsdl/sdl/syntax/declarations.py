@@ -162,10 +162,9 @@ _HEAD = (
     rf"in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS}"
 )
 _PLAIN_HEAD = re.compile(_HEAD + rf"(?=cvs{_WS}=)")
-#: A whole parameter curve written plainly: head, a run of plain vertices, and its end.
-_PLAIN_CURVE = re.compile(
-    _HEAD + rf"cvs{_WS}={_WS}(\(){_WS}({VERTICES.fast.pattern}){_WS}(\)){_WS}(\)){_WS};"
-)
+#: A whole parameter curve written plainly is this head, a run of plain vertices, and its end.
+_CURVE_HEAD = re.compile(_HEAD + rf"cvs{_WS}={_WS}(\(){_WS}")
+_CURVE_END = re.compile(rf"{_WS}(\)){_WS}(\)){_WS};")
 
 
 def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:
@@ -175,22 +174,26 @@ def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray
 
 
 def _plain_parameter_curve(r: Reader) -> bool:
-    """The fastest path: a whole plain parameter curve in one match, nothing to report."""
+    """The fastest path: a whole plain parameter curve in three matches, nothing to report."""
     src, lex = r.src, r.lex
-    match = _PLAIN_CURVE.match(src, lex.token.start)
-    if match is None or match.group(1) in SECTION_TITLES:
+    head = _CURVE_HEAD.match(src, lex.token.start)
+    if head is None or head.group(1) in SECTION_TITLES:
         return False
-    curve = ParameterCurve(match.group(1), make_span(match.start(), match.end(7)), make_span(*match.span(1)))
-    curve.pre, curve.post = Extrapolation[match.group(2)], Extrapolation[match.group(3)]
-    curve.cvs_span = make_span(match.start(4), match.end(6))
-    start, end = match.span(5)
-    run = r.buffers.runs(VERTICES).add(start, end, VERTICES.count(src, start, end))
+    start = head.end()
+    end, count = r.buffers.match(VERTICES, start)
+    tail = _CURVE_END.match(src, end) if count else None
+    if tail is None:
+        return False
+    curve = ParameterCurve(head.group(1), make_span(head.start(), tail.end(2)), make_span(*head.span(1)))
+    curve.pre, curve.post = Extrapolation[head.group(2)], Extrapolation[head.group(3)]
+    curve.cvs_span = make_span(head.start(4), tail.end(1))
+    run = r.buffers.keep(VERTICES, start, end, count)
     r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
     r.where = curve
     _declare(r, curve)
     r.where = None
-    lex.prev_end = match.end()
-    lex.reset(match.end())
+    lex.prev_end = tail.end()
+    lex.reset(tail.end())
     return True
 
 

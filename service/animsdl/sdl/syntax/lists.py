@@ -17,6 +17,7 @@ import numpy as np
 
 from ..model import TANGENT_WORDS, Reference, Span, make_span
 from ..suggest import did_you_mean
+from . import bulk
 from .buffers import CV_ITEM, KNOT_ITEM, VERTEX_ITEM, Assign, Layout, Part, run_pattern
 from .lexer import NAME, PUNCT, Token
 from .reader import SECTION_TITLES, Reader, Syntax
@@ -115,15 +116,12 @@ def _is_reference(r: Reader, spec: ListSpec, token: Token) -> bool:
 
 def _fast(r: Reader, spec: ListSpec, parts: list[Part], numbers: list[float], words: list[int]) -> int:
     """Locate a run of plainly written items at the cursor, if there is one: how many it holds."""
-    src = r.src
     pos = r.lex.token.start
-    match = spec.fast.match(src, pos)
-    if match is None:
+    end, count = r.buffers.match(spec, pos)
+    if not count:
         return 0
-    end = match.end()
     _flush(parts, numbers, words, spec)
-    count = spec.count(src, pos, end)
-    parts.append(r.buffers.runs(spec).add(pos, end, count))
+    parts.append(r.buffers.keep(spec, pos, end, count))
     r.lex.prev_end = end
     r.lex.reset(end)
     return count
@@ -223,6 +221,7 @@ VERTICES = ListSpec(
     (3, 6),
     run_pattern(VERTEX_ITEM),
     lambda src, start, end: src.count("(", start, end) // 3,
+    bulk.VERTEX,
     _vertex,
     _starts_vertex,
     _vertex_arguments,
@@ -234,6 +233,7 @@ CVS = ListSpec(
     (),
     run_pattern(CV_ITEM),
     lambda src, start, end: src.count("(", start, end) // 2,
+    bulk.CV,
     _cv,
     _starts_cv,
     _cv_arguments,
@@ -245,6 +245,7 @@ KNOTS = ListSpec(
     (),
     run_pattern(KNOT_ITEM),
     lambda src, start, end: src.count(",", start, end) + 1,
+    bulk.KNOT,
     _knot,
     _starts_number,
 )

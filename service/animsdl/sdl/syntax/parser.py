@@ -68,7 +68,7 @@ def parse(
         elif section == "HIERARCHY":
             read_hierarchy(r)
     lex.flush()
-    r.buffers.finish(text)
+    r.buffers.finish()
     _report_undefined(r)
     r.doc.directives = lex.directives
     for directive in lex.directives:

@@ -92,7 +92,7 @@ class Reader:
         #: everything goes the precise way so that SDL208 is reported exactly where it belongs.
         self.fast_paths = fast_paths and max_depth >= 8
         #: Lists located by the fast path, converted once the whole file is read.
-        self.buffers = Buffers()
+        self.buffers = Buffers(src)
         self.sink = sink
         self.lex = Lexer(src, sink)
         self.doc = Document(src)

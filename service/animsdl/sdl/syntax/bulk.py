@@ -1,0 +1,380 @@
+"""The compiled fast path of bulk lists: a run of plain items matched and its numbers converted
+in one pass over the text's bytes, with the regular expressions of ``buffers`` as the reference.
+
+The regular expressions locate a run, then its text is split and converted by numpy: three passes
+over the bytes and a Python string per number, which bound the read of a large file at about
+15 MB/s. This loop, compiled by numba, walks the same grammar (``buffers.VERTEX_ITEM``,
+``CV_ITEM``, ``KNOT_ITEM`` and ``run_pattern``: the same items, the same end of a run, the tests
+compare both on any text) and converts each number as it passes it.
+
+Conversion is exactly Python's ``float`` (correctly rounded): a number whose digits make an
+integer ``m <= 2**53`` and whose power of ten ``e`` is within ``[-22, 22]`` is ``m * 10**e`` or
+``m / 10**-e``, one operation on two exact doubles and so correctly rounded by IEEE arithmetic;
+any other number (more digits, larger exponents, denormals) is handed back by its offsets, and
+the caller converts it with ``float``. The grammar only admits numbers that are finite (see
+``buffers``), so nothing here can overflow; an overflowing number is read and reported (SDL104)
+by the precise parser, as without this loop.
+
+Positions are characters of the text: a character outside ASCII becomes one ``?`` byte
+(``encode("ascii", "replace")``), which no item contains, so the bytes line up with the text.
+
+When: used only after ``warm_up()`` (the server at start, ``ANIMSDL_KERNELS=numpy`` says no), as
+the curve loops of ``evaluate.kernels``; otherwise the regular expressions and numpy do it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..compiling import Compile, compiler, rebound
+from ..model import TANGENT_WORDS
+
+__all__ = ["CV", "KNOT", "VERTEX", "Scanner", "active", "compiled", "text_bytes", "warm_up"]
+
+#: The kinds of item the loop reads (``Layout.label`` of ``buffers`` maps to these).
+VERTEX, CV, KNOT = 0, 1, 2
+
+#: Program steps: a literal byte is itself (>= 0); these are the other tokens.
+_NUMBER, _TANGENT, _VERTEX_WORD, _CV_WORD = -1, -2, -3, -4
+
+# One item, token by token, as ``buffers`` writes its pattern (white space between tokens).
+# fmt: off
+_VERTEX_PROGRAM = [
+    _VERTEX_WORD, ord("("), _NUMBER, ord(","), _NUMBER, ord(","), _TANGENT, ord(","),
+    ord("("), _NUMBER, ord(","), _NUMBER, ord(")"), ord(","), _TANGENT, ord(","),
+    ord("("), _NUMBER, ord(","), _NUMBER, ord(")"), ord(")"),
+]
+_CV_PROGRAM = [_CV_WORD, ord("("), ord("("), _NUMBER, ord(","), _NUMBER, ord(","), _NUMBER, ord(")"),
+               ord(","), _NUMBER, ord(")")]
+# fmt: on
+_KNOT_PROGRAM = [_NUMBER]
+
+
+def _programs() -> np.ndarray:
+    table = np.full((3, 24), 0, dtype=np.int64)
+    for kind, program in enumerate((_VERTEX_PROGRAM, _CV_PROGRAM, _KNOT_PROGRAM)):
+        table[kind, 0] = len(program)
+        table[kind, 1 : 1 + len(program)] = program
+    return table
+
+
+_PROGRAMS = _programs()
+#: Numbers and keywords per item, by kind.
+WIDTHS = (6, 4, 1)
+WORDS = (2, 0, 0)
+
+_TANGENT_NAMES = sorted(TANGENT_WORDS)
+
+
+def _tangent_table() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    longest = max(len(word) for word in _TANGENT_NAMES)
+    letters = np.zeros((len(_TANGENT_NAMES), longest), dtype=np.uint8)
+    for row, word in enumerate(_TANGENT_NAMES):
+        letters[row, : len(word)] = np.frombuffer(word.encode(), dtype=np.uint8)
+    lengths = np.array([len(word) for word in _TANGENT_NAMES], dtype=np.int64)
+    codes = np.array([int(TANGENT_WORDS[word]) for word in _TANGENT_NAMES], dtype=np.int8)
+    return letters, lengths, codes
+
+
+_TANGENT_LETTERS, _TANGENT_LENGTHS, _TANGENT_CODES = _tangent_table()
+_VERTEX_LONG = np.frombuffer(b"parameter_vertex", dtype=np.uint8).copy()
+#: 10**0 to 10**22: every one an exact double.
+_POWERS = np.array([10.0**k for k in range(23)])
+#: The largest mantissa converted here: every integer up to it is an exact double.
+_EXACT = 2**53
+
+
+def text_bytes(text: str) -> np.ndarray:
+    """The text as one byte per character (what is not ASCII as ``?``), for ``Scanner.scan``."""
+    return np.frombuffer(text.encode("ascii", "replace"), dtype=np.uint8)
+
+
+def _blank(c: int) -> bool:
+    return c == 32 or 9 <= c <= 13
+
+
+def _skip(buf: Any, p: int) -> int:
+    n = len(buf)
+    while p < n and _blank(buf[p]):
+        p += 1
+    return p
+
+
+def _digits(buf: Any, p: int, most: int) -> int:
+    """How many digits start at ``p``, at most ``most``."""
+    n = len(buf)
+    k = 0
+    while k < most and p + k < n and 48 <= buf[p + k] <= 57:
+        k += 1
+    return k
+
+
+def _followed(buf: Any, p: int, first: int, second: int) -> bool:
+    q = _skip(buf, p)
+    return q < len(buf) and (buf[q] == first or buf[q] == second)
+
+
+def _number_end(buf: Any, p: int, first: int, second: int) -> int:
+    """Where the number at ``p`` ends when ``buffers._NUM`` reads it followed by blanks and
+    ``first`` or ``second``, else -1. Of the pattern's two alternatives at most one can be so
+    followed (the second's third exponent digit stops the first), so trying them in order is
+    what the regular expression's backtracking does."""
+    n = len(buf)
+    if p < n and buf[p] == 45:  # -
+        p += 1
+    # The first alternative: up to 200 digits, a fraction, an exponent of up to 2 digits (or 3
+    # when negative).
+    q = p
+    whole = _digits(buf, q, 200)
+    ok = True
+    if whole > 0:
+        q += whole
+        if q < n and buf[q] == 46:  # .
+            q += 1
+            q += _digits(buf, q, n)
+    elif q + 1 < n and buf[q] == 46 and 48 <= buf[q + 1] <= 57:
+        q += 1
+        q += _digits(buf, q, n)
+    else:
+        ok = False
+    if ok:
+        if q < n and (buf[q] == 101 or buf[q] == 69):  # e E
+            r = q + 1
+            if r < n and buf[r] == 45:
+                k = _digits(buf, r + 1, 3)
+                if k > 0:
+                    q = r + 1 + k
+            else:
+                if r < n and buf[r] == 43:  # +
+                    r += 1
+                k = _digits(buf, r, 2)
+                if k > 0:
+                    q = r + k
+        if _followed(buf, q, first, second):
+            return q
+    # The second: one digit, a fraction, an exponent of 100 to 307.
+    q = p
+    if not (q < n and 48 <= buf[q] <= 57):
+        return -1
+    q += 1
+    if q < n and buf[q] == 46:
+        q += 1
+        q += _digits(buf, q, n)
+    if not (q < n and (buf[q] == 101 or buf[q] == 69)):
+        return -1
+    q += 1
+    if q < n and buf[q] == 43:
+        q += 1
+    if q + 3 > n or _digits(buf, q, 3) != 3:
+        return -1
+    high, middle, low = buf[q] - 48, buf[q + 1] - 48, buf[q + 2] - 48
+    if not (high == 1 or high == 2 or (high == 3 and middle == 0 and low <= 7)):
+        return -1
+    q += 3
+    return q if _followed(buf, q, first, second) else -1
+
+
+def _value(buf: Any, p: int, end: int) -> tuple[float, bool]:
+    """The number written in ``buf[p:end]`` (one ``_number_end`` found) and True when it is
+    exact by one operation on exact doubles; ``(0, False)`` when ``float`` must convert it."""
+    negative = buf[p] == 45
+    if negative:
+        p += 1
+    mantissa = 0
+    significant = 0
+    scale = 0
+    point = False
+    while p < end:
+        c = buf[p]
+        if c == 46:
+            point = True
+        elif 48 <= c <= 57:
+            if significant > 0 or c != 48:
+                significant += 1
+                if significant > 17:
+                    return 0.0, False
+                mantissa = mantissa * 10 + (c - 48)
+            if point:
+                scale -= 1
+        else:
+            break
+        p += 1
+    if p < end:  # the exponent
+        p += 1
+        sign = 1
+        if buf[p] == 45:
+            sign = -1
+            p += 1
+        elif buf[p] == 43:
+            p += 1
+        exponent = 0
+        while p < end:
+            exponent = exponent * 10 + (buf[p] - 48)
+            p += 1
+        scale += sign * exponent
+    if mantissa == 0:
+        return (-0.0 if negative else 0.0), True
+    if mantissa > _EXACT or scale > 22 or scale < -22:
+        return 0.0, False
+    value = float(mantissa)
+    value = value * _POWERS[scale] if scale >= 0 else value / _POWERS[-scale]
+    return (-value if negative else value), True
+
+
+def _tangent(buf: Any, p: int) -> tuple[int, int]:
+    """``(end, code)`` of the tangent keyword at ``p``, or ``(-1, 0)``. No keyword is the
+    start of another, so the one that matches is the pattern's."""
+    n = len(buf)
+    for row in range(len(_TANGENT_LENGTHS)):
+        length = _TANGENT_LENGTHS[row]
+        if p + length > n:
+            continue
+        same = True
+        for k in range(length):
+            if buf[p + k] != _TANGENT_LETTERS[row, k]:
+                same = False
+                break
+        if same:
+            return p + length, int(_TANGENT_CODES[row])
+    return -1, 0
+
+
+def _word(buf: Any, p: int, step: int) -> int:
+    """End of the item's keyword at ``p`` (``parameter_vertex``, ``pv`` or ``cv``), or -1."""
+    n = len(buf)
+    if step == -3:
+        long = len(_VERTEX_LONG)
+        if p + long <= n:
+            same = True
+            for k in range(long):
+                if buf[p + k] != _VERTEX_LONG[k]:
+                    same = False
+                    break
+            if same:
+                return p + long
+        return p + 2 if p + 2 <= n and buf[p] == 112 and buf[p + 1] == 118 else -1
+    return p + 2 if p + 2 <= n and buf[p] == 99 and buf[p + 1] == 118 else -1
+
+
+def _item(
+    buf: Any,
+    p: int,
+    kind: int,
+    numbers: Any,
+    row: int,
+    words: Any,
+    fallback: Any,
+    handed: int,
+) -> tuple[int, int]:
+    """Read one item at ``p`` into row ``row``: ``(end, hand-backs)``, end -1 when none."""
+    steps = _PROGRAMS[kind, 0]
+    width = 6 if kind == 0 else (4 if kind == 1 else 1)
+    column = 0
+    word = 0
+    for index in range(steps):
+        step = _PROGRAMS[kind, 1 + index]
+        if index > 0:
+            p = _skip(buf, p)
+        if step >= 0:
+            if p >= len(buf) or buf[p] != step:
+                return -1, handed
+            p += 1
+        elif step == -1:
+            if index + 1 < steps:
+                first = second = _PROGRAMS[kind, 2 + index]
+            else:
+                first, second = 44, 41  # a knot: a , or )
+            end = _number_end(buf, p, first, second)
+            if end < 0:
+                return -1, handed
+            value, exact = _value(buf, p, end)
+            at = row * width + column
+            numbers[at] = value
+            if not exact:
+                fallback[handed, 0] = at
+                fallback[handed, 1] = p
+                fallback[handed, 2] = end
+                handed += 1
+            column += 1
+            p = end
+        elif step == -2:
+            end, code = _tangent(buf, p)
+            if end < 0:
+                return -1, handed
+            words[row * 2 + word] = code
+            word += 1
+            p = end
+        else:
+            p = _word(buf, p, step)
+            if p < 0:
+                return -1, handed
+    return p, handed
+
+
+def _run(
+    buf: Any, pos: int, kind: int, limit: int, numbers: Any, words: Any, fallback: Any, row: int
+) -> tuple[int, int, int]:
+    """``run_pattern``'s match at ``pos``: ``(end, items, hand-backs)``, rows from ``row`` on
+    (``(pos, 0, 0)`` when no item starts there). At most ``limit`` items."""
+    end, handed = _item(buf, pos, kind, numbers, row, words, fallback, 0)
+    if end < 0:
+        return pos, 0, 0
+    count = 1
+    while count < limit:
+        p = _skip(buf, end)
+        if p >= len(buf) or buf[p] != 44:
+            break
+        after, more = _item(buf, _skip(buf, p + 1), kind, numbers, row + count, words, fallback, handed)
+        if after < 0:
+            break
+        end, handed = after, more
+        count += 1
+    return end, count, handed
+
+
+class Scanner:
+    """The compiled loop (``_run`` and its helpers, compiled by numba)."""
+
+    __slots__ = ("run",)
+
+    def __init__(self, compile: Compile) -> None:
+        helpers: dict[str, Any] = {}
+        for function in (_blank, _digits):
+            helpers[function.__name__] = compile(rebound(function, **helpers))
+        for function in (_skip, _followed, _number_end, _value, _tangent, _word, _item):
+            helpers[function.__name__] = compile(rebound(function, **helpers))
+        self.run: Callable[..., tuple[int, int, int]] = compile(rebound(_run, **helpers))
+
+
+_ACTIVE: Scanner | None = None
+_COMPILED: list[Scanner] = []
+
+
+def active() -> Scanner | None:
+    """The compiled loop once ``warm_up`` has made it, else None (the regular expressions)."""
+    return _ACTIVE
+
+
+def warm_up() -> bool:
+    """Put the compiled loop in use; True when it now is, False without numba."""
+    global _ACTIVE
+    _ACTIVE = compiled()
+    return _ACTIVE is not None
+
+
+def compiled() -> Scanner | None:
+    """The loop compiled (or loaded from numba's cache) and run once of each kind, made on the
+    first call; None without numba. Does not put it in use (``warm_up`` does)."""
+    if not _COMPILED:
+        compile = compiler()
+        if compile is None:
+            return None
+        scanner = Scanner(compile)
+        numbers, words, fallback = np.empty(8), np.empty(4, np.int8), np.empty((8, 3), np.int64)
+        for kind, text in enumerate(("pv(1,2,TAN_FLAT,(1,0),TAN_FLAT,(1,0))", "cv((1,2,3),1)", "1,2")):
+            scanner.run(text_bytes(text), 0, kind, 2, numbers, words, fallback, 0)
+        _COMPILED.append(scanner)
+    return _COMPILED[0]
