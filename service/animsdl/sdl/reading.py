@@ -34,6 +34,11 @@ _SURROGATE = re.compile("[\ud800-\udfff]")
 _NOT_BLANK = re.compile("[^ \t\n\r\f\v\ufeff]")
 #: Bytes no text file holds (binary SDL does): C0 controls but tab, line breaks and form feed, DEL.
 _BINARY = re.compile(b"[\x00-\x08\x0e-\x1f\x7f]")
+#: The same bytes, to delete: a text without any keeps its length (many times quicker than the
+#: search, which then only runs on a text that has one, to find the first), looked at a slice of
+#: ``_SLICE`` bytes at a time (the copy stays small).
+_BINARY_BYTES = bytes([*range(0x00, 0x09), *range(0x0E, 0x20), 0x7F])
+_SLICE = 1 << 20
 #: Latin-1 characters 0x80-0x9F to Windows-1252's; the five bytes it leaves undefined (0x81,
 #: 0x8D, 0x8F, 0x90, 0x9D) stay Latin-1, as the WHATWG encoding standard (browsers) reads them.
 _WINDOWS_1252 = str.maketrans(
@@ -104,7 +109,7 @@ def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
     page by an older tool and is read as Windows-1252 (SDL003 at the first byte that is not
     UTF-8), one character per byte, so positions are in characters of that text.
     """
-    binary = _BINARY.search(data)
+    binary = _BINARY.search(data) if _maybe_binary(data) else None
     limit = binary.start() if binary is not None else len(data)
     text, first = _text(data[:limit])
     if binary is not None:
@@ -115,6 +120,14 @@ def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
     if first is not None:
         sink.add("SDL003", first, first + 1, byte=f"0x{data[first]:02X}", offset=first)
     return text, True
+
+
+def _maybe_binary(data: bytes) -> bool:
+    for start in range(0, len(data), _SLICE):
+        part = data[start : start + _SLICE]
+        if len(part.translate(None, _BINARY_BYTES)) != len(part):
+            return True
+    return False
 
 
 def _text(data: bytes) -> tuple[str, int | None]:
