@@ -13,6 +13,7 @@ from animsdl.sdl.evaluate.hermite import CurveEvaluator
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator, curve_length
 from animsdl.sdl.model import Extrapolation
+from animsdl.sdl.syntax import bulk
 from animsdl.settings import Settings
 
 from .reference import Vertex
@@ -128,9 +129,11 @@ async def test_the_server_warms_the_loops_up_at_start_unless_told_numpy(
 ) -> None:
     """``ANIMSDL_KERNELS``: the lifespan compiles (or loads) the loops before the first request."""
     monkeypatch.setattr(kernels, "_ACTIVE", None)
+    monkeypatch.setattr(bulk, "_ACTIVE", None)
     app = create_app(Settings(kernels=setting))
     async with app.router.lifespan_context(app):
         assert (kernels.active() is not None) is warmed
+        assert (bulk.active() is not None) is warmed
 
 
 @settings(max_examples=100, deadline=None)

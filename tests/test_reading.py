@@ -56,3 +56,18 @@ def test_binary_bytes_stay_sdl001_whatever_the_encoding() -> None:
 def test_tab_form_feed_and_line_breaks_are_not_binary() -> None:
     result = read(b"DEFINITION\t\f\v\r\n" + _CURVE, "a.sdl")
     assert [d.code for d in result.diagnostics] == ["SDL401"]
+
+
+def test_a_binary_byte_anywhere_in_a_large_file_is_found_first_as_it_stands() -> None:
+    """Binary bytes are looked for a slice at a time: one in any slice, at its ends too, is
+    the first reported, and a file without one is text."""
+    slice_size = 1 << 20
+    for at, byte in ((0, 0x00), (slice_size - 1, 0x1F), (slice_size, 0x7F), (3 * slice_size + 5, 0x01)):
+        data = bytearray(b"/" * (3 * slice_size + 10))
+        data[at] = byte
+        data[at + 3] = 0x02
+        text, ok = decode(bytes(data), sink := DiagnosticSink())
+        (binary,) = sink.finish(len(text))
+        assert not ok and len(text) == at and binary.code == "SDL001" and f"offset '{at}'" in binary.message
+    text, ok = decode(b"// " + b"\t\n\r\f\v x" * slice_size, DiagnosticSink())
+    assert ok and len(text) == 3 + 7 * slice_size

@@ -38,7 +38,7 @@ class Settings(BaseSettings):
     )
     kernels: Literal["compiled", "numpy"] = Field(
         "compiled",
-        description="curve evaluation by compiled loops warmed up at start (numba), or numpy alone",
+        description="curve evaluation and bulk lists read by compiled loops warmed up at start (numba), or numpy alone",
     )
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
     max_request_seconds: float = Field(

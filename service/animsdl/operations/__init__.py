@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from ..sdl.baking import Baked, BakeReport, BakingError, ChannelBake
 from ..sdl.batch import Source
-from ..sdl.evaluate.kernels import warm_up
-from ..sdl.reading import DEFAULT_LIMITS, Limits
+from ..sdl.reading import DEFAULT_LIMITS, Limits, warm_up
 from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .bake import Baking, bake_source
 from .cache import ReadCache

@@ -19,13 +19,15 @@ from .checks.items import resolve_items
 from .checks.scene import check_scene
 from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
 from .escapes import escape_text
+from .evaluate import kernels
 from .model import Document
 from .scope import Exports, Visible
+from .syntax import bulk
 from .syntax.lexer import EOF, scan, scan_directives
 from .syntax.parser import DEFAULT_MAX_DEPTH, parse
 from .syntax.spans import ItemSpans
 
-__all__ = ["Limits", "Result", "decode", "include_targets", "label_problem", "read"]
+__all__ = ["Limits", "Result", "decode", "include_targets", "label_problem", "read", "warm_up"]
 
 #: What a ``str`` holds that UTF-8 text from a file cannot: a binary byte (``_BINARY``), or a
 #: surrogate (never valid alone).
@@ -186,6 +188,15 @@ def read(
     check_actions(document, sink, locator, source)
     check_scene(document, sink)
     return _result(path, text, document, sink, source)
+
+
+def warm_up() -> bool:
+    """Put every compiled loop in use, the curves' (``evaluate.kernels``) and the bulk lists'
+    (``syntax.bulk``), compiling or loading them now; True when they are, False without numba.
+    For a long-running process (the server at start): numba's import alone takes about 0.3 s."""
+    curves = kernels.warm_up()
+    lists = bulk.warm_up()
+    return curves and lists
 
 
 def include_targets(data: bytes) -> list[str]:
