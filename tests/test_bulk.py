@@ -138,11 +138,17 @@ def test_every_number_is_floats_to_the_bit(number: str) -> None:
 
 
 def _documents(text: str | bytes, limits: Limits = Limits()) -> tuple[list[tuple[str, int, int, str]], str]:
+    """Diagnostics and document model of ``text``, the same with the loop and without.
+
+    numpy's warnings are silenced: a CV weight such as 1.8e16 makes the arc length divide by
+    zero (on main too, with or without the loop); only the equality is this test's concern."""
     results = []
     for on in (True, False):
         with _compiled(on):
             result: Result = read(text, "t.sdl", limits)
-        results.append(([(d.code, d.start, d.end, d.message) for d in result.diagnostics], to_json(document_model(result))))
+        with np.errstate(all="ignore"):
+            model = to_json(document_model(result))
+        results.append(([(d.code, d.start, d.end, d.message) for d in result.diagnostics], model))
     assert results[0] == results[1]
     return results[0]
 

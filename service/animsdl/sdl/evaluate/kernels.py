@@ -378,7 +378,7 @@ def _exercise(kernels: Kernels) -> None:
     kernels.speed(np.array([0.5]), np.empty(1), spans, *bucket_table(spans[:, 0]), np.ones((1, 2, 4)))
 
 
-def evaluaterebound(function: Callable[..., None], times: FloatArray, *args: Any) -> FloatArray:
+def evaluate_with(function: Callable[..., None], times: FloatArray, *args: Any) -> FloatArray:
     """``function(times, out, *args)`` into a new array, the times contiguous float64."""
     times = np.ascontiguousarray(times, dtype=np.float64)
     out = np.empty(times.shape)
