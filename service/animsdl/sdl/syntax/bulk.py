@@ -117,111 +117,90 @@ def _followed(buf: Any, p: int, first: int, second: int) -> bool:
     return q < len(buf) and (buf[q] == first or buf[q] == second)
 
 
-def _number_end(buf: Any, p: int, first: int, second: int) -> int:
-    """Where the number at ``p`` ends when ``buffers._NUM`` reads it followed by blanks and
-    ``first`` or ``second``, else -1. Of the pattern's two alternatives at most one can be so
-    followed (the second's third exponent digit stops the first), so trying them in order is
-    what the regular expression's backtracking does."""
+def _number(buf: Any, p: int, first: int, second: int) -> tuple[int, float, bool]:
+    """``(end, value, exact)`` of the number at ``p`` as ``buffers._NUM`` reads it followed by
+    blanks and ``first`` or ``second``; end -1 when it is not. ``exact``: the value is one
+    operation on exact doubles, else ``float`` must convert the text (the value is then 0).
+
+    Of the pattern's two alternatives at most one can be so followed (the second's third
+    exponent digit stops the first), so trying them in order is what the regular expression's
+    backtracking does."""
     n = len(buf)
-    if p < n and buf[p] == 45:  # -
+    negative = p < n and buf[p] == 45  # -
+    if negative:
         p += 1
     # The first alternative: up to 200 digits, a fraction, an exponent of up to 2 digits (or 3
-    # when negative).
+    # when negative). Digits are gathered as they pass: ``mantissa * 10**scale``.
+    mantissa = 0
+    significant = 0
+    scale = 0
     q = p
-    whole = _digits(buf, q, 200)
-    ok = True
-    if whole > 0:
-        q += whole
-        if q < n and buf[q] == 46:  # .
-            q += 1
-            q += _digits(buf, q, n)
-    elif q + 1 < n and buf[q] == 46 and 48 <= buf[q + 1] <= 57:
+    whole = 0
+    while whole < 200 and q < n and 48 <= buf[q] <= 57:
+        digit = buf[q] - 48
+        if significant > 0 or digit != 0:
+            significant += 1
+            if significant <= 17:
+                mantissa = mantissa * 10 + digit
         q += 1
-        q += _digits(buf, q, n)
-    else:
-        ok = False
+        whole += 1
+    ok = whole > 0 or (q + 1 < n and buf[q] == 46 and 48 <= buf[q + 1] <= 57)
+    if ok and q < n and buf[q] == 46:  # .
+        q += 1
+        while q < n and 48 <= buf[q] <= 57:
+            digit = buf[q] - 48
+            if significant > 0 or digit != 0:
+                significant += 1
+                if significant <= 17:
+                    mantissa = mantissa * 10 + digit
+            scale -= 1
+            q += 1
     if ok:
         if q < n and (buf[q] == 101 or buf[q] == 69):  # e E
             r = q + 1
+            sign = 1
             if r < n and buf[r] == 45:
-                k = _digits(buf, r + 1, 3)
-                if k > 0:
-                    q = r + 1 + k
+                sign = -1
+                r += 1
+                k = _digits(buf, r, 3)
             else:
                 if r < n and buf[r] == 43:  # +
                     r += 1
                 k = _digits(buf, r, 2)
-                if k > 0:
-                    q = r + k
+            if k > 0:
+                exponent = 0
+                for at in range(r, r + k):
+                    exponent = exponent * 10 + (buf[at] - 48)
+                scale += sign * exponent
+                q = r + k
         if _followed(buf, q, first, second):
-            return q
-    # The second: one digit, a fraction, an exponent of 100 to 307.
+            if significant == 0:
+                return q, (-0.0 if negative else 0.0), True
+            if significant > 17 or mantissa > _EXACT or scale > 22 or scale < -22:
+                return q, 0.0, False
+            value = float(mantissa)
+            value = value * _POWERS[scale] if scale >= 0 else value / _POWERS[-scale]
+            return q, (-value if negative else value), True
+    # The second: one digit, a fraction, an exponent of 100 to 307 (never exact here).
     q = p
     if not (q < n and 48 <= buf[q] <= 57):
-        return -1
+        return -1, 0.0, False
     q += 1
     if q < n and buf[q] == 46:
         q += 1
         q += _digits(buf, q, n)
     if not (q < n and (buf[q] == 101 or buf[q] == 69)):
-        return -1
+        return -1, 0.0, False
     q += 1
     if q < n and buf[q] == 43:
         q += 1
     if q + 3 > n or _digits(buf, q, 3) != 3:
-        return -1
+        return -1, 0.0, False
     high, middle, low = buf[q] - 48, buf[q + 1] - 48, buf[q + 2] - 48
     if not (high == 1 or high == 2 or (high == 3 and middle == 0 and low <= 7)):
-        return -1
+        return -1, 0.0, False
     q += 3
-    return q if _followed(buf, q, first, second) else -1
-
-
-def _value(buf: Any, p: int, end: int) -> tuple[float, bool]:
-    """The number written in ``buf[p:end]`` (one ``_number_end`` found) and True when it is
-    exact by one operation on exact doubles; ``(0, False)`` when ``float`` must convert it."""
-    negative = buf[p] == 45
-    if negative:
-        p += 1
-    mantissa = 0
-    significant = 0
-    scale = 0
-    point = False
-    while p < end:
-        c = buf[p]
-        if c == 46:
-            point = True
-        elif 48 <= c <= 57:
-            if significant > 0 or c != 48:
-                significant += 1
-                if significant > 17:
-                    return 0.0, False
-                mantissa = mantissa * 10 + (c - 48)
-            if point:
-                scale -= 1
-        else:
-            break
-        p += 1
-    if p < end:  # the exponent
-        p += 1
-        sign = 1
-        if buf[p] == 45:
-            sign = -1
-            p += 1
-        elif buf[p] == 43:
-            p += 1
-        exponent = 0
-        while p < end:
-            exponent = exponent * 10 + (buf[p] - 48)
-            p += 1
-        scale += sign * exponent
-    if mantissa == 0:
-        return (-0.0 if negative else 0.0), True
-    if mantissa > _EXACT or scale > 22 or scale < -22:
-        return 0.0, False
-    value = float(mantissa)
-    value = value * _POWERS[scale] if scale >= 0 else value / _POWERS[-scale]
-    return (-value if negative else value), True
+    return (q if _followed(buf, q, first, second) else -1), 0.0, False
 
 
 def _tangent(buf: Any, p: int) -> tuple[int, int]:
@@ -287,10 +266,9 @@ def _item(
                 first = second = _PROGRAMS[kind, 2 + index]
             else:
                 first, second = 44, 41  # a knot: a , or )
-            end = _number_end(buf, p, first, second)
+            end, value, exact = _number(buf, p, first, second)
             if end < 0:
                 return -1, handed
-            value, exact = _value(buf, p, end)
             at = row * width + column
             numbers[at] = value
             if not exact:
@@ -344,7 +322,7 @@ class Scanner:
         helpers: dict[str, Any] = {}
         for function in (_blank, _digits):
             helpers[function.__name__] = compile(rebound(function, **helpers))
-        for function in (_skip, _followed, _number_end, _value, _tangent, _word, _item):
+        for function in (_skip, _followed, _number, _tangent, _word, _item):
             helpers[function.__name__] = compile(rebound(function, **helpers))
         self.run: Callable[..., tuple[int, int, int]] = compile(rebound(_run, **helpers))
 
