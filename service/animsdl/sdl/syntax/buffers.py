@@ -133,18 +133,16 @@ class _Runs:
 
     def room(self) -> tuple[FloatArray, IntArray]:
         """The rows with space for one more run after the kept ones."""
-        spec = self.spec
-        needed = (self.used + _CHUNK) * spec.width
-        if self.rows is None or len(self.rows) < needed:
-            capacity = max(needed, 2 * (0 if self.rows is None else len(self.rows)))
-            rows = np.empty(capacity)
-            kinds = np.empty(capacity // spec.width * spec.words, np.int8)
-            if self.rows is not None and self.kinds is not None:
-                rows[: len(self.rows)] = self.rows
-                kinds[: len(self.kinds)] = self.kinds
-            self.rows, self.kinds = rows, kinds
-        assert self.kinds is not None
-        return self.rows, self.kinds
+        rows, kinds = self.rows, self.kinds
+        if rows is None or kinds is None or len(rows) < (self.used + _CHUNK) * self.spec.width:
+            width, words = self.spec.width, self.spec.words
+            capacity = max(self.used + _CHUNK, 0 if rows is None else 2 * len(rows) // width)
+            grown, grown_kinds = np.empty(capacity * width), np.empty(capacity * words, np.int8)
+            if rows is not None and kinds is not None:
+                grown[: len(rows)] = rows
+                grown_kinds[: len(kinds)] = kinds
+            self.rows, self.kinds = rows, kinds = grown, grown_kinds
+        return rows, kinds
 
     def convert(self, src: str) -> None:
         """Numbers as ``(width, items)`` and keywords as ``(words, items)``, column-major."""
@@ -221,10 +219,9 @@ class Buffers:
             return found.end(), spec.count(src, pos, found.end())
         if self._bytes is None:
             self._bytes = bulk.text_bytes(src)
+            self._handed = np.empty((_CHUNK * max(bulk.WIDTHS), 3), np.int64)
         runs = self.runs(spec)
         rows, kinds = runs.room()
-        if len(self._handed) < _CHUNK * spec.width:
-            self._handed = np.empty((_CHUNK * bulk.WIDTHS[bulk.VERTEX], 3), np.int64)
         end, count, self._staged = self._scanner.run(
             self._bytes, pos, spec.kind, _CHUNK, rows, kinds, self._handed, runs.used
         )
@@ -235,10 +232,11 @@ class Buffers:
         runs = self.runs(spec)
         index = runs.add(start, end, count)
         if self._scanner is not None:
-            assert runs.rows is not None
-            src = self._src
-            for at, first, last in self._handed[: self._staged].tolist():
-                runs.rows[at] = float(src[first:last])
+            if self._staged:
+                assert runs.rows is not None
+                src = self._src
+                for at, first, last in self._handed[: self._staged].tolist():
+                    runs.rows[at] = float(src[first:last])
             runs.used += count
         return index
 

@@ -62,9 +62,8 @@ def _programs() -> np.ndarray:
 
 
 _PROGRAMS = _programs()
-#: Numbers and keywords per item, by kind.
+#: Numbers per item, by kind.
 WIDTHS = (6, 4, 1)
-WORDS = (2, 0, 0)
 
 _TANGENT_NAMES = sorted(TANGENT_WORDS)
 

@@ -165,6 +165,10 @@ _PLAIN_HEAD = re.compile(_HEAD + rf"(?=cvs{_WS}=)")
 #: A whole parameter curve written plainly is this head, a run of plain vertices, and its end.
 _CURVE_HEAD = re.compile(_HEAD + rf"cvs{_WS}={_WS}(\(){_WS}")
 _CURVE_END = re.compile(rf"{_WS}(\)){_WS}(\)){_WS};")
+#: What a plain curve's vertex arrays are until ``Buffers.finish`` assigns them (shared: a few
+#: microseconds less per curve than six new empty arrays; empty, so nothing can write in them).
+_PENDING = (np.zeros(0), np.zeros(0), np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros((0, 2)), np.zeros((0, 2)))
+_EXTRAPOLATIONS = dict(Extrapolation.__members__)
 
 
 def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:
@@ -184,9 +188,16 @@ def _plain_parameter_curve(r: Reader) -> bool:
     tail = _CURVE_END.match(src, end) if count else None
     if tail is None:
         return False
-    curve = ParameterCurve(head.group(1), make_span(head.start(), tail.end(2)), make_span(*head.span(1)))
-    curve.pre, curve.post = Extrapolation[head.group(2)], Extrapolation[head.group(3)]
-    curve.cvs_span = make_span(head.start(4), tail.end(1))
+    name, pre, post = head.group(1, 2, 3)
+    curve = ParameterCurve(
+        name,
+        make_span(head.start(), tail.end(2)),
+        make_span(*head.span(1)),
+        _EXTRAPOLATIONS[pre],
+        _EXTRAPOLATIONS[post],
+        *_PENDING,
+        cvs_span=make_span(head.start(4), tail.end(1)),
+    )
     run = r.buffers.keep(VERTICES, start, end, count)
     r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
     r.where = curve
