@@ -5,8 +5,10 @@
 Generates about 25 MB of Animation SDL (bench/sdlgen.py: thousands of parameter curves of 10 to
 50 vertices, NURBS paths with thousands of CVs, a deep hierarchy), then times:
 
-* ``read`` (decode, parse, every check), with the fast paths and without them (the precise
-  parser alone, as before the fast paths existed);
+* ``read`` (decode, parse, every check): with the fast paths and the compiled loop of bulk lists
+  warmed up (``syntax.bulk``: the server), with the fast paths alone (regular expressions and
+  numpy: the command line), and without them (the precise parser alone, as before the fast
+  paths existed);
 * ``json.loads`` of the same content written as the service's JSON document model, the baseline:
   the ratio says how many times json.loads's time ``read`` takes on the same data.
 
@@ -25,7 +27,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from animsdl.documents import document_model, to_json
-from animsdl.sdl.reading import Limits, read
+from animsdl.sdl.reading import Limits, read, warm_up
+from animsdl.sdl.syntax import bulk
 from bench.sdlgen import generate
 from bench.timing import median_seconds
 
@@ -46,6 +49,9 @@ def main() -> None:
     json_size = len(as_json) / 1e6
 
     fast = median_seconds(lambda: read(data, "bench.sdl"), args.repeat)
+    assert warm_up(), "numba is a dependency: the loops must compile"
+    compiled = median_seconds(lambda: read(data, "bench.sdl"), args.repeat)
+    bulk._ACTIVE = None  # the precise parser and the memory measured as the command line reads
     precise = median_seconds(
         lambda: read(data, "bench.sdl", Limits(fast_paths=False)), max(1, args.repeat - 1)
     )
@@ -68,6 +74,7 @@ def main() -> None:
     print(f"|{'-' * 50}|{'-' * 10}|{'-' * 9}|{'-' * 14}|")
     rows = [
         ("json.loads of the same data as JSON (baseline)", baseline, json_size),
+        ("read: parse + validate, compiled loop warmed up", compiled, size),
         ("read: parse + validate, fast paths", fast, size),
         ("read: parse + validate, precise parser only", precise, size),
     ]
@@ -76,6 +83,7 @@ def main() -> None:
     print()
     print(f"peak traced memory of one read: {peak / 1e6:.1f} MB = {peak / len(data):.2f} x the file size")
     print(f"fast paths: {precise / fast:.1f} x faster than the precise parser alone")
+    print(f"compiled loop: {fast / compiled:.1f} x faster than the fast paths alone")
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ here: fixed reference numbers), and whether the target is met. The baselines:
 
 * curves: the numpy path (``numpy_values``/``numpy_points``, the evaluator before the compiled
   loops), on the same curve and times;
-* reading: ``json.loads`` of the same document as JSON;
+* reading: ``json.loads`` of the same document as JSON (both in process, the compiled loops
+  warmed up as the server does at start);
 * HTTP: ``GET /healthz`` on the same server (2 workers, 16 clients);
 * many files: ``animsdl validate --jobs 1`` on the same folder (whose output ``--jobs 2`` must
   equal byte for byte).
@@ -43,7 +44,7 @@ from animsdl.sdl.evaluate.hermite import CurveEvaluator  # noqa: E402
 from animsdl.sdl.evaluate.nurbs import Nurbs  # noqa: E402
 from animsdl.sdl.evaluate.paths import PathEvaluator  # noqa: E402
 from animsdl.sdl.model import Curve, Extrapolation, make_span  # noqa: E402
-from animsdl.sdl.reading import read  # noqa: E402
+from animsdl.sdl.reading import read, warm_up  # noqa: E402
 from bench.evaluate import _curve  # noqa: E402
 from bench.http import CYLINDER, _load, _percentile, _wrk  # noqa: E402
 from bench.sdlgen import generate  # noqa: E402
@@ -147,6 +148,7 @@ def curves(repeat: int) -> list[Row]:
 
 
 def reading(repeat: int) -> list[Row]:
+    assert warm_up(), "numba is a dependency: the loops must compile"
     data = generate(25_000_000).encode()
     result = read(data, "bench.sdl")
     as_json = to_json(document_model(result))

@@ -376,3 +376,32 @@ def test_pre_commit_fmt_hook_checks_the_layout() -> None:
     hooks = yaml.safe_load((Path(__file__).resolve().parent.parent / ".pre-commit-hooks.yaml").read_text())
     (hook,) = [h for h in hooks if h["id"] == "animsdl-fmt"]
     assert hook["entry"] == "animsdl fmt --check" and hook["language"] == "python"
+
+
+@pytest.mark.parametrize(
+    ("threshold", "setting", "warmed"),
+    [(1, "compiled", True), (10**9, "compiled", False), (1, "numpy", False)],
+)
+def test_the_command_line_warms_the_compiled_loops_up_only_for_large_inputs(
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    threshold: int,
+    setting: str,
+    warmed: bool,
+) -> None:
+    """numba's start costs about 0.6 s: paid only when the inputs are large enough to repay it,
+    and never with ``ANIMSDL_KERNELS=numpy``; the report is the same either way."""
+    from animsdl import cli, operations
+    from animsdl.settings import get_settings
+
+    calls: list[bool] = []
+    monkeypatch.setattr(cli, "_WARM_UP_BYTES", threshold)
+    monkeypatch.setattr(operations, "warm_up", lambda: calls.append(True) or True)
+    monkeypatch.setenv("ANIMSDL_KERNELS", setting)
+    get_settings.cache_clear()
+    try:
+        code, out, _ = run(capsys, "validate", "--jobs", "1", str(FIXTURES / "valid" / "cylinder.sdl"))
+    finally:
+        get_settings.cache_clear()
+    assert code == 0 and calls == ([True] if warmed else [])
+    assert out == run(capsys, "validate", "--jobs", "1", str(FIXTURES / "valid" / "cylinder.sdl"))[1]

@@ -34,6 +34,11 @@ class _Unreadable(Exception):
     pass
 
 
+#: From this many bytes read at once the compiled loops pay for their start: numba's import and
+#: the load of their cached compilation take about 0.6 s, and reading with them saves about
+#: 0.05 s per MB (bench/parse.py), so a short command on small files never pays it.
+_WARM_UP_BYTES = 16_000_000
+
 #: Adds the options every file command takes (``--stdin-name``, ``--max-depth``).
 _Common = Callable[[argparse.ArgumentParser], None]
 
@@ -187,6 +192,8 @@ def _sources(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Sourc
             unreadable = True
             continue
         sources.append(Source(name, data))
+    if sum(len(s.data) for s in sources) >= _WARM_UP_BYTES and get_settings().kernels == "compiled":
+        operations.warm_up()  # before any --jobs worker is forked: they inherit the loops
     return sources, unreadable
 
 

@@ -351,6 +351,8 @@ class ActionRef:
         ``A(W1(W2), W3)`` and ``A(W1, W2, W3)`` both give ``[A, W1, W2, W3]``: the channel's value
         is ``A(W1(W2(W3(t))))``, the last warp applied first.
         """
+        if not self.warps:
+            return [self]
         result: list[ActionRef] = []
         stack = [self]
         while stack:
