@@ -10,8 +10,9 @@
 4. every JSON document reads back: ``json.loads`` and pydantic's ``model_validate_json``; the
    SARIF and the JUnit XML parse;
 5. sampled values are finite or null;
-6. the fast and the precise parsers agree (the same diagnostics and the same document model), and
-   the directive scan a batch uses finds the same ``#include`` lines as the parser;
+6. the fast and the precise parsers agree (the same diagnostics and the same document model), so
+   does the compiled loop of bulk lists (``sdl/syntax/bulk.py``), and the directive scan a batch
+   uses finds the same ``#include`` lines as the parser;
 7. the lists the documents write straight from the core say what their models say.
 
 ``mutations`` makes inputs from a seed corpus (every valid and invalid fixture) by dropping,
@@ -23,10 +24,12 @@ round and keeps what it finds there.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import re
 import xml.etree.ElementTree as ElementTree
+from collections.abc import Iterator
 from pathlib import Path
 
 from hypothesis import strategies as st
@@ -38,6 +41,7 @@ from animsdl.sdl.batch import Source, read_batch
 from animsdl.sdl.catalogue import RULES
 from animsdl.sdl.reading import Limits, Result, read
 from animsdl.sdl.sampling import SampleRequest, prepare
+from animsdl.sdl.syntax import bulk
 from animsdl.sdl.syntax.lexer import scan_directives
 
 from .conftest import FIXTURES
@@ -142,6 +146,19 @@ def _diagnostics(result: Result) -> list[tuple[str, str, int, int, str]]:
     return [(d.code, d.severity.value, d.start, d.end, d.message) for d in result.diagnostics]
 
 
+@contextlib.contextmanager
+def compiled_lists(on: bool) -> Iterator[None]:
+    """The compiled loop of bulk lists in use (or not) for the reads inside, whatever the rest
+    of the suite has."""
+    before = bulk._ACTIVE
+    bulk._ACTIVE = bulk.compiled() if on else None
+    assert bulk._ACTIVE is not None or not on, "numba is a dependency: the loop must compile"
+    try:
+        yield
+    finally:
+        bulk._ACTIVE = before
+
+
 def check(data: bytes | str, path: str = "fuzz.sdl") -> None:
     """Assert the contract above for one input (raises ``AssertionError`` or what escaped)."""
     result = read(data, path)
@@ -176,6 +193,10 @@ def check(data: bytes | str, path: str = "fuzz.sdl") -> None:
     precise = read(data, path, Limits(fast_paths=False))
     assert _diagnostics(precise) == _diagnostics(result)
     assert to_json(document_model(precise)) == model
+    with compiled_lists(True):
+        looped = read(data, path)
+    assert _diagnostics(looped) == _diagnostics(result)
+    assert to_json(document_model(looped)) == model
     # 1. A batch that includes the file reads, and reports the file the same way.
     including = Source("main.sdl", f'#include "{Path(path).name}"\nDEFINITION\nscalar s = 1;\n'.encode())
     batch = read_batch(

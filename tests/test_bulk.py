@@ -3,7 +3,6 @@ same runs, the same numbers to the bit (``float``'s), the same documents and dia
 
 from __future__ import annotations
 
-import contextlib
 import struct
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,6 +19,7 @@ from animsdl.sdl.syntax import bulk
 from animsdl.sdl.syntax.buffers import Buffers
 from animsdl.sdl.syntax.lists import CVS, KNOTS, VERTICES, ListSpec
 
+from .fuzzing import compiled_lists as _compiled
 from .test_corpus import INVALID, VALID
 from .test_parser import _LONG_NUMBERS, _lists_with
 
@@ -28,17 +28,6 @@ from .test_parser import _LONG_NUMBERS, _lists_with
 def _scanner() -> Iterator[None]:
     assert bulk.compiled() is not None, "numba is a dependency: the loop must compile"
     yield
-
-
-@contextlib.contextmanager
-def _compiled(on: bool) -> Iterator[None]:
-    """The compiled loop in use (or not) for the reads inside, whatever the suite had."""
-    before = bulk._ACTIVE
-    bulk._ACTIVE = bulk.compiled() if on else None
-    try:
-        yield
-    finally:
-        bulk._ACTIVE = before
 
 
 _DIGITS = st.text("0123456789", max_size=24) | st.sampled_from(["0" * 40, "0" * 199 + "1", "9" * 200, "1" * 201])
