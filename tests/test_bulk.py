@@ -165,3 +165,42 @@ def test_positions_after_text_that_is_not_ascii_are_the_same() -> None:
     )
     diagnostics, _ = _documents(text)
     assert {code for code, *_ in diagnostics} >= {"SDL201", "SDL322"}
+
+
+@st.composite
+def _parameter_curve(draw: st.DrawFn) -> str:
+    """A parameter curve written plainly, or nearly: each part as Alias writes it or not."""
+
+    def one(*choices: str) -> str:
+        return draw(st.sampled_from(choices))
+
+    keyword = one("parameter_curve", "pc", "pc", "pcs", "parameter_curvex")
+    name = one("a", "b", "node#1.X_Translate", "_n", "DEFINITION", "IK", "HIERARCHY", "MODEL", "1a", "a(")
+    pre = one("PRE_CONSTANT", "PRE_LINEAR", "PRE_CYCLE", "PRE_OSCILLATE", "PRE_IDENTITY", "PRE_CYCLEX", "POST_LINEAR")
+    post = one("POST_CONSTANT", "POST_LINEAR", "POST_OSCILLATE", "POST_CYCLE", "POST_IDENTITY", "POST_LINEAR1")
+    heads = [f"in = {pre}, out = {post}, ", f"in={pre},out={post},", f"out = {post}, in = {pre}, ", f"in = {pre}, "]
+    head = one(*heads) if draw(st.integers(0, 3)) == 0 else heads[0]
+    vertices = draw(st.lists(_items(VERTICES), min_size=0, max_size=3))
+    if draw(st.integers(0, 2)):
+        vertices = ["pv(1, 2, TAN_FLAT, (1, 0), TAN_SMOOTH, (1, -0.5))", "pv(2.5, 3e-5, TAN_FIXED, (1, 1), TAN_STEP, (1, 0))"]
+    tail = one(") );", ") );", "));", ")\n)\n;", ") )", ") ) );", ")", ") ); ;")
+    blank = one(" ", " ", "\n", "\t", "")
+    return f"{keyword}{blank}{name} ( {head}cvs = ( {', '.join(vertices)} {tail}"
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(_parameter_curve(), min_size=1, max_size=6), st.data())
+def test_parameter_curves_read_in_one_call_as_one_by_one(curves: list[str], data: st.DataObject) -> None:
+    """The loop reads plain curves one after another in one call: every other curve, and what
+    stands between them (comments, directives, stray characters), is read as without it."""
+    between = [data.draw(st.sampled_from(["\n", "\n", " ", "", "// c\n", "/* c */", '\n#include "x"\n', "\n;\n", "}"])) for _ in curves]
+    text = "DEFINITION\n" + "".join(curve + gap for curve, gap in zip(curves, between, strict=True))
+    text += data.draw(st.sampled_from(["", "\nHIERARCHY\n{ channel \"X Translate\" ( a ); }\n"]))
+    _documents(text)
+
+
+def test_a_long_file_of_plain_curves_is_read_as_without_the_loop() -> None:
+    """Many curves and long lists: the loop's calls stop and resume where its tables fill up."""
+    from bench.sdlgen import generate
+
+    _documents(generate(3_000_000).encode())

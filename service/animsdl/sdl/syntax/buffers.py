@@ -36,9 +36,11 @@ __all__ = [
     "run_pattern",
 ]
 
-#: Items per fast match, and characters per conversion batch: bound the transient memory.
-_CHUNK = 4096
+#: Items per fast match, and characters per conversion batch: bound the transient memory; plain
+#: parameter curves matched by one call of the compiled loop.
+_CHUNK = bulk.CHUNK
 _BATCH = 1 << 22
+_CURVES = 256
 
 # Possessive quantifiers (``*+``): these patterns never need to backtrack, and telling the
 # regular-expression engine so makes the fast path almost twice as fast. Integer parts of at most
@@ -191,7 +193,7 @@ class Buffers:
     expression matches it and ``finish`` converts every kept run at once.
     """
 
-    __slots__ = ("_bytes", "_handed", "_lists", "_runs", "_scanner", "_src", "_staged")
+    __slots__ = ("_bytes", "_handed", "_lists", "_runs", "_scanner", "_src", "_staged", "_table")
 
     def __init__(self, src: str) -> None:
         self._src = src
@@ -202,6 +204,7 @@ class Buffers:
         #: Numbers of the matched run that ``float`` converts, by offset: ``(row index, start, end)``.
         self._handed = np.empty((0, 3), np.int64)
         self._staged = 0
+        self._table = np.empty((0, bulk.CURVE_COLUMNS), np.int64)
 
     def runs(self, spec: Layout) -> _Runs:
         found = self._runs.get(spec.label)
@@ -217,28 +220,54 @@ class Buffers:
             if found is None:
                 return pos, 0
             return found.end(), spec.count(src, pos, found.end())
-        if self._bytes is None:
-            self._bytes = bulk.text_bytes(src)
-            self._handed = np.empty((_CHUNK * max(bulk.WIDTHS), 3), np.int64)
-        runs = self.runs(spec)
+        runs = self._room(spec)
         rows, kinds = runs.room()
         end, count, self._staged = self._scanner.run(
-            self._bytes, pos, spec.kind, _CHUNK, rows, kinds, self._handed, runs.used
+            self._bytes, pos, spec.kind, _CHUNK, rows, kinds, self._handed, runs.used, 0
         )
         return end, count
+
+    def curves(self, spec: Layout, pos: int) -> list[list[int]]:
+        """Parameter curves written plainly one after another from ``pos`` (only blanks between
+        them), matched and kept at once by the compiled loop: a row of ``bulk.CURVE_COLUMNS``
+        each, with the index of its run of vertices (``spec``'s) appended; none without the loop."""
+        if self._scanner is None:
+            return []
+        runs = self._room(spec)
+        rows, kinds = runs.room()
+        count, self._staged = self._scanner.curves(self._bytes, pos, rows, kinds, self._handed, runs.used, self._table)
+        found: list[list[int]] = self._table[:count].tolist()
+        self._hand_back(runs)
+        for row in found:
+            row.append(runs.add(row[6], row[7], row[8]))
+            runs.used += row[8]
+        return found
 
     def keep(self, spec: Layout, start: int, end: int, count: int) -> int:
         """Keep the run ``match`` just found: its index among the runs of its kind."""
         runs = self.runs(spec)
         index = runs.add(start, end, count)
         if self._scanner is not None:
-            if self._staged:
-                assert runs.rows is not None
-                src = self._src
-                for at, first, last in self._handed[: self._staged].tolist():
-                    runs.rows[at] = float(src[first:last])
+            self._hand_back(runs)
             runs.used += count
         return index
+
+    def _room(self, spec: Layout) -> _Runs:
+        """The runs of ``spec``'s kind, the text's bytes and the tables the loop fills made."""
+        if self._bytes is None:
+            self._bytes = bulk.text_bytes(self._src)
+            self._handed = np.empty((_CHUNK * max(bulk.WIDTHS), 3), np.int64)
+            self._table = np.empty((_CURVES, bulk.CURVE_COLUMNS), np.int64)
+        return self.runs(spec)
+
+    def _hand_back(self, runs: _Runs) -> None:
+        """The numbers of the runs just matched that the loop left to ``float``."""
+        if self._staged:
+            assert runs.rows is not None
+            src = self._src
+            for at, first, last in self._handed[: self._staged].tolist():
+                runs.rows[at] = float(src[first:last])
+            self._staged = 0
 
     def deliver(self, spec: Layout, parts: list[Part], assign: Assign) -> None:
         self._lists.append((spec, parts, assign))

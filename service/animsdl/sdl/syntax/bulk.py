@@ -30,12 +30,19 @@ from typing import Any
 import numpy as np
 
 from ..compiling import Compile, compiler, rebound
-from ..model import TANGENT_WORDS
+from ..model import TANGENT_WORDS, Extrapolation
 
-__all__ = ["CV", "KNOT", "VERTEX", "Scanner", "active", "compiled", "text_bytes", "warm_up"]
+__all__ = ["CHUNK", "CURVE_COLUMNS", "CV", "KNOT", "VERTEX", "Scanner", "active", "compiled", "text_bytes", "warm_up"]
 
-#: The kinds of item the loop reads (``Layout.label`` of ``buffers`` maps to these).
+#: The most items of one run (``buffers.run_pattern``'s bound too).
+CHUNK = 4096
+#: The kinds of item the loop reads (``Layout.kind`` of ``buffers``).
 VERTEX, CV, KNOT = 0, 1, 2
+#: A plainly written parameter curve in ``Scanner.curves``'s table: where it starts, its name's
+#: start and end, its PRE_ and POST_ kinds (``Extrapolation``), where its ``cvs`` list opens, its
+#: run of vertices' start, end and count, where its list and itself close (after the ``)``),
+#: where it ends (after the ``;``).
+CURVE_COLUMNS = 12
 
 #: Program steps: a literal byte is itself (>= 0); these are the other tokens.
 _NUMBER, _TANGENT, _VERTEX_WORD, _CV_WORD = -1, -2, -3, -4
@@ -65,21 +72,26 @@ _PROGRAMS = _programs()
 #: Numbers per item, by kind.
 WIDTHS = (6, 4, 1)
 
-_TANGENT_NAMES = sorted(TANGENT_WORDS)
-
-
-def _tangent_table() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    longest = max(len(word) for word in _TANGENT_NAMES)
-    letters = np.zeros((len(_TANGENT_NAMES), longest), dtype=np.uint8)
-    for row, word in enumerate(_TANGENT_NAMES):
+def _table(words: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Words as rows of letters (zero-padded) and their lengths, for ``_one_of``."""
+    letters = np.zeros((len(words), max(len(word) for word in words)), dtype=np.uint8)
+    for row, word in enumerate(words):
         letters[row, : len(word)] = np.frombuffer(word.encode(), dtype=np.uint8)
-    lengths = np.array([len(word) for word in _TANGENT_NAMES], dtype=np.int64)
-    codes = np.array([int(TANGENT_WORDS[word]) for word in _TANGENT_NAMES], dtype=np.int8)
-    return letters, lengths, codes
+    return letters, np.array([len(word) for word in words], dtype=np.int64)
 
 
-_TANGENT_LETTERS, _TANGENT_LENGTHS, _TANGENT_CODES = _tangent_table()
-_VERTEX_LONG = np.frombuffer(b"parameter_vertex", dtype=np.uint8).copy()
+def _bytes(word: str) -> np.ndarray:
+    return np.frombuffer(word.encode(), dtype=np.uint8).copy()
+
+
+_TANGENT_NAMES = sorted(TANGENT_WORDS)
+_TANGENT_LETTERS, _TANGENT_LENGTHS = _table(_TANGENT_NAMES)
+_TANGENT_CODES = np.array([int(TANGENT_WORDS[word]) for word in _TANGENT_NAMES], dtype=np.int8)
+#: Extrapolation kinds in ``Extrapolation``'s order: the table ``curves`` fills gives their value.
+_EXTRAPOLATION_LETTERS, _EXTRAPOLATION_LENGTHS = _table([kind.name for kind in Extrapolation])
+_PARAMETER_CURVE, _PC, _IN, _OUT, _CVS = (_bytes(w) for w in ("parameter_curve", "pc", "in", "out", "cvs"))
+_PRE, _POST = _bytes("PRE_"), _bytes("POST_")
+_VERTEX_LONG = _bytes("parameter_vertex")
 #: 10**0 to 10**22: every one an exact double.
 _POWERS = np.array([10.0**k for k in range(23)])
 #: The largest mantissa converted here: every integer up to it is an exact double.
@@ -202,21 +214,23 @@ def _number(buf: Any, p: int, first: int, second: int) -> tuple[int, float, bool
     return (q if _followed(buf, q, first, second) else -1), 0.0, False
 
 
-def _tangent(buf: Any, p: int) -> tuple[int, int]:
-    """``(end, code)`` of the tangent keyword at ``p``, or ``(-1, 0)``. No keyword is the
-    start of another, so the one that matches is the pattern's."""
-    n = len(buf)
-    for row in range(len(_TANGENT_LENGTHS)):
-        length = _TANGENT_LENGTHS[row]
-        if p + length > n:
-            continue
-        same = True
-        for k in range(length):
-            if buf[p + k] != _TANGENT_LETTERS[row, k]:
-                same = False
-                break
-        if same:
-            return p + length, int(_TANGENT_CODES[row])
+def _literal(buf: Any, p: int, word: Any) -> int:
+    """End of ``word`` written at ``p``, or -1."""
+    if p + len(word) > len(buf):
+        return -1
+    for k in range(len(word)):
+        if buf[p + k] != word[k]:
+            return -1
+    return p + len(word)
+
+
+def _one_of(buf: Any, p: int, letters: Any, lengths: Any) -> tuple[int, int]:
+    """``(end, row)`` of the table's word written at ``p``, or ``(-1, 0)``. No word of these
+    tables is the start of another, so the one that matches is the pattern's."""
+    for row in range(len(lengths)):
+        end = _literal(buf, p, letters[row, : lengths[row]])
+        if end >= 0:
+            return end, row
     return -1, 0
 
 
@@ -224,15 +238,9 @@ def _word(buf: Any, p: int, step: int) -> int:
     """End of the item's keyword at ``p`` (``parameter_vertex``, ``pv`` or ``cv``), or -1."""
     n = len(buf)
     if step == -3:
-        long = len(_VERTEX_LONG)
-        if p + long <= n:
-            same = True
-            for k in range(long):
-                if buf[p + k] != _VERTEX_LONG[k]:
-                    same = False
-                    break
-            if same:
-                return p + long
+        end = _literal(buf, p, _VERTEX_LONG)
+        if end >= 0:
+            return end
         return p + 2 if p + 2 <= n and buf[p] == 112 and buf[p + 1] == 118 else -1
     return p + 2 if p + 2 <= n and buf[p] == 99 and buf[p + 1] == 118 else -1
 
@@ -278,10 +286,10 @@ def _item(
             column += 1
             p = end
         elif step == -2:
-            end, code = _tangent(buf, p)
+            end, which = _one_of(buf, p, _TANGENT_LETTERS, _TANGENT_LENGTHS)
             if end < 0:
                 return -1, handed
-            words[row * 2 + word] = code
+            words[row * 2 + word] = _TANGENT_CODES[which]
             word += 1
             p = end
         else:
@@ -292,13 +300,14 @@ def _item(
 
 
 def _run(
-    buf: Any, pos: int, kind: int, limit: int, numbers: Any, words: Any, fallback: Any, row: int
+    buf: Any, pos: int, kind: int, limit: int, numbers: Any, words: Any, fallback: Any, row: int, handed: int
 ) -> tuple[int, int, int]:
     """``run_pattern``'s match at ``pos``: ``(end, items, hand-backs)``, rows from ``row`` on
-    (``(pos, 0, 0)`` when no item starts there). At most ``limit`` items."""
-    end, handed = _item(buf, pos, kind, numbers, row, words, fallback, 0)
+    and hand-backs from ``handed`` on (``(pos, 0, handed)`` when no item starts there). At most
+    ``limit`` items."""
+    end, handed = _item(buf, pos, kind, numbers, row, words, fallback, handed)
     if end < 0:
-        return pos, 0, 0
+        return pos, 0, handed
     count = 1
     while count < limit:
         p = _skip(buf, end)
@@ -312,18 +321,142 @@ def _run(
     return end, count, handed
 
 
+def _name_start(c: int) -> bool:
+    return 65 <= c <= 90 or 97 <= c <= 122 or c == 95
+
+
+def _name_part(c: int) -> bool:
+    return _name_start(c) or 48 <= c <= 57 or c == 35 or c == 46
+
+
+def _expect(buf: Any, p: int, char: int) -> int:
+    """After blanks, the end of ``char`` at ``p``, or -1."""
+    p = _skip(buf, p)
+    return p + 1 if p < len(buf) and buf[p] == char else -1
+
+
+def _extrapolation(buf: Any, p: int, prefix: Any) -> tuple[int, int]:
+    """``PRE_KIND`` or ``POST_KIND`` at ``p`` not followed by a name's character:
+    ``(end, kind)``, or ``(-1, 0)``."""
+    p = _literal(buf, p, prefix)
+    if p < 0:
+        return -1, 0
+    end, kind = _one_of(buf, p, _EXTRAPOLATION_LETTERS, _EXTRAPOLATION_LENGTHS)
+    if end < 0 or (end < len(buf) and _name_part(buf[end])):
+        return -1, 0
+    return end, kind
+
+
+def _curve(buf: Any, p: int, numbers: Any, words: Any, fallback: Any, row: int, handed: int, out: Any) -> int:
+    """One parameter curve written plainly at ``p`` (``declarations._CURVE_HEAD``, a run of
+    plain vertices, ``_CURVE_END``) into ``out``: its hand-backs so far, or -1 when there is none.
+    A section title as its name is read as any name, as the precise parser reads it (the regular
+    expressions leave such a curve to it)."""
+    n = len(buf)
+    q = _literal(buf, p, _PARAMETER_CURVE)
+    if q < 0:
+        q = _literal(buf, p, _PC)
+    if q < 0 or q >= n or not _blank(buf[q]):
+        return -1
+    q = _skip(buf, q)
+    if q >= n or not _name_start(buf[q]):
+        return -1
+    name = q
+    while q < n and _name_part(buf[q]):
+        q += 1
+    out[1] = name
+    out[2] = q
+    q = _expect(buf, q, 40)  # (
+    if q < 0:
+        return -1
+    q = _literal(buf, _skip(buf, q), _IN)
+    if q < 0:
+        return -1
+    q = _expect(buf, q, 61)  # =
+    if q < 0:
+        return -1
+    q, kind = _extrapolation(buf, _skip(buf, q), _PRE)
+    out[3] = kind
+    if q < 0:
+        return -1
+    q = _expect(buf, q, 44)
+    if q < 0:
+        return -1
+    q = _literal(buf, _skip(buf, q), _OUT)
+    if q < 0:
+        return -1
+    q = _expect(buf, q, 61)
+    if q < 0:
+        return -1
+    q, kind = _extrapolation(buf, _skip(buf, q), _POST)
+    out[4] = kind
+    if q < 0:
+        return -1
+    q = _expect(buf, q, 44)
+    if q < 0:
+        return -1
+    q = _literal(buf, _skip(buf, q), _CVS)
+    if q < 0:
+        return -1
+    q = _expect(buf, q, 61)
+    if q < 0:
+        return -1
+    q = _expect(buf, q, 40)
+    if q < 0:
+        return -1
+    out[5] = q - 1
+    start = _skip(buf, q)
+    end, items, handed = _run(buf, start, 0, CHUNK, numbers, words, fallback, row, handed)
+    if items == 0:
+        return -1
+    out[6] = start
+    out[7] = end
+    out[8] = items
+    for column in (9, 10):
+        end = _expect(buf, end, 41)  # )
+        if end < 0:
+            return -1
+        out[column] = end
+    end = _expect(buf, end, 59)  # ;
+    if end < 0:
+        return -1
+    out[0] = p
+    out[11] = end
+    return handed
+
+
+def _curves(buf: Any, pos: int, numbers: Any, words: Any, fallback: Any, row: int, out: Any) -> tuple[int, int]:
+    """Parameter curves written plainly one after another from ``pos``, only blanks between
+    them: ``(curves, hand-backs)``, one row of ``out`` each, vertices in rows from ``row`` on.
+    Stops before a curve that might not fit in ``numbers`` or ``fallback``."""
+    count = 0
+    handed = 0
+    p = pos
+    while count < len(out) and (row + CHUNK) * 6 <= len(numbers) and handed + 6 * CHUNK <= len(fallback):
+        more = _curve(buf, p, numbers, words, fallback, row, handed, out[count])
+        if more < 0:
+            break
+        handed = more
+        row += out[count, 8]
+        p = _skip(buf, out[count, 11])
+        count += 1
+    return count, handed
+
+
 class Scanner:
     """The compiled loop (``_run`` and its helpers, compiled by numba)."""
 
-    __slots__ = ("run",)
+    __slots__ = ("curves", "run")
 
     def __init__(self, compile: Compile) -> None:
         helpers: dict[str, Any] = {}
-        for function in (_blank, _digits):
+        for function in (
+            *(_blank, _digits, _literal, _name_start, _name_part, _skip, _followed, _number, _one_of),
+            *(_word, _item, _run, _expect, _extrapolation, _curve),
+        ):
             helpers[function.__name__] = compile(rebound(function, **helpers))
-        for function in (_skip, _followed, _number, _tangent, _word, _item):
-            helpers[function.__name__] = compile(rebound(function, **helpers))
-        self.run: Callable[..., tuple[int, int, int]] = compile(rebound(_run, **helpers))
+        self.run: Callable[..., tuple[int, int, int]] = helpers["_run"]
+        self.curves: Callable[..., tuple[int, int]] = compile(rebound(_curves, **helpers))
 
 
 _ACTIVE: Scanner | None = None
@@ -352,6 +485,8 @@ def compiled() -> Scanner | None:
         scanner = Scanner(compile)
         numbers, words, fallback = np.empty(8), np.empty(4, np.int8), np.empty((8, 3), np.int64)
         for kind, text in enumerate(("pv(1,2,TAN_FLAT,(1,0),TAN_FLAT,(1,0))", "cv((1,2,3),1)", "1,2")):
-            scanner.run(text_bytes(text), 0, kind, 2, numbers, words, fallback, 0)
+            scanner.run(text_bytes(text), 0, kind, 2, numbers, words, fallback, 0, 0)
+        curve = "pc c (in = PRE_LINEAR, out = POST_CYCLE, cvs = (pv(1,2,TAN_FLAT,(1,0),TAN_FLAT,(1,0))));"
+        scanner.curves(text_bytes(curve), 0, numbers, words, fallback, 0, np.empty((1, CURVE_COLUMNS), np.int64))
         _COMPILED.append(scanner)
     return _COMPILED[0]

@@ -169,12 +169,41 @@ _CURVE_END = re.compile(rf"{_WS}(\)){_WS}(\)){_WS};")
 #: microseconds less per curve than six new empty arrays; empty, so nothing can write in them).
 _PENDING = (np.zeros(0), np.zeros(0), np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros((0, 2)), np.zeros((0, 2)))
 _EXTRAPOLATIONS = dict(Extrapolation.__members__)
+_EXTRAPOLATION_KINDS = list(Extrapolation)
 
 
 def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:
     curve.times, curve.values = numbers[:, 0], numbers[:, 1]
     curve.in_tangents, curve.out_tangents = numbers[:, 2:4], numbers[:, 4:6]
     curve.in_types, curve.out_types = words[:, 0], words[:, 1]
+
+
+def _plain_parameter_curves(r: Reader) -> bool:
+    """With the compiled loop: plain parameter curves one after another, matched in one call."""
+    lex = r.lex
+    found = r.buffers.curves(VERTICES, lex.token.start)
+    if not found:
+        return False
+    src = r.src
+    kinds = _EXTRAPOLATION_KINDS
+    for start, name_start, name_end, pre, post, opened, _, _, _, closed, close, _, run in found:
+        curve = ParameterCurve(
+            src[name_start:name_end],
+            make_span(start, close),
+            make_span(name_start, name_end),
+            kinds[pre],
+            kinds[post],
+            *_PENDING,
+            cvs_span=make_span(opened, closed),
+        )
+        r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
+        r.where = curve
+        _declare(r, curve)
+    r.where = None
+    end = found[-1][11]
+    lex.prev_end = end
+    lex.reset(end)
+    return True
 
 
 def _plain_parameter_curve(r: Reader) -> bool:
@@ -210,7 +239,7 @@ def _plain_parameter_curve(r: Reader) -> bool:
 
 def _read_parameter_curve(r: Reader) -> None:
     lex = r.lex
-    if r.fast_paths and _plain_parameter_curve(r):
+    if r.fast_paths and (_plain_parameter_curves(r) or _plain_parameter_curve(r)):
         return
     plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
     if plain is not None and plain.group(1) not in SECTION_TITLES:
