@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from animsdl.documents import document_model, to_json
 from animsdl.sdl.model import TANGENT_WORDS, FloatArray, IntArray
-from animsdl.sdl.reading import Limits, Result, read
+from animsdl.sdl.reading import Result, read
 from animsdl.sdl.syntax import bulk
 from animsdl.sdl.syntax.buffers import Buffers
 from animsdl.sdl.syntax.lists import CVS, KNOTS, VERTICES, ListSpec
@@ -30,7 +30,9 @@ def _scanner() -> Iterator[None]:
     yield
 
 
-_DIGITS = st.text("0123456789", max_size=24) | st.sampled_from(["0" * 40, "0" * 199 + "1", "9" * 200, "1" * 201])
+_DIGITS = st.text("0123456789", max_size=24) | st.sampled_from(
+    ["0" * 40, "0" * 199 + "1", "9" * 200, "1" * 201]
+)
 
 
 @st.composite
@@ -62,7 +64,9 @@ def _items(draw: st.DrawFn, spec: ListSpec) -> str:
         return draw(number)
     if spec is CVS:
         word = draw(st.sampled_from(["cv", "cv", "cv", "cvs", "CV"]))
-        return tokens(word, "(", "(", draw(number), ",", draw(number), ",", draw(number), ")", ",", draw(number), ")")
+        return tokens(
+            word, "(", "(", draw(number), ",", draw(number), ",", draw(number), ")", ",", draw(number), ")"
+        )
     word = draw(st.sampled_from(["pv", "parameter_vertex", "pv", "pvv", "parameter_vertexx"]))
     n = [draw(number) for _ in range(6)]
     tangents = [draw(_TANGENTS), draw(_TANGENTS)]
@@ -92,7 +96,9 @@ def _bits(numbers: FloatArray) -> list[bytes]:
 
 @settings(max_examples=400, deadline=None)
 @given(st.data())
-def test_the_loop_matches_the_runs_and_converts_them_as_the_expressions_and_numpy(data: st.DataObject) -> None:
+def test_the_loop_matches_the_runs_and_converts_them_as_the_expressions_and_numpy(
+    data: st.DataObject,
+) -> None:
     spec = data.draw(st.sampled_from([VERTICES, CVS, KNOTS]))
     items = data.draw(st.lists(_items(spec), min_size=1, max_size=6))
     separators = [data.draw(st.sampled_from([",", ", ", " ,\n", ";", ",,", ""])) for _ in items]
@@ -126,7 +132,7 @@ def test_every_number_is_floats_to_the_bit(number: str) -> None:
         assert _bits(numbers) == _bits(np.array([float(number)] * 2))
 
 
-def _documents(text: str | bytes, limits: Limits = Limits()) -> tuple[list[tuple[str, int, int, str]], str]:
+def _documents(text: str | bytes) -> tuple[list[tuple[str, int, int, str]], str]:
     """Diagnostics and document model of ``text``, the same with the loop and without.
 
     numpy's warnings are silenced: a CV weight such as 1.8e16 makes the arc length divide by
@@ -134,7 +140,7 @@ def _documents(text: str | bytes, limits: Limits = Limits()) -> tuple[list[tuple
     results = []
     for on in (True, False):
         with _compiled(on):
-            result: Result = read(text, "t.sdl", limits)
+            result: Result = read(text, "t.sdl")
         with np.errstate(all="ignore"):
             model = to_json(document_model(result))
         results.append(([(d.code, d.start, d.end, d.message) for d in result.diagnostics], model))
@@ -151,7 +157,12 @@ def test_the_fixtures_read_the_same_with_the_loop_and_without(path: Path) -> Non
 @given(_LONG_NUMBERS | _numbers(), st.integers(0, 12))
 def test_numbers_too_large_for_a_double_are_sdl104_with_the_loop_too(number: str, slot: int) -> None:
     diagnostics, _ = _documents(_lists_with(number, slot))
-    if "e" not in number.lower() and "." not in number and len(number.lstrip("-")) > 309 and number.lstrip("-").isdigit():
+    if (
+        "e" not in number.lower()
+        and "." not in number
+        and len(number.lstrip("-")) > 309
+        and number.lstrip("-").isdigit()
+    ):
         assert any(code == "SDL104" for code, *_ in diagnostics)
 
 
@@ -176,13 +187,31 @@ def _parameter_curve(draw: st.DrawFn) -> str:
 
     keyword = one("parameter_curve", "pc", "pc", "pcs", "parameter_curvex")
     name = one("a", "b", "node#1.X_Translate", "_n", "DEFINITION", "IK", "HIERARCHY", "MODEL", "1a", "a(")
-    pre = one("PRE_CONSTANT", "PRE_LINEAR", "PRE_CYCLE", "PRE_OSCILLATE", "PRE_IDENTITY", "PRE_CYCLEX", "POST_LINEAR")
-    post = one("POST_CONSTANT", "POST_LINEAR", "POST_OSCILLATE", "POST_CYCLE", "POST_IDENTITY", "POST_LINEAR1")
-    heads = [f"in = {pre}, out = {post}, ", f"in={pre},out={post},", f"out = {post}, in = {pre}, ", f"in = {pre}, "]
+    pre = one(
+        "PRE_CONSTANT",
+        "PRE_LINEAR",
+        "PRE_CYCLE",
+        "PRE_OSCILLATE",
+        "PRE_IDENTITY",
+        "PRE_CYCLEX",
+        "POST_LINEAR",
+    )
+    post = one(
+        "POST_CONSTANT", "POST_LINEAR", "POST_OSCILLATE", "POST_CYCLE", "POST_IDENTITY", "POST_LINEAR1"
+    )
+    heads = [
+        f"in = {pre}, out = {post}, ",
+        f"in={pre},out={post},",
+        f"out = {post}, in = {pre}, ",
+        f"in = {pre}, ",
+    ]
     head = one(*heads) if draw(st.integers(0, 3)) == 0 else heads[0]
     vertices = draw(st.lists(_items(VERTICES), min_size=0, max_size=3))
     if draw(st.integers(0, 2)):
-        vertices = ["pv(1, 2, TAN_FLAT, (1, 0), TAN_SMOOTH, (1, -0.5))", "pv(2.5, 3e-5, TAN_FIXED, (1, 1), TAN_STEP, (1, 0))"]
+        vertices = [
+            "pv(1, 2, TAN_FLAT, (1, 0), TAN_SMOOTH, (1, -0.5))",
+            "pv(2.5, 3e-5, TAN_FIXED, (1, 1), TAN_STEP, (1, 0))",
+        ]
     tail = one(") );", ") );", "));", ")\n)\n;", ") )", ") ) );", ")", ") ); ;")
     blank = one(" ", " ", "\n", "\t", "")
     return f"{keyword}{blank}{name} ( {head}cvs = ( {', '.join(vertices)} {tail}"
@@ -193,9 +222,14 @@ def _parameter_curve(draw: st.DrawFn) -> str:
 def test_parameter_curves_read_in_one_call_as_one_by_one(curves: list[str], data: st.DataObject) -> None:
     """The loop reads plain curves one after another in one call: every other curve, and what
     stands between them (comments, directives, stray characters), is read as without it."""
-    between = [data.draw(st.sampled_from(["\n", "\n", " ", "", "// c\n", "/* c */", '\n#include "x"\n', "\n;\n", "}"])) for _ in curves]
+    between = [
+        data.draw(
+            st.sampled_from(["\n", "\n", " ", "", "// c\n", "/* c */", '\n#include "x"\n', "\n;\n", "}"])
+        )
+        for _ in curves
+    ]
     text = "DEFINITION\n" + "".join(curve + gap for curve, gap in zip(curves, between, strict=True))
-    text += data.draw(st.sampled_from(["", "\nHIERARCHY\n{ channel \"X Translate\" ( a ); }\n"]))
+    text += data.draw(st.sampled_from(["", '\nHIERARCHY\n{ channel "X Translate" ( a ); }\n']))
     _documents(text)
 
 

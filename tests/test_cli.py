@@ -395,8 +395,13 @@ def test_the_command_line_warms_the_compiled_loops_up_only_for_large_inputs(
     from animsdl.settings import get_settings
 
     calls: list[bool] = []
+
+    def warm_up() -> bool:
+        calls.append(True)
+        return True
+
     monkeypatch.setattr(cli, "_WARM_UP_BYTES", threshold)
-    monkeypatch.setattr(operations, "warm_up", lambda: calls.append(True) or True)
+    monkeypatch.setattr(operations, "warm_up", warm_up)
     monkeypatch.setenv("ANIMSDL_KERNELS", setting)
     get_settings.cache_clear()
     try:

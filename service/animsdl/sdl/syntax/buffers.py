@@ -235,7 +235,9 @@ class Buffers:
             return []
         runs = self._room(spec)
         rows, kinds = runs.room()
-        count, self._staged = self._scanner.curves(self._bytes, pos, rows, kinds, self._handed, runs.used, self._table)
+        count, self._staged = self._scanner.curves(
+            self._bytes, pos, rows, kinds, self._handed, runs.used, self._table
+        )
         found: list[list[int]] = self._table[:count].tolist()
         self._hand_back(runs)
         for row in found:

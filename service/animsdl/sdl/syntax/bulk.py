@@ -32,7 +32,18 @@ import numpy as np
 from ..compiling import Compile, compiler, rebound
 from ..model import TANGENT_WORDS, Extrapolation
 
-__all__ = ["CHUNK", "CURVE_COLUMNS", "CV", "KNOT", "VERTEX", "Scanner", "active", "compiled", "text_bytes", "warm_up"]
+__all__ = [
+    "CHUNK",
+    "CURVE_COLUMNS",
+    "CV",
+    "KNOT",
+    "VERTEX",
+    "Scanner",
+    "active",
+    "compiled",
+    "text_bytes",
+    "warm_up",
+]
 
 #: The most items of one run (``buffers.run_pattern``'s bound too).
 CHUNK = 4096
@@ -71,6 +82,7 @@ def _programs() -> np.ndarray:
 _PROGRAMS = _programs()
 #: Numbers per item, by kind.
 WIDTHS = (6, 4, 1)
+
 
 def _table(words: list[str]) -> tuple[np.ndarray, np.ndarray]:
     """Words as rows of letters (zero-padded) and their lengths, for ``_one_of``."""
@@ -425,7 +437,9 @@ def _curve(buf: Any, p: int, numbers: Any, words: Any, fallback: Any, row: int, 
     return handed
 
 
-def _curves(buf: Any, pos: int, numbers: Any, words: Any, fallback: Any, row: int, out: Any) -> tuple[int, int]:
+def _curves(
+    buf: Any, pos: int, numbers: Any, words: Any, fallback: Any, row: int, out: Any
+) -> tuple[int, int]:
     """Parameter curves written plainly one after another from ``pos``, only blanks between
     them: ``(curves, hand-backs)``, one row of ``out`` each, vertices in rows from ``row`` on.
     Stops before a curve that might not fit in ``numbers`` or ``fallback``."""
@@ -487,6 +501,8 @@ def compiled() -> Scanner | None:
         for kind, text in enumerate(("pv(1,2,TAN_FLAT,(1,0),TAN_FLAT,(1,0))", "cv((1,2,3),1)", "1,2")):
             scanner.run(text_bytes(text), 0, kind, 2, numbers, words, fallback, 0, 0)
         curve = "pc c (in = PRE_LINEAR, out = POST_CYCLE, cvs = (pv(1,2,TAN_FLAT,(1,0),TAN_FLAT,(1,0))));"
-        scanner.curves(text_bytes(curve), 0, numbers, words, fallback, 0, np.empty((1, CURVE_COLUMNS), np.int64))
+        scanner.curves(
+            text_bytes(curve), 0, numbers, words, fallback, 0, np.empty((1, CURVE_COLUMNS), np.int64)
+        )
         _COMPILED.append(scanner)
     return _COMPILED[0]

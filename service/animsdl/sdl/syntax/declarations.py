@@ -167,7 +167,14 @@ _CURVE_HEAD = re.compile(_HEAD + rf"cvs{_WS}={_WS}(\(){_WS}")
 _CURVE_END = re.compile(rf"{_WS}(\)){_WS}(\)){_WS};")
 #: What a plain curve's vertex arrays are until ``Buffers.finish`` assigns them (shared: a few
 #: microseconds less per curve than six new empty arrays; empty, so nothing can write in them).
-_PENDING = (np.zeros(0), np.zeros(0), np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros((0, 2)), np.zeros((0, 2)))
+_PENDING = (
+    np.zeros(0),
+    np.zeros(0),
+    np.zeros(0, np.int8),
+    np.zeros(0, np.int8),
+    np.zeros((0, 2)),
+    np.zeros((0, 2)),
+)
 _EXTRAPOLATIONS = dict(Extrapolation.__members__)
 _EXTRAPOLATION_KINDS = list(Extrapolation)
 
