@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -151,3 +153,14 @@ def test_a_curve_gives_the_numpy_speed_and_arc_length(
     compiled = curve_length(nurbs)
     kernels._ACTIVE = None
     assert curve_length(Nurbs(make_curve(degree, knots, cvs))) == compiled
+
+
+def test_a_weight_that_divides_by_zero_gives_the_numpy_length_not_an_exception() -> None:
+    """``cv((1, 1, 1), 1.8e16)`` next to a weight of 1: the speed divides by a zero weight
+    somewhere. The loops divide as numpy does (an infinity or a NaN), never raising."""
+    curve = make_curve(1, [1.0, 2.0], np.array([[1.0, 1.0, 1.0, 1.8014398509481984e16], [1, 2, 3, 1]]))
+    with np.errstate(all="ignore"):
+        compiled = curve_length(Nurbs(curve))
+        kernels._ACTIVE = None
+        numpy_only = curve_length(Nurbs(curve))
+    assert compiled == numpy_only or (math.isnan(compiled) and math.isnan(numpy_only))

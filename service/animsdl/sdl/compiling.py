@@ -19,14 +19,15 @@ Compile = Callable[[Callable[..., Any]], Callable[..., Any]]
 
 def compiler() -> Compile | None:
     """numba's ``njit`` as the loops use it (cached on disk, without the GIL), None without
-    numba."""
+    numba. Arithmetic as numpy's (``error_model="numpy"``): a division by zero is an infinity or
+    a NaN, as on the numpy path, never Python's ``ZeroDivisionError``."""
     try:
         import numba
     except ImportError:
         return None
 
     def compile(function: Callable[..., Any]) -> Callable[..., Any]:
-        loop: Callable[..., Any] = numba.njit(cache=True, nogil=True)(function)
+        loop: Callable[..., Any] = numba.njit(cache=True, nogil=True, error_model="numpy")(function)
         return loop
 
     return compile
