@@ -5,10 +5,14 @@ The regular expressions locate a run, then its text is split and converted by nu
 over the bytes and a Python string per number, which bound the read of a large file at about
 15 MB/s. This loop, compiled by numba, walks the same grammar (``buffers.VERTEX_ITEM``,
 ``CV_ITEM``, ``KNOT_ITEM`` and ``run_pattern``: the same items, the same end of a run, the tests
-compare both on any text) and converts each number as it passes it.
+compare both on any text) and converts each number as it passes it. ``Scanner.curves`` reads
+whole parameter curves written plainly one after another (``declarations._CURVE_HEAD``, a run of
+vertices, ``_CURVE_END``) in one call, so a file of thousands of short curves costs a Python
+object per curve, not three matches and a call.
 
-Conversion is exactly Python's ``float`` (correctly rounded): a number whose digits make an
-integer ``m <= 2**53`` and whose power of ten ``e`` is within ``[-22, 22]`` is ``m * 10**e`` or
+Conversion is exactly Python's ``float`` (correctly rounded): a number whose (at most 17
+significant) digits make an integer ``m <= 2**53`` and whose power of ten ``e`` is within
+``[-22, 22]`` is ``m * 10**e`` or
 ``m / 10**-e``, one operation on two exact doubles and so correctly rounded by IEEE arithmetic;
 any other number (more digits, larger exponents, denormals) is handed back by its offsets, and
 the caller converts it with ``float``. The grammar only admits numbers that are finite (see
@@ -18,8 +22,9 @@ by the precise parser, as without this loop.
 Positions are characters of the text: a character outside ASCII becomes one ``?`` byte
 (``encode("ascii", "replace")``), which no item contains, so the bytes line up with the text.
 
-When: used only after ``warm_up()`` (the server at start, ``ANIMSDL_KERNELS=numpy`` says no), as
-the curve loops of ``evaluate.kernels``; otherwise the regular expressions and numpy do it.
+When: used only after ``warm_up()`` (the server at start, the command line on large inputs,
+``ANIMSDL_KERNELS=numpy`` says no), as the curve loops of ``evaluate.kernels``; otherwise the
+regular expressions and numpy do it.
 """
 
 from __future__ import annotations
