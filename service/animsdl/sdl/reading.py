@@ -19,13 +19,15 @@ from .checks.items import resolve_items
 from .checks.scene import check_scene
 from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
 from .escapes import escape_text
+from .evaluate import kernels
 from .model import Document
 from .scope import Exports, Visible
+from .syntax import bulk
 from .syntax.lexer import EOF, scan, scan_directives
 from .syntax.parser import DEFAULT_MAX_DEPTH, parse
 from .syntax.spans import ItemSpans
 
-__all__ = ["Limits", "Result", "decode", "include_targets", "label_problem", "read"]
+__all__ = ["Limits", "Result", "decode", "include_targets", "label_problem", "read", "warm_up"]
 
 #: What a ``str`` holds that UTF-8 text from a file cannot: a binary byte (``_BINARY``), or a
 #: surrogate (never valid alone).
@@ -34,6 +36,11 @@ _SURROGATE = re.compile("[\ud800-\udfff]")
 _NOT_BLANK = re.compile("[^ \t\n\r\f\v\ufeff]")
 #: Bytes no text file holds (binary SDL does): C0 controls but tab, line breaks and form feed, DEL.
 _BINARY = re.compile(b"[\x00-\x08\x0e-\x1f\x7f]")
+#: The same bytes, to delete: a text without any keeps its length (many times quicker than the
+#: search, which then only runs on a text that has one, to find the first), looked at a slice of
+#: ``_SLICE`` bytes at a time (the copy stays small).
+_BINARY_BYTES = bytes([*range(0x00, 0x09), *range(0x0E, 0x20), 0x7F])
+_SLICE = 1 << 20
 #: Latin-1 characters 0x80-0x9F to Windows-1252's; the five bytes it leaves undefined (0x81,
 #: 0x8D, 0x8F, 0x90, 0x9D) stay Latin-1, as the WHATWG encoding standard (browsers) reads them.
 _WINDOWS_1252 = str.maketrans(
@@ -104,7 +111,7 @@ def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
     page by an older tool and is read as Windows-1252 (SDL003 at the first byte that is not
     UTF-8), one character per byte, so positions are in characters of that text.
     """
-    binary = _BINARY.search(data)
+    binary = _BINARY.search(data) if _maybe_binary(data) else None
     limit = binary.start() if binary is not None else len(data)
     text, first = _text(data[:limit])
     if binary is not None:
@@ -115,6 +122,14 @@ def decode(data: bytes, sink: DiagnosticSink) -> tuple[str, bool]:
     if first is not None:
         sink.add("SDL003", first, first + 1, byte=f"0x{data[first]:02X}", offset=first)
     return text, True
+
+
+def _maybe_binary(data: bytes) -> bool:
+    for start in range(0, len(data), _SLICE):
+        part = data[start : start + _SLICE]
+        if len(part.translate(None, _BINARY_BYTES)) != len(part):
+            return True
+    return False
 
 
 def _text(data: bytes) -> tuple[str, int | None]:
@@ -173,6 +188,15 @@ def read(
     check_actions(document, sink, locator, source)
     check_scene(document, sink)
     return _result(path, text, document, sink, source)
+
+
+def warm_up() -> bool:
+    """Put every compiled loop in use, the curves' (``evaluate.kernels``) and the bulk lists'
+    (``syntax.bulk``), compiling or loading them now; True when they are, False without numba.
+    For a long-running process (the server at start): numba's import alone takes about 0.3 s."""
+    curves = kernels.warm_up()
+    lists = bulk.warm_up()
+    return curves and lists
 
 
 def include_targets(data: bytes) -> list[str]:

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import TANGENT_WORDS, FloatArray, IntArray
+from . import bulk
 
 __all__ = [
     "CV_ITEM",
@@ -35,9 +36,11 @@ __all__ = [
     "run_pattern",
 ]
 
-#: Items per fast match, and characters per conversion batch: bound the transient memory.
-_CHUNK = 4096
+#: Items per fast match, and characters per conversion batch: bound the transient memory; plain
+#: parameter curves matched by one call of the compiled loop.
+_CHUNK = bulk.CHUNK
 _BATCH = 1 << 22
+_CURVES = 256
 
 # Possessive quantifiers (``*+``): these patterns never need to backtrack, and telling the
 # regular-expression engine so makes the fast path almost twice as fast. Integer parts of at most
@@ -94,6 +97,8 @@ class Layout:
     fast: re.Pattern[str]
     #: How many items a fast-matched run holds, counted in its text.
     count: Callable[[str, int, int], int]
+    #: The item as the compiled loop knows it (``bulk.VERTEX``, ``CV``, ``KNOT``).
+    kind: int
 
     @property
     def width(self) -> int:
@@ -117,15 +122,39 @@ class _Runs:
     numbers: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
     words: IntArray = field(default_factory=lambda: np.zeros((0, 0), np.int8))
     offsets: list[int] = field(default_factory=list)
+    #: The compiled loop's rows, item after item (``numbers`` and ``words`` once finished), and
+    #: how many of them belong to kept runs.
+    rows: FloatArray | None = None
+    kinds: IntArray | None = None
+    used: int = 0
 
     def add(self, start: int, end: int, count: int) -> int:
         self.spans.append((start, end))
         self.counts.append(count)
         return len(self.spans) - 1
 
+    def room(self) -> tuple[FloatArray, IntArray]:
+        """The rows with space for one more run after the kept ones."""
+        rows, kinds = self.rows, self.kinds
+        if rows is None or kinds is None or len(rows) < (self.used + _CHUNK) * self.spec.width:
+            width, words = self.spec.width, self.spec.words
+            capacity = max(self.used + _CHUNK, 0 if rows is None else 2 * len(rows) // width)
+            grown, grown_kinds = np.empty(capacity * width), np.empty(capacity * words, np.int8)
+            if rows is not None and kinds is not None:
+                grown[: len(rows)] = rows
+                grown_kinds[: len(kinds)] = kinds
+            self.rows, self.kinds = rows, kinds = grown, grown_kinds
+        return rows, kinds
+
     def convert(self, src: str) -> None:
         """Numbers as ``(width, items)`` and keywords as ``(words, items)``, column-major."""
         spec = self.spec
+        self.offsets = [0, *itertools.accumulate(self.counts)]
+        if self.rows is not None and self.kinds is not None:
+            used = self.used
+            self.numbers = self.rows[: used * spec.width].copy().reshape(used, spec.width).T
+            self.words = self.kinds[: used * spec.words].copy().reshape(used, spec.words).T
+            return
         number_blocks: list[FloatArray] = []
         word_blocks: list[IntArray] = []
         batch: list[str] = []
@@ -146,7 +175,6 @@ class _Runs:
                 size = 0
         self.numbers = number_blocks[0] if len(number_blocks) == 1 else np.concatenate(number_blocks, axis=1)
         self.words = word_blocks[0] if len(word_blocks) == 1 else np.concatenate(word_blocks, axis=1)
-        self.offsets = [0, *itertools.accumulate(self.counts)]
 
     def block(self, index: int) -> tuple[FloatArray, IntArray]:
         start, end = self.offsets[index], self.offsets[index + 1]
@@ -158,13 +186,25 @@ Part = int | tuple[FloatArray, IntArray]
 
 
 class Buffers:
-    """Everything the fast path located in one parse; ``finish`` converts and assigns it."""
+    """Everything the fast path located in one parse; ``finish`` converts and assigns it.
 
-    __slots__ = ("_lists", "_runs")
+    A run is matched (``match``), then kept (``keep``) if what follows it is right too. With the
+    compiled loop in use (``bulk.warm_up``), matching a run converts it; otherwise the regular
+    expression matches it and ``finish`` converts every kept run at once.
+    """
 
-    def __init__(self) -> None:
+    __slots__ = ("_bytes", "_handed", "_lists", "_runs", "_scanner", "_src", "_staged", "_table")
+
+    def __init__(self, src: str) -> None:
+        self._src = src
         self._runs: dict[str, _Runs] = {}
         self._lists: list[tuple[Layout, list[Part], Assign]] = []
+        self._scanner = bulk.active()
+        self._bytes: np.ndarray | None = None
+        #: Numbers of the matched run that ``float`` converts, by offset: ``(row index, start, end)``.
+        self._handed = np.empty((0, 3), np.int64)
+        self._staged = 0
+        self._table = np.empty((0, bulk.CURVE_COLUMNS), np.int64)
 
     def runs(self, spec: Layout) -> _Runs:
         found = self._runs.get(spec.label)
@@ -172,10 +212,70 @@ class Buffers:
             found = self._runs[spec.label] = _Runs(spec)
         return found
 
+    def match(self, spec: Layout, pos: int) -> tuple[int, int]:
+        """``(end, items)`` of the run of plain items at ``pos`` (no items: ``(pos, 0)``)."""
+        src = self._src
+        if self._scanner is None:
+            found = spec.fast.match(src, pos)
+            if found is None:
+                return pos, 0
+            return found.end(), spec.count(src, pos, found.end())
+        runs = self._room(spec)
+        rows, kinds = runs.room()
+        end, count, self._staged = self._scanner.run(
+            self._bytes, pos, spec.kind, _CHUNK, rows, kinds, self._handed, runs.used, 0
+        )
+        return end, count
+
+    def curves(self, spec: Layout, pos: int) -> list[list[int]]:
+        """Parameter curves written plainly one after another from ``pos`` (only blanks between
+        them), matched and kept at once by the compiled loop: a row of ``bulk.CURVE_COLUMNS``
+        each, with the index of its run of vertices (``spec``'s) appended; none without the loop."""
+        if self._scanner is None:
+            return []
+        runs = self._room(spec)
+        rows, kinds = runs.room()
+        count, self._staged = self._scanner.curves(
+            self._bytes, pos, rows, kinds, self._handed, runs.used, self._table
+        )
+        found: list[list[int]] = self._table[:count].tolist()
+        self._hand_back(runs)
+        for row in found:
+            row.append(runs.add(row[6], row[7], row[8]))
+            runs.used += row[8]
+        return found
+
+    def keep(self, spec: Layout, start: int, end: int, count: int) -> int:
+        """Keep the run ``match`` just found: its index among the runs of its kind."""
+        runs = self.runs(spec)
+        index = runs.add(start, end, count)
+        if self._scanner is not None:
+            self._hand_back(runs)
+            runs.used += count
+        return index
+
+    def _room(self, spec: Layout) -> _Runs:
+        """The runs of ``spec``'s kind, the text's bytes and the tables the loop fills made."""
+        if self._bytes is None:
+            self._bytes = bulk.text_bytes(self._src)
+            self._handed = np.empty((_CHUNK * max(bulk.WIDTHS), 3), np.int64)
+            self._table = np.empty((_CURVES, bulk.CURVE_COLUMNS), np.int64)
+        return self.runs(spec)
+
+    def _hand_back(self, runs: _Runs) -> None:
+        """The numbers of the runs just matched that the loop left to ``float``."""
+        if self._staged:
+            assert runs.rows is not None
+            src = self._src
+            for at, first, last in self._handed[: self._staged].tolist():
+                runs.rows[at] = float(src[first:last])
+            self._staged = 0
+
     def deliver(self, spec: Layout, parts: list[Part], assign: Assign) -> None:
         self._lists.append((spec, parts, assign))
 
-    def finish(self, src: str) -> None:
+    def finish(self) -> None:
+        src = self._src
         for runs in self._runs.values():
             runs.convert(src)
         for spec, parts, assign in self._lists:

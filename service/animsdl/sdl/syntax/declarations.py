@@ -162,10 +162,21 @@ _HEAD = (
     rf"in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS}"
 )
 _PLAIN_HEAD = re.compile(_HEAD + rf"(?=cvs{_WS}=)")
-#: A whole parameter curve written plainly: head, a run of plain vertices, and its end.
-_PLAIN_CURVE = re.compile(
-    _HEAD + rf"cvs{_WS}={_WS}(\(){_WS}({VERTICES.fast.pattern}){_WS}(\)){_WS}(\)){_WS};"
+#: A whole parameter curve written plainly is this head, a run of plain vertices, and its end.
+_CURVE_HEAD = re.compile(_HEAD + rf"cvs{_WS}={_WS}(\(){_WS}")
+_CURVE_END = re.compile(rf"{_WS}(\)){_WS}(\)){_WS};")
+#: What a plain curve's vertex arrays are until ``Buffers.finish`` assigns them (shared: a few
+#: microseconds less per curve than six new empty arrays; empty, so nothing can write in them).
+_PENDING = (
+    np.zeros(0),
+    np.zeros(0),
+    np.zeros(0, np.int8),
+    np.zeros(0, np.int8),
+    np.zeros((0, 2)),
+    np.zeros((0, 2)),
 )
+_EXTRAPOLATIONS = dict(Extrapolation.__members__)
+_EXTRAPOLATION_KINDS = list(Extrapolation)
 
 
 def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:
@@ -174,29 +185,68 @@ def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray
     curve.in_types, curve.out_types = words[:, 0], words[:, 1]
 
 
-def _plain_parameter_curve(r: Reader) -> bool:
-    """The fastest path: a whole plain parameter curve in one match, nothing to report."""
-    src, lex = r.src, r.lex
-    match = _PLAIN_CURVE.match(src, lex.token.start)
-    if match is None or match.group(1) in SECTION_TITLES:
+def _plain_parameter_curves(r: Reader) -> bool:
+    """With the compiled loop: plain parameter curves one after another, matched in one call."""
+    lex = r.lex
+    found = r.buffers.curves(VERTICES, lex.token.start)
+    if not found:
         return False
-    curve = ParameterCurve(match.group(1), make_span(match.start(), match.end(7)), make_span(*match.span(1)))
-    curve.pre, curve.post = Extrapolation[match.group(2)], Extrapolation[match.group(3)]
-    curve.cvs_span = make_span(match.start(4), match.end(6))
-    start, end = match.span(5)
-    run = r.buffers.runs(VERTICES).add(start, end, VERTICES.count(src, start, end))
+    src = r.src
+    kinds = _EXTRAPOLATION_KINDS
+    for start, name_start, name_end, pre, post, opened, _, _, _, closed, close, _, run in found:
+        curve = ParameterCurve(
+            src[name_start:name_end],
+            make_span(start, close),
+            make_span(name_start, name_end),
+            kinds[pre],
+            kinds[post],
+            *_PENDING,
+            cvs_span=make_span(opened, closed),
+        )
+        r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
+        r.where = curve
+        _declare(r, curve)
+    r.where = None
+    end = found[-1][11]
+    lex.prev_end = end
+    lex.reset(end)
+    return True
+
+
+def _plain_parameter_curve(r: Reader) -> bool:
+    """The fastest path: a whole plain parameter curve in three matches, nothing to report."""
+    src, lex = r.src, r.lex
+    head = _CURVE_HEAD.match(src, lex.token.start)
+    if head is None or head.group(1) in SECTION_TITLES:
+        return False
+    start = head.end()
+    end, count = r.buffers.match(VERTICES, start)
+    tail = _CURVE_END.match(src, end) if count else None
+    if tail is None:
+        return False
+    name, pre, post = head.group(1, 2, 3)
+    curve = ParameterCurve(
+        name,
+        make_span(head.start(), tail.end(2)),
+        make_span(*head.span(1)),
+        _EXTRAPOLATIONS[pre],
+        _EXTRAPOLATIONS[post],
+        *_PENDING,
+        cvs_span=make_span(head.start(4), tail.end(1)),
+    )
+    run = r.buffers.keep(VERTICES, start, end, count)
     r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
     r.where = curve
     _declare(r, curve)
     r.where = None
-    lex.prev_end = match.end()
-    lex.reset(match.end())
+    lex.prev_end = tail.end()
+    lex.reset(tail.end())
     return True
 
 
 def _read_parameter_curve(r: Reader) -> None:
     lex = r.lex
-    if r.fast_paths and _plain_parameter_curve(r):
+    if r.fast_paths and (_plain_parameter_curves(r) or _plain_parameter_curve(r)):
         return
     plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
     if plain is not None and plain.group(1) not in SECTION_TITLES:
