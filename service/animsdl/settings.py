@@ -28,7 +28,10 @@ class Settings(BaseSettings):
     public_url: str | None = Field(
         None, description="where animsdl is served: base of the rule links in SARIF (none without it)"
     )
-    cache_entries: int = Field(256, ge=0, description="small files whose results are kept (0: none)")
+    cache_entries: int = Field(256, ge=0, description="files whose read results are kept (0: none)")
+    cache_bytes: int = Field(
+        256 * MIB, ge=0, description="bytes the kept results may hold, estimated (0: none kept)"
+    )
     state_dir: str | None = Field(None, description="folder the workers share for webhook delivery ids")
     redis_url: str | None = Field(
         None, description="Redis that several hosts share for webhook delivery ids (over state_dir)"

@@ -38,7 +38,7 @@ class Services:
         return cls(
             settings=settings,
             off_loop=Offload(settings.cpu_threads),
-            reading=Reading(settings.limits, cache=ReadCache(settings.cache_entries)),
+            reading=Reading(settings.limits, cache=ReadCache(settings.cache_entries, settings.cache_bytes)),
             render_context=RenderContext(settings.public_url),
             deliveries=Deliveries.from_settings(settings),
         )
