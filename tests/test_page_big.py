@@ -6,7 +6,6 @@ short. axe-core finds no violation in these states.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -15,7 +14,7 @@ import pytest
 from bench.sdlgen import generate
 
 from .conftest import FIXTURES
-from .page_support import Page, Request, accessible, browser, expect, page, server
+from .page_support import WAIT_MS, Page, Request, accessible, browser, expect, page, server
 
 __all__ = ["browser", "page", "server"]
 
@@ -38,25 +37,56 @@ def _lines(path: Path) -> int:
     return path.read_text().count("\n")
 
 
+#: Watches the page from inside it: when the verdict shows, and when the first channel's plot is
+#: drawn (its figure scrolled into view as soon as it exists, as a reader would). Playwright's own
+#: waits are not used for the times: each retry of a failing ``expect`` takes an accessibility
+#: snapshot of the whole page (Playwright 1.5x), which on this page of 3,000 plots takes the main
+#: thread for a second and more, and so slows down the very page being timed.
+_WATCH = """() => {
+  const started = performance.now();
+  window.bigFileTimes = new Promise((resolve) => {
+    const times = {};
+    const look = () => {
+      const verdict = document.querySelector("article.file h2 .verdict");
+      if (verdict && times.verdict === undefined) times.verdict = performance.now() - started;
+      const figure = document.querySelector(".plot.channel");
+      if (figure && !times.scrolled) { times.scrolled = true; figure.scrollIntoView(); }
+      if (document.querySelector(".plot.channel canvas")) {
+        times.plot = performance.now() - started;
+        watcher.disconnect();
+        resolve(times);
+      }
+    };
+    const watcher = new MutationObserver(look);
+    watcher.observe(document.body, { childList: true, subtree: true });
+    setTimeout(() => { watcher.disconnect(); resolve(times); }, WAIT_MS);
+  });
+}"""
+
+
 def test_the_big_file_verdict_comes_before_its_model(page: Page, big_file: Path) -> None:
-    started = time.monotonic()
+    page.evaluate(_WATCH.replace("WAIT_MS", str(WAIT_MS)))
     page.set_input_files("#files", str(big_file))
+    times = page.evaluate("window.bigFileTimes")
     article = page.locator("article.file")
     expect(article.locator("h2 .verdict")).to_have_text("invalid")
-    verdict = time.monotonic() - started
-    # The verdict is shown while the model is still being read: it did not wait for it.
-    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid. Reading the models and plots…")
     expect(article.locator(".diagnostic.error")).to_have_count(1)
-    article.locator(".plot.channel").first.scroll_into_view_if_needed()
     expect(article.locator(".plot.channel canvas").first).to_be_visible()
-    first_plot = time.monotonic() - started
     expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid.")
     print(
-        f"\n8.4 MB file ({big_file.stat().st_size:,} bytes): verdict after {verdict:.2f} s, "
-        f"first plot after {first_plot:.2f} s (measured, not asserted)"
+        f"\n8.4 MB file ({big_file.stat().st_size:,} bytes): verdict after {times['verdict'] / 1000:.2f} s, "
+        f"first plot after {times['plot'] / 1000:.2f} s (measured, not asserted)"
     )
     assert page.evaluate("document.documentElement.scrollWidth - window.innerWidth") <= 1
     accessible(page, "the big file")
+
+
+def test_the_verdict_is_shown_while_the_model_is_read(page: Page, big_file: Path) -> None:
+    """The verdict did not wait for the model: the status says it is still being read."""
+    page.set_input_files("#files", str(big_file))
+    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid. Reading the models and plots…")
+    expect(page.locator("article.file h2 .verdict")).to_have_text("invalid")
+    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid.")
 
 
 def test_every_line_of_the_source_is_reachable(page: Page, big_file: Path) -> None:
