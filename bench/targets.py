@@ -196,11 +196,30 @@ def http(seconds: float, clients: int) -> list[Row]:
         with httpx.Client(base_url=base, timeout=120) as client:
             client.post("/v1/parse", content=CYLINDER, headers={"content-type": "text/plain"})
 
-            def parse_deep() -> None:
-                response = client.post("/v1/parse", content=deep, headers={"content-type": "text/plain"})
+            runs = iter(range(1_000_000))
+
+            def post(path: str, body: bytes) -> None:
+                response = client.post(path, content=body, headers={"content-type": "text/plain"})
                 assert response.status_code == 200, response.text[:200]
 
+            def parse_deep() -> None:
+                # Bytes never sent before (a comment of their own): the server reads them.
+                post("/v1/parse", deep + f"// run {next(runs)}\n".encode())
+
+            def parse_after_validate() -> None:
+                # The page's order: the verdict first, then the model of the same bytes, which
+                # the server has read already (its read cache).
+                body = deep + f"// run {next(runs)}\n".encode()
+                post("/v1/validate", body)
+                start = time.perf_counter()
+                post("/v1/parse", body)
+                seconds.append(time.perf_counter() - start)
+
             parse_seconds = _best(parse_deep, 3)
+            seconds: list[float] = []
+            for _ in range(3):
+                parse_after_validate()
+            warm_seconds = min(seconds)
     return [
         Row(
             "HTTP: validate never-seen cylinder bodies, 2 workers",
@@ -225,6 +244,14 @@ def http(seconds: float, clients: int) -> list[Row]:
             "",
             "",
             parse_seconds < 1.0,
+        ),
+        Row(
+            "  (the same, its bytes read already by /v1/validate)",
+            "",
+            f"{warm_seconds:.2f} s",
+            f"never-seen bytes {parse_seconds:.2f} s",
+            "",
+            warm_seconds < 1.0,
         ),
     ]
 

@@ -184,7 +184,9 @@ export async function plot(entry, range, parts, signal) {
   const channels = channelsOf(doc);
   const curves = doc.actions.filter((a) => a.kind === "parameter_curve");
   const withActions = curves.length <= MAX_ACTION_PLOTS;
-  const vertices = new Map(curves.map((a) => [a.name, a.vertices.map((v) => ({ time: v.time, value: v.value }))]));
+  // The vertices as the document has them (time and value are what merged() reads): copying
+  // them would make a million objects for a big file before its first plot.
+  const vertices = new Map(curves.map((a) => [a.name, a.vertices]));
   const groups = batches(channels);
   // This plotting's own state: answers of an older plotting of the file (a range asked before)
   // find themselves superseded and change nothing.
@@ -216,14 +218,18 @@ export async function plot(entry, range, parts, signal) {
       const box = actionBoxes.get(a.name);
       if (box) fill(box, a.values ? merged(samples.times, a.values, vertices.get(a.name), asked.start, asked.end) : null, a.errors);
     }
+    for (const box of group.channels.map((c) => byKey.get(c.key)).concat(index === 0 ? [...actionBoxes.values()] : [])) {
+      if (box.near) draw(box);
+    }
+    // The scrubber's table (a row per channel: thousands for a big file) waits for the next
+    // task, so that the plots just drawn are painted first.
+    await new Promise((resolve) => setTimeout(resolve, 0));
+    if (entry.plotting !== token) return;
     if (!frames && channels.length) {
       frames = scrubber(entry, values, samples.times, channels.map((c) => ({ key: c.key, node: c.node, name: c.name, label: c.channel })));
       entry.plots.append(frames);
     }
     frames?.update();
-    for (const box of group.channels.map((c) => byKey.get(c.key)).concat(index === 0 ? [...actionBoxes.values()] : [])) {
-      if (box.near) draw(box);
-    }
   };
   const first = channels.length || (withActions && curves.length) ? load(0) : null;
   for (const c of channels) {
