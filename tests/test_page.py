@@ -299,6 +299,7 @@ def test_a_file_over_the_limit_says_the_limit_in_words(browser: Browser, tmp_pat
         expect(problem).to_contain_text("too large")
         expect(problem).to_contain_text("at most 0.0625 MiB")
         expect(limited.locator("#status")).to_have_text("1 file: the check could not be done.")
+        shot(limited, "a file over the limit")
         guarded.context.close()
         guarded.check()
 
@@ -362,6 +363,7 @@ def test_dark_mode_follows_the_system_setting(browser: Browser, server: str) -> 
     accessible(dark, "dark mode")
     dark.goto(f"{server}/rules")
     assert dark.evaluate("getComputedStyle(document.body).backgroundColor") == "rgb(28, 28, 34)"
+    shot(dark, "dark mode, a rule's page")
     guarded.context.close()
     guarded.check()
 

@@ -1,7 +1,8 @@
 // The uPlot plots of a file: one per channel, and one per parameter curve on its own (up to
 // MAX_ACTION_PLOTS), sampled by /v1/evaluate with the curve's vertices marked. A plot is drawn
 // when it comes near the view, and a big file's channels are sampled a batch of nodes at a time
-// as their plots come near (channels.js), so the first plots do not wait for the last.
+// as their plots come near (channels.js), so the first plots do not wait for the last; the
+// plots themselves are made a slice at a time, for the same reason.
 //
 // Reading a plot: the cursor shows the frame and value under the pointer, and from the
 // keyboard (the plot takes focus; arrow keys move the cursor a sample, Page Up/Down ten, Home
@@ -16,6 +17,8 @@ import { describe } from "./tree.js";
 const MAX_ACTION_PLOTS = 200;
 const HEIGHT = 180;
 const MANY_PLOTS = 12;
+// Plots made in one task (see plot()).
+const SLICE = 120;
 
 export function number(value) {
   return value === null || value === undefined ? "undefined" : String(Number(value.toPrecision(6)));
@@ -193,17 +196,19 @@ export async function plot(entry, range, parts, signal) {
   const token = {};
   entry.plotting = token;
   const values = new Map();
-  const figures = [];
   const byKey = new Map();
   const actionBoxes = new Map();
+  // What each answer said, kept for the plots not made yet when it came (see the slices below).
+  const answered = new Map();
   // The first batch is asked for before the plots are laid out: the server starts on it while
-  // the page builds them. Its answer fills the maps below, made by then.
+  // the page builds them.
   const loading = new Map();
   let frames = null;
   const load = (index) => {
     if (!loading.has(index)) loading.set(index, sample(index));
     return loading.get(index);
   };
+  const show = (box, times, values, direct, errors) => fill(box, values ? merged(times, values, direct, asked.start, asked.end) : null, errors);
   const sample = async (index) => {
     const group = groups[index] ?? { nodes: [], channels: [] };
     const samples = await json(await post("/v1/evaluate", parts, { ...asked, node: group.nodes, actions: index === 0 && withActions ? "true" : "" }, signal));
@@ -211,15 +216,17 @@ export async function plot(entry, range, parts, signal) {
     for (const c of samples.channels) {
       const key = `${c.node}/${c.channel}`;
       values.set(key, c.values);
+      answered.set(key, [samples.times, c]);
       const box = byKey.get(key);
-      if (box) fill(box, c.values ? merged(samples.times, c.values, box.direct, asked.start, asked.end) : null, c.errors);
+      if (box) show(box, samples.times, c.values, box.direct, c.errors);
     }
     for (const a of samples.actions ?? []) {
+      answered.set(`action:${a.name}`, [samples.times, a]);
       const box = actionBoxes.get(a.name);
-      if (box) fill(box, a.values ? merged(samples.times, a.values, vertices.get(a.name), asked.start, asked.end) : null, a.errors);
+      if (box) show(box, samples.times, a.values, vertices.get(a.name), a.errors);
     }
     for (const box of group.channels.map((c) => byKey.get(c.key)).concat(index === 0 ? [...actionBoxes.values()] : [])) {
-      if (box.near) draw(box);
+      if (box?.near) draw(box);
     }
     // The scrubber's table (a row per channel: thousands for a big file) waits for the next
     // task, so that the plots just drawn are painted first.
@@ -232,37 +239,42 @@ export async function plot(entry, range, parts, signal) {
     frames?.update();
   };
   const first = channels.length || (withActions && curves.length) ? load(0) : null;
-  for (const c of channels) {
+  const channelBox = (c) => {
     const title = `${shortLabel(c.node, c.name)} · ${c.channel}`;
     const box = figure(entry, "channel", c.key, title, `${c.node}${c.name && c.name !== c.node ? ` ${c.name}` : ""} · ${c.channel}`, `← ${describe(c.action)}`, `Plot of ${c.channel} of node ${c.node}`, unitOf(c.channel));
     box.dataset.node = c.node;
     box.dataset.channel = c.channel;
     box.direct = !c.action.warps.length ? vertices.get(c.action.name) : undefined;
+    box.batch = batchOf.get(c.key);
     byKey.set(c.key, box);
-    figures.push(box);
-  }
-  if (withActions) {
-    for (const a of curves) {
-      const box = figure(entry, "action", null, a.name, a.name, "parameter curve", `Plot of the parameter curve ${a.name}`, "value");
-      actionBoxes.set(a.name, box);
-      figures.push(box);
-    }
-  }
+    const known = answered.get(c.key);
+    if (known) show(box, known[0], known[1].values, box.direct, known[1].errors);
+    return box;
+  };
+  const actionBox = (a) => {
+    const box = figure(entry, "action", null, a.name, a.name, "parameter curve", `Plot of the parameter curve ${a.name}`, "value");
+    box.batch = 0;
+    actionBoxes.set(a.name, box);
+    const known = answered.get(`action:${a.name}`);
+    if (known) show(box, known[0], known[1].values, vertices.get(a.name), known[1].errors);
+    return box;
+  };
+  const batchOf = new Map();
+  groups.forEach((group, index) => { for (const c of group.channels) batchOf.set(c.key, index); });
+  const total = channels.length + (withActions ? curves.length : 0);
   const notes = [];
   if (!withActions) notes.push(el("p", { class: "hint", text: `${plural(curves.length, "parameter curve")}: past ${MAX_ACTION_PLOTS} they are not plotted on their own; each channel's plot shows the curves it uses.` }));
   if (groups.length > 1) notes.push(el("p", { class: "hint", text: `${plural(channels.length, "channel")}: sampled in ${groups.length} batches of nodes, as their plots come into view.` }));
-  if (!figures.length) {
+  if (!total) {
     entry.plots.replaceChildren(el("p", { class: "empty", text: "Nothing to plot: no channel and no parameter curve." }));
     return;
   }
   // Many plots scroll in a box of their own: the page keeps its height, whatever the file.
-  const grid = figures.length > MANY_PLOTS
-    ? el("div", { class: "plots-grid many", tabindex: "0", role: "region", "aria-label": `${plural(figures.length, "plot")} of ${entry.path}` }, ...figures)
-    : el("div", { class: "plots-grid" }, ...figures);
+  const grid = total > MANY_PLOTS
+    ? el("div", { class: "plots-grid many", tabindex: "0", role: "region", "aria-label": `${plural(total, "plot")} of ${entry.path}` })
+    : el("div", { class: "plots-grid" });
   entry.plots.replaceChildren(...notes, grid);
 
-  const batchOf = new Map();
-  groups.forEach((group, index) => { for (const c of group.channels) batchOf.set(byKey.get(c.key), index); });
   const failed = (error) => {
     if (signal?.aborted) return;
     entry.plots.prepend(el("p", { class: "problem", role: "alert", text: error.message }));
@@ -270,15 +282,33 @@ export async function plot(entry, range, parts, signal) {
   const near = (box) => {
     box.near = true;
     if (box.data) draw(box);
-    else load(batchOf.get(box) ?? 0).catch(failed);
+    else load(box.batch ?? 0).catch(failed);
   };
+  let watch = near;
   if ("IntersectionObserver" in window) {
     entry.observer = new IntersectionObserver((seen) => {
       for (const item of seen) if (item.isIntersecting) { entry.observer.unobserve(item.target); near(item.target); }
     }, { rootMargin: "400px" });
-    for (const box of figures) entry.observer.observe(box);
-  } else {
-    for (const box of figures) near(box);
+    watch = (box) => entry.observer.observe(box);
   }
-  await first?.catch(failed);
+  // The plots are made a slice at a time, a task each: the first slice (the first batch's, in
+  // sight first) is laid out and drawn without waiting for thousands of others to be made.
+  let made = 0;
+  const slice = () => {
+    const boxes = [];
+    for (const stop = Math.min(total, made + SLICE); made < stop; made += 1) {
+      boxes.push(made < channels.length ? channelBox(channels[made]) : actionBox(curves[made - channels.length]));
+    }
+    grid.append(...boxes);
+    for (const box of boxes) watch(box);
+  };
+  slice();
+  const rest = async () => {
+    while (made < total) {
+      await new Promise((resolve) => setTimeout(resolve, 0));
+      if (entry.plotting !== token || signal?.aborted) return;
+      slice();
+    }
+  };
+  await Promise.all([first?.catch(failed), rest()]);
 }
