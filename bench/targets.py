@@ -213,13 +213,13 @@ def http(seconds: float, clients: int) -> list[Row]:
                 post("/v1/validate", body)
                 start = time.perf_counter()
                 post("/v1/parse", body)
-                seconds.append(time.perf_counter() - start)
+                warm.append(time.perf_counter() - start)
 
             parse_seconds = _best(parse_deep, 3)
-            seconds: list[float] = []
+            warm: list[float] = []
             for _ in range(3):
                 parse_after_validate()
-            warm_seconds = min(seconds)
+            warm_seconds = min(warm)
     return [
         Row(
             "HTTP: validate never-seen cylinder bodies, 2 workers",
