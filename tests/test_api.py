@@ -15,6 +15,7 @@ from animsdl.sdl.catalogue import RULES
 from animsdl.settings import Settings
 
 from .conftest import FIXTURES
+from .test_operations_cache import counted_reads
 
 pytestmark = pytest.mark.anyio
 
@@ -369,16 +370,7 @@ async def test_cors_origins_are_configurable() -> None:
 
 
 async def test_the_same_file_is_read_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    from animsdl.operations import cache
-
-    reads = []
-    real = cache.read  # type: ignore[attr-defined]
-
-    def counting(*args: object, **kwargs: object) -> object:
-        reads.append(args[1])
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(cache, "read", counting)
+    reads = counted_reads(monkeypatch)
     async with client_for(Settings()) as client:
         first = await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
         second = await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
@@ -389,6 +381,22 @@ async def test_the_same_file_is_read_once(monkeypatch: pytest.MonkeyPatch) -> No
         await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
         await client.post("/v1/validate?filename=a.sdl", content=IK_MANUAL, headers=TEXT)
     assert reads == ["a.sdl", "b.sdl", "a.sdl", "a.sdl"]
+
+
+async def test_a_big_file_is_read_once_for_the_pages_three_requests(monkeypatch: pytest.MonkeyPatch) -> None:
+    """validate, parse, evaluate of the same 600 KB, as the page sends them: one read; none
+    kept with ANIMSDL_CACHE_BYTES=0."""
+    from bench.sdlgen import generate
+
+    reads = counted_reads(monkeypatch)
+    big = generate(600_000).encode()
+    for settings, expected in ((Settings(), 1), (Settings(cache_bytes=0), 3)):
+        reads.clear()
+        async with client_for(settings) as client:
+            for path in ("/v1/validate", "/v1/parse", "/v1/evaluate?count=3"):
+                answer = await client.post(path, files={"file": ("big.sdl", big)})
+                assert answer.status_code == 200
+        assert reads == ["big.sdl"] * expected
 
 
 @pytest.mark.parametrize(

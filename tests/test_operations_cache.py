@@ -43,7 +43,9 @@ def test_the_estimate_is_above_what_a_result_holds(data: bytes) -> None:
     assert held <= cache.held_estimate(data, result)
 
 
-def _counted(monkeypatch: pytest.MonkeyPatch) -> list[str]:
+def counted_reads(monkeypatch: pytest.MonkeyPatch) -> list[str]:
+    """The names of the files the read cache reads from now on (not those it answers from
+    memory); ``test_api`` counts with it too."""
     reads: list[str] = []
     real = cache.read  # type: ignore[attr-defined]
 
@@ -56,7 +58,7 @@ def _counted(monkeypatch: pytest.MonkeyPatch) -> list[str]:
 
 
 def test_a_big_file_is_read_once_for_validate_parse_and_evaluate(monkeypatch: pytest.MonkeyPatch) -> None:
-    reads = _counted(monkeypatch)
+    reads = counted_reads(monkeypatch)
     data = generate(400_000, depth=30).encode()
     assert len(data) > 256 * 1024
     source = Source("big.sdl", data)
@@ -73,7 +75,7 @@ def test_a_big_file_is_read_once_for_validate_parse_and_evaluate(monkeypatch: py
 
 
 def test_the_budget_bounds_what_is_kept(monkeypatch: pytest.MonkeyPatch) -> None:
-    reads = _counted(monkeypatch)
+    reads = counted_reads(monkeypatch)
     files = [CYLINDER + f"\n// {i}\n".encode() for i in range(4)]
     one = cache.held_estimate(files[0], read(files[0], "a.sdl"))
     kept = ReadCache(100, budget=2 * one + one // 2)
@@ -87,7 +89,7 @@ def test_the_budget_bounds_what_is_kept(monkeypatch: pytest.MonkeyPatch) -> None
 
 
 def test_a_result_above_the_whole_budget_is_read_and_not_kept(monkeypatch: pytest.MonkeyPatch) -> None:
-    reads = _counted(monkeypatch)
+    reads = counted_reads(monkeypatch)
     small = ReadCache(100, budget=1024)
     first = small.read(CYLINDER, "c.sdl", DEFAULT_LIMITS)
     second = small.read(CYLINDER, "c.sdl", DEFAULT_LIMITS)
