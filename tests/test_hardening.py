@@ -22,7 +22,7 @@ from animsdl.documents import ValidationReport
 from animsdl.operations import Reading, Source, render_report, validate
 from animsdl.render import RenderContext
 from animsdl.sdl import catalogue, diagnostics
-from animsdl.sdl.evaluate import paths
+from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
 from animsdl.sdl.model import Curve, Extrapolation, make_span, span_end, span_start
@@ -68,9 +68,9 @@ def test_blocks_change_no_value(monkeypatch: pytest.MonkeyPatch) -> None:
     to the bit."""
     curve = _long_curve(600)
     percents = np.linspace(-10.0, 110.0, 997)
-    monkeypatch.setattr(paths, "_BLOCK", 97)
+    monkeypatch.setattr(series, "_BLOCK", 97)
     blocked = PathEvaluator(Nurbs(curve), Extrapolation.CONSTANT, Extrapolation.LINEAR)
-    monkeypatch.setattr(paths, "_BLOCK", 1 << 30)
+    monkeypatch.setattr(series, "_BLOCK", 1 << 30)
     whole = PathEvaluator(Nurbs(curve), Extrapolation.CONSTANT, Extrapolation.LINEAR)
     assert blocked.length == whole.length
     assert blocked(percents).tobytes() == whole(percents).tobytes()

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from animsdl.sdl.evaluate import paths
+from animsdl.sdl.evaluate import paths, series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import ArcLength, PathEvaluator, curve_length
 from animsdl.sdl.model import Extrapolation
@@ -127,7 +127,7 @@ def test_a_curve_that_turns_back_inside_a_span(monkeypatch: pytest.MonkeyPatch) 
     counter = Counter(monkeypatch)
     length = curve_length(Nurbs(make_curve(2, knots, cvs)))
     assert length == pytest.approx(2.6, rel=1e-12)
-    assert 10 <= counter.calls <= paths._MAX_ROUNDS and counter.values <= 65 * 4 * counter.calls
+    assert 10 <= counter.calls <= series.MAX_ROUNDS and counter.values <= 65 * 4 * counter.calls
     path = _path(2, knots, cvs)
     for percents in (np.linspace(0, 100, 27), np.linspace(0, 100, paths._FEW_SAMPLES + 1)):
         s = percents / 100 * 2.6

@@ -238,7 +238,8 @@ def prepare(
         [d for d in result.diagnostics if d.code != "SDL413"] + sink.items,
         key=lambda d: (d.code == "SDL209", d.start, d.end, d.code),
     )
-    return SampleRun(result.path, times, ordered, channels, actions, diagnostics, Evaluator(doc), chunk)
+    evaluator = Evaluator(doc, [ref.channel for ref in channels])
+    return SampleRun(result.path, times, ordered, channels, actions, diagnostics, evaluator, chunk)
 
 
 def _select(refs: list[ChannelRef], nodes: Sequence[str], channels: Sequence[str]) -> list[ChannelRef]:

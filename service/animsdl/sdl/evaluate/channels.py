@@ -9,6 +9,7 @@ is, whatever else is wrong in the file.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +28,7 @@ from ..model import (
 from .hermite import CurveEvaluator
 from .nurbs import Nurbs
 from .path_cache import PathCache
-from .paths import PathEvaluator
+from .paths import GROUP_CVS, GROUP_PATHS, PathEvaluator, build_paths
 
 __all__ = ["AXES", "ChannelRef", "Evaluator", "channels_in_order"]
 
@@ -62,24 +63,17 @@ def channels_in_order(doc: Document) -> list[ChannelRef]:
 PATHS = PathCache(16 << 20)
 
 
-def _build_path(key: _PathKey) -> PathEvaluator:
-    degree, knots, cvs, pre, post = key
+def _nurbs(key: _PathKey) -> Nurbs:
+    degree, knots, cvs, _, _ = key
     points = np.frombuffer(cvs, dtype=np.float64).reshape(-1, 4)
     curve = Curve(
         "", _NOWHERE, _NOWHERE, degree=degree, knots=np.frombuffer(knots, dtype=np.float64), cvs=points
     )
-    return PathEvaluator(Nurbs(curve), pre, post)
+    return Nurbs(curve)
 
 
-def _path(key: _PathKey) -> PathEvaluator:
-    """A compiled path, shared by every document that has the same curve.
-
-    Building the arc-length table costs tens of milliseconds; the same file evaluated again (a
-    service answering repeated requests, a page replotting another range) reuses it. A document
-    keeps the keys of its paths, not the paths: a file of a thousand paths holds the cache's
-    budget of them at a time, not all of them (once 65 times the file's size).
-    """
-    return PATHS.get(key, lambda: _build_path(key))
+def _cvs(key: _PathKey) -> int:
+    return len(key[2]) // 32
 
 
 _NOWHERE = make_span(0, 0)
@@ -92,11 +86,54 @@ def _is_sorted(values: FloatArray) -> bool:
 class Evaluator:
     """Evaluates the sound actions and channels of one document; compiles each action once."""
 
-    __slots__ = ("_compiled", "doc")
+    __slots__ = ("_ahead", "_compiled", "_plan", "doc")
 
-    def __init__(self, doc: Document) -> None:
+    def __init__(self, doc: Document, plan: Sequence[Channel] = ()) -> None:
+        """``plan``: the channels about to be evaluated, in order. A path that is not built yet
+        is built with those that the next channels follow (``build_paths``, a group at a time),
+        which costs a fraction of building each alone; the document keeps their keys, the
+        shared cache the paths."""
         self.doc = doc
         self._compiled: dict[str, _Compiled] = {}
+        self._plan = list(plan)
+        #: The paths that the plan follows, in order of first use (found on first need).
+        self._ahead: dict[_PathKey, int] | None = None
+
+    def _path(self, key: _PathKey) -> PathEvaluator:
+        """A compiled path, shared by every document that has the same curve.
+
+        Building the arc-length table costs milliseconds; the same file evaluated again (a
+        service answering repeated requests, a page replotting another range) reuses it. A
+        document keeps the keys of its paths, not the paths: a file of a thousand paths holds
+        the cache's budget of them at a time, not all of them (once 65 times the file's size).
+        """
+        return PATHS.get(key, lambda: self._build(key))
+
+    def _build(self, key: _PathKey) -> PathEvaluator:
+        group = self._group(key)
+        built = build_paths([(_nurbs(k), k[3], k[4]) for k in group])
+        for later, path in zip(group[1:], built[1:], strict=True):
+            PATHS.add(later, path)
+        return built[0]
+
+    def _group(self, key: _PathKey) -> list[_PathKey]:
+        """``key`` and the paths the plan follows next that are not kept, within the bounds."""
+        if self._ahead is None:
+            self._ahead = {}
+            for channel in self._plan:
+                if not channel.errors:
+                    found = self._compile(channel.action.chain()[0].name)
+                    if isinstance(found, tuple):
+                        self._ahead.setdefault(found, len(self._ahead))
+        order = list(self._ahead)
+        group, cvs = [key], _cvs(key)
+        for later in order[self._ahead.get(key, len(order)) + 1 :]:
+            if len(group) == GROUP_PATHS or cvs + _cvs(later) > GROUP_CVS:
+                break
+            if later not in PATHS:
+                group.append(later)
+                cvs += _cvs(later)
+        return group
 
     def _compile(self, name: str) -> _Compiled:
         found = self._compiled.get(name)
@@ -147,5 +184,5 @@ class Evaluator:
             return np.full(inputs.shape, action)
         if isinstance(action, tuple):
             assert base.axis is not None
-            return np.ascontiguousarray(_path(action)(inputs)[:, AXES[base.axis.upper()]])
+            return np.ascontiguousarray(self._path(action)(inputs)[:, AXES[base.axis.upper()]])
         return action(inputs, ordered=ordered)

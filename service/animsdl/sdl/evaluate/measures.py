@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from ..model import Curve, Document
 from .nurbs import Nurbs
-from .paths import curve_length
+from .paths import curve_lengths
 from .ranges import default_range
 
 __all__ = ["Measures", "measure"]
@@ -27,9 +27,12 @@ class Measures:
 
 
 def measure(doc: Document) -> Measures:
-    lengths = {
-        name: curve_length(Nurbs(d))
+    sound = [
+        (name, Nurbs(d))
         for name, d in doc.declarations.items()
         if isinstance(d, Curve) and not d.errors and d.degree is not None
-    }
-    return Measures(lengths, default_range(doc))
+    ]
+    lengths = curve_lengths([nurbs for _, nurbs in sound])
+    return Measures(
+        {name: length for (name, _), length in zip(sound, lengths, strict=True)}, default_range(doc)
+    )

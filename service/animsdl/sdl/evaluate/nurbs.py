@@ -21,14 +21,16 @@ remains as the reference the tests compare with.
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from ..model import Curve, FloatArray
 from . import kernels
 
-__all__ = ["Nurbs"]
+__all__ = ["Nurbs", "NurbsBatch"]
 
 _IntArray = np.ndarray
 #: Basis values computed at once (parameters x (degree + 1)).
@@ -36,6 +38,8 @@ _CHUNK_VALUES = 1 << 18
 #: Up to this degree spans are evaluated as polynomials in their local parameter; above it, as
 #: Bézier curves (monomial coefficients of high degree cancel too much for 1e-9).
 _POWER_FORM_DEGREE = 7
+#: Parameters per batch in power form: the gathered coefficients stay in the processor's cache.
+_POWER_CHUNK = 4096
 #: Parameters per batch in Bernstein form: the products stay small enough for BLAS to run them
 #: on one thread (threads spun up for a 4-row product cost more than they save, most of all on
 #: a busy machine), and the gathered coefficients of many spans stay within a few megabytes.
@@ -167,10 +171,7 @@ class Nurbs:
 
     def unit_tangents(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``tangents`` in ``unit``s: finite for any curve whose CVs are."""
-        h, dh = self._form().with_derivative(np.asarray(u, dtype=np.float64))
-        w = h[:, 3:4]
-        point = h[:, :3] / w
-        return point, (dh[:, :3] - dh[:, 3:4] * point) / w
+        return _quotient(*self._form().with_derivative(np.asarray(u, dtype=np.float64)))
 
     def tangents(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Points and first derivatives ``dC/du``, both ``(N, 3)``."""
@@ -195,12 +196,84 @@ class Nurbs:
 
     def numpy_unit_speed(self, u: FloatArray) -> FloatArray:
         """``unit_speed`` by whole-array operations."""
-        speed: FloatArray = np.sqrt((self.unit_tangents(u)[1] ** 2).sum(axis=1))
-        return speed
+        return _norm(self.unit_tangents(u)[1])
 
     def speed(self, u: FloatArray) -> FloatArray:
         """``|dC/du|``."""
         speed: FloatArray = self.unit_speed(u) * self.unit
+        return speed
+
+
+class NurbsBatch:
+    """The unit speeds of several curves at once: what measuring their arc lengths together
+    asks (``series``), where numpy's cost per call, not the arithmetic, is what a curve of a
+    few spans costs.
+
+    Curves of one kind (power form of one degree, or Bézier curves of one span and one
+    degree) are stacked into one table and evaluated in one pass, each value by the operations
+    it has alone (a span search in its own curve, the same Horner steps, the same matrix
+    product per Bézier curve), so the speeds are those of ``Nurbs.unit_speed``, to the bit.
+    Any other curve, a kind with one curve, and every curve once the compiled loops are warm,
+    is evaluated alone.
+    """
+
+    __slots__ = ("_groups", "curves")
+
+    def __init__(self, curves: Sequence[Nurbs]) -> None:
+        self.curves = list(curves)
+        kinds: dict[tuple[bool, int], list[int]] = {}
+        if len(curves) > 1 and kernels.active() is None:
+            for i, nurbs in enumerate(curves):
+                form = nurbs._form()
+                if isinstance(form, _PowerForm) or len(form.starts) == 1:
+                    kinds.setdefault((isinstance(form, _PowerForm), nurbs.degree), []).append(i)
+        #: Per kind of two curves or more: its curves, their stacked table, each one's first span.
+        self._groups: list[tuple[np.ndarray, _PowerForm | _BezierForm, np.ndarray]] = []
+        for members in kinds.values():
+            if len(members) > 1:
+                forms = [self.curves[i]._form() for i in members]
+                first = np.cumsum([0] + [len(form.starts) for form in forms[:-1]])
+                stack = (
+                    _PowerForm.stacked(forms)
+                    if isinstance(forms[0], _PowerForm)
+                    else _BezierForm.stacked(forms)
+                )  # type: ignore[arg-type]
+                self._groups.append((np.array(members), stack, first))
+
+    def unit_speed(self, u: FloatArray, owners: _IntArray, counts: _IntArray) -> FloatArray:
+        """``Nurbs.unit_speed`` of the curves at their own parameters: ``u`` is runs of
+        ``counts[k]`` values of curve ``owners[k]``, each run what that curve alone would be
+        asked in one call."""
+        ends = np.cumsum(counts)
+        starts = ends - counts
+        speed = np.empty(len(u))
+        alone = np.ones(len(owners), dtype=bool)
+        for members, stack, first in self._groups:
+            position = np.full(len(self.curves), -1)
+            position[members] = np.arange(len(members))
+            chosen = np.flatnonzero((position[owners] >= 0) & (counts > 0))
+            if len(np.unique(owners[chosen])) < 2:
+                continue
+            lengths = counts[chosen]
+            edges = np.concatenate(([0], np.cumsum(lengths)))
+            at = np.arange(int(edges[-1])) + np.repeat(starts[chosen] - edges[:-1], lengths)
+            if isinstance(stack, _PowerForm):
+                spans = np.concatenate(
+                    [
+                        _locate(self.curves[owners[k]]._form().starts, u[starts[k] : ends[k]])
+                        + first[position[owners[k]]]
+                        for k in chosen.tolist()
+                    ]
+                )
+                h, dh = stack.with_derivative(u[at], spans)
+            else:
+                h, dh = stack.with_derivative(
+                    u[at], (np.repeat(first[position[owners[chosen]]], lengths), edges)
+                )
+            speed[at] = _norm(_quotient(h, dh)[1])
+            alone[chosen] = False
+        for k in np.flatnonzero(alone & (counts > 0)).tolist():
+            speed[starts[k] : ends[k]] = self.curves[owners[k]].unit_speed(u[starts[k] : ends[k]])
         return speed
 
 
@@ -209,6 +282,11 @@ def _spans(nurbs: Nurbs) -> tuple[np.ndarray, FloatArray, FloatArray]:
     k, n, d = nurbs.knots, len(nurbs.points), nurbs.degree
     spans = np.flatnonzero(k[d:n] < k[d + 1 : n + 1]) + d
     return spans, k[spans], 1.0 / (k[spans + 1] - k[spans])
+
+
+def _columns(coefficients: FloatArray) -> FloatArray:
+    """Power-form coefficients ``(spans, degree + 1, 4)`` as ``(degree + 1, 4, spans)``."""
+    return np.ascontiguousarray(coefficients.transpose(1, 2, 0))
 
 
 def _locate(starts: FloatArray, u: FloatArray) -> np.ndarray:
@@ -228,7 +306,7 @@ class _PowerForm:
     evaluation instead of the ``O(degree²)`` recurrence.
     """
 
-    __slots__ = ("coefficients", "scale", "starts")
+    __slots__ = ("_columns", "coefficients", "scale", "starts")
 
     def __init__(self, nurbs: Nurbs) -> None:
         d = nurbs.degree
@@ -238,35 +316,52 @@ class _PowerForm:
         for power in range(d + 1):
             self.coefficients[:, power] = math.comb(d, power) * differences[:, 0]
             differences = np.diff(differences, axis=1)
+        self._columns = _columns(self.coefficients)
+
+    @classmethod
+    def stacked(cls, forms: Sequence[_PowerForm]) -> _PowerForm:
+        """The spans of several curves of one degree as one table (``NurbsBatch``)."""
+        stack = cls.__new__(cls)
+        stack.starts = np.concatenate([form.starts for form in forms])
+        stack.scale = np.concatenate([form.scale for form in forms])
+        stack.coefficients = np.concatenate([form.coefficients for form in forms])
+        stack._columns = _columns(stack.coefficients)
+        return stack
 
     def __call__(self, u: FloatArray) -> FloatArray:
         return self._evaluate(u, derivative=False)[0]
 
-    def with_derivative(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Points and their derivatives ``d/du`` from the same coefficients, in one Horner pass."""
-        return self._evaluate(u, derivative=True)
+    def with_derivative(self, u: FloatArray, spans: _IntArray | None = None) -> tuple[FloatArray, FloatArray]:
+        """Points and their derivatives ``d/du`` from the same coefficients, in one Horner pass;
+        ``spans``: each parameter's span when it is known (a stacked table's)."""
+        return self._evaluate(u, derivative=True, spans=spans)
 
-    def _evaluate(self, u: FloatArray, *, derivative: bool) -> tuple[FloatArray, FloatArray]:
-        result = np.empty((len(u), 4))
-        slopes = np.empty((len(u), 4) if derivative else (0, 4))
+    def _evaluate(
+        self, u: FloatArray, *, derivative: bool, spans: _IntArray | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """Worked coordinate-major (``(4, N)``, returned as its ``(N, 4)`` view): the same
+        arithmetic per value as point-major, in loops along the parameters rather than four
+        values long."""
+        result = np.empty((4, len(u)))
+        slopes = np.empty((4, len(u)) if derivative else (4, 0))
         d = self.coefficients.shape[1] - 1
-        for start in range(0, len(u), _CHUNK_VALUES // 4):
-            part = u[start : start + _CHUNK_VALUES // 4]
-            index = _locate(self.starts, part)
-            t = ((part - self.starts[index]) * self.scale[index])[:, None]
-            c = self.coefficients[index]
-            acc = c[:, d, :].copy()
+        for start in range(0, len(u), _POWER_CHUNK):
+            part = u[start : start + _POWER_CHUNK]
+            index = _locate(self.starts, part) if spans is None else spans[start : start + len(part)]
+            t = (part - self.starts[index]) * self.scale[index]
+            c = self._columns[:, :, index]
+            acc = c[d].copy()
             slope = np.zeros_like(acc)
             for order in range(d - 1, -1, -1):
                 if derivative:
                     slope *= t
                     slope += acc
                 acc *= t
-                acc += c[:, order, :]
-            result[start : start + len(part)] = acc
+                acc += c[order]
+            result[:, start : start + len(part)] = acc
             if derivative:
-                slopes[start : start + len(part)] = slope * self.scale[index][:, None]
-        return result, slopes
+                slopes[:, start : start + len(part)] = slope * self.scale[index]
+        return result.T, slopes.T
 
 
 class _BezierForm:
@@ -300,26 +395,58 @@ class _BezierForm:
         self.weighted = coefficients * binomials
         self.differences = d * lower * np.diff(coefficients, axis=1)
 
+    @classmethod
+    def stacked(cls, forms: Sequence[_BezierForm]) -> _BezierForm:
+        """Several Bézier curves of one degree (one span each) as one table (``NurbsBatch``)."""
+        stack = cls.__new__(cls)
+        stack.starts = np.concatenate([form.starts for form in forms])
+        stack.scale = np.concatenate([form.scale for form in forms])
+        stack.weighted = np.concatenate([form.weighted for form in forms])
+        stack.differences = np.concatenate([form.differences for form in forms])
+        return stack
+
     def __call__(self, u: FloatArray) -> FloatArray:
         return self._evaluate(u, derivative=False)[0]
 
-    def with_derivative(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Points and their derivatives ``d/du``, from the same powers of ``t`` and ``1 - t``."""
-        return self._evaluate(u, derivative=True)
+    def with_derivative(
+        self, u: FloatArray, stacked: tuple[_IntArray, _IntArray] | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """Points and their derivatives ``d/du``, from the same powers of ``t`` and ``1 - t``.
 
-    def _evaluate(self, u: FloatArray, *, derivative: bool) -> tuple[FloatArray, FloatArray]:
-        result = np.empty((len(u), 4))
-        slopes = np.empty((len(u), 4) if derivative else (0, 4))
+        ``stacked``, for a table of one-span curves (``stacked``): each value's curve, and the
+        bounds of the runs of ``u`` that each were one curve's call alone. A run is cut into the
+        chunks it has alone and each chunk combined by its curve's own matrix product, so the
+        values are those of the curve alone (a product's rounding depends on its shape); the
+        arithmetic in between is element by element, and a few runs go through at once."""
+        return self._evaluate(u, derivative=True, stacked=stacked)
+
+    def _evaluate(
+        self, u: FloatArray, *, derivative: bool, stacked: tuple[_IntArray, _IntArray] | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        result = np.empty((4, len(u))).T  # coordinate-major, as the products give them
+        slopes = np.empty((4, len(u)) if derivative else (4, 0)).T
         d = self.weighted.shape[1] - 1
-        for start in range(0, len(u), _BEZIER_CHUNK):
-            part = u[start : start + _BEZIER_CHUNK]
-            index = _locate(self.starts, part)
+        if stacked is None:
+            cuts, chunks = np.arange(0, len(u), _BEZIER_CHUNK).tolist(), None
+        else:
+            runs = stacked[1].tolist()
+            cuts = [c for lo, hi in itertools.pairwise(runs) for c in range(lo, hi, _BEZIER_CHUNK)]
+            # A few runs at a time, about as many values as the chunk of a curve alone.
+            chunks = sorted(set(np.searchsorted(cuts, np.arange(0, len(u), _BEZIER_CHUNK)).tolist()))
+        cuts.append(len(u))
+        for first, last in itertools.pairwise(
+            list(range(len(cuts))) if chunks is None else [*chunks, len(cuts) - 1]
+        ):
+            start, end = cuts[first], cuts[last]
+            part = u[start:end]
+            index = _locate(self.starts, part) if stacked is None else stacked[0][start:end]
             t = np.clip((part - self.starts[index]) * self.scale[index], 0.0, 1.0)
             powers, rest = _powers(t, d), _powers(1.0 - t, d)
-            result[start : start + len(part)] = _combine(powers, rest, self.weighted, index)
+            within = None if stacked is None else [c - start for c in cuts[first : last + 1]]
+            result[start:end] = _combine(powers, rest, self.weighted, index, within)
             if derivative:
-                slope = _combine(powers[:d], rest[:d], self.differences, index)
-                slopes[start : start + len(part)] = slope * self.scale[index][:, None]
+                slope = _combine(powers[:d], rest[:d], self.differences, index, within)
+                slopes[start:end] = slope * self.scale[index][:, None]
         return result, slopes
 
 
@@ -338,16 +465,41 @@ def _powers(t: FloatArray, d: int) -> FloatArray:
     return rows
 
 
-def _combine(powers: FloatArray, rest: FloatArray, coefficients: FloatArray, index: _IntArray) -> FloatArray:
+def _combine(
+    powers: FloatArray,
+    rest: FloatArray,
+    coefficients: FloatArray,
+    index: _IntArray,
+    cuts: list[int] | None = None,
+) -> FloatArray:
     """``Σ_i powers[i] · rest[-1-i] · coefficients[span, i]`` per parameter: the Bernstein basis
-    of degree ``len(powers) - 1`` (without its binomials, which the coefficients carry) applied."""
+    of degree ``len(powers) - 1`` (without its binomials, which the coefficients carry) applied.
+    ``cuts``: the parameters come in runs ``cuts[k]:cuts[k + 1]`` of one curve of one span each
+    (a stacked table), each combined by its own matrix product."""
     basis = np.empty_like(powers)
     np.multiply(powers, rest[::-1], out=basis)
-    if len(coefficients) == 1:  # the usual high-degree path: one Bézier curve, no gathering
-        combined: FloatArray = (coefficients[0].T @ basis).T
+    if cuts is not None:
+        combined = np.empty((len(index), coefficients.shape[2]))
+        for lo, hi in itertools.pairwise(cuts):
+            combined[lo:hi] = (coefficients[index[lo]].T @ basis[:, lo:hi]).T
         return combined
+    if len(coefficients) == 1:  # the usual high-degree path: one Bézier curve, no gathering
+        single: FloatArray = (coefficients[0].T @ basis).T
+        return single
     gathered: FloatArray = np.einsum("in,nij->nj", basis, coefficients[index])
     return gathered
+
+
+def _quotient(h: FloatArray, dh: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Points and tangents from the homogeneous curve and its derivative (the quotient rule)."""
+    w = h[:, 3:4]
+    point = h[:, :3] / w
+    return point, (dh[:, :3] - dh[:, 3:4] * point) / w
+
+
+def _norm(vectors: FloatArray) -> FloatArray:
+    norm: FloatArray = np.sqrt((vectors**2).sum(axis=1))
+    return norm
 
 
 def _blossoms(nurbs: Nurbs, spans: _IntArray) -> FloatArray:

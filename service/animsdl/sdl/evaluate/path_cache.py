@@ -69,6 +69,21 @@ class PathCache:
     def __len__(self) -> int:
         return len(self._entries)
 
+    def __contains__(self, key: Hashable) -> bool:
+        with self._lock:
+            return key in self._entries
+
+    def add(self, key: Hashable, path: PathEvaluator) -> None:
+        """Keeps a path built ahead of its use (with others, ``build_paths``): measured now and
+        evicted like any other, the path in use never."""
+        with self._lock:
+            if key in self._entries:
+                return
+            size = held_bytes(path)
+            self._entries[key] = (path, size)
+            self._total += size
+            self._evict()
+
     def get(self, key: Hashable, build: Callable[[], PathEvaluator]) -> PathEvaluator:
         """The path for ``key``, built by ``build`` when it is not kept."""
         with self._lock:

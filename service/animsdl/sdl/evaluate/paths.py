@@ -1,23 +1,7 @@
 """Motion paths: a percentage of arc length to a 3-D point (language reference §3.4).
 
-The arc length ``S(u)`` is measured once per path, as a piecewise Chebyshev series:
-
-1. on each knot span (a piece to begin with), the speed ``|dC/du|`` is sampled at 65
-   Chebyshev–Lobatto points and turned into its Chebyshev coefficients (one matrix product for
-   every piece at once). The speed of a polynomial or rational curve is analytic except where
-   the curve stops, so the coefficients fall geometrically; a piece whose last eight
-   coefficients, times its width, sum to less than ``1e-13`` of the length is done, and any
-   other piece is halved (cut in four while its error is over a thousand times that) and
-   sampled again, all the pieces of a round in one call;
-2. the speed's series integrates exactly: each piece carries the coefficients of ``S`` itself,
-   so the length is their sum, and ``S(u)`` anywhere is a piece search and one series.
-
-A cubic's spans are done in the first round and a degree-33 Bézier curve (started from its
-quarters) in two, one batch of speed evaluations each: measuring a length (the documents' ``length``) costs a few dozen array
-operations (the adaptive Gauss–Legendre quadrature used before took 4 to 13 rounds, and it is
-the rounds, numpy calls on small arrays, that cost). Only a piece where the curve stops is cut on
-towards its stopping point, a few pieces per round. On the benchmarks' curves the lengths agree
-with a fine composite rule to a few ulps.
+The arc length ``S(u)`` is measured once per path, as a piecewise Chebyshev series
+(``series``: many paths of a request measured in the same rounds, ``build_paths``).
 
 The inverse ``u(s)`` is not tabulated in advance:
 
@@ -37,161 +21,66 @@ alone, so the same request always gives the same values.
 Everything works in the curve's ``unit`` (its largest coordinate), so every intermediate value
 is finite whatever the magnitude of the CVs, and every loop is bounded: a piece whose series is
 not finite is never split and a residual that is not finite ends its Newton steps (neither
-can make it a number), no step splits past ``_MAX_PIECES`` pieces or ``_MAX_ROUNDS`` rounds,
+can make it a number), no step splits past ``MAX_PIECES`` pieces or ``MAX_ROUNDS`` rounds,
 and Newton stops after ``_MAX_STEPS`` (bisection alone needs about 55).
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
 from ..model import Extrapolation, FloatArray
 from . import kernels
 from .nurbs import Nurbs
+from .series import AT_NODES, MAX_PIECES, MAX_ROUNDS, NODES, POINTS, ArcSeries, measure_series
 
-__all__ = ["TOLERANCE", "ArcLength", "ArcSeries", "PathEvaluator", "curve_length"]
+__all__ = [
+    "GROUP_CVS",
+    "GROUP_PATHS",
+    "TOLERANCE",
+    "ArcLength",
+    "PathEvaluator",
+    "build_paths",
+    "curve_length",
+    "curve_lengths",
+]
 
 #: Accuracy of the arc-length inversion, relative to the curve's length (the reference asks 1e-9).
 TOLERANCE = 1e-10
-#: Accuracy asked of each piece's series of the speed, relative to the curve's length.
-_SERIES_TOLERANCE = 1e-13
-_POINTS = 65
-#: Above this degree, the spans of a curve with few spans start as their quarters.
-_SMALL_DEGREE = 7
-#: A piece whose error is this many times its share is cut in four rather than halved.
-_FAR = 1e3
-#: The Chebyshev–Lobatto points on [-1, 1], ascending.
-_NODES = -np.cos(np.pi * np.arange(_POINTS) / (_POINTS - 1))
-#: Values at the nodes to Chebyshev coefficients, and coefficients to those of the integral
-#: from -1 (one more term).
-_TO_COEFFICIENTS = np.linalg.inv(np.polynomial.chebyshev.chebvander(_NODES, _POINTS - 1)).T
-_TO_INTEGRAL = np.polynomial.chebyshev.chebint(np.eye(_POINTS), lbnd=-1, axis=1)
-#: Coefficients (of up to ``_POINTS + 1`` terms) to values at the nodes.
-_AT_NODES = np.ascontiguousarray(np.polynomial.chebyshev.chebvander(_NODES, _POINTS).T)
-#: The coefficients whose size measures a series' error: its last eight.
-_TAIL = _POINTS - 8
-_MAX_ROUNDS = 60
 _MAX_STEPS = 64
-#: Up to this many values a series is summed by cosines, beyond it by Clenshaw's recurrence.
-_FEW_VALUES = 256
+#: Curves measured together hold at most this many CVs (or one curve, whatever its size) and
+#: are this many at most: enough to spread numpy's cost per call, few enough bytes (a cubic's
+#: path holds a few kB per CV) to stay well within the path cache's budget.
+GROUP_CVS = 1024
+GROUP_PATHS = 64
 #: Batches up to this size are inverted by Newton steps; larger ones through the table.
 _FEW_SAMPLES = 2048
-_MAX_PIECES = 1 << 20
-#: Pieces whose speed is evaluated at once: a path of thousands of CVs starts with thousands of
-#: pieces of 65 nodes each, and evaluating them all in one go held hundreds of bytes per node.
-_BLOCK = 1024
-
-
-def _series(x: FloatArray, coefficients: FloatArray) -> FloatArray:
-    """``Σ_k coefficients[:, k] T_k(x)`` per row. A few values: ``T_k(x) = cos(k·arccos x)``,
-    three array operations whatever the number of terms; many: Clenshaw's recurrence, three
-    operations per term on plain vectors, cheaper once the cosines outnumber the calls."""
-    if len(x) <= _FEW_VALUES:
-        angle = np.arccos(np.clip(x, -1.0, 1.0))[:, None] * np.arange(coefficients.shape[1])
-        total: FloatArray = (np.cos(angle) * coefficients).sum(axis=1)
-        return total
-    rows = np.ascontiguousarray(coefficients.T)
-    twice = 2 * np.clip(x, -1.0, 1.0)
-    later, last = np.zeros(len(x)), np.zeros(len(x))
-    for row in rows[:0:-1]:
-        later, last = last, row + twice * last - later
-    result: FloatArray = rows[0] + twice / 2 * last - later
-    return result
-
-
-def _speed_series(nurbs: Nurbs, u: FloatArray) -> FloatArray:
-    """The Chebyshev coefficients of the speed on each piece (a row of ``u``: its 65 nodes),
-    ``_BLOCK`` pieces at a time (each piece's series is its own)."""
-    blocks = [
-        nurbs.unit_speed(u[i : i + _BLOCK].ravel()).reshape(-1, _POINTS) @ _TO_COEFFICIENTS
-        for i in range(0, len(u), _BLOCK)
-    ]
-    series: FloatArray = blocks[0] if len(blocks) == 1 else np.concatenate(blocks)
-    return series
-
-
-class ArcSeries:
-    """The arc length ``S(u)`` of a NURBS curve over its domain, as a Chebyshev series per
-    piece, in the curve's units."""
-
-    __slots__ = ("cumulative", "integral", "length", "slope", "speed_series", "starts", "widths")
-
-    def __init__(self, nurbs: Nurbs) -> None:
-        spans = nurbs.spans()
-        a = np.array([lo for lo, _ in spans] or [nurbs.low])
-        b = np.array([hi for _, hi in spans] or [nurbs.low])
-        if nurbs.degree > _SMALL_DEGREE and 0 < 4 * len(spans) <= nurbs.degree:
-            # A curve of high degree and few spans (a Bézier curve, mostly) has a speed that
-            # wiggles more on a span than 65 points follow: start from the quarters rather
-            # than spend a round finding that out. Many short spans each have little to follow.
-            edges = a[:, None] + (b - a)[:, None] * np.array([0.0, 0.25, 0.5, 0.75])
-            a, b = edges.ravel(), np.column_stack((edges[:, 1:], b)).ravel()
-        done: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = []
-        estimate = None
-        for _ in range(_MAX_ROUNDS):
-            half = (b - a) / 2
-            u = ((a + b) / 2)[:, None] + half[:, None] * _NODES
-            with np.errstate(invalid="ignore", over="ignore"):
-                speed = _speed_series(nurbs, u)
-                integral = (speed @ _TO_INTEGRAL) * half[:, None]
-                if estimate is None:
-                    estimate = max(float(integral.sum(axis=1).sum()), 1e-300)
-                error = np.abs(speed[:, _TAIL:]).sum(axis=1) * (b - a)
-            # NaN is never an error: splitting cannot make it a number.
-            bad = error > _SERIES_TOLERANCE * estimate
-            if len(a) > _MAX_PIECES:
-                bad[:] = False
-            good = ~bad
-            done.append((a[good], b[good], speed[good], integral[good]))
-            if not bad.any():
-                break
-            # Far from converged, a piece is cut in four, else halved: fewer rounds, hardly
-            # more speed evaluations (a quarter of a smooth piece converges much faster).
-            parts = np.where(error[bad] > _FAR * _SERIES_TOLERANCE * estimate, 4, 2)
-            owner = np.repeat(np.arange(len(parts)), parts)
-            step = np.arange(len(owner)) - np.repeat(np.cumsum(parts) - parts, parts)
-            lo, width, count = a[bad][owner], (b[bad] - a[bad])[owner], parts[owner]
-            a = lo + width * (step / count)
-            b = np.where(step + 1 == count, b[bad][owner], lo + width * ((step + 1) / count))
-        starts = np.concatenate([d[0] for d in done])
-        order = np.argsort(starts, kind="stable")
-        self.starts = starts[order]
-        self.widths = np.concatenate([d[1] for d in done])[order] - self.starts
-        #: Per piece, in ``x ∈ [-1, 1]``: the speed's coefficients, the same times ``du/dx``
-        #: (the slope of ``S`` in ``x``) and those of ``S`` from the piece's start.
-        self.speed_series = np.concatenate([d[2] for d in done])[order]
-        self.slope = self.speed_series * (self.widths / 2)[:, None]
-        self.integral = np.concatenate([d[3] for d in done])[order]
-        #: ``S`` at each piece's start, and at the end (the length).
-        self.cumulative = np.concatenate(([0.0], np.cumsum(self.integral.sum(axis=1))))
-        self.length = float(self.cumulative[-1])
-
-    def _local(self, u: FloatArray) -> tuple[np.ndarray, FloatArray]:
-        piece = np.searchsorted(self.starts, u, side="right") - 1
-        np.clip(piece, 0, len(self.starts) - 1, out=piece)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.where(self.widths[piece] > 0, 2 * (u - self.starts[piece]) / self.widths[piece] - 1, -1.0)
-        return piece, x
-
-    def at(self, u: FloatArray) -> FloatArray:
-        """``S(u)`` for parameters within the domain."""
-        piece, x = self._local(u)
-        s: FloatArray = self.cumulative[piece] + _series(x, self.integral[piece])
-        return s
-
-    def speed(self, u: FloatArray) -> FloatArray:
-        """The series' speed ``dS/du``."""
-        piece, x = self._local(u)
-        return _series(x, self.speed_series[piece])
-
-    def breaks(self) -> FloatArray:
-        """The pieces' ends, from the domain's start to its end."""
-        return np.append(self.starts, self.starts[-1] + self.widths[-1])
 
 
 def curve_length(nurbs: Nurbs) -> float:
     """The arc length over the domain (the series alone, without the inverse table)."""
-    return ArcSeries(nurbs).length * nurbs.unit
+    return curve_lengths([nurbs])[0]
+
+
+def curve_lengths(curves: Sequence[Nurbs]) -> list[float]:
+    """``curve_length`` of each curve, measured in groups (the same values as alone)."""
+    lengths: list[float] = []
+    group: list[Nurbs] = []
+    for nurbs in [*curves, None]:
+        if group and (
+            nurbs is None
+            or len(group) == GROUP_PATHS
+            or sum(len(n.points) for n in group) + len(nurbs.points) > GROUP_CVS
+        ):
+            lengths.extend(
+                series.length * n.unit for series, n in zip(measure_series(group), group, strict=True)
+            )
+            group = []
+        if nurbs is not None:
+            group.append(nurbs)
+    return lengths
 
 
 class ArcLength:
@@ -206,9 +95,10 @@ class ArcLength:
 
     __slots__ = ("_grid", "_table", "length", "nurbs", "series", "unit_length")
 
-    def __init__(self, nurbs: Nurbs) -> None:
+    def __init__(self, nurbs: Nurbs, series: ArcSeries | None = None) -> None:
+        """``series``: the curve's, when it was measured already (with others)."""
         self.nurbs = nurbs
-        self.series = ArcSeries(nurbs)
+        self.series = measure_series([nurbs])[0] if series is None else series
         #: The length in the curve's units (the table's), and in the file's.
         self.unit_length = self.series.length
         self.length = self.unit_length * nurbs.unit
@@ -250,9 +140,9 @@ class ArcLength:
             if not len(active):
                 break
             here = x[active]
-            powers = np.cos(np.arccos(here)[:, None] * np.arange(_POINTS + 1))
+            powers = np.cos(np.arccos(here)[:, None] * np.arange(POINTS + 1))
             residual = (powers * integral[active]).sum(axis=1) - target[active]
-            slope = (powers[:, :_POINTS] * speed[active]).sum(axis=1)
+            slope = (powers[:, :POINTS] * speed[active]).sum(axis=1)
             low[active] = np.where(residual < 0, here, low[active])
             high[active] = np.where(residual > 0, here, high[active])
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -282,20 +172,20 @@ class _Grid:
     __slots__ = ("_slopes", "_starts", "_values")
 
     def __init__(self, series: ArcSeries) -> None:
-        #: ``S`` at the nodes of each piece ``(pieces, _POINTS)`` and its slope in ``x`` there.
-        self._values = series.cumulative[:-1, None] + series.integral @ _AT_NODES
-        self._slopes = series.slope @ _AT_NODES[:_POINTS]
+        #: ``S`` at the nodes of each piece ``(pieces, POINTS)`` and its slope in ``x`` there.
+        self._values = series.cumulative[:-1, None] + series.integral @ AT_NODES
+        self._slopes = series.slope @ AT_NODES[:POINTS]
         # Sorted for the search even where rounding makes a standing curve's S dip by an ulp.
         self._starts = np.maximum.accumulate(self._values[:, :-1].ravel())
 
     def guess(self, s: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
         """Each sample's piece, the guess of its ``x`` and the nodes around it."""
-        gaps = _POINTS - 1
+        gaps = POINTS - 1
         interval = np.searchsorted(self._starts, s, side="right") - 1
         np.clip(interval, 0, len(self._starts) - 1, out=interval)
         piece, node = np.divmod(interval, gaps)
         s0, s1 = self._values[piece, node], self._values[piece, node + 1]
-        low, high = _NODES[node], _NODES[node + 1]
+        low, high = NODES[node], NODES[node + 1]
         ds, dx = s1 - s0, high - low
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             tau = np.clip(np.where(ds > 0, (s - s0) / ds, 0.0), 0.0, 1.0)
@@ -328,9 +218,9 @@ class _Table:
         speed = series.speed(u)
         pending = np.ones(len(u) - 1, dtype=bool)
         fractions: tuple[float, ...] = (0.25, 0.5, 0.75)
-        for _ in range(_MAX_ROUNDS):
+        for _ in range(MAX_ROUNDS):
             self._build(u, s, speed, series.length)
-            if series.length == 0 or len(u) > _MAX_PIECES:
+            if series.length == 0 or len(u) > MAX_PIECES:
                 return
             pieces = np.flatnonzero(pending)
             error = np.zeros(len(pieces))
@@ -400,19 +290,30 @@ class _Table:
 class PathEvaluator:
     """A motion path: percentages (frames, when nothing warps it) to points ``(N, 3)``."""
 
-    __slots__ = ("_compiled", "_directions", "_ends", "arc", "nurbs", "post", "pre")
+    __slots__ = ("_compiled", "_lines", "arc", "nurbs", "post", "pre")
 
-    def __init__(self, nurbs: Nurbs, pre: Extrapolation, post: Extrapolation) -> None:
+    def __init__(
+        self, nurbs: Nurbs, pre: Extrapolation, post: Extrapolation, series: ArcSeries | None = None
+    ) -> None:
+        """``series``: the curve's arc length, when it was measured already (``build_paths``)."""
         self.nurbs = nurbs
-        self.arc = ArcLength(nurbs)
+        self.arc = ArcLength(nurbs, series)
         # IDENTITY has no meaning on a path (SDL332): it behaves as CONSTANT.
         self.pre = Extrapolation.CONSTANT if pre is Extrapolation.IDENTITY else pre
         self.post = Extrapolation.CONSTANT if post is Extrapolation.IDENTITY else post
-        ends = np.array([nurbs.low, nurbs.high])
-        points, tangents = nurbs.unit_tangents(ends)
-        self._ends = points * nurbs.unit
-        self._directions = np.array([self._direction(points[i], tangents[i], i) for i in (0, 1)])
+        self._lines: tuple[FloatArray, FloatArray] | None = None
         self._compiled: tuple[object, ...] | None = None
+
+    def _end_lines(self) -> tuple[FloatArray, FloatArray]:
+        """The points at both ends and the unit directions there: what LINEAR extrapolation
+        follows, found on first use (most paths are never sampled past their ends)."""
+        lines = self._lines
+        if lines is None:
+            ends = np.array([self.nurbs.low, self.nurbs.high])
+            points, tangents = self.nurbs.unit_tangents(ends)
+            directions = np.array([self._direction(points[i], tangents[i], i) for i in (0, 1)])
+            lines = self._lines = (points * self.nurbs.unit, directions)
+        return lines
 
     def _direction(self, point: FloatArray, tangent: FloatArray, end: int) -> FloatArray:
         """The unit tangent at an end; where the curve stops there (zero speed), the direction
@@ -451,10 +352,11 @@ class PathEvaluator:
         starts, scale, coefficients = form
         breaks, rows = self.arc.table().rows()
         lengths = np.array([self.arc.unit_length, self.arc.length, self.nurbs.unit])
+        ends, directions = self._end_lines()
         return (
             lengths,
-            np.ascontiguousarray(self._ends),
-            np.ascontiguousarray(self._directions),
+            np.ascontiguousarray(ends),
+            np.ascontiguousarray(directions),
             rows,
             breaks,
             *kernels.bucket_table(breaks),
@@ -484,5 +386,17 @@ class PathEvaluator:
         for mask, kind, end, index in ((below, self.pre, 0.0, 0), (above, self.post, 100.0, 1)):
             if kind is Extrapolation.LINEAR and mask.any():
                 beyond = (p[mask] - end) / 100.0 * self.arc.length
-                points[mask] = self._ends[index] + beyond[:, None] * self._directions[index]
+                ends, directions = self._end_lines()
+                points[mask] = ends[index] + beyond[:, None] * directions[index]
         return points
+
+
+def build_paths(specs: Sequence[tuple[Nurbs, Extrapolation, Extrapolation]]) -> list[PathEvaluator]:
+    """A path per ``(curve, pre, post)``, their arc lengths measured together: what a request
+    of many paths costs is then mostly their arithmetic, not numpy's cost per call (the values
+    are those of each path built alone)."""
+    measured = measure_series([nurbs for nurbs, _, _ in specs])
+    return [
+        PathEvaluator(nurbs, pre, post, series)
+        for (nurbs, pre, post), series in zip(specs, measured, strict=True)
+    ]
