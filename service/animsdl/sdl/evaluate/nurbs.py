@@ -492,13 +492,17 @@ def _combine(
 
 def _quotient(h: FloatArray, dh: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Points and tangents from the homogeneous curve and its derivative (the quotient rule)."""
-    w = h[:, 3:4]
-    point = h[:, :3] / w
-    return point, (dh[:, :3] - dh[:, 3:4] * point) / w
+    # Coordinate-major views (what the forms give): loops along the parameters.
+    h, dh = h.T, dh.T
+    w = h[3]
+    point = h[:3] / w
+    return point.T, ((dh[:3] - dh[3] * point) / w).T
 
 
 def _norm(vectors: FloatArray) -> FloatArray:
-    norm: FloatArray = np.sqrt((vectors**2).sum(axis=1))
+    """Each row's length, its squares summed left to right as ``sum(axis=1)`` does."""
+    squares = vectors.T**2
+    norm: FloatArray = np.sqrt(squares[0] + squares[1] + squares[2])
     return norm
 
 

@@ -14,6 +14,7 @@ input at hand.
 
 from __future__ import annotations
 
+import functools
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
@@ -40,11 +41,14 @@ def held_bytes(value: object, depth: int = _DEPTH) -> int:
         return int(value.nbytes)
     if depth == 0 or value is None or isinstance(value, _PLAIN):
         return 0
-    total = 0
-    for cls in type(value).__mro__:
-        for slot in getattr(cls, "__slots__", ()):
-            total += held_bytes(getattr(value, slot, None), depth - 1)
-    return total
+    return sum(held_bytes(getattr(value, slot, None), depth - 1) for slot in _slots(type(value)))
+
+
+@functools.cache
+def _slots(cls: type) -> tuple[str, ...]:
+    """Every slot of a class, its bases' included (a path is measured twice: this is asked
+    once per class, not per object)."""
+    return tuple(slot for base in cls.__mro__ for slot in getattr(base, "__slots__", ()))
 
 
 class PathCache:
