@@ -18,9 +18,10 @@ from contextlib import contextmanager
 import numpy as np
 import pytest
 
-from animsdl.documents import ValidationReport
+from animsdl.documents import ValidationReport, validation_report
 from animsdl.operations import Reading, Source, render_report, validate
 from animsdl.render import RenderContext
+from animsdl.render.sarif import render_sarif
 from animsdl.sdl import catalogue, diagnostics
 from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
@@ -209,3 +210,14 @@ def test_nameless_scalars_past_the_limit_are_counted_as_the_precise_parser_count
     fast, precise = read(text, limits=limits), read(text, limits=Limits(max_diagnostics=50, fast_paths=False))
     assert fast.unlisted == precise.unlisted and sum(fast.unlisted.values()) == 254
     assert [(d.code, d.start) for d in fast.diagnostics] == [(d.code, d.start) for d in precise.diagnostics]
+
+
+def test_a_sarif_log_is_held_once_while_it_is_written() -> None:
+    """A file of an error per line: its SARIF log (1.5 kB a result) was a list of results joined
+    at the end, the log held twice at its peak; written onto one growing text, once."""
+    data = ("DEFINITION\n" + "scalar = ;\n" * 3000).encode()
+    report = validation_report([read(data, "errors.sdl")])
+    with traced() as peak:
+        size = len(render_sarif(report, RenderContext()))
+    assert size > 3000 * 1000
+    assert peak() < 1.3 * size

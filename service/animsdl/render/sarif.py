@@ -29,7 +29,6 @@ import json
 import os
 import re
 from collections import Counter
-from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
@@ -212,18 +211,13 @@ def render_sarif(report: ValidationReport, context: RenderContext) -> str:
 
     The text is ``json.dumps(log, indent=2)``'s, but each result is written as text as soon as
     it is made (``_result_text``): the standard encoder writes indented JSON in pure Python, a
-    few dozen pieces per result all held until the end (9 KB and 64 µs a result).
+    few dozen pieces per result all held until the end (9 KB and 64 µs a result). The results
+    go straight onto the end of the log's text, not into a list joined at the end, which held
+    the log twice over (10,000 results are 15 MB of text).
     """
     public_url = context.public_url.rstrip("/") if context.public_url else None
     drives: dict[str, str] = {}
-    results: list[str] = []
-    for file in report.files:
-        artifact = _artifact_location(file.path, context.source_root, drives)
-        artifact_text = _indented(artifact, _LEVEL + 4)
-        seen: Counter[tuple[str, ...]] = Counter()
-        for d in file.diagnostics:
-            fingerprint = _fingerprint(artifact["uri"], d, seen)
-            results.append(_result_text(d, file, artifact, artifact_text, fingerprint))
+    artifacts = [_artifact_location(file.path, context.source_root, drives) for file in report.files]
     driver: Json = {"name": "animsdl", "version": __version__}
     if public_url:
         driver["informationUri"] = f"{public_url}/docs"
@@ -240,12 +234,21 @@ def render_sarif(report: ValidationReport, context: RenderContext) -> str:
     run |= {"columnKind": "unicodeCodePoints", "results": _RESULTS}
     log = {"$schema": _SCHEMA, "version": "2.1.0", "runs": [run]}
     before, after = json.dumps(log, indent=2).split(_string(_RESULTS))
-    if not results:
+    if not any(file.diagnostics for file in report.files):
         return before + "[]" + after + "\n"
-    separator = "," + _BREAK[_LEVEL]
-    return "".join(
-        _joined(before + "[" + _BREAK[_LEVEL], results, separator, _BREAK[_LEVEL - 1] + "]" + after + "\n")
-    )
+    # One string grown in place: CPython extends a string nothing else refers to (``+=`` on a
+    # local), so the log is held once, where pieces and their join held it twice.
+    text = before + "[" + _BREAK[_LEVEL]
+    separator = ""
+    for file, artifact in zip(report.files, artifacts, strict=True):
+        artifact_text = _indented(artifact, _LEVEL + 4)
+        seen: Counter[tuple[str, ...]] = Counter()
+        for d in file.diagnostics:
+            text += separator
+            text += _result_text(d, file, artifact, artifact_text, _fingerprint(artifact["uri"], d, seen))
+            separator = "," + _BREAK[_LEVEL]
+    text += _BREAK[_LEVEL - 1] + "]" + after + "\n"
+    return text
 
 
 def _provenance(provenance: Provenance) -> Json:
@@ -331,15 +334,6 @@ def _region_text(region: Json, level: int) -> str:
         for key, value in region.items()
     ]
     return "{" + keys + ("," + keys).join(parts) + _BREAK[level] + "}"
-
-
-def _joined(first: str, items: list[str], separator: str, last: str) -> Iterator[str]:
-    yield first
-    for index, item in enumerate(items):
-        if index:
-            yield separator
-        yield item
-    yield last
 
 
 _string = json.encoder.encode_basestring_ascii
