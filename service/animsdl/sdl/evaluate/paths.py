@@ -57,6 +57,8 @@ GROUP_CVS = 1024
 GROUP_PATHS = 64
 #: Batches up to this size are inverted by Newton steps; larger ones through the table.
 _FEW_SAMPLES = 2048
+#: The orders of the integral's terms, ``k`` of ``T_k``.
+_ORDERS = np.arange(POINTS + 1)
 
 
 def curve_length(nurbs: Nurbs) -> float:
@@ -135,25 +137,34 @@ class ArcLength:
         target = s - series.cumulative[piece]
         integral, speed = series.integral[piece], series.slope[piece]
         tolerance = 2.0**-50 * self.unit_length
-        active = np.arange(len(s))
+        # The unfinished samples' own arrays, compacted as samples finish (most finish together).
+        active, here = np.arange(len(s)), x.copy()
         for _ in range(_MAX_STEPS):
             if not len(active):
                 break
-            here = x[active]
-            powers = np.cos(np.arccos(here)[:, None] * np.arange(POINTS + 1))
-            residual = (powers * integral[active]).sum(axis=1) - target[active]
-            slope = (powers[:, :POINTS] * speed[active]).sum(axis=1)
-            low[active] = np.where(residual < 0, here, low[active])
-            high[active] = np.where(residual > 0, here, high[active])
+            powers = np.cos(np.arccos(here)[:, None] * _ORDERS)
+            residual = (powers * integral).sum(axis=1) - target
+            slope = (powers[:, :POINTS] * speed).sum(axis=1)
+            low = np.where(residual < 0, here, low)
+            high = np.where(residual > 0, here, high)
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 step = here - residual / slope
-            inside = (step > low[active]) & (step < high[active])
+            inside = (step > low) & (step < high)
             # NaN is never unfinished: no step can make it a number.
             going = np.abs(residual) > tolerance
-            moved = np.where(going, np.where(inside, step, (low[active] + high[active]) / 2), here)
+            moved = np.where(going, np.where(inside, step, (low + high) / 2), here)
             x[active] = moved
             going &= np.abs(moved - here) > 4e-16
-            active = active[going]
+            if not going.all():
+                active, moved, target, low, high = (
+                    active[going],
+                    moved[going],
+                    target[going],
+                    low[going],
+                    high[going],
+                )
+                integral, speed = integral[going], speed[going]
+            here = moved
         u: FloatArray = np.clip(
             series.starts[piece] + (x + 1) / 2 * series.widths[piece],
             series.starts[piece],
