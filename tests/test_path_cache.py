@@ -8,7 +8,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from animsdl.sdl.evaluate import channels
+from animsdl.sdl.evaluate import channels, paths
 from animsdl.sdl.evaluate.channels import PATHS, Evaluator, channels_in_order
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.path_cache import PathCache, held_bytes
@@ -98,3 +98,55 @@ def test_a_file_of_many_paths_keeps_the_budget_and_the_same_values(monkeypatch: 
     for a, b in zip(kept, rebuilt, strict=True):
         assert a is not None and b is not None
         np.testing.assert_array_equal(a, b)
+
+
+def _many_paths(count: int) -> bytes:
+    parts = ["DEFINITION\n"]
+    hierarchy = ["HIERARCHY\n"]
+    for p in range(count):
+        points = ", ".join(f"cv(({i + p / 100!r}, {(i * 7) % 5}, {(i * 3) % 4}), 1)" for i in range(12))
+        knots = ", ".join(map(repr, [0.0, 0.0, *map(float, range(10)), 9.0, 9.0]))
+        parts.append(f"curve c{p} ( degree = 3, knots = ( {knots} ), cvs = ( {points} ) );\n")
+        parts.append(f"motion_curve m{p} ( c{p} );\n")
+        hierarchy.append(f'{{ type "Dag Node" ( n{p} ); channel "X Translate" ( m{p} [X] ); }}\n')
+    return ("".join(parts) + "".join(hierarchy)).encode()
+
+
+def test_the_paths_a_plan_follows_are_built_a_group_at_a_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    """An evaluator told the channels it is about to evaluate builds a path that is not kept
+    with the next ones the plan follows (``GROUP_PATHS`` of them, ``GROUP_CVS`` CVs at most):
+    100 paths of 12 CVs in two groups, 64 then 36; the values are those of each built alone."""
+    doc = read(_many_paths(100)).document
+    assert doc is not None
+    refs = channels_in_order(doc)
+    times = np.linspace(0.0, 100.0, 41)
+    groups: list[int] = []
+    real = paths.build_paths
+
+    def counted(specs: list[tuple[Nurbs, Extrapolation, Extrapolation]]) -> list[PathEvaluator]:
+        groups.append(len(specs))
+        return real(specs)
+
+    monkeypatch.setattr(channels, "build_paths", counted)
+    PATHS.clear()
+    planned = Evaluator(doc, [r.channel for r in refs])
+    together = [planned.channel(r.channel, times) for r in refs]
+    assert groups == [64, 36]
+    PATHS.clear()
+    groups.clear()
+    alone = [Evaluator(doc).channel(r.channel, times) for r in refs]
+    assert groups == [1] * 100
+    for a, b in zip(together, alone, strict=True):
+        assert a is not None and b is not None and a.tobytes() == b.tobytes()
+
+
+def test_a_path_built_ahead_is_kept_within_the_budget_and_never_displaces_the_one_in_use() -> None:
+    size = held_bytes(_path())
+    cache = PathCache(budget=2 * size)
+    in_use = cache.get("in use", _path)
+    for key in range(3):
+        cache.add(key, _path(key + 1.0))
+    assert "in use" in cache and 2 in cache and 0 not in cache
+    assert cache.held <= 2 * size + size and cache.get("in use", lambda: _path(9.0)) is in_use
+    cache.add(2, _path(5.0))  # already kept: the one kept stays
+    assert cache.get(2, _path) is not None and len(cache) == 2

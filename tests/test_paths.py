@@ -133,3 +133,45 @@ def test_a_curve_that_turns_back_inside_a_span(monkeypatch: pytest.MonkeyPatch) 
         s = percents / 100 * 2.6
         x = np.where(s <= 0.8, s, 1.6 - s)
         np.testing.assert_allclose(path(percents)[:, 0], x, rtol=0, atol=1e-9 * 2.6)
+
+
+def _assorted_curves() -> list[Nurbs]:
+    """Bézier curves of high degree (one span), cubics and quadratics of many spans, a degree-8
+    curve of several spans (evaluated alone), CVs near 1e300, a curve that stops and turns back."""
+    rng = np.random.default_rng(11)
+    curves = []
+    for degree, count, scale in (
+        (33, 34, 1.0),
+        (12, 13, 1e300),
+        (3, 40, 1.0),
+        (3, 9, 1e-300),
+        (2, 5, 1.0),
+        (8, 14, 1.0),
+    ):
+        for _ in range(3):
+            knots, cvs = _hardening_curve(degree, count)
+            cvs = cvs + np.column_stack([rng.normal(size=(count, 3)), np.zeros(count)])
+            cvs[:, :3] *= scale
+            cvs[:, 3] = rng.choice([1.0, 0.5, 2.0], count)
+            curves.append(Nurbs(make_curve(degree, knots, cvs)))
+    curves.append(
+        Nurbs(make_curve(2, [0.0, 0.0, 1.0, 1.0], np.array([[0, 0, 0, 1], [2, 0, 0, 1], [-1, 0, 0, 1.0]])))
+    )
+    return curves
+
+
+def test_curves_measured_together_have_the_series_they_have_alone() -> None:
+    """``measure_series`` measures many curves in the same rounds: each curve's arrays are the
+    ones it has measured alone, to the bit (a matrix product's rounding depends on its shape,
+    so each curve's rows are multiplied on their own), and so are the paths' points."""
+    curves = _assorted_curves()
+    together = series.measure_series(curves)
+    for nurbs, joint in zip(curves, together, strict=True):
+        alone = series.measure_series([nurbs])[0]
+        for name in ("starts", "widths", "speed_series", "slope", "integral", "cumulative"):
+            assert getattr(joint, name).tobytes() == getattr(alone, name).tobytes(), name
+    percents = np.linspace(-10.0, 110.0, 97)
+    specs = [(nurbs, Extrapolation.LINEAR, Extrapolation.CYCLE) for nurbs in curves]
+    for path, (nurbs, pre, post) in zip(paths.build_paths(specs), specs, strict=True):
+        assert path(percents).tobytes() == PathEvaluator(nurbs, pre, post)(percents).tobytes()
+    assert paths.curve_lengths(curves) == [paths.curve_length(nurbs) for nurbs in curves]

@@ -233,11 +233,9 @@ class NurbsBatch:
             if len(members) > 1:
                 forms = [self.curves[i]._form() for i in members]
                 first = np.cumsum([0] + [len(form.starts) for form in forms[:-1]])
-                stack = (
-                    _PowerForm.stacked(forms)
-                    if isinstance(forms[0], _PowerForm)
-                    else _BezierForm.stacked(forms)
-                )  # type: ignore[arg-type]
+                powers = [form for form in forms if isinstance(form, _PowerForm)]
+                beziers = [form for form in forms if isinstance(form, _BezierForm)]
+                stack = _PowerForm.stacked(powers) if powers else _BezierForm.stacked(beziers)
                 self._groups.append((np.array(members), stack, first))
 
     def unit_speed(self, u: FloatArray, owners: _IntArray, counts: _IntArray) -> FloatArray:
@@ -270,7 +268,10 @@ class NurbsBatch:
                 h, dh = stack.with_derivative(
                     u[at], (np.repeat(first[position[owners[chosen]]], lengths), edges)
                 )
-            speed[at] = _norm(_quotient(h, dh)[1])
+            for lo in range(0, len(at), _POWER_CHUNK):
+                # In chunks: the quotient's temporaries stay in the processor's cache.
+                hi = lo + _POWER_CHUNK
+                speed[at[lo:hi]] = _norm(_quotient(h[lo:hi], dh[lo:hi])[1])
             alone[chosen] = False
         for k in np.flatnonzero(alone & (counts > 0)).tolist():
             speed[starts[k] : ends[k]] = self.curves[owners[k]].unit_speed(u[starts[k] : ends[k]])

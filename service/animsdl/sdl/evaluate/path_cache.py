@@ -14,7 +14,6 @@ input at hand.
 
 from __future__ import annotations
 
-import functools
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
@@ -41,14 +40,22 @@ def held_bytes(value: object, depth: int = _DEPTH) -> int:
         return int(value.nbytes)
     if depth == 0 or value is None or isinstance(value, _PLAIN):
         return 0
-    return sum(held_bytes(getattr(value, slot, None), depth - 1) for slot in _slots(type(value)))
+    total = 0
+    for slot in _slots(type(value)):
+        total += held_bytes(getattr(value, slot, None), depth - 1)
+    return total
 
 
-@functools.cache
+_SLOTS: dict[type, tuple[str, ...]] = {}
+
+
 def _slots(cls: type) -> tuple[str, ...]:
-    """Every slot of a class, its bases' included (a path is measured twice: this is asked
-    once per class, not per object)."""
-    return tuple(slot for base in cls.__mro__ for slot in getattr(base, "__slots__", ()))
+    """Every slot of a class, its bases' included (a path is measured twice: this is worked
+    out once per class, not per object)."""
+    found = _SLOTS.get(cls)
+    if found is None:
+        found = _SLOTS[cls] = tuple(slot for base in cls.__mro__ for slot in getattr(base, "__slots__", ()))
+    return found
 
 
 class PathCache:
@@ -135,6 +142,8 @@ class PathCache:
         while self._total > self._budget and len(self._entries) > 1:
             key, (_, size) = next(iter(self._entries.items()))
             if key == self._last:
-                break
+                # Older than paths built ahead of their use, but the one in use: kept.
+                self._entries.move_to_end(key)
+                continue
             del self._entries[key]
             self._total -= size

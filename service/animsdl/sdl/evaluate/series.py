@@ -49,8 +49,10 @@ _FAR = 1e3
 NODES = -np.cos(np.pi * np.arange(POINTS) / (POINTS - 1))
 #: Values at the nodes to Chebyshev coefficients, and coefficients to those of the integral
 #: from -1 (one more term).
-_TO_COEFFICIENTS = np.linalg.inv(np.polynomial.chebyshev.chebvander(NODES, POINTS - 1)).T
-_TO_INTEGRAL = np.polynomial.chebyshev.chebint(np.eye(POINTS), lbnd=-1, axis=1)
+_TO_COEFFICIENTS = np.asarray(
+    np.linalg.inv(np.polynomial.chebyshev.chebvander(NODES, POINTS - 1)).T, np.float64
+)
+_TO_INTEGRAL = np.asarray(np.polynomial.chebyshev.chebint(np.eye(POINTS), lbnd=-1, axis=1), np.float64)
 #: Coefficients (of up to ``POINTS + 1`` terms) to values at the nodes.
 AT_NODES = np.ascontiguousarray(np.polynomial.chebyshev.chebvander(NODES, POINTS).T)
 #: The coefficients whose size measures a series' error: its last eight.
