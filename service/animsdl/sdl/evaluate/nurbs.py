@@ -263,15 +263,18 @@ class NurbsBatch:
                         for k in chosen.tolist()
                     ]
                 )
-                h, dh = stack.with_derivative(u[at], spans)
+                for lo in range(0, len(at), _POWER_CHUNK):
+                    # In chunks: the temporaries stay small (and in the processor's cache).
+                    hi = lo + _POWER_CHUNK
+                    h, dh = stack.with_derivative(u[at[lo:hi]], spans[lo:hi])
+                    speed[at[lo:hi]] = _norm(_quotient(h, dh)[1])
             else:
                 h, dh = stack.with_derivative(
                     u[at], (np.repeat(first[position[owners[chosen]]], lengths), edges)
                 )
-            for lo in range(0, len(at), _POWER_CHUNK):
-                # In chunks: the quotient's temporaries stay in the processor's cache.
-                hi = lo + _POWER_CHUNK
-                speed[at[lo:hi]] = _norm(_quotient(h[lo:hi], dh[lo:hi])[1])
+                for lo in range(0, len(at), _POWER_CHUNK):
+                    hi = lo + _POWER_CHUNK
+                    speed[at[lo:hi]] = _norm(_quotient(h[lo:hi], dh[lo:hi])[1])
             alone[chosen] = False
         for k in np.flatnonzero(alone & (counts > 0)).tolist():
             speed[starts[k] : ends[k]] = self.curves[owners[k]].unit_speed(u[starts[k] : ends[k]])
@@ -432,8 +435,12 @@ class _BezierForm:
         else:
             runs = stacked[1].tolist()
             cuts = [c for lo, hi in itertools.pairwise(runs) for c in range(lo, hi, _BEZIER_CHUNK)]
-            # A few runs at a time, about as many values as the chunk of a curve alone.
-            chunks = sorted(set(np.searchsorted(cuts, np.arange(0, len(u), _BEZIER_CHUNK)).tolist()))
+            # A few runs at a time, at most as many values as the chunk of a curve alone.
+            ends = [*cuts[1:], len(u)]
+            chunks = [0]
+            for segment in range(1, len(cuts)):
+                if ends[segment] - cuts[chunks[-1]] > _BEZIER_CHUNK:
+                    chunks.append(segment)
         cuts.append(len(u))
         for first, last in itertools.pairwise(
             list(range(len(cuts))) if chunks is None else [*chunks, len(cuts) - 1]

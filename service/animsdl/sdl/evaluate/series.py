@@ -64,6 +64,9 @@ _FEW_VALUES = 256
 #: Pieces whose speed is evaluated at once: a path of thousands of CVs starts with thousands of
 #: pieces of 65 nodes each, and evaluating them all in one go held hundreds of bytes per node.
 _BLOCK = 1024
+#: Pieces of several curves whose speeds are evaluated in one call (a curve's block whole):
+#: enough to spread numpy's cost per call, few enough that the temporaries stay small.
+_PACK = 128
 
 
 def _series(x: FloatArray, coefficients: FloatArray) -> FloatArray:
@@ -159,11 +162,12 @@ def _curve_edges(owner: np.ndarray, count: int) -> list[int]:
 def _speed_series(batch: NurbsBatch, u: FloatArray, owner: np.ndarray, edges: list[int]) -> FloatArray:
     """The Chebyshev coefficients of the speed on each piece (a row of ``u``: its 65 nodes; its
     curve: ``owner``; each curve's pieces: ``edges``), ``_BLOCK`` pieces of a curve at a time
-    (each piece's series is its own), blocks of several curves evaluated together."""
+    (each piece's series is its own), the blocks of several curves evaluated together, about
+    ``_PACK`` pieces at once."""
     runs = [s for lo, hi in itertools.pairwise(edges) for s in range(lo, hi, _BLOCK)]
     runs.append(len(u))
     series = np.empty((len(u), POINTS))
-    packs = sorted(set(np.searchsorted(runs, np.arange(0, len(u), _BLOCK)).tolist()))
+    packs = sorted(set(np.searchsorted(runs, np.arange(0, len(u), _PACK)).tolist()))
     for first, last in itertools.pairwise([*packs, len(runs) - 1]):
         lo, hi = runs[first], runs[last]
         bounds = np.array(runs[first : last + 1])
@@ -225,13 +229,14 @@ def _assemble(
     owner = np.concatenate([d[4] for d in done])
     order = np.lexsort((starts, owner))
     starts = starts[order]
+    # One array at a time: a curve of 20,000 CVs has tens of MB of them.
     widths = np.concatenate([d[1] for d in done])[order] - starts
     speed = np.concatenate([d[2] for d in done])[order]
     integral = np.concatenate([d[3] for d in done])[order]
     if count == 1:
         return [ArcSeries(starts, widths, speed, integral)]
-    ends = np.cumsum(np.bincount(owner, minlength=count))
+    ends = np.cumsum(np.bincount(owner, minlength=count)).tolist()
     return [
         ArcSeries(starts[lo:hi].copy(), widths[lo:hi].copy(), speed[lo:hi].copy(), integral[lo:hi].copy())
-        for lo, hi in zip(np.concatenate(([0], ends[:-1])), ends, strict=True)
+        for lo, hi in itertools.pairwise([0, *ends])
     ]
