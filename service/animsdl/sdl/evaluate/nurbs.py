@@ -44,6 +44,9 @@ _POWER_CHUNK = 4096
 #: on one thread (threads spun up for a 4-row product cost more than they save, most of all on
 #: a busy machine), and the gathered coefficients of many spans stay within a few megabytes.
 _BEZIER_CHUNK = 2048
+#: Parameters of several Bézier curves evaluated at once (``NurbsBatch``): their temporaries
+#: (``degree + 1`` rows each) stay those of one curve of a few spans.
+_STACKED_CHUNK = 1024
 
 
 class Nurbs:
@@ -435,11 +438,11 @@ class _BezierForm:
         else:
             runs = stacked[1].tolist()
             cuts = [c for lo, hi in itertools.pairwise(runs) for c in range(lo, hi, _BEZIER_CHUNK)]
-            # A few runs at a time, at most as many values as the chunk of a curve alone.
+            # A few runs at a time, about as many values as a curve of a few spans has alone.
             ends = [*cuts[1:], len(u)]
             chunks = [0]
             for segment in range(1, len(cuts)):
-                if ends[segment] - cuts[chunks[-1]] > _BEZIER_CHUNK:
+                if ends[segment] - cuts[chunks[-1]] > _STACKED_CHUNK:
                     chunks.append(segment)
         cuts.append(len(u))
         for first, last in itertools.pairwise(
