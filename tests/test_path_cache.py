@@ -115,7 +115,7 @@ def _many_paths(count: int) -> bytes:
 def test_the_paths_a_plan_follows_are_built_a_group_at_a_time(monkeypatch: pytest.MonkeyPatch) -> None:
     """An evaluator told the channels it is about to evaluate builds a path that is not kept
     with the next ones the plan follows (``GROUP_PATHS`` of them, ``GROUP_CVS`` CVs at most):
-    100 paths of 12 CVs in two groups, 64 then 36; the values are those of each built alone."""
+    100 paths of 12 CVs in groups of 42 (512 CVs); the values are those of each built alone."""
     doc = read(_many_paths(100)).document
     assert doc is not None
     refs = channels_in_order(doc)
@@ -131,7 +131,7 @@ def test_the_paths_a_plan_follows_are_built_a_group_at_a_time(monkeypatch: pytes
     PATHS.clear()
     planned = Evaluator(doc, [r.channel for r in refs])
     together = [planned.channel(r.channel, times) for r in refs]
-    assert groups == [64, 36]
+    assert groups == [42, 42, 16]
     PATHS.clear()
     groups.clear()
     alone = [Evaluator(doc).channel(r.channel, times) for r in refs]

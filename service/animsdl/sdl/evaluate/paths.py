@@ -53,7 +53,7 @@ _MAX_STEPS = 64
 #: Curves measured together hold at most this many CVs (or one curve, whatever its size) and
 #: are this many at most: enough to spread numpy's cost per call, few enough bytes (a cubic's
 #: path holds a few kB per CV) to stay well within the path cache's budget.
-GROUP_CVS = 1024
+GROUP_CVS = 512
 GROUP_PATHS = 64
 #: Batches up to this size are inverted by Newton steps; larger ones through the table.
 _FEW_SAMPLES = 2048
