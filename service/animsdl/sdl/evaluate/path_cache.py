@@ -41,10 +41,21 @@ def held_bytes(value: object, depth: int = _DEPTH) -> int:
     if depth == 0 or value is None or isinstance(value, _PLAIN):
         return 0
     total = 0
-    for cls in type(value).__mro__:
-        for slot in getattr(cls, "__slots__", ()):
-            total += held_bytes(getattr(value, slot, None), depth - 1)
+    for slot in _slots(type(value)):
+        total += held_bytes(getattr(value, slot, None), depth - 1)
     return total
+
+
+_SLOTS: dict[type, tuple[str, ...]] = {}
+
+
+def _slots(cls: type) -> tuple[str, ...]:
+    """Every slot of a class, its bases' included (a path is measured twice: this is worked
+    out once per class, not per object)."""
+    found = _SLOTS.get(cls)
+    if found is None:
+        found = _SLOTS[cls] = tuple(slot for base in cls.__mro__ for slot in getattr(base, "__slots__", ()))
+    return found
 
 
 class PathCache:
@@ -68,6 +79,21 @@ class PathCache:
 
     def __len__(self) -> int:
         return len(self._entries)
+
+    def __contains__(self, key: Hashable) -> bool:
+        with self._lock:
+            return key in self._entries
+
+    def add(self, key: Hashable, path: PathEvaluator) -> None:
+        """Keeps a path built ahead of its use (with others, ``build_paths``): measured now and
+        evicted like any other, the path in use never."""
+        with self._lock:
+            if key in self._entries:
+                return
+            size = held_bytes(path)
+            self._entries[key] = (path, size)
+            self._total += size
+            self._evict()
 
     def get(self, key: Hashable, build: Callable[[], PathEvaluator]) -> PathEvaluator:
         """The path for ``key``, built by ``build`` when it is not kept."""
@@ -116,6 +142,8 @@ class PathCache:
         while self._total > self._budget and len(self._entries) > 1:
             key, (_, size) = next(iter(self._entries.items()))
             if key == self._last:
-                break
+                # Older than paths built ahead of their use, but the one in use: kept.
+                self._entries.move_to_end(key)
+                continue
             del self._entries[key]
             self._total -= size
