@@ -46,6 +46,7 @@ def held_estimate(data: bytes, result: Result) -> int:
         + _PER_DIAGNOSTIC * len(result.diagnostics)
     )
 
+
 #: Pieces hashed with the GIL held: hashlib lets it go for a piece of 2048 bytes or more, and a
 #: request thread that lets it go waits for it behind the event loop (up to the interpreter's
 #: switch interval, 5 ms) for what hashes in a microsecond or two.
