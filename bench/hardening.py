@@ -163,7 +163,8 @@ outcome = "ok"
 size = 0
 if operation == "validate":
     report = operations.validate(sources, Reading())
-    size = len(operations.render_report(report, "json", RenderContext())) + len(operations.render_report(report, "sarif", RenderContext()))
+    # Like the front doors: each piece written as it comes, never the whole log held.
+    size = sum(len(chunk) for form in ("json", "sarif") for chunk in operations.render_report_chunks(report, form, RenderContext()))
 elif operation == "parse":
     size = sum(len(chunk) for chunk in json_chunks(operations.parse(first[0], Reading())))
 else:

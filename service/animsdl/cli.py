@@ -14,7 +14,7 @@ import glob
 import os
 import re
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import NoReturn
 
 from . import operations
@@ -204,7 +204,19 @@ def _reading(args: argparse.Namespace) -> Reading:
 
 def _write(text: str) -> None:
     """The document, ending with a line break; nothing at all for an empty one."""
-    sys.stdout.write(text if not text or text.endswith("\n") else text + "\n")
+    _write_chunks((text,))
+
+
+def _write_chunks(chunks: Iterable[str]) -> None:
+    """A document given in pieces, each written as it comes (never joined), ending with a line
+    break; nothing at all for an empty one."""
+    last = ""
+    for chunk in chunks:
+        if chunk:
+            sys.stdout.write(chunk)
+            last = chunk
+    if last and not last.endswith("\n"):
+        sys.stdout.write("\n")
 
 
 def _positive(text: str) -> int:
@@ -236,7 +248,7 @@ def _validate(args: argparse.Namespace) -> int:
     context = (
         operations.local_render_context(public_url) if args.format == "sarif" else RenderContext(public_url)
     )
-    _write(operations.render_report(report, args.format, context))
+    _write_chunks(operations.render_report_chunks(report, args.format, context))
     if unreadable:
         return EXIT_USAGE
     return EXIT_FAILED if report.fails(args.fail_on) else EXIT_OK

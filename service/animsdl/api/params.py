@@ -14,7 +14,7 @@ from typing import Annotated, Any, TypeVar
 
 from fastapi import Query, Request
 from fastapi.dependencies.models import Dependant
-from fastapi.responses import Response
+from fastapi.responses import Response, StreamingResponse
 
 from ..documents import ValidationReport
 from ..render import MEDIA_TYPES, REPORT_FORMATS
@@ -154,11 +154,14 @@ class Offload:
 
 
 def report_response(
-    report: ValidationReport, body: str, format: ReportFormat, fail_on: FailOn | None
+    report: ValidationReport, body: str | Iterator[str], format: ReportFormat, fail_on: FailOn | None
 ) -> Response:
-    """A rendered report: 200, or 422 with the same body when ``fail_on`` is given and reached."""
+    """A rendered report, whole or in pieces sent as they come: 200, or 422 with the same body
+    when ``fail_on`` is given and reached (decided by the report, before any of the body)."""
     status = 422 if fail_on is not None and report.fails(fail_on.value) else 200
-    return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
+    if isinstance(body, str):
+        return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
+    return StreamingResponse(body, status_code=status, media_type=MEDIA_TYPES[format.value])
 
 
 _SEQUENCES = (list, tuple, set, frozenset, collections.abc.Sequence)

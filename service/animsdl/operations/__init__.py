@@ -15,7 +15,7 @@ from ..sdl.reading import DEFAULT_LIMITS, Limits, warm_up
 from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .bake import Baking, bake_source
 from .cache import ReadCache
-from .check import parse, render_report, validate
+from .check import parse, render_report, render_report_chunks, validate
 from .deadline import Deadline, DeadlineExceeded, until
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
@@ -67,6 +67,7 @@ __all__ = [
     "parse",
     "parse_times",
     "render_report",
+    "render_report_chunks",
     "rule",
     "rules",
     "until",

@@ -6,15 +6,15 @@ The CLI, the HTTP routes and the webhook all call these; each adds only its own 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from ..documents import DocumentModel, ValidationReport, document_model, validation_report
-from ..render import REPORT_FORMATS, RenderContext
+from ..render import REPORT_FORMATS, RenderContext, report_chunks
 from ..sdl.batch import Source
 from .deadline import Deadline
 from .reading import Reading, read_files
 
-__all__ = ["parse", "render_report", "validate"]
+__all__ = ["parse", "render_report", "render_report_chunks", "validate"]
 
 
 def validate(
@@ -40,3 +40,9 @@ def parse(
 def render_report(report: ValidationReport, format: str, context: RenderContext) -> str:
     """The report in one of ``REPORT_FORMATS`` (text, json, sarif, junit, github)."""
     return REPORT_FORMATS[format](report, context)
+
+
+def render_report_chunks(report: ValidationReport, format: str, context: RenderContext) -> Iterator[str]:
+    """``render_report``'s text in pieces, made as they are taken: a front door writes each as it
+    comes, so a SARIF log (many times the file for a file full of errors) is never held whole."""
+    return report_chunks(report, format, context)

@@ -8,16 +8,16 @@ published, for links; the folder paths are relative to; the repository and revis
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
-from ..documents import ValidationReport, to_json
+from ..documents import ValidationReport, json_chunks, to_json
 from .github import render_github
 from .junit import render_junit
-from .sarif import render_sarif
+from .sarif import render_sarif, sarif_chunks
 from .text import render_text
 
-__all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "Provenance", "RenderContext", "ReportRenderer"]
+__all__ = ["MEDIA_TYPES", "REPORT_FORMATS", "Provenance", "RenderContext", "ReportRenderer", "report_chunks"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,6 +60,18 @@ REPORT_FORMATS: dict[str, ReportRenderer] = {
     "junit": render_junit,
     "github": render_github,
 }
+
+
+def report_chunks(report: ValidationReport, format: str, context: RenderContext) -> Iterator[str]:
+    """The report in ``format`` as pieces of text that join to ``REPORT_FORMATS[format]``'s, for
+    a writer that sends each as it comes. SARIF (many times the report, 1.5 KB a result) and
+    JSON are made piece by piece; the other formats are one piece."""
+    if format == "sarif":
+        return sarif_chunks(report, context)
+    if format == "json":
+        return json_chunks(report)
+    return iter((REPORT_FORMATS[format](report, context),))
+
 
 #: The media type each format is served with over HTTP.
 MEDIA_TYPES: dict[str, str] = {

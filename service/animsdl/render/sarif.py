@@ -29,6 +29,7 @@ import json
 import os
 import re
 from collections import Counter
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
@@ -42,7 +43,7 @@ from ..sdl.excerpts import snippet as excerpt_snippet
 if TYPE_CHECKING:
     from . import Provenance, RenderContext
 
-__all__ = ["render_sarif"]
+__all__ = ["render_sarif", "sarif_chunks"]
 
 #: The schema URI the SARIF SDK itself writes for 2.1.0 (and its Multitool resolves offline).
 _SCHEMA = "https://schemastore.azurewebsites.net/schemas/json/sarif-2.1.0.json"
@@ -207,13 +208,26 @@ _LEVEL = 4
 
 
 def render_sarif(report: ValidationReport, context: RenderContext) -> str:
-    """The report as a SARIF 2.1.0 log: the JSON document and a final newline, nothing else.
+    """The report as a SARIF 2.1.0 log: the JSON document and a final newline, nothing else;
+    ``sarif_chunks`` joined.
+
+    The pieces go straight onto the end of one string, not into a list joined at the end, which
+    held the log twice over (10,000 results are 15 MB of text): CPython extends a string nothing
+    else refers to (``+=`` on a local), so the log is held once.
+    """
+    text = ""
+    for chunk in sarif_chunks(report, context):
+        text += chunk
+    return text
+
+
+def sarif_chunks(report: ValidationReport, context: RenderContext) -> Iterator[str]:
+    """The SARIF log in pieces, for a writer that sends them as they come: the log up to its
+    results, each result (after its separator), then the rest of the log and the final newline.
 
     The text is ``json.dumps(log, indent=2)``'s, but each result is written as text as soon as
     it is made (``_result_text``): the standard encoder writes indented JSON in pure Python, a
-    few dozen pieces per result all held until the end (9 KB and 64 µs a result). The results
-    go straight onto the end of the log's text, not into a list joined at the end, which held
-    the log twice over (10,000 results are 15 MB of text).
+    few dozen pieces per result all held until the end (9 KB and 64 µs a result).
     """
     public_url = context.public_url.rstrip("/") if context.public_url else None
     drives: dict[str, str] = {}
@@ -235,20 +249,17 @@ def render_sarif(report: ValidationReport, context: RenderContext) -> str:
     log = {"$schema": _SCHEMA, "version": "2.1.0", "runs": [run]}
     before, after = json.dumps(log, indent=2).split(_string(_RESULTS))
     if not any(file.diagnostics for file in report.files):
-        return before + "[]" + after + "\n"
-    # One string grown in place: CPython extends a string nothing else refers to (``+=`` on a
-    # local), so the log is held once, where pieces and their join held it twice.
-    text = before + "[" + _BREAK[_LEVEL]
+        yield before + "[]" + after + "\n"
+        return
+    yield before + "[" + _BREAK[_LEVEL]
     separator = ""
     for file, artifact in zip(report.files, artifacts, strict=True):
         artifact_text = _indented(artifact, _LEVEL + 4)
         seen: Counter[tuple[str, ...]] = Counter()
         for d in file.diagnostics:
-            text += separator
-            text += _result_text(d, file, artifact, artifact_text, _fingerprint(artifact["uri"], d, seen))
+            yield separator + _result_text(d, file, artifact, artifact_text, _fingerprint(artifact["uri"], d, seen))
             separator = "," + _BREAK[_LEVEL]
-    text += _BREAK[_LEVEL - 1] + "]" + after + "\n"
-    return text
+    yield _BREAK[_LEVEL - 1] + "]" + after + "\n"
 
 
 def _provenance(provenance: Provenance) -> Json:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Annotated
 
 from fastapi import APIRouter, Query
@@ -10,7 +11,7 @@ from fastapi.responses import Response, StreamingResponse
 from ... import operations
 from ...documents import DocumentModel, ValidationReport, json_chunks, to_json
 from ...operations import Source
-from ..bodies import batched
+from ..bodies import batched, report_body
 from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
 from ..params import (
     JSON_REPORT,
@@ -91,12 +92,12 @@ async def validate(
 ) -> Response:
     sources = [Source(u.name, u.data) for u in files_only(uploads)]
 
-    def work() -> tuple[ValidationReport, str]:
+    def work() -> tuple[ValidationReport, str | Iterator[str]]:
         """Reading, the report and its rendering in one trip to the thread pool: each trip
         costs a context switch that is a large part of a small file's whole answer."""
         report = operations.validate(sources, services.reading, deadline=deadline)
         count_files((f.valid, f.summary) for f in report.files)
-        return report, operations.render_report(report, format.value, services.render_context)
+        return report, report_body(report, format.value, services.render_context, deadline)
 
     report, body = await services.off_loop(work)
     return report_response(report, body, format, fail_on)

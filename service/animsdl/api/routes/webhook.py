@@ -13,6 +13,7 @@ import base64
 import binascii
 import dataclasses
 import time
+from collections.abc import Iterator
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request
@@ -22,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from ... import operations
 from ...documents import ValidationReport
 from ...operations import Reading, Source
+from ..bodies import report_body
 from ..deps import DeadlineDep, ServicesDep
 from ..params import JSON_REPORT, FailOn, ReportFormat, report_content, report_response
 from ..problems import ProblemError, problem_responses
@@ -145,7 +147,7 @@ async def webhook(
         )
     sources = [Source(f.path, f.data()) for f in batch.files]
 
-    def work() -> tuple[BatchReport, str]:
+    def work() -> tuple[BatchReport, str | Iterator[str]]:
         """Files sent together are read together, never from the cache: paths are labels."""
         checked = operations.validate(sources, Reading(settings.limits), deadline=deadline)
         report = BatchReport(
@@ -153,7 +155,7 @@ async def webhook(
         )
         provenance = operations.webhook_provenance(batch.repository, batch.commit)
         context = dataclasses.replace(services.render_context, provenance=provenance)
-        return report, operations.render_report(report, format.value, context)
+        return report, report_body(report, format.value, context, deadline)
 
     report, text = await services.off_loop(work)
     response = report_response(report, text, format, fail_on)
