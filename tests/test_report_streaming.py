@@ -80,7 +80,7 @@ def test_the_cli_writes_the_log_without_holding_it(tmp_path: Path, monkeypatch: 
     held = [0]
 
     def validated(*args: object, **options: object) -> ValidationReport:
-        report = validate(*args, **options)  # type: ignore[arg-type]
+        report = validate(*args, **options)
         tracemalloc.reset_peak()
         held[0] = tracemalloc.get_traced_memory()[0]
         return report

@@ -257,7 +257,8 @@ def sarif_chunks(report: ValidationReport, context: RenderContext) -> Iterator[s
         artifact_text = _indented(artifact, _LEVEL + 4)
         seen: Counter[tuple[str, ...]] = Counter()
         for d in file.diagnostics:
-            yield separator + _result_text(d, file, artifact, artifact_text, _fingerprint(artifact["uri"], d, seen))
+            fingerprint = _fingerprint(artifact["uri"], d, seen)
+            yield separator + _result_text(d, file, artifact, artifact_text, fingerprint)
             separator = "," + _BREAK[_LEVEL]
     yield _BREAK[_LEVEL - 1] + "]" + after + "\n"
 
