@@ -201,6 +201,17 @@ async def test_parse_gives_the_document_model(api: httpx.AsyncClient) -> None:
     assert model["curves"][0]["length"] == pytest.approx(9.922803609911758, rel=1e-12)
 
 
+async def test_parse_without_vertices_leaves_only_the_vertices_out(api: httpx.AsyncClient) -> None:
+    """The small first model the page asks for: the same document, every parameter curve's
+    vertices empty."""
+    whole = (await api.post("/v1/parse", content=CYLINDER, headers=TEXT)).json()
+    light = (await api.post("/v1/parse?vertices=false", content=CYLINDER, headers=TEXT)).json()
+    curves = [a for a in whole["actions"] if a["kind"] == "parameter_curve"]
+    assert curves and all(a["vertices"] for a in curves)
+    emptied = [{**a, "vertices": []} if a["kind"] == "parameter_curve" else a for a in whole["actions"]]
+    assert light == {**whole, "actions": emptied}
+
+
 async def test_parse_takes_one_file(api: httpx.AsyncClient) -> None:
     files = [("file", ("a.sdl", CYLINDER)), ("file", ("b.sdl", CYLINDER))]
     assert_problem(await api.post("/v1/parse", files=files), 400, "malformed-request")

@@ -42,6 +42,19 @@ def test_the_keyboard_moves_a_cursor_that_reads_the_value(page: Page) -> None:
     accessible(page, "a plot read from the keyboard")
 
 
+def test_the_first_plots_are_asked_for_before_the_whole_model(page: Page) -> None:
+    """The model first comes without its vertices; the plots' samples are asked for on it, and
+    the whole model (the vertex marks) after them."""
+    asked: list[str] = []
+    page.on("request", lambda request: asked.append(request.url.split("/v1/")[-1]))
+    _cylinder(page)
+    parses = [a for a in asked if a.startswith("parse")]
+    assert parses == ["parse?vertices=false", "parse"], asked
+    assert asked.index("parse?vertices=false") < min(
+        asked.index(a) for a in asked if a.startswith("evaluate")
+    ) < asked.index("parse"), asked
+
+
 def test_pointing_at_a_plot_reads_the_value(page: Page) -> None:
     _cylinder(page)
     plot = page.locator(".plot[data-channel='X Scale']")

@@ -172,12 +172,12 @@ def _curve(curve: Curve, length: float | None) -> CurveModel:
     )
 
 
-def _parameter_curve(curve: ParameterCurve) -> ParameterCurveModel:
+def _parameter_curve(curve: ParameterCurve, vertices: bool) -> ParameterCurveModel:
     return ParameterCurveModel(
         name=curve.name,
         pre=f"PRE_{curve.pre.name}",
         post=f"POST_{curve.post.name}",
-        vertices=Written(VertexModel, vertex_texts(curve)),
+        vertices=Written(VertexModel, vertex_texts(curve)) if vertices else [],
         errors=sorted(curve.errors),
     )
 
@@ -193,8 +193,11 @@ def _ik(handle: IKHandle) -> IKModel:
     )
 
 
-def document_model(result: Result) -> DocumentModel:
-    """The parse document of one file (with the arc length of every sound curve)."""
+def document_model(result: Result, *, vertices: bool = True) -> DocumentModel:
+    """The parse document of one file (with the arc length of every sound curve). Without
+    ``vertices`` every parameter curve's list of vertices is empty: most of a big file's model
+    is its vertices, and a reader that only needs the hierarchy and channels first (the page,
+    to ask for its first plots) gets them in a fraction of the bytes."""
     source = result.source
     base = DocumentModel(
         path=result.path,
@@ -214,7 +217,7 @@ def document_model(result: Result) -> DocumentModel:
         if isinstance(declaration, Curve):
             curves.append(_curve(declaration, lengths.get(declaration.name)))
         elif isinstance(declaration, ParameterCurve):
-            actions.append(_parameter_curve(declaration))
+            actions.append(_parameter_curve(declaration, vertices))
         elif isinstance(declaration, MotionCurve):
             actions.append(
                 MotionCurveModel(

@@ -31,10 +31,12 @@ def parse(
     *,
     includes: Sequence[Source] = (),
     deadline: Deadline | None = None,
+    vertices: bool = True,
 ) -> DocumentModel:
     """The document model of one file (with the arc length of every sound curve); its
-    ``#include`` lines resolve among ``includes``, the other files of its batch."""
-    return document_model(read_files([source, *includes], reading, deadline)[0])
+    ``#include`` lines resolve among ``includes``, the other files of its batch. Without
+    ``vertices`` the parameter curves' vertices are left empty (a small first model)."""
+    return document_model(read_files([source, *includes], reading, deadline)[0], vertices=vertices)
 
 
 def render_report(report: ValidationReport, format: str, context: RenderContext) -> str:

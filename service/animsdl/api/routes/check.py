@@ -108,21 +108,33 @@ async def validate(
     description=(
         "Curves, actions, IK handles, the hierarchy with node ids, skipped declarations and the "
         "diagnostics. `include` parts beside the `file` are the other files of its batch: its "
-        "`#include` lines resolve among them, as in `/v1/validate`."
+        "`#include` lines resolve among them, as in `/v1/validate`. With `vertices=false` every "
+        "parameter curve's `vertices` is an empty list: a big file's model is mostly its vertices, "
+        "and the hierarchy and channels alone come in a fraction of the bytes."
     ),
     response_model=DocumentModel,
     responses=problem_responses(400, 408, 413, 415, 503),
     openapi_extra=SDL_FILE_WITH_INCLUDES_BODY,
 )
 async def parse(
-    services: ServicesDep, uploads: UploadsDep, deadline: DeadlineDep, filename: Filename = None
+    services: ServicesDep,
+    uploads: UploadsDep,
+    deadline: DeadlineDep,
+    filename: Filename = None,
+    vertices: Annotated[
+        bool, Query(description="the parameter curves' vertices; false leaves every list empty")
+    ] = True,
 ) -> Response:
     upload = one(uploads, includes=True)
     includes = [Source(u.name, u.data) for u in included(uploads)]
 
     def work() -> tuple[DocumentModel, str | None]:
         model = operations.parse(
-            Source(upload.name, upload.data), services.reading, includes=includes, deadline=deadline
+            Source(upload.name, upload.data),
+            services.reading,
+            includes=includes,
+            deadline=deadline,
+            vertices=vertices,
         )
         count_files([(model.valid, model.summary)])
         return model, to_json(model) if len(model.hierarchy) <= _WHOLE_BODY_NODES else None

@@ -16,7 +16,7 @@ import { diagnostics } from "./js/diagnostics.js";
 import { el, plural, setStatus } from "./js/dom.js";
 import { batchDownloads, sampleDownload } from "./js/downloads.js";
 import { fromDropped, fromPicked, textOf } from "./js/files.js";
-import { plot } from "./js/plots.js";
+import { markVertices, plot } from "./js/plots.js";
 import { preview } from "./js/preview.js";
 import { checkedRange } from "./js/range.js";
 import { sourceView } from "./js/source.js";
@@ -58,10 +58,13 @@ function showReport(entry, report) {
   }
 }
 
-// The model and the plots of one file, its batch's other files as includes.
+// The model and the plots of one file, its batch's other files as includes. The model is asked
+// for first without the parameter curves' vertices (a big file's model is mostly them, many
+// megabytes to send and to read): the first plots are asked for at once, and the whole model,
+// for the vertex marks, once they are under way.
 async function showModel(entry, check, page) {
   const parts = withIncludes(entry, check.batch);
-  const doc = await json(await post("/v1/parse", parts, {}, check.signal));
+  const doc = await json(await post("/v1/parse", parts, { vertices: "false" }, check.signal));
   if (check.signal.aborted) return;
   entry.doc = doc;
   entry.plotIndex = new Map(channelsOf(doc).map((c, i) => [c.key, i]));
@@ -82,6 +85,11 @@ async function showModel(entry, check, page) {
     }, page.status));
   }
   await plotting;
+  if (check.signal.aborted || !doc.actions.some((a) => a.kind === "parameter_curve")) return;
+  const whole = await json(await post("/v1/parse", parts, {}, check.signal));
+  if (check.signal.aborted) return;
+  entry.doc = whole;
+  markVertices(entry, whole);
 }
 
 async function replot(entry, check, page) {

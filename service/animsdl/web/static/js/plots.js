@@ -173,6 +173,16 @@ function scrubber(entry, values, times, rows) {
   return panel;
 }
 
+function verticesOf(doc) {
+  return new Map(doc.actions.filter((a) => a.kind === "parameter_curve").map((a) => [a.name, a.vertices]));
+}
+
+// The whole model of a file whose plots were made from its first model (no vertices): its
+// current plots get their vertex marks.
+export function markVertices(entry, whole) {
+  entry.plotting?.withVertices(whole);
+}
+
 // Samples the file over `range` (checked by range.js) and fills entry.plots; `parts` are the
 // multipart parts of the file with its includes, `signal` the check's.
 export async function plot(entry, range, parts, signal) {
@@ -188,12 +198,28 @@ export async function plot(entry, range, parts, signal) {
   const curves = doc.actions.filter((a) => a.kind === "parameter_curve");
   const withActions = curves.length <= MAX_ACTION_PLOTS;
   // The vertices as the document has them (time and value are what merged() reads): copying
-  // them would make a million objects for a big file before its first plot.
-  const vertices = new Map(curves.map((a) => [a.name, a.vertices]));
+  // them would make a million objects for a big file before its first plot. A first model
+  // comes without them (app.js): withVertices() below marks them when the whole one comes.
+  let vertices = verticesOf(doc);
   const groups = batches(channels);
   // This plotting's own state: answers of an older plotting of the file (a range asked before)
   // find themselves superseded and change nothing.
-  const token = {};
+  const token = {
+    // The whole model's vertices: the plots already filled are filled again with their marks
+    // (and drawn again if drawn); those not made yet are made with them.
+    withVertices: (whole) => {
+      vertices = verticesOf(whole);
+      const filled = [...byKey].map(([key, box]) => [box, answered.get(key)])
+        .concat([...actionBoxes].map(([name, box]) => [box, answered.get(`action:${name}`)]));
+      for (const [box, known] of filled) {
+        if (!known || !known[1].values || !vertices.get(box.marks)?.length) continue;
+        box.querySelector(".summary")?.remove();
+        if (box.chart) { box.chart.resizer?.disconnect(); box.chart.destroy(); box.chart = null; }
+        show(box, known[0], known[1].values, known[1].errors);
+        if (box.near) draw(box);
+      }
+    },
+  };
   entry.plotting = token;
   const values = new Map();
   const byKey = new Map();
@@ -208,7 +234,7 @@ export async function plot(entry, range, parts, signal) {
     if (!loading.has(index)) loading.set(index, sample(index));
     return loading.get(index);
   };
-  const show = (box, times, values, direct, errors) => fill(box, values ? merged(times, values, direct, asked.start, asked.end) : null, errors);
+  const show = (box, times, values, errors) => fill(box, values ? merged(times, values, vertices.get(box.marks), asked.start, asked.end) : null, errors);
   const sample = async (index) => {
     const group = groups[index] ?? { nodes: [], channels: [] };
     const samples = await json(await post("/v1/evaluate", parts, { ...asked, node: group.nodes, actions: index === 0 && withActions ? "true" : "" }, signal));
@@ -218,12 +244,12 @@ export async function plot(entry, range, parts, signal) {
       values.set(key, c.values);
       answered.set(key, [samples.times, c]);
       const box = byKey.get(key);
-      if (box) show(box, samples.times, c.values, box.direct, c.errors);
+      if (box) show(box, samples.times, c.values, c.errors);
     }
     for (const a of samples.actions ?? []) {
       answered.set(`action:${a.name}`, [samples.times, a]);
       const box = actionBoxes.get(a.name);
-      if (box) show(box, samples.times, a.values, vertices.get(a.name), a.errors);
+      if (box) show(box, samples.times, a.values, a.errors);
     }
     for (const box of group.channels.map((c) => byKey.get(c.key)).concat(index === 0 ? [...actionBoxes.values()] : [])) {
       if (box?.near) draw(box);
@@ -244,19 +270,21 @@ export async function plot(entry, range, parts, signal) {
     const box = figure(entry, "channel", c.key, title, `${c.node}${c.name && c.name !== c.node ? ` ${c.name}` : ""} · ${c.channel}`, `← ${describe(c.action)}`, `Plot of ${c.channel} of node ${c.node}`, unitOf(c.channel));
     box.dataset.node = c.node;
     box.dataset.channel = c.channel;
-    box.direct = !c.action.warps.length ? vertices.get(c.action.name) : undefined;
+    // A warped channel's times are not its curve's: its curve's vertices are not marked.
+    box.marks = !c.action.warps.length ? c.action.name : undefined;
     box.batch = batchOf.get(c.key);
     byKey.set(c.key, box);
     const known = answered.get(c.key);
-    if (known) show(box, known[0], known[1].values, box.direct, known[1].errors);
+    if (known) show(box, known[0], known[1].values, known[1].errors);
     return box;
   };
   const actionBox = (a) => {
     const box = figure(entry, "action", null, a.name, a.name, "parameter curve", `Plot of the parameter curve ${a.name}`, "value");
     box.batch = 0;
+    box.marks = a.name;
     actionBoxes.set(a.name, box);
     const known = answered.get(`action:${a.name}`);
-    if (known) show(box, known[0], known[1].values, vertices.get(a.name), known[1].errors);
+    if (known) show(box, known[0], known[1].values, known[1].errors);
     return box;
   };
   const batchOf = new Map();
