@@ -50,9 +50,11 @@ def test_the_first_plots_are_asked_for_before_the_whole_model(page: Page) -> Non
     _cylinder(page)
     parses = [a for a in asked if a.startswith("parse")]
     assert parses == ["parse?vertices=false", "parse"], asked
-    assert asked.index("parse?vertices=false") < min(
-        asked.index(a) for a in asked if a.startswith("evaluate")
-    ) < asked.index("parse"), asked
+    assert (
+        asked.index("parse?vertices=false")
+        < min(asked.index(a) for a in asked if a.startswith("evaluate"))
+        < asked.index("parse")
+    ), asked
 
 
 def test_pointing_at_a_plot_reads_the_value(page: Page) -> None:
