@@ -73,6 +73,9 @@ export function chart(box, data, series, yLabel, readout) {
     },
   }, data, box);
   box.addEventListener("keydown", (event) => {
+    // A chart drawn again (its vertex marks come later, see withVertices) leaves this one's
+    // listener behind: only the box's current chart moves.
+    if (box.chart && box.chart !== made) return;
     const steps = { ArrowRight: 1, ArrowLeft: -1, ArrowUp: 1, ArrowDown: -1, PageUp: 10, PageDown: -10 };
     const xs = made.data[0];
     let i = made.cursor.idx ?? -1;
