@@ -41,6 +41,12 @@ def _new_id() -> str:
     return uuid.UUID(int=random.getrandbits(128), version=4).hex
 
 
+def _log_request(fields: dict[str, object]) -> None:
+    """The access line: the record made and handled directly, as ``_log.info`` would, without
+    its search of the stack for the caller (its file and line are never written)."""
+    _log.handle(_log.makeRecord(_log.name, logging.INFO, "", 0, "request", (), None, extra=fields))
+
+
 class RequestContext:
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
@@ -90,16 +96,16 @@ class RequestContext:
             metrics.REQUESTS.labels(method, route, str(status)).inc()
             metrics.LATENCY.labels(method, route, str(status)).observe(elapsed)
             outcome = scope["state"].get("outcome")
-            _log.info(
-                "request",
-                extra={
-                    **({"outcome": outcome} if outcome else {}),
-                    "request_id": request_id,
-                    "method": method,
-                    "path": scope.get("path"),
-                    "route": route,
-                    "status": status,
-                    "duration_ms": round(elapsed * 1000, 3),
-                    "client": (scope.get("client") or ("", 0))[0],
-                },
-            )
+            if _log.isEnabledFor(logging.INFO):
+                _log_request(
+                    {
+                        **({"outcome": outcome} if outcome else {}),
+                        "request_id": request_id,
+                        "method": method,
+                        "path": scope.get("path"),
+                        "route": route,
+                        "status": status,
+                        "duration_ms": round(elapsed * 1000, 3),
+                        "client": (scope.get("client") or ("", 0))[0],
+                    }
+                )

@@ -52,8 +52,10 @@ async def _services(request: Request) -> Services:
 ServicesDep = Annotated[Services, Depends(_services)]
 
 
-async def _uploads(request: Request, services: ServicesDep) -> list[Upload]:
-    settings = services.settings
+async def _uploads(request: Request) -> list[Upload]:
+    # The services straight from the app, not as ``ServicesDep``: each dependency FastAPI solves
+    # costs more CPU per request than reading the attribute (the graph stays one level deep).
+    settings: Settings = request.app.state.services.settings
     return await read_uploads(request, settings.max_body_bytes, settings.max_files, "input.sdl")
 
 

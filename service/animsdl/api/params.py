@@ -7,7 +7,7 @@ import collections.abc
 import contextvars
 import types
 import typing
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from enum import StrEnum
 from typing import Annotated, Any, TypeVar
@@ -172,14 +172,27 @@ def _is_sequence(annotation: Any) -> bool:
     return origin in _SEQUENCES or annotation in _SEQUENCES
 
 
-def _scalar_query_names(dependant: Dependant) -> Iterator[str]:
+def _scalar_query_names(dependant: Dependant) -> frozenset[str]:
+    names: set[str] = set()
     pending = [dependant]
     while pending:
         current = pending.pop()
-        for field in current.query_params:
-            if not _is_sequence(field.field_info.annotation):
-                yield field.alias
+        names.update(f.alias for f in current.query_params if not _is_sequence(f.field_info.annotation))
         pending.extend(current.dependencies)
+    return frozenset(names)
+
+
+#: ``id(dependant)`` → the dependant (kept, so that its id stays its own) and its single-valued
+#: query names: a route's parameters are fixed once the app is built, so they are walked once
+#: per route, not on every request.
+_SCALAR_NAMES: dict[int, tuple[Dependant, frozenset[str]]] = {}
+
+
+def _scalar_names_of(dependant: Dependant) -> frozenset[str]:
+    known = _SCALAR_NAMES.get(id(dependant))
+    if known is None or known[0] is not dependant:
+        known = _SCALAR_NAMES[id(dependant)] = (dependant, _scalar_query_names(dependant))
+    return known[1]
 
 
 async def single_valued_query(request: Request) -> None:
@@ -188,12 +201,13 @@ async def single_valued_query(request: Request) -> None:
     FastAPI would keep the last silently, so a client that meant the first gets what it did not
     ask for. Parameters that repeat by design (``node``, ``channel``) are lists and pass.
     """
+    query = request.query_params
+    if len(query) == len(query.multi_items()):  # no name given twice: the common case, at once
+        return
     dependant = getattr(request.scope.get("route"), "dependant", None)
     if dependant is None:
         return
-    repeated = sorted(
-        {name for name in _scalar_query_names(dependant) if len(request.query_params.getlist(name)) > 1}
-    )
+    repeated = sorted(name for name in _scalar_names_of(dependant) if len(query.getlist(name)) > 1)
     if repeated:
         raise ProblemError(
             "unprocessable",
@@ -201,7 +215,7 @@ async def single_valued_query(request: Request) -> None:
             errors=[
                 {
                     "loc": ["query", name],
-                    "msg": f"given {len(request.query_params.getlist(name))} times; it takes one value",
+                    "msg": f"given {len(query.getlist(name))} times; it takes one value",
                     "type": "repeated_parameter",
                 }
                 for name in repeated
