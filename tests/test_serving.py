@@ -16,12 +16,15 @@ import pytest
 from fastapi.dependencies.models import Dependant
 from fastapi.routing import APIRoute
 
+from animsdl.api import params
 from animsdl.api.params import single_valued_query
 from animsdl.api.routes import ROUTERS
 from animsdl.app import YOUNG_COLLECTION, create_app
 from animsdl.cli import main
 from animsdl.operations.cache import _digest
 from animsdl.settings import Settings
+
+TEXT = {"content-type": "text/plain"}
 
 
 def test_serve_runs_uvicorn_with_httptools_and_uvloop(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -58,6 +61,35 @@ def test_no_api_dependency_is_a_plain_function() -> None:
     }
     assert inspect.iscoroutinefunction(single_valued_query)  # every router's, added by ``install``
     assert not plain
+
+
+def test_no_api_dependency_has_dependencies_of_its_own() -> None:
+    """Each dependency FastAPI solves costs CPU on every request: the graph stays one level deep
+    (a handler's dependencies read what they need from the request)."""
+    routes = [r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)]
+    nested = {
+        f"{route.path}: {getattr(d.call, '__qualname__', d.call)}"
+        for route in routes
+        for d in route.dependant.dependencies
+        if d.dependencies
+    }
+    assert any(route.dependant.dependencies for route in routes)
+    assert not nested
+
+
+@pytest.mark.anyio
+async def test_a_routes_single_valued_names_are_found_once(
+    api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    walks: list[Dependant] = []
+    walk = params._scalar_query_names
+    monkeypatch.setattr(params, "_SCALAR_NAMES", {})
+    monkeypatch.setattr(params, "_scalar_query_names", lambda d: walks.append(d) or walk(d))
+    for _ in range(3):
+        answer = await api.post("/v1/validate?format=json&format=text", content=b"", headers=TEXT)
+        assert answer.status_code == 422
+        assert (await api.post("/v1/validate?format=json", content=b"", headers=TEXT)).status_code == 200
+    assert len(walks) == 1
 
 
 def test_the_lifespan_freezes_the_start_up_heap_and_collects_less_often() -> None:

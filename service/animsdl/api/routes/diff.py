@@ -15,6 +15,7 @@ from fastapi.responses import Response
 from ... import operations
 from ...documents import DiffDocument, DiffRejection, to_json
 from ...operations import CompareRequest, DiffOutcome, DiffSide, Source, TimeRange
+from ...settings import Settings
 from ..deps import DeadlineDep, ServicesDep, count_files
 from ..problems import problem_responses
 from ..uploads import Upload, read_named_parts
@@ -57,8 +58,9 @@ _BODY: dict[str, Any] = {
 }
 
 
-async def _parts(request: Request, services: ServicesDep) -> dict[str, Upload]:
-    return await read_named_parts(request, services.settings.max_body_bytes, ("old", "new"))
+async def _parts(request: Request) -> dict[str, Upload]:
+    settings: Settings = request.app.state.services.settings
+    return await read_named_parts(request, settings.max_body_bytes, ("old", "new"))
 
 
 PartsDep = Annotated[dict[str, Upload], Depends(_parts)]

@@ -20,6 +20,7 @@ from ... import operations
 from ...documents import to_json
 from ...documents.export import ExportDocument
 from ...operations import ExportOptions, Source
+from ...settings import Settings
 from ..deps import DeadlineDep, ServicesDep, count_files
 from ..params import SDL_ONE_FILE_BODY
 from ..problems import problem_responses
@@ -72,8 +73,9 @@ _BODY: dict[str, Any] = {
 }
 
 
-async def _parts(request: Request, services: ServicesDep) -> dict[str, Upload]:
-    limit = services.settings.max_body_bytes
+async def _parts(request: Request) -> dict[str, Upload]:
+    settings: Settings = request.app.state.services.settings
+    limit = settings.max_body_bytes
     if media_type(request) == "multipart/form-data":
         return await read_named_parts(request, limit, ("file",), ("model",))
     body = await read_body(request, limit)
