@@ -84,7 +84,12 @@ async def test_a_routes_single_valued_names_are_found_once(
     walks: list[Dependant] = []
     walk = params._scalar_query_names
     monkeypatch.setattr(params, "_SCALAR_NAMES", {})
-    monkeypatch.setattr(params, "_scalar_query_names", lambda d: walks.append(d) or walk(d))
+
+    def counted(dependant: Dependant) -> frozenset[str]:
+        walks.append(dependant)
+        return walk(dependant)
+
+    monkeypatch.setattr(params, "_scalar_query_names", counted)
     for _ in range(3):
         answer = await api.post("/v1/validate?format=json&format=text", content=b"", headers=TEXT)
         assert answer.status_code == 422
