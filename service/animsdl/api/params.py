@@ -7,7 +7,7 @@ import collections.abc
 import contextvars
 import types
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from enum import StrEnum
 from typing import Annotated, Any, TypeVar
