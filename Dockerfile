@@ -43,4 +43,4 @@ HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
     CMD ["python", "-c", "import sys, urllib.request; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/healthz', timeout=4).status != 200)"]
 
 # uvicorn takes its worker count from WEB_CONCURRENCY.
-CMD ["uvicorn", "animsdl.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--http", "httptools", "--loop", "uvloop", "--log-config", "/app/service/animsdl/api/logging.json"]
+CMD ["uvicorn", "animsdl.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--http", "h11", "--loop", "uvloop", "--log-config", "/app/service/animsdl/api/logging.json"]

@@ -122,7 +122,12 @@ def test_a_new_check_cancels_the_old_one(page: Page, big_file: Path) -> None:
     expect(page.locator(".batch-list li .verdict")).to_have_text("checking…")
     page.set_input_files("#files", str(CYLINDER))
     expect(page.locator("#status")).to_have_text("1 file checked, 0 invalid.")
-    assert any("/v1/validate" in f and "ERR_ABORTED" in f for f in failed), failed
+    # Whichever of the old check's requests was under way (the verdict, the model or the first
+    # samples: that depends on how fast the server reads) was cancelled.
+    assert any(
+        "ERR_ABORTED" in f and any(route in f for route in ("/v1/validate", "/v1/parse", "/v1/evaluate"))
+        for f in failed
+    ), failed
     expect(page.locator("article.file")).to_have_count(1)
     expect(page.locator("article.file h2 .path")).to_have_text("cylinder.sdl")
     # The old check's end would say "1 invalid": wait until the server has had time to finish

@@ -27,15 +27,14 @@ from animsdl.settings import Settings
 TEXT = {"content-type": "text/plain"}
 
 
-def test_serve_runs_uvicorn_with_httptools_and_uvloop(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_serve_runs_uvicorn_with_h11_and_uvloop(monkeypatch: pytest.MonkeyPatch) -> None:
     import uvicorn
 
     asked: dict[str, Any] = {}
     monkeypatch.setattr(uvicorn, "run", lambda app, **options: asked.update(options, app=app))
     assert main(["serve", "--port", "0", "--workers", "2"]) == 0
-    assert (asked["http"], asked["loop"], asked["workers"]) == ("httptools", "uvloop", 2)
-    # Both are dependencies: uvicorn finds them (it would fail to start otherwise).
-    import httptools  # noqa: F401
+    assert (asked["http"], asked["loop"], asked["workers"]) == ("h11", "uvloop", 2)
+    # A dependency: uvicorn finds it (it would fail to start otherwise).
     import uvloop  # noqa: F401
 
 

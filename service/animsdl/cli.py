@@ -553,9 +553,11 @@ def _serve(args: argparse.Namespace) -> int:
             host=args.host,
             port=args.port,
             workers=args.workers,
-            # The C HTTP parser and event loop (dependencies of their own): with h11 and
-            # asyncio's loop, the stack costs more CPU than reading a small file.
-            http="httptools",
+            # uvloop's event loop (a dependency) costs less CPU a request than asyncio's. The
+            # HTTP parser stays h11: httptools (llhttp) answers a request with Content-Length
+            # and Transfer-Encoding itself, with a plain-text 400 rather than the problem
+            # document, and takes `Transfer-Encoding: gzip, chunked` (tests/test_transport.py).
+            http="h11",
             loop="uvloop",
             log_config=uvicorn_log_config(),
             proxy_headers=False,
