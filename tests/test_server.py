@@ -136,8 +136,9 @@ def test_healthz_answers_while_a_large_file_is_validated() -> None:
     """
     big = generate(12_000_000).encode()
     with running_server() as base:
-        for _ in range(3):
-            duration, probes = _validate_then_probe(base, big)
+        for run in range(3):
+            # Other bytes each time: the read cache would answer the same file at once.
+            duration, probes = _validate_then_probe(base, big + f"\n// run {run}\n".encode())
             _, first_end = probes[0]
             assert first_end < duration, (duration, probes)
             assert all(end - start < duration / 4 for start, end in probes), (duration, probes)
