@@ -65,9 +65,8 @@ def test_the_path_in_use_is_kept_whatever_its_size() -> None:
     assert len(cache) == 1 and cache.get("b", _path) is not first
 
 
-def test_a_file_of_many_paths_keeps_the_budget_and_the_same_values(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Paths beyond the budget are built again, never kept by the document: same values."""
-    count = 40
+def _many_paths(count: int) -> bytes:
+    """``count`` cubic motion paths of 12 CVs (one CV apart each), each driving a channel."""
     parts = ["DEFINITION\n"]
     hierarchy = ["HIERARCHY\n"]
     for p in range(count):
@@ -76,7 +75,13 @@ def test_a_file_of_many_paths_keeps_the_budget_and_the_same_values(monkeypatch: 
         parts.append(f"curve c{p} ( degree = 3, knots = ( {knots} ), cvs = ( {points} ) );\n")
         parts.append(f"motion_curve m{p} ( c{p} );\n")
         hierarchy.append(f'{{ type "Dag Node" ( n{p} ); channel "X Translate" ( m{p} [X] ); }}\n')
-    doc = read(("".join(parts) + "".join(hierarchy)).encode()).document
+    return ("".join(parts) + "".join(hierarchy)).encode()
+
+
+def test_a_file_of_many_paths_keeps_the_budget_and_the_same_values(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Paths beyond the budget are built again, never kept by the document: same values."""
+    count = 40
+    doc = read(_many_paths(count)).document
     assert doc is not None
     times = np.linspace(0.0, 100.0, 41)
     refs = channels_in_order(doc)
@@ -98,18 +103,6 @@ def test_a_file_of_many_paths_keeps_the_budget_and_the_same_values(monkeypatch: 
     for a, b in zip(kept, rebuilt, strict=True):
         assert a is not None and b is not None
         np.testing.assert_array_equal(a, b)
-
-
-def _many_paths(count: int) -> bytes:
-    parts = ["DEFINITION\n"]
-    hierarchy = ["HIERARCHY\n"]
-    for p in range(count):
-        points = ", ".join(f"cv(({i + p / 100!r}, {(i * 7) % 5}, {(i * 3) % 4}), 1)" for i in range(12))
-        knots = ", ".join(map(repr, [0.0, 0.0, *map(float, range(10)), 9.0, 9.0]))
-        parts.append(f"curve c{p} ( degree = 3, knots = ( {knots} ), cvs = ( {points} ) );\n")
-        parts.append(f"motion_curve m{p} ( c{p} );\n")
-        hierarchy.append(f'{{ type "Dag Node" ( n{p} ); channel "X Translate" ( m{p} [X] ); }}\n')
-    return ("".join(parts) + "".join(hierarchy)).encode()
 
 
 def test_the_paths_a_plan_follows_are_built_a_group_at_a_time(monkeypatch: pytest.MonkeyPatch) -> None:
