@@ -16,8 +16,7 @@ import pytest
 from fastapi.dependencies.models import Dependant
 from fastapi.routing import APIRoute
 
-from animsdl.api import params
-from animsdl.api.params import single_valued_query
+from animsdl.api import routing
 from animsdl.api.routes import ROUTERS
 from animsdl.app import YOUNG_COLLECTION, create_app
 from animsdl.cli import main
@@ -58,7 +57,6 @@ def test_no_api_dependency_is_a_plain_function() -> None:
         for call in _calls(route.dependant)
         if not inspect.iscoroutinefunction(call)
     }
-    assert inspect.iscoroutinefunction(single_valued_query)  # every router's, added by ``install``
     assert not plain
 
 
@@ -76,24 +74,103 @@ def test_no_api_dependency_has_dependencies_of_its_own() -> None:
     assert not nested
 
 
+def test_every_route_is_the_apps_route_class() -> None:
+    """The single-valued query check and the direct call are the route class's: a route made
+    by a plain ``APIRouter`` would have neither."""
+    routes = [r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)]
+    assert routes and all(isinstance(r, routing.Route) for r in routes)
+
+
+def test_the_routes_called_directly_are_those_that_only_read_the_request() -> None:
+    """Validate and parse (dependencies of the request alone, a ``Response`` answered) are called
+    without FastAPI's dependency solving; healthz (a dict: FastAPI serialises it) is not."""
+    routes = {r.path: r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)}
+    for path in ("/v1/validate", "/v1/parse", "/v1/evaluate", "/v1/format"):
+        plan = routing.lean_plan(routes[path].dependant, routes[path].body_field is not None)
+        assert plan is not None, path
+    assert routing.lean_plan(routes["/healthz"].dependant, False) is None
+    assert routing.lean_plan(routes["/v1/rules"].dependant, False) is None
+
+
+@pytest.fixture
+def solved(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
+    """The requests FastAPI solved the dependencies of."""
+    import fastapi.routing
+    from fastapi.dependencies.utils import solve_dependencies as solve
+
+    calls: list[Any] = []
+
+    async def counted(**arguments: Any) -> Any:
+        calls.append(arguments["dependant"].call)
+        return await solve(**arguments)
+
+    monkeypatch.setattr(fastapi.routing, "solve_dependencies", counted)
+    return calls
+
+
+@pytest.mark.anyio
+async def test_a_validate_is_answered_without_solving_dependencies(
+    api: httpx.AsyncClient, solved: list[Any]
+) -> None:
+    answer = await api.post("/v1/validate?format=text&filename=a.sdl", content=b"DEFINITION\n", headers=TEXT)
+    assert answer.status_code == 200 and answer.text.startswith("a.sdl")
+    assert solved == []
+    assert (await api.get("/healthz")).status_code == 200
+    assert len(solved) == 1
+
+
+@pytest.mark.anyio
+async def test_an_invalid_parameter_is_answered_by_fastapi(api: httpx.AsyncClient, solved: list[Any]) -> None:
+    """Its 422 comes from FastAPI's own handler: the same problem, after the same dependencies
+    (a body over the limit is a 413 first, as before)."""
+    answer = await api.post("/v1/validate?format=yaml", content=b"", headers=TEXT)
+    assert answer.status_code == 422 and answer.headers["content-type"] == "application/problem+json"
+    assert [e["loc"] for e in answer.json()["errors"]] == [["query", "format"]]
+    assert len(solved) == 1
+
+
+@pytest.mark.anyio
+async def test_dependency_overrides_are_honoured() -> None:
+    """While ``app.dependency_overrides`` is set, requests go through FastAPI's handler."""
+    from animsdl.api import deps
+
+    app = create_app(Settings())
+    calls: list[str] = []
+
+    async def deadline() -> None:
+        calls.append("overridden")
+
+    app.dependency_overrides[deps._deadline] = deadline
+    transport = httpx.ASGITransport(app=app)
+    async with (
+        app.router.lifespan_context(app),
+        httpx.AsyncClient(transport=transport, base_url="http://t") as client,
+    ):
+        assert (await client.post("/v1/validate", content=b"", headers=TEXT)).status_code == 200
+    assert calls == ["overridden"]
+
+
 @pytest.mark.anyio
 async def test_a_routes_single_valued_names_are_found_once(
     api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    """When the route's handler is built (FastAPI builds an included router's at its first
+    request), not on every request."""
     walks: list[Dependant] = []
-    walk = params._scalar_query_names
-    monkeypatch.setattr(params, "_SCALAR_NAMES", {})
+    walk = routing.scalar_query_names
 
     def counted(dependant: Dependant) -> frozenset[str]:
         walks.append(dependant)
         return walk(dependant)
 
-    monkeypatch.setattr(params, "_scalar_query_names", counted)
+    monkeypatch.setattr(routing, "scalar_query_names", counted)
+    seen = []
     for _ in range(3):
         answer = await api.post("/v1/validate?format=json&format=text", content=b"", headers=TEXT)
         assert answer.status_code == 422
         assert (await api.post("/v1/validate?format=json", content=b"", headers=TEXT)).status_code == 200
-    assert len(walks) == 1
+        seen.append(len(walks))
+    assert seen[0] == seen[-1] and len({d.path for d in walks}) == len(walks)
 
 
 def test_the_lifespan_freezes_the_start_up_heap_and_collects_less_often() -> None:

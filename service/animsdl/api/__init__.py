@@ -7,14 +7,13 @@ context (request id, access log, metrics, the last-resort 500).
 
 from __future__ import annotations
 
-from fastapi import Depends, FastAPI
+from fastapi import FastAPI
 
 from ..settings import Settings
 from . import problems
 from .context import RequestContext
 from .deps import Services
 from .framing import RefuseAmbiguousFraming
-from .params import single_valued_query
 from .routes import ROUTERS
 from .timeouts import RequestTimeouts
 
@@ -26,7 +25,9 @@ def install(app: FastAPI, settings: Settings) -> None:
     app.state.services = Services.from_settings(settings)
     problems.install(app)
     for router in ROUTERS:
-        app.include_router(router, dependencies=[Depends(single_valued_query)])
+        # No prefix or dependencies of the inclusion's own: every route is a ``routing.Route``
+        # (its query checks and its direct call, worked out from the route alone).
+        app.include_router(router)
     # The last added is the outermost: the context sees what the transport checks answer.
     app.add_middleware(
         RequestTimeouts,

@@ -3,22 +3,17 @@
 from __future__ import annotations
 
 import asyncio
-import collections.abc
 import contextvars
-import types
-import typing
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from enum import StrEnum
 from typing import Annotated, Any, TypeVar
 
-from fastapi import Query, Request
-from fastapi.dependencies.models import Dependant
+from fastapi import Query
 from fastapi.responses import Response, StreamingResponse
 
 from ..documents import ValidationReport
 from ..render import MEDIA_TYPES, REPORT_FORMATS
-from .problems import ProblemError
 
 __all__ = [
     "JSON_REPORT",
@@ -31,7 +26,6 @@ __all__ = [
     "ReportFormat",
     "report_content",
     "report_response",
-    "single_valued_query",
 ]
 
 T = TypeVar("T")
@@ -162,65 +156,3 @@ def report_response(
     if isinstance(body, str):
         return Response(body, status_code=status, media_type=MEDIA_TYPES[format.value])
     return StreamingResponse(body, status_code=status, media_type=MEDIA_TYPES[format.value])
-
-
-_SEQUENCES = (list, tuple, set, frozenset, collections.abc.Sequence)
-
-
-def _is_sequence(annotation: Any) -> bool:
-    """Whether a parameter's annotation takes several values (``list[str] | None`` does)."""
-    origin = typing.get_origin(annotation)
-    if origin in (typing.Union, types.UnionType, typing.Annotated):
-        return any(_is_sequence(argument) for argument in typing.get_args(annotation))
-    return origin in _SEQUENCES or annotation in _SEQUENCES
-
-
-def _scalar_query_names(dependant: Dependant) -> frozenset[str]:
-    names: set[str] = set()
-    pending = [dependant]
-    while pending:
-        current = pending.pop()
-        names.update(f.alias for f in current.query_params if not _is_sequence(f.field_info.annotation))
-        pending.extend(current.dependencies)
-    return frozenset(names)
-
-
-#: ``id(dependant)`` → the dependant (kept, so that its id stays its own) and its single-valued
-#: query names: a route's parameters are fixed once the app is built, so they are walked once
-#: per route, not on every request.
-_SCALAR_NAMES: dict[int, tuple[Dependant, frozenset[str]]] = {}
-
-
-def _scalar_names_of(dependant: Dependant) -> frozenset[str]:
-    known = _SCALAR_NAMES.get(id(dependant))
-    if known is None or known[0] is not dependant:
-        known = _SCALAR_NAMES[id(dependant)] = (dependant, _scalar_query_names(dependant))
-    return known[1]
-
-
-async def single_valued_query(request: Request) -> None:
-    """Refuse a query parameter that takes one value but was given several (``?format=json&format=text``).
-
-    FastAPI would keep the last silently, so a client that meant the first gets what it did not
-    ask for. Parameters that repeat by design (``node``, ``channel``) are lists and pass.
-    """
-    query = request.query_params
-    if len(query) == len(query.multi_items()):  # no name given twice: the common case, at once
-        return
-    dependant = getattr(request.scope.get("route"), "dependant", None)
-    if dependant is None:
-        return
-    repeated = sorted(name for name in _scalar_names_of(dependant) if len(query.getlist(name)) > 1)
-    if repeated:
-        raise ProblemError(
-            "unprocessable",
-            "invalid request parameters: " + ", ".join(f"query.{name}" for name in repeated),
-            errors=[
-                {
-                    "loc": ["query", name],
-                    "msg": f"given {len(query.getlist(name))} times; it takes one value",
-                    "type": "repeated_parameter",
-                }
-                for name in repeated
-            ],
-        )

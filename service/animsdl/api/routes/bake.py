@@ -14,11 +14,12 @@ from ...operations import Source
 from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
 from ..params import SDL_ONE_FILE_BODY, Filename
 from ..problems import problem_responses
+from ..routing import Route
 from ..uploads import one
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["bake"])
+router = APIRouter(tags=["bake"], route_class=Route)
 
 
 class BakeFormat(StrEnum):

@@ -24,11 +24,12 @@ from ..params import (
     report_response,
 )
 from ..problems import problem_responses
+from ..routing import Route
 from ..uploads import files_only, included, one
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["check"])
+router = APIRouter(tags=["check"], route_class=Route)
 
 #: A parse document with more hierarchy nodes than this is streamed, not sent as one body.
 _WHOLE_BODY_NODES = 100_000

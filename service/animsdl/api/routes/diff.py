@@ -18,11 +18,12 @@ from ...operations import CompareRequest, DiffOutcome, DiffSide, Source, TimeRan
 from ...settings import Settings
 from ..deps import DeadlineDep, ServicesDep, count_files
 from ..problems import problem_responses
+from ..routing import Route
 from ..uploads import Upload, read_named_parts
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["diff"])
+router = APIRouter(tags=["diff"], route_class=Route)
 
 _MEDIA = {
     "json": "application/json",

@@ -15,11 +15,12 @@ from ..bodies import batched
 from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
 from ..params import SDL_FILE_WITH_INCLUDES_BODY, Filename
 from ..problems import problem_responses
+from ..routing import Route
 from ..uploads import included, one
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["evaluate"])
+router = APIRouter(tags=["evaluate"], route_class=Route)
 
 
 class SampleFormat(StrEnum):

@@ -24,11 +24,12 @@ from ...settings import Settings
 from ..deps import DeadlineDep, ServicesDep, count_files
 from ..params import SDL_ONE_FILE_BODY
 from ..problems import problem_responses
+from ..routing import Route
 from ..uploads import Upload, media_type, read_body, read_named_parts
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["export"])
+router = APIRouter(tags=["export"], route_class=Route)
 
 
 class Target(StrEnum):

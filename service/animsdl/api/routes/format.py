@@ -11,11 +11,12 @@ from ...operations import Source
 from ..deps import DeadlineDep, ServicesDep, UploadsDep, count_files
 from ..params import SDL_ONE_FILE_BODY, Filename
 from ..problems import problem_responses
+from ..routing import Route
 from ..uploads import one
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["format"])
+router = APIRouter(tags=["format"], route_class=Route)
 
 _FORMATTED_EXAMPLE = 'DEFINITION\nscalar speed = 2.5;\n\nHIERARCHY\n{\n    type "Dag Node" (box);\n    channel "X Translate" (speed);\n}\n'
 

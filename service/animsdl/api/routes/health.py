@@ -8,10 +8,11 @@ from fastapi.responses import Response
 from .. import metrics
 from ..deps import ServicesDep
 from ..problems import ProblemError, problem_responses
+from ..routing import Route
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["operations"])
+router = APIRouter(tags=["operations"], route_class=Route)
 
 
 @router.get("/healthz", summary="Liveness")

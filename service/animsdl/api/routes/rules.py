@@ -7,10 +7,11 @@ from fastapi import APIRouter
 from ... import operations
 from ...documents import RuleList, RuleModel
 from ..problems import problem_responses
+from ..routing import Route
 
 __all__ = ["router"]
 
-router = APIRouter(tags=["rules"])
+router = APIRouter(tags=["rules"], route_class=Route)
 
 
 @router.get("/v1/rules", summary="The diagnostic catalogue", response_model=RuleList)

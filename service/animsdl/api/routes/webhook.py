@@ -27,12 +27,13 @@ from ..bodies import report_body
 from ..deps import DeadlineDep, ServicesDep
 from ..params import JSON_REPORT, FailOn, ReportFormat, report_content, report_response
 from ..problems import ProblemError, problem_responses
+from ..routing import Route
 from ..signing import authenticate
 from ..uploads import media_type, read_body
 
 __all__ = ["BatchReport", "WebhookBatch", "router"]
 
-router = APIRouter()
+router = APIRouter(route_class=Route)
 
 
 class WebhookFile(BaseModel):
