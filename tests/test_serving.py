@@ -120,6 +120,27 @@ async def test_a_validate_is_answered_without_solving_dependencies(
 
 
 @pytest.mark.anyio
+async def test_a_request_without_a_query_gets_the_defaults_worked_out_once(
+    api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    assert (await api.post("/v1/validate", content=b"", headers=TEXT)).status_code == 200  # built
+    validated: list[str] = []
+    validate = routing.request_params_to_args
+
+    def counted(fields: Any, received: Any) -> Any:
+        validated.append(str(received))
+        return validate(fields, received)
+
+    monkeypatch.setattr(routing, "request_params_to_args", counted)
+    plain = await api.post("/v1/validate", content=b"DEFINITION\n", headers=TEXT)
+    assert plain.status_code == 200 and plain.json()["files"][0]["path"] == "input.sdl"
+    assert validated == []
+    asked = await api.post("/v1/validate?format=text&filename=b.sdl", content=b"DEFINITION\n", headers=TEXT)
+    assert asked.status_code == 200 and asked.text.startswith("b.sdl")
+    assert validated == ["format=text&filename=b.sdl"]
+
+
+@pytest.mark.anyio
 async def test_an_invalid_parameter_is_answered_by_fastapi(api: httpx.AsyncClient, solved: list[Any]) -> None:
     """Its 422 comes from FastAPI's own handler: the same problem, after the same dependencies
     (a body over the limit is a 413 first, as before)."""

@@ -21,6 +21,7 @@ worked out once per route when the app is built.
 from __future__ import annotations
 
 import collections.abc
+import copy
 import inspect
 import types
 import typing
@@ -34,6 +35,7 @@ from fastapi.dependencies.models import Dependant
 from fastapi.dependencies.utils import request_params_to_args
 from fastapi.responses import Response
 from fastapi.routing import APIRoute
+from starlette.datastructures import QueryParams
 
 from .problems import ProblemError
 
@@ -97,6 +99,9 @@ class LeanPlan:
     header_params: tuple[Any, ...]
     cookie_params: tuple[Any, ...]
     request_name: str | None
+    #: The query parameters of a request without a query string (the page's, most clients'):
+    #: their defaults, validated once when the route is built; None if one is required.
+    without_query: dict[str, Any] | None
 
 
 def _answers_a_response(call: Callable[..., Any]) -> bool:
@@ -148,6 +153,7 @@ def lean_plan(dependant: Dependant, has_body_field: bool) -> LeanPlan | None:
     dependencies = [(d.name, typing.cast(_Dependency, d.call)) for d in dependant.dependencies]
     if len({id(c) for _, c in dependencies}) != len(dependencies):  # FastAPI calls a repeated one once
         return None
+    defaults, errors = request_params_to_args(dependant.query_params, QueryParams(""))
     return LeanPlan(
         call=call,
         dependencies=tuple(dependencies),
@@ -156,21 +162,26 @@ def lean_plan(dependant: Dependant, has_body_field: bool) -> LeanPlan | None:
         header_params=tuple(dependant.header_params),
         cookie_params=tuple(dependant.cookie_params),
         request_name=dependant.request_param_name,
+        without_query=None if errors else defaults,
     )
 
 
 def _parameters(plan: LeanPlan, request: Request) -> dict[str, Any] | None:
     """The handler's parameters, validated as FastAPI does; None when any fails."""
     values: dict[str, Any] = {}
-    sources: tuple[tuple[tuple[Any, ...], Mapping[str, Any]], ...] = (
-        (plan.path_params, request.path_params),
-        (plan.query_params, request.query_params),
-        (plan.header_params, request.headers),
-        (plan.cookie_params, request.cookies),
+    query: tuple[Any, ...] = plan.query_params
+    if query and plan.without_query is not None and not request.scope.get("query_string"):
+        values.update(copy.deepcopy(plan.without_query))  # FastAPI copies each default too
+        query = ()
+    sources: tuple[tuple[tuple[Any, ...], Callable[[], Mapping[str, Any]]], ...] = (
+        (plan.path_params, lambda: request.path_params),
+        (query, lambda: request.query_params),
+        (plan.header_params, lambda: request.headers),
+        (plan.cookie_params, lambda: request.cookies),
     )
     for fields, received in sources:
         if fields:
-            found, errors = request_params_to_args(list(fields), received)
+            found, errors = request_params_to_args(list(fields), received())
             if errors:
                 return None
             values.update(found)
