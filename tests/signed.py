@@ -93,9 +93,9 @@ class _Held(Offload):
         self._inner = inner
         self._gate = shared
 
-    async def __call__(self, function: Callable[[], T]) -> T:
+    async def __call__(self, function: Callable[[], T], *, size: int | None = None) -> T:
         await self._gate.arrive()
-        return await self._inner(function)
+        return await self._inner(function, size=size)
 
 
 def gate(app: FastAPI, shared: Gate) -> FastAPI:

@@ -8,7 +8,11 @@ import gc
 import hashlib
 import inspect
 import os
+import sys
+import threading
+import time
 import uuid
+from collections.abc import Callable
 from typing import Any
 
 import httpx
@@ -16,7 +20,7 @@ import pytest
 from fastapi.dependencies.models import Dependant
 from fastapi.routing import APIRoute
 
-from animsdl.api import routing
+from animsdl.api import params, routing
 from animsdl.api.routes import ROUTERS
 from animsdl.app import YOUNG_COLLECTION, create_app
 from animsdl.cli import main
@@ -124,8 +128,9 @@ async def test_a_request_without_a_query_gets_the_defaults_worked_out_once(
     api: httpx.AsyncClient, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     assert (await api.post("/v1/validate", content=b"", headers=TEXT)).status_code == 200  # built
+    from fastapi.dependencies.utils import request_params_to_args as validate
+
     validated: list[str] = []
-    validate = routing.request_params_to_args
 
     def counted(fields: Any, received: Any) -> Any:
         validated.append(str(received))
@@ -192,6 +197,97 @@ async def test_a_routes_single_valued_names_are_found_once(
         assert (await api.post("/v1/validate?format=json", content=b"", headers=TEXT)).status_code == 200
         seen.append(len(walks))
     assert seen[0] == seen[-1] and len({d.path for d in walks}) == len(walks)
+
+
+def _reads_on(monkeypatch: pytest.MonkeyPatch, pause: float = 0.0) -> list[str]:
+    """The name of the thread each file is read on (after ``pause`` seconds of sleep there)."""
+    import time
+
+    from animsdl.operations import cache
+    from animsdl.sdl.reading import read
+
+    threads: list[str] = []
+
+    def recorded(*args: Any, **options: Any) -> Any:
+        threads.append(threading.current_thread().name)
+        time.sleep(pause)
+        return read(*args, **options)
+
+    monkeypatch.setattr(cache, "read", recorded)
+    return threads
+
+
+@pytest.mark.anyio
+async def test_a_small_body_is_validated_on_the_event_loop_and_a_large_one_in_a_thread(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The trip to a CPU thread and back costs as much as reading a file of a few KB."""
+    threads = _reads_on(monkeypatch)
+    small = b"DEFINITION\nscalar a = 1;\n"
+    large = small + b"// " + b"x" * 9000 + b"\n"
+    loop = threading.current_thread().name
+    for settings, expected in (
+        (Settings(), [loop, "animsdl-cpu"]),
+        (Settings(inline_bytes=0), ["animsdl-cpu"] * 2),
+    ):
+        threads.clear()
+        app = create_app(settings)
+        transport = httpx.ASGITransport(app=app)
+        async with (
+            app.router.lifespan_context(app),
+            httpx.AsyncClient(transport=transport, base_url="http://t") as client,
+        ):
+            for body in (small, large):
+                answer = await client.post("/v1/validate", content=body, headers=TEXT)
+                assert answer.status_code == 200 and answer.json()["valid"]
+        assert [name.rsplit("_", 1)[0] for name in threads] == expected
+
+
+@pytest.mark.anyio
+async def test_a_slow_read_on_the_loop_sends_the_next_ones_to_the_pool(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A small file full of errors may take tens of milliseconds: past the switch interval, the
+    loop stops lending itself to reads for a while (here 0 s after the first that overran)."""
+    offload = params.Offload(1, inline_bytes=100)
+    ran: list[str] = []
+
+    def work(pause: float) -> Callable[[], None]:
+        def run() -> None:
+            ran.append(threading.current_thread().name.rsplit("_", 1)[0])
+            time.sleep(pause)
+
+        return run
+
+    here = threading.current_thread().name
+    await offload(work(0), size=100)
+    await offload(work(0), size=101)
+    await offload(work(0), size=None)
+    assert ran == [here, "animsdl-cpu", "animsdl-cpu"]
+    ran.clear()
+    await offload(work(10 * sys.getswitchinterval()), size=10)
+    await offload(work(0), size=10)
+    assert ran == [here, "animsdl-cpu"]
+    monkeypatch.setattr(params, "_INLINE_PAUSE", 0.0)
+    offload = params.Offload(1, inline_bytes=100)
+    await offload(work(10 * sys.getswitchinterval()), size=10)
+    await offload(work(0), size=10)
+    assert ran == [here, "animsdl-cpu", here, here]
+
+
+@pytest.mark.anyio
+async def test_a_read_on_the_loop_past_the_deadline_is_a_503(monkeypatch: pytest.MonkeyPatch) -> None:
+    """It cannot be cancelled while it runs; its answer is the deadline's problem all the same."""
+    threads = _reads_on(monkeypatch, pause=0.6)
+    app = create_app(Settings(max_request_seconds=0.5))
+    transport = httpx.ASGITransport(app=app)
+    async with (
+        app.router.lifespan_context(app),
+        httpx.AsyncClient(transport=transport, base_url="http://t") as client,
+    ):
+        answer = await client.post("/v1/validate", content=b"DEFINITION\n", headers=TEXT)
+    assert threads == [threading.current_thread().name]
+    assert answer.status_code == 503 and answer.json()["type"].endswith("/deadline-exceeded")
 
 
 def test_the_lifespan_freezes_the_start_up_heap_and_collects_less_often() -> None:

@@ -52,7 +52,7 @@ async def test_work_past_the_deadline_is_a_503_while_its_thread_still_runs(
 
     monkeypatch.setattr("animsdl.operations.cache.read", stuck)
     try:
-        async with client_for(Settings(max_request_seconds=0.5)) as client:
+        async with client_for(Settings(max_request_seconds=0.5, inline_bytes=0)) as client:
             response = await client.post("/v1/validate", content=CYLINDER, headers=TEXT)
             still_running = not finished.is_set()
             healthy = await client.get("/healthz")
@@ -97,7 +97,7 @@ async def test_a_batch_past_the_deadline_stops_in_its_thread_before_the_next_fil
     monkeypatch.setattr(operations, "validate", watched)
     files = [("file", (f"f{i}.sdl", CYLINDER)) for i in range(4)]
     try:
-        async with client_for(Settings(max_request_seconds=0.5)) as client:
+        async with client_for(Settings(max_request_seconds=0.5, inline_bytes=0)) as client:
             response = await client.post("/v1/validate", files=files)
     finally:
         release.set()

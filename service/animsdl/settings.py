@@ -44,6 +44,12 @@ class Settings(BaseSettings):
         description="curve evaluation and bulk lists read by compiled loops warmed up at start (numba), or numpy alone",
     )
     cpu_threads: int = Field(2, ge=1, le=64, description="threads per worker for parsing and evaluation")
+    inline_bytes: int = Field(
+        8 * 1024,
+        ge=0,
+        le=64 * 1024,
+        description="a validated body of at most this many bytes is read on the event loop, not in a CPU thread (0: never)",
+    )
     max_request_seconds: float = Field(
         30.0, gt=0, description="longest a request may take, from its arrival to its answer's last byte"
     )

@@ -37,7 +37,7 @@ class Services:
     def from_settings(cls, settings: Settings) -> Services:
         return cls(
             settings=settings,
-            off_loop=Offload(settings.cpu_threads),
+            off_loop=Offload(settings.cpu_threads, settings.inline_bytes),
             reading=Reading(settings.limits, cache=ReadCache(settings.cache_entries, settings.cache_bytes)),
             render_context=RenderContext(settings.public_url),
             deliveries=Deliveries.from_settings(settings),

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import asyncio
 import contextvars
+import sys
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from enum import StrEnum
@@ -125,8 +127,15 @@ class FailOn(StrEnum):
     warning = "warning"
 
 
+#: How long a read on the event loop may take before the loop stops lending itself to them for
+#: ``_INLINE_PAUSE`` seconds: the interpreter's switch interval, the longest the loop waits for
+#: the GIL behind a CPU thread anyway.
+_INLINE_BUDGET = sys.getswitchinterval()
+_INLINE_PAUSE = 1.0
+
+
 class Offload:
-    """Runs CPU-bound work off the event loop, in few threads.
+    """Runs CPU-bound work off the event loop, in few threads, or a small piece of it on the loop.
 
     Many threads fighting over the GIL make every request (and ``/healthz``) wait on one
     another's time slices; a small pool per worker keeps latency even under load.
@@ -135,14 +144,33 @@ class Offload:
     once: work still queued is dropped, and work already running (which no thread can be made to
     stop) keeps its thread until it ends or reaches its own deadline check, so the pool never
     runs more than ``threads`` at a time.
+
+    Work whose caller gives its ``size`` (the bytes it reads) runs on the event loop itself when
+    that is at most ``inline_bytes``: the trip to a thread and back (a queue, a thread woken, its
+    answer posted back to the loop, the GIL handed over and back) costs about as much CPU as
+    reading a file of a few KB, and the loop could not run meanwhile anyway (both need the GIL).
+    Such work is bounded by its size, so the deadline stays honest: it cannot be cancelled while
+    it runs, but it is checked before each file and at the next wait after it (a 503 past it,
+    as from the pool). A small file full of errors may still take tens of milliseconds: when a
+    read on the loop takes longer than the switch interval, the next ``_INLINE_PAUSE`` seconds'
+    work goes to the pool, so a stream of such files holds the loop at most once a second.
     """
 
-    __slots__ = ("_pool",)
+    __slots__ = ("_inline_bytes", "_paused_until", "_pool")
 
-    def __init__(self, threads: int) -> None:
+    def __init__(self, threads: int, inline_bytes: int = 0) -> None:
         self._pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="animsdl-cpu")
+        self._inline_bytes = inline_bytes
+        self._paused_until = 0.0
 
-    async def __call__(self, function: Callable[[], T]) -> T:
+    async def __call__(self, function: Callable[[], T], *, size: int | None = None) -> T:
+        if size is not None and size <= self._inline_bytes and time.monotonic() >= self._paused_until:
+            started = time.monotonic()
+            try:
+                return function()
+            finally:
+                if time.monotonic() - started > _INLINE_BUDGET:
+                    self._paused_until = time.monotonic() + _INLINE_PAUSE
         context = contextvars.copy_context()
         return await asyncio.wrap_future(self._pool.submit(context.run, function))
 

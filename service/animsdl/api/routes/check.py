@@ -94,13 +94,17 @@ async def validate(
     sources = [Source(u.name, u.data) for u in files_only(uploads)]
 
     def work() -> tuple[ValidationReport, str | Iterator[str]]:
-        """Reading, the report and its rendering in one trip to the thread pool: each trip
-        costs a context switch that is a large part of a small file's whole answer."""
+        """Reading, the report and its rendering in one trip to the thread pool (or, for a few
+        KB, on the loop): each trip costs a context switch that is a large part of a small
+        file's whole answer."""
         report = operations.validate(sources, services.reading, deadline=deadline)
         count_files((f.valid, f.summary) for f in report.files)
-        return report, report_body(report, format.value, services.render_context, deadline)
+        body = report_body(report, format.value, services.render_context, deadline)
+        if deadline is not None:
+            deadline.check()  # work that ran past it (on the loop, it could not be cancelled): a 503
+        return report, body
 
-    report, body = await services.off_loop(work)
+    report, body = await services.off_loop(work, size=sum(len(s.data) for s in sources))
     return report_response(report, body, format, fail_on)
 
 
