@@ -125,9 +125,9 @@ def _wrk(
     return rate, latency("50"), latency("99")
 
 
-def server_cpu_seconds(base: str) -> float:
-    """User and system CPU time of the ``animsdl serve`` listening at ``base`` and of all its
-    descendants (uvicorn's workers), from ``/proc`` (Linux; 0 elsewhere)."""
+def _server_processes(base: str) -> tuple[set[int], dict[int, float]]:
+    """The ``animsdl serve`` listening at ``base`` and all its descendants (uvicorn's workers),
+    and the user and system CPU time of every process, from ``/proc`` (Linux; nothing elsewhere)."""
     port = f"--port\0{base.rsplit(':', 1)[1]}\0".encode()
     tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
     parents: dict[int, int] = {}
@@ -152,7 +152,50 @@ def server_cpu_seconds(base: str) -> float:
             if parent in tree and pid not in tree:
                 tree.add(pid)
                 grew = True
+    return tree, cpu
+
+
+def server_cpu_seconds(base: str) -> float:
+    """User and system CPU time of the server's processes (``_server_processes``)."""
+    tree, cpu = _server_processes(base)
     return sum(cpu[pid] for pid in tree)
+
+
+def connections_per_worker(base: str) -> list[int]:
+    """The established connections to the server's port that each of its processes holds, most
+    first, those holding none left out (Linux; empty elsewhere). uvicorn's workers share one
+    listening socket, and the first awake accepts every connection pending: wrk's connections,
+    opened at once and kept alive for the whole run, may all land on one worker."""
+    tree, _ = _server_processes(base)
+    port = f"{int(base.rsplit(':', 1)[1]):04X}"
+    established: set[str] = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            rows = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for row in rows:
+            fields = row.split()
+            if fields[1].rsplit(":", 1)[1] == port and fields[3] == "01":
+                established.add(fields[9])
+    held = [sum(inode in established for inode in _socket_inodes(pid)) for pid in tree]
+    return sorted((count for count in held if count), reverse=True)
+
+
+def _socket_inodes(pid: int) -> list[str]:
+    inodes = []
+    try:
+        descriptors = list(Path(f"/proc/{pid}/fd").iterdir())
+    except OSError:
+        return []
+    for descriptor in descriptors:
+        try:
+            link = os.readlink(descriptor)
+        except OSError:  # closed since
+            continue
+        if link.startswith("socket:["):
+            inodes.append(link[8:-1])
+    return inodes
 
 
 def _percentile(values: list[float], fraction: float) -> float:

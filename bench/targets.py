@@ -1,6 +1,6 @@
 """Issue #16's targets, each beside its figure and a baseline measured in the same run.
 
-    python bench/targets.py [--repeat 15] [--seconds 5] [--files 10000] [--skip http,files]
+    python bench/targets.py [--repeat 15] [--seconds 5] [--rounds 3] [--files 10000] [--skip http,files]
 
 One table: the target, what it asks, the figure measured here, the same-run baseline it is
 compared with, the figure the issue states for Autodesk's AnimX where it names one (not built
@@ -15,7 +15,10 @@ here: fixed reference numbers), and whether the target is met. The baselines:
   equal byte for byte).
 
 Rates are the best of ``--repeat`` runs (the machine is shared: the best run is the one least
-disturbed); HTTP figures are one run of ``--seconds`` per case. Asserts nothing.
+disturbed); HTTP rates are the best of ``--rounds`` runs of ``--seconds`` per case (each round
+prints its rates, CPU per request and how the connections fell between the two workers, which
+bounds a round's rate: all on one worker is one core's worth), the CPU per request their
+median. Asserts nothing.
 """
 
 from __future__ import annotations
@@ -23,9 +26,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,7 +51,7 @@ from animsdl.sdl.evaluate.paths import PathEvaluator  # noqa: E402
 from animsdl.sdl.model import Curve, Extrapolation, make_span  # noqa: E402
 from animsdl.sdl.reading import read, warm_up  # noqa: E402
 from bench.evaluate import _curve  # noqa: E402
-from bench.http import CYLINDER, _load, _percentile, _wrk, server_cpu_seconds  # noqa: E402
+from bench.http import CYLINDER, _load, _percentile, _wrk, connections_per_worker, server_cpu_seconds  # noqa: E402
 from bench.sdlgen import generate  # noqa: E402
 from tests.server import running_server  # noqa: E402
 
@@ -179,24 +184,54 @@ def reading(repeat: int) -> list[Row]:
     ]
 
 
-def http(seconds: float, clients: int) -> list[Row]:
+@dataclass(frozen=True)
+class Round:
+    rate: float
+    p99: float
+    cpu_ms: float
+    #: The connections each worker held halfway through (``connections_per_worker``).
+    split: list[int]
+
+
+def http(seconds: float, clients: int, rounds: int) -> list[Row]:
     wrk = subprocess.run(["which", "wrk"], capture_output=True).returncode == 0
     deep = generate(8_400_000, depth=300).encode()
 
-    def measure(base: str, method: str, path: str, body: bytes | None, vary: bool) -> tuple[float, float]:
+    def measure(base: str, method: str, path: str, body: bytes | None, vary: bool) -> Round:
+        split: list[int] = []
+        halfway = threading.Timer(seconds / 2, lambda: split.extend(connections_per_worker(base)))
+        cpu = server_cpu_seconds(base)
+        halfway.start()
         if wrk:
             rate, _, p99 = _wrk(base, method, path, body, vary, clients, seconds)
-            return rate, p99
-        import asyncio
+        else:
+            import asyncio
 
-        rate, latencies = asyncio.run(_load(base, method, path, body, vary, clients, seconds))
-        return rate, _percentile(latencies, 0.99)
+            rate, latencies = asyncio.run(_load(base, method, path, body, vary, clients, seconds))
+            p99 = _percentile(latencies, 0.99)
+        halfway.join()
+        return Round(rate, p99, (server_cpu_seconds(base) - cpu) / (rate * seconds) * 1000, split)
 
     with running_server(workers=2) as base:
-        healthz, _ = measure(base, "GET", "/healthz", None, False)
-        cpu = server_cpu_seconds(base)
-        rate, p99 = measure(base, "POST", "/v1/validate", CYLINDER, True)
-        per_request = (server_cpu_seconds(base) - cpu) / (rate * seconds) * 1000
+        # Each round opens its connections anew: uvicorn's two workers share one listening
+        # socket, and how wrk's connections fall between them (all on one, at worst) changes
+        # from run to run and bounds the rate (one core or two). The best round of each case
+        # is compared: the one least disturbed and best spread, for both alike.
+        measured: dict[str, list[Round]] = {"healthz": [], "validate": []}
+        for _ in range(rounds):
+            measured["healthz"].append(measure(base, "GET", "/healthz", None, False))
+            measured["validate"].append(measure(base, "POST", "/v1/validate", CYLINDER, True))
+        for case, results in measured.items():
+            print(
+                f"{case:>8}: "
+                + "; ".join(
+                    f"{r.rate:.0f} req/s, {r.cpu_ms:.2f} ms CPU, connections {r.split}" for r in results
+                )
+            )
+        healthz = max(r.rate for r in measured["healthz"])
+        best = max(measured["validate"], key=lambda r: r.rate)
+        rate, p99 = best.rate, best.p99
+        per_request = statistics.median(r.cpu_ms for r in measured["validate"])
         with httpx.Client(base_url=base, timeout=120) as client:
             client.post("/v1/parse", content=CYLINDER, headers={"content-type": "text/plain"})
 
@@ -226,10 +261,10 @@ def http(seconds: float, clients: int) -> list[Row]:
             warm_seconds = min(warm)
     return [
         Row(
-            "HTTP: validate never-seen cylinder bodies, 2 workers",
+            f"HTTP: validate never-seen cylinder bodies, 2 workers, best of {rounds}",
             ">= 0.5x healthz",
-            f"{rate:.0f} req/s = {rate / healthz:.2f}x, server CPU {per_request:.2f} ms/req",
-            f"healthz {healthz:.0f} req/s",
+            f"{rate:.0f} req/s = {rate / healthz:.2f}x, server CPU {per_request:.2f} ms/req (median)",
+            f"healthz {healthz:.0f} req/s (best of {rounds})",
             "",
             rate >= 0.5 * healthz,
         ),
@@ -314,6 +349,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=15)
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--clients", type=int, default=16)
+    parser.add_argument("--rounds", type=int, default=3, help="HTTP: rounds of healthz then validate")
     parser.add_argument("--files", type=int, default=10_000)
     parser.add_argument("--skip", default="", help="comma-separated: curves, reading, http, files")
     args = parser.parse_args()
@@ -325,7 +361,7 @@ def main() -> None:
     if "reading" not in skip:
         rows += reading(args.repeat)
     if "http" not in skip:
-        rows += http(args.seconds, args.clients)
+        rows += http(args.seconds, args.clients, args.rounds)
     if "files" not in skip:
         rows += many_files(args.files)
     titles = ("target", "asks", "figure", "same-run baseline", "stated reference")
