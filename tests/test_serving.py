@@ -247,15 +247,17 @@ async def test_a_small_body_is_validated_on_the_event_loop_and_a_large_one_in_a_
 async def test_a_slow_read_on_the_loop_sends_the_next_ones_to_the_pool(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """A small file full of errors may take tens of milliseconds: past the switch interval, the
-    loop stops lending itself to reads for a while (here 0 s after the first that overran)."""
+    """A small file full of errors may take tens of milliseconds: past the switch interval of CPU
+    time, the loop stops lending itself to reads for a while (here 0 s after the first that overran)."""
     offload = params.Offload(1, inline_bytes=100)
     ran: list[str] = []
 
-    def work(pause: float) -> Callable[[], None]:
+    def work(cpu: float) -> Callable[[], None]:
         def run() -> None:
             ran.append(threading.current_thread().name.rsplit("_", 1)[0])
-            time.sleep(pause)
+            spent = time.thread_time() + cpu
+            while time.thread_time() < spent:  # CPU time, not a sleep: the budget is CPU time
+                pass
 
         return run
 
@@ -265,14 +267,16 @@ async def test_a_slow_read_on_the_loop_sends_the_next_ones_to_the_pool(
     await offload(work(0), size=None)
     assert ran == [here, "animsdl-cpu", "animsdl-cpu"]
     ran.clear()
-    await offload(work(10 * sys.getswitchinterval()), size=10)
+    await offload(work(0), size=10)  # a sleep costs no CPU time: the loop lends itself still
+    await offload(lambda: time.sleep(2 * sys.getswitchinterval()), size=10)
+    await offload(work(2 * sys.getswitchinterval()), size=10)
     await offload(work(0), size=10)
-    assert ran == [here, "animsdl-cpu"]
+    assert ran == [here, here, "animsdl-cpu"]
     monkeypatch.setattr(params, "_INLINE_PAUSE", 0.0)
     offload = params.Offload(1, inline_bytes=100)
-    await offload(work(10 * sys.getswitchinterval()), size=10)
+    await offload(work(2 * sys.getswitchinterval()), size=10)
     await offload(work(0), size=10)
-    assert ran == [here, "animsdl-cpu", here, here]
+    assert ran == [here, here, "animsdl-cpu", here, here]
 
 
 @pytest.mark.anyio

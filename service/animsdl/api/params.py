@@ -152,8 +152,8 @@ class Offload:
     Such work is bounded by its size, so the deadline stays honest: it cannot be cancelled while
     it runs, but it is checked before each file and at the next wait after it (a 503 past it,
     as from the pool). A small file full of errors may still take tens of milliseconds: when a
-    read on the loop takes longer than the switch interval, the next ``_INLINE_PAUSE`` seconds'
-    work goes to the pool, so a stream of such files holds the loop at most once a second.
+    read on the loop takes more CPU time than the switch interval, the next ``_INLINE_PAUSE``
+    seconds' work goes to the pool, so a stream of such files holds the loop at most once a second.
     """
 
     __slots__ = ("_inline_bytes", "_paused_until", "_pool")
@@ -165,11 +165,13 @@ class Offload:
 
     async def __call__(self, function: Callable[[], T], *, size: int | None = None) -> T:
         if size is not None and size <= self._inline_bytes and time.monotonic() >= self._paused_until:
-            started = time.monotonic()
+            # The loop's own CPU time: on a busy machine the wall clock also counts the time
+            # the system gave to others, which says nothing of what the file costs.
+            started = time.thread_time()
             try:
                 return function()
             finally:
-                if time.monotonic() - started > _INLINE_BUDGET:
+                if time.thread_time() - started > _INLINE_BUDGET:
                     self._paused_until = time.monotonic() + _INLINE_PAUSE
         context = contextvars.copy_context()
         return await asyncio.wrap_future(self._pool.submit(context.run, function))
