@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import os
 import socket
+import tempfile
 import threading
 import time
 from collections.abc import Iterator
+from pathlib import Path
 from urllib.parse import urlsplit
 
 import httpx
@@ -36,6 +39,23 @@ def test_validate_and_evaluate_over_http() -> None:
         ).json()
         assert samples["channels"][0]["values"] == [2.5]
         assert httpx.get(f"{base}/openapi.json").json()["info"]["title"] == "animsdl"
+
+
+def test_workers_that_start_slowly_are_not_killed_at_start() -> None:
+    """uvicorn killed a worker that did not answer its health check within 5 s, which at load
+    is a worker still importing: restarted, it was killed again, and the server never served."""
+    slow = str(FIXTURES / "slow_start")
+    path = os.pathsep.join(filter(None, [slow, os.environ.get("PYTHONPATH")]))
+    log = Path(tempfile.mkdtemp()) / "server.log"
+    environment = {"PYTHONPATH": path, "ANIMSDL_TEST_SLOW_START": "7"}
+    with running_server(workers=2, env=environment, timeout=60, log_path=log) as base:
+        assert httpx.get(f"{base}/healthz").status_code == 200
+        deadline = time.monotonic() + 60
+        while log.read_text().count("Application startup complete") < 2 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        text = log.read_text()
+    assert text.count("Application startup complete") == 2
+    assert "died" not in text
 
 
 def _upload_until_answered(base: str, *, chunked: bool, total: int) -> tuple[int, bytes]:

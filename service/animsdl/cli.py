@@ -34,6 +34,9 @@ class _Unreadable(Exception):
     pass
 
 
+#: How long a worker may take to answer the server's health check (at start, its imports).
+_WORKER_HEALTHCHECK_SECONDS = 60
+
 #: From this many bytes read at once the compiled loops pay for their start: numba's import and
 #: the load of their cached compilation take about 0.6 s, and reading with them saves about
 #: 0.05 s per MB (bench/parse.py), so a short command on small files never pays it.
@@ -561,6 +564,11 @@ def _serve(args: argparse.Namespace) -> int:
             loop="uvloop",
             log_config=uvicorn_log_config(),
             proxy_headers=False,
+            # A spawned worker answers uvicorn's health check only once it has imported this
+            # module (its `__main__`) and the app: on a loaded machine that is past uvicorn's 5 s,
+            # and uvicorn then killed and restarted it, again and again, never serving. A worker
+            # that really hangs is still replaced, after this long.
+            timeout_worker_healthcheck=_WORKER_HEALTHCHECK_SECONDS,
         )
     finally:
         for variable in made:
