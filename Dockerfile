@@ -42,5 +42,6 @@ EXPOSE 8000
 HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
     CMD ["python", "-c", "import sys, urllib.request; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/healthz', timeout=4).status != 200)"]
 
-# uvicorn takes its worker count from WEB_CONCURRENCY.
-CMD ["uvicorn", "animsdl.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--http", "h11", "--loop", "uvloop", "--log-config", "/app/service/animsdl/api/logging.json"]
+# uvicorn takes its worker count from WEB_CONCURRENCY; a worker has 60 s to answer its health
+# check, as with `animsdl serve` (5 s killed workers still importing on a loaded host).
+CMD ["uvicorn", "animsdl.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--http", "h11", "--loop", "uvloop", "--timeout-worker-healthcheck", "60", "--log-config", "/app/service/animsdl/api/logging.json"]
