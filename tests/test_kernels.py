@@ -116,6 +116,88 @@ def test_a_path_gives_the_numpy_points_through_its_table(
     _same(path(percents), path.numpy_points(percents))
 
 
+def _adversarial_table(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """An inverse table and knot spans made to trip a bucketed search: pieces of widths over
+    six decades, runs of equal breaks, breaks on the buckets' own edges; parameters that end a
+    piece on the next span's start, and pieces that cover many spans."""
+    pieces = 300
+    widths = 10.0 ** rng.uniform(-6, 0, pieces)
+    widths[rng.integers(0, pieces, 30)] = 0.0
+    # Not from 0 (as a path's table is): x - origin then rounds, and a bucket's edges with it.
+    breaks = -rng.uniform(0.5, 2) + np.concatenate(([0.0], np.cumsum(widths)))
+    _, origin, inverse = kernels._piece_buckets(breaks)
+    # Breaks within a few ulps of buckets' edges (the same number of pieces, the same ends:
+    # the same buckets).
+    edges = origin + rng.integers(1, 4 * pieces, 60) / inverse
+    ulps = np.spacing(edges) * rng.integers(-6, 7, 60)
+    breaks[rng.choice(np.arange(1, pieces), 60, replace=False)] = edges + ulps
+    breaks = np.sort(breaks)
+    starts = np.sort(rng.uniform(0, 10, 60))
+    starts[0] = 0.0
+    u = np.sort(np.concatenate((rng.uniform(0, 10, pieces - 1 - 20), rng.choice(starts[1:], 20))))
+    u = np.concatenate(([0.0], u, [10.0]))
+    ds = np.diff(breaks)
+    rows = np.column_stack(
+        (
+            np.divide(1.0, ds, out=np.zeros(pieces), where=ds > 0),
+            u[:-1],
+            np.diff(u) * rng.uniform(0.5, 1.5, pieces),  # overshoots and undershoots: clipped
+            np.zeros(pieces),
+            np.zeros(pieces),
+            u[:-1],
+            u[1:],
+        )
+    )
+    rows[rng.integers(0, pieces, 10), 6] = 10.0  # a piece over many spans (walked, then bisected)
+    rows[:, 6] = np.maximum(rows[:, 6], rows[:, 5])
+    return breaks, rows, starts
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_path_loop_finds_the_piece_and_span_numpy_finds_on_any_table(
+    loops: kernels.Kernels, seed: int
+) -> None:
+    """The loop's one-load piece search and its span from the piece's, against numpy's two
+    ``searchsorted`` on tables made to trip them: each span's points carry its index, so any
+    wrong piece or span shows."""
+    rng = np.random.default_rng(seed)
+    breaks, rows, starts = _adversarial_table(rng)
+    scale = 1.0 / np.diff(np.append(starts, 10.0))
+    coefficients = np.zeros((len(starts), 2, 4))
+    coefficients[:, 0, 0] = np.arange(len(starts))  # x: the span, y: t, w: 1
+    coefficients[:, 1, 1] = 1.0
+    coefficients[:, 0, 3] = 1.0
+    unit_length = float(breaks[-1])
+    near = breaks[:, None] + np.spacing(breaks)[:, None] * np.arange(-6, 7)
+    s = np.concatenate((near.ravel(), rng.uniform(0, unit_length, 20_000)))
+    percents = s / unit_length * 100.0
+    arcs = np.clip(percents, 0, 100) / 100.0 * unit_length  # what the loop computes
+    piece = np.clip(np.searchsorted(breaks, arcs, side="right") - 1, 0, len(rows) - 1)
+    tau = (arcs - breaks[piece]) * rows[piece, 0]
+    u = np.clip(
+        rows[piece, 1] + tau * (rows[piece, 2] + tau * (rows[piece, 3] + tau * rows[piece, 4])),
+        rows[piece, 5],
+        rows[piece, 6],
+    )
+    span = np.clip(np.searchsorted(starts, u, side="right") - 1, 0, len(starts) - 1)
+    out = np.empty((len(percents), 3))
+    tables = kernels.path_tables(breaks, rows, starts, scale, coefficients)
+    loops.path(
+        percents,
+        out,
+        0,
+        0,
+        np.array([unit_length, unit_length, 1.0]),
+        np.zeros((2, 3)),
+        np.zeros((2, 3)),
+        *tables,
+    )
+    buckets = tables[2]
+    assert isinstance(buckets, np.ndarray) and (buckets == kernels._CROWDED).any()
+    np.testing.assert_array_equal(out[:, 0], span)
+    np.testing.assert_array_equal(out[:, 1], (u - starts[span]) * scale[span])
+
+
 def test_without_warm_up_the_numpy_path_is_used(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(kernels, "_ACTIVE", None)
     vertices = [Vertex(0.0, 1.0, "TAN_LINEAR", 1.0, 0.0, "TAN_LINEAR", 1.0, 0.0)]

@@ -10,6 +10,14 @@ sorted grid, each period of a cycled one and random times all cost the same), an
 to a binary search when those steps are not enough, so a sample never costs more than a
 logarithm of the number of vertices whatever the spacing of the vertices.
 
+A motion path's random percentages are bound by memory latency rather than arithmetic: its
+inverse table (thousands of pieces, a few hundred kB) is read at random. So its loop
+(``_path``, tables from ``path_tables``) takes one load to find a piece, with no walk and no
+branch (its bucket holds the piece and at most one break past it), finds the knot span from
+the piece's (a piece lies within one span but for its end), and works in blocks of
+``_BLOCK`` samples, one short loop per stage (the pieces, the parameters, the points), so that
+the loads of many samples are under way at once.
+
 The arithmetic is the numpy path's, operation for operation and in the same order (no fast
 math, no fused multiply-add), so both give the same values; the tests compare them.
 
@@ -31,12 +39,17 @@ import numpy as np
 from ..compiling import Compile, compiler, rebound
 from ..model import FloatArray
 
-__all__ = ["Kernels", "active", "bucket_table", "compiled", "evaluate_with", "warm_up"]
+__all__ = ["Kernels", "active", "bucket_table", "compiled", "evaluate_with", "path_tables", "warm_up"]
 
 #: Buckets per segment of the table that starts each segment search.
 _BUCKETS_PER_SEGMENT = 4
 #: Steps walked from a sample's bucket before a binary search takes over.
 _WALK = 4
+#: Samples of a motion path taken a stage at a time (``_path``): enough loads in flight to
+#: hide the table's latency, few enough that the block's own arrays stay in the first cache.
+_BLOCK = 1024
+#: A bucket of a path's pieces without a piece of its own: its samples are bisected.
+_CROWDED = -1
 
 
 def bucket_table(breaks: FloatArray) -> tuple[np.ndarray, float, float]:
@@ -50,6 +63,62 @@ def bucket_table(breaks: FloatArray) -> tuple[np.ndarray, float, float]:
     table = np.searchsorted(breaks, starts, side="right") - 1
     np.clip(table, 0, len(breaks) - 1, out=table)
     return table.astype(np.int64), origin, inverse
+
+
+def path_tables(
+    breaks: FloatArray, rows: FloatArray, starts: FloatArray, scale: FloatArray, coefficients: FloatArray
+) -> tuple[object, ...]:
+    """The arguments of ``_path`` after ``ends``/``directions``, from the inverse table
+    (``breaks`` its pieces' arc lengths, ``rows`` per piece ``(1 / ΔS, b0, b1, b2, b3, u at its
+    start, u at its end)``, as ``_Table.rows`` gives them) and the power form (``starts``,
+    ``scale``, ``coefficients``, as ``Nurbs.power_form``).
+
+    Per piece, in the order the loop reads them, one 64-byte row ``(S at its start, 1 / ΔS, b0,
+    b1, b2, b3, u at its start, u at its end)`` and the knot span of its start; the buckets of
+    the pieces (``_piece_buckets``); per span ``(start, 1 / width)``; the coefficients.
+    """
+    piece_rows = np.ascontiguousarray(np.column_stack((breaks[:-1], rows)))
+    spans = np.ascontiguousarray(np.column_stack((starts, scale)))
+    piece_spans = np.searchsorted(starts, rows[:, 5], side="right") - 1
+    np.clip(piece_spans, 0, len(starts) - 1, out=piece_spans)
+    return (
+        piece_rows,
+        np.ascontiguousarray(breaks, dtype=np.float64),
+        *_piece_buckets(breaks),
+        spans,
+        piece_spans.astype(np.int32),
+        np.ascontiguousarray(coefficients),
+    )
+
+
+def _piece_buckets(breaks: FloatArray) -> tuple[np.ndarray, float, float]:
+    """``(buckets, origin, inverse width)`` over the pieces between non-decreasing ``breaks``.
+
+    A number ``x``'s bucket is ``b = int((x - origin) * inverse)``, clamped to the table, as
+    ``_segment`` computes it. ``buckets[b]`` is the piece ``j`` of everything in bucket ``b``
+    before the one break the bucket may hold past it, so that the piece of ``x`` is ``j + (x >=
+    breaks[j + 1])`` (and never past the last piece), one load and no branch; a bucket holding
+    more breaks than one is ``_CROWDED`` (its samples are bisected: with four buckets per piece,
+    a few in a thousand on a path's table).
+
+    Which numbers fall in a bucket is known to rounding: ``x`` in bucket ``b`` lies between
+    ``origin + b / inverse`` and ``origin + (b + 1) / inverse`` within a few ulps, so each bucket
+    is widened by ``1e-12`` of their magnitude (far more than those ulps) before its breaks are
+    counted; widening can only make a bucket crowded, never give a sample a wrong piece.
+    """
+    interior = breaks[1:-1]
+    count = max(1, _BUCKETS_PER_SEGMENT * (len(breaks) - 1))
+    origin, span = float(breaks[0]), float(breaks[-1] - breaks[0])
+    inverse = count / span if span > 0 and math.isfinite(count / span) else 0.0
+    low, high = np.full(count, -np.inf), np.full(count, np.inf)
+    if inverse > 0:
+        edges = np.arange(count + 1) / inverse
+        slack = 1e-12 * (abs(origin) + edges[1:])
+        low[1:] = origin + edges[1:-1] - slack[:-1]
+        high[:-1] = origin + edges[1:-1] + slack[:-1]
+    first = np.searchsorted(interior, low, side="right")
+    crowded = np.searchsorted(interior, high, side="right") - first > 1
+    return np.where(crowded, _CROWDED, first).astype(np.int32), origin, inverse
 
 
 def _segment(breaks: Any, table: Any, origin: float, inverse: float, x: float) -> int:
@@ -186,82 +255,115 @@ def _path(
     lengths: Any,
     ends: Any,
     directions: Any,
-    table: Any,
-    table_breaks: Any,
-    table_buckets: Any,
-    table_origin: float,
-    table_inverse: float,
+    rows: Any,
+    breaks: Any,
+    buckets: Any,
+    origin: float,
+    inverse: float,
     spans: Any,
-    span_buckets: Any,
-    span_origin: float,
-    span_inverse: float,
+    piece_spans: Any,
     coefficients: Any,
 ) -> None:
     """``PathEvaluator.__call__`` through the inverse table and a power-form NURBS curve, for
-    every percentage: ``out`` ``(N, 3)``; ``lengths`` ``(unit_length, length, unit)``;
-    ``table`` rows ``(scale, b0, b1, b2, b3, u, next u)`` per piece of the inverse table, whose
-    arc lengths are ``table_breaks``; ``spans`` rows ``(start, scale)`` per knot span with its
-    ``coefficients`` ``(spans, degree + 1, 4)``; ``pre``/``post`` 0 constant, 1 linear, 2
-    cycle, 3 oscillate."""
+    every percentage: ``out`` ``(N, 3)``; ``lengths`` ``(unit_length, length, unit)``; the rest
+    as ``path_tables`` makes them; ``pre``/``post`` 0 constant, 1 linear, 2 cycle, 3 oscillate.
+
+    A block at a time: each sample's arc length and piece (or its point, beyond the ends when
+    LINEAR, or NaN), then the parameters of the block, then its points. The piece is numpy's
+    ``searchsorted`` on ``breaks`` (clipped), the span numpy's on the spans' starts of the
+    parameter: from the piece's span, a step when the parameter is at the piece's end and that
+    is the next span's start (a walk and then a bisection should a piece ever hold more)."""
     unit_length, length, unit = lengths[0], lengths[1], lengths[2]
-    pieces, n_spans = len(table_breaks), len(spans)
+    last_piece, n_spans, count = len(rows) - 1, len(spans), len(buckets)
     degree = coefficients.shape[1] - 1
-    j = 0
-    k = 0
-    for i in range(len(percents)):
-        p = percents[i]
-        mapped = p
-        kind = -1
-        end = 0
-        if p < 0:
-            kind = pre
-        elif p > 100:
-            kind = post
-            end = 1
-        if kind == 2 or kind == 3:
-            if math.isinf(p):
-                mapped = math.nan
+    arcs = np.empty(_BLOCK)
+    pieces = np.empty(_BLOCK, dtype=np.int64)
+    parameters = np.empty(_BLOCK)
+    for block in range(0, len(percents), _BLOCK):
+        size = min(_BLOCK, len(percents) - block)
+        for q in range(size):
+            i = block + q
+            p = percents[i]
+            mapped = p
+            kind = -1
+            end = 0
+            if p < 0:
+                kind = pre
+            elif p > 100:
+                kind = post
+                end = 1
+            if kind == 2 or kind == 3:
+                if math.isinf(p):
+                    mapped = math.nan
+                else:
+                    cycles, phase = _floor_mod(p, 100.0)
+                    mapped = phase
+                    if kind == 3:
+                        odd = np.fmod(cycles, 2.0)
+                        if odd < 0:
+                            odd += 2.0
+                        if odd == 1.0:
+                            mapped = 100.0 - phase
+            elif kind >= 0:
+                mapped = 100.0 * end
+            pieces[q] = -1
+            if kind == 1:
+                beyond = (p - 100.0 * end) / 100.0 * length
+                for axis in range(3):
+                    out[i, axis] = ends[end, axis] + beyond * directions[end, axis]
+                continue
+            if mapped != mapped:
+                for axis in range(3):
+                    out[i, axis] = math.nan
+                continue
+            s = mapped / 100.0 * unit_length
+            f = (s - origin) * inverse
+            b = 0
+            if f >= count:
+                b = count - 1
+            elif f > 0:
+                b = int(f)
+            j = buckets[b]
+            if j == _CROWDED:
+                j = min(_search(breaks, s), last_piece)
             else:
-                cycles, phase = _floor_mod(p, 100.0)
-                mapped = phase
-                if kind == 3:
-                    odd = np.fmod(cycles, 2.0)
-                    if odd < 0:
-                        odd += 2.0
-                    if odd == 1.0:
-                        mapped = 100.0 - phase
-        elif kind >= 0:
-            mapped = 100.0 * end
-        if kind == 1:
-            beyond = (p - 100.0 * end) / 100.0 * length
-            for axis in range(3):
-                out[i, axis] = ends[end, axis] + beyond * directions[end, axis]
-            continue
-        if mapped != mapped:
-            for axis in range(3):
-                out[i, axis] = math.nan
-            continue
-        s = mapped / 100.0 * unit_length
-        if not (table_breaks[j] <= s and (j + 2 == pieces or s < table_breaks[j + 1])):
-            j = min(_segment(table_breaks, table_buckets, table_origin, table_inverse, s), pieces - 2)
-        tau = (s - table_breaks[j]) * table[j, 0]
-        u = table[j, 1] + tau * (table[j, 2] + tau * (table[j, 3] + tau * table[j, 4]))
-        u = min(max(u, table[j, 5]), table[j, 6])
-        if not (spans[k, 0] <= u and (k + 1 == n_spans or u < spans[k + 1, 0])):
-            k = _segment(spans[:, 0], span_buckets, span_origin, span_inverse, u)
-        t = (u - spans[k, 0]) * spans[k, 1]
-        h0 = coefficients[k, degree, 0]
-        h1 = coefficients[k, degree, 1]
-        h2 = coefficients[k, degree, 2]
-        h3 = coefficients[k, degree, 3]
-        for order in range(degree - 1, -1, -1):
-            h0 = h0 * t + coefficients[k, order, 0]
-            h1 = h1 * t + coefficients[k, order, 1]
-            h2 = h2 * t + coefficients[k, order, 2]
-            h3 = h3 * t + coefficients[k, order, 3]
-        out[i, 0] = h0 / h3 * unit
-        out[i, 1] = h1 / h3 * unit
-        out[i, 2] = h2 / h3 * unit
+                j = min(j + (s >= breaks[j + 1]), last_piece)
+            arcs[q] = s
+            pieces[q] = j
+        for q in range(size):
+            j = pieces[q]
+            if j < 0:
+                continue
+            tau = (arcs[q] - rows[j, 0]) * rows[j, 1]
+            u = rows[j, 2] + tau * (rows[j, 3] + tau * (rows[j, 4] + tau * rows[j, 5]))
+            parameters[q] = min(max(u, rows[j, 6]), rows[j, 7])
+        for q in range(size):
+            j = pieces[q]
+            if j < 0:
+                continue
+            u = parameters[q]
+            k = piece_spans[j]
+            steps = 0
+            while k + 1 < n_spans and spans[k + 1, 0] <= u:
+                k += 1
+                steps += 1
+                if steps == _WALK:
+                    k = _search(spans[:, 0], u)
+                    break
+            t = (u - spans[k, 0]) * spans[k, 1]
+            h0 = coefficients[k, degree, 0]
+            h1 = coefficients[k, degree, 1]
+            h2 = coefficients[k, degree, 2]
+            h3 = coefficients[k, degree, 3]
+            for order in range(degree - 1, -1, -1):
+                h0 = h0 * t + coefficients[k, order, 0]
+                h1 = h1 * t + coefficients[k, order, 1]
+                h2 = h2 * t + coefficients[k, order, 2]
+                h3 = h3 * t + coefficients[k, order, 3]
+            i = block + q
+            out[i, 0] = h0 / h3 * unit
+            out[i, 1] = h1 / h3 * unit
+            out[i, 2] = h2 / h3 * unit
 
 
 def _speed(
@@ -274,7 +376,7 @@ def _speed(
     coefficients: Any,
 ) -> None:
     """``Nurbs.unit_speed`` of a power-form curve (``spans`` and ``coefficients`` as in
-    ``_path``) at every parameter: the same Horner pass with its derivative, the same tangent
+    ``path_tables``) at every parameter: the same Horner pass with its derivative, the same tangent
     ``(dh - dw·point) / w`` and the squares summed left to right, as numpy sums three."""
     n_spans = len(spans)
     degree = coefficients.shape[1] - 1
@@ -311,10 +413,11 @@ class Kernels:
     __slots__ = ("hermite", "path", "speed")
 
     def __init__(self, compile: Compile) -> None:
-        segment = compile(rebound(_segment, _search=compile(_search)))
+        search = compile(_search)
+        segment = compile(rebound(_segment, _search=search))
         floor_mod = compile(_floor_mod)
         self.hermite: Callable[..., None] = compile(rebound(_hermite, _segment=segment, _floor_mod=floor_mod))
-        self.path: Callable[..., None] = compile(rebound(_path, _segment=segment, _floor_mod=floor_mod))
+        self.path: Callable[..., None] = compile(rebound(_path, _search=search, _floor_mod=floor_mod))
         self.speed: Callable[..., None] = compile(rebound(_speed, _segment=segment))
 
 
@@ -366,14 +469,7 @@ def _exercise(kernels: Kernels) -> None:
         np.ones(3),
         np.zeros((2, 3)),
         np.zeros((2, 3)),
-        np.zeros((1, 7)),
-        breaks,
-        table,
-        origin,
-        inverse,
-        spans,
-        *bucket_table(spans[:, 0]),
-        np.ones((1, 2, 4)),
+        *path_tables(breaks, np.zeros((1, 7)), spans[:, 0], spans[:, 1], np.ones((1, 2, 4))),
     )
     kernels.speed(np.array([0.5]), np.empty(1), spans, *bucket_table(spans[:, 0]), np.ones((1, 2, 4)))
 

@@ -360,20 +360,13 @@ class PathEvaluator:
     def _kernel_arguments(self) -> tuple[object, ...]:
         form = self.nurbs.power_form()
         assert form is not None
-        starts, scale, coefficients = form
-        breaks, rows = self.arc.table().rows()
         lengths = np.array([self.arc.unit_length, self.arc.length, self.nurbs.unit])
         ends, directions = self._end_lines()
         return (
             lengths,
             np.ascontiguousarray(ends),
             np.ascontiguousarray(directions),
-            rows,
-            breaks,
-            *kernels.bucket_table(breaks),
-            np.ascontiguousarray(np.column_stack((starts, scale))),
-            *kernels.bucket_table(starts),
-            np.ascontiguousarray(coefficients),
+            *kernels.path_tables(*self.arc.table().rows(), *form),
         )
 
     def numpy_points(self, percent: FloatArray) -> FloatArray:
