@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import (
+    ActionRef,
     Channel,
     Curve,
     Document,
@@ -27,8 +28,8 @@ from ..model import (
 )
 from .hermite import CurveEvaluator
 from .nurbs import Nurbs
-from .path_cache import PathCache
-from .paths import GROUP_CVS, GROUP_PATHS, PathEvaluator, build_paths
+from .path_cache import PathCache, held_bytes
+from .paths import GROUP_CVS, GROUP_PATHS, PathEvaluator, build_paths, path_points
 
 __all__ = ["AXES", "ChannelRef", "Evaluator", "channels_in_order"]
 
@@ -61,6 +62,11 @@ def channels_in_order(doc: Document) -> list[ChannelRef]:
 
 #: The paths built lately, for every document of this process (see ``path_cache``).
 PATHS = PathCache(16 << 20)
+#: What a document puts in ``PATHS`` is at most this many bytes per byte of its text, or
+#: ``_KEPT_LEAST``: a file of a thousand paths would otherwise fill the whole budget with paths
+#: that a request for it again evicts before it reaches them, and hold many times its size.
+_KEPT_PER_BYTE = 4
+_KEPT_LEAST = 4 << 20
 
 
 def _nurbs(key: _PathKey) -> Nurbs:
@@ -78,6 +84,14 @@ def _cvs(key: _PathKey) -> int:
 
 _NOWHERE = make_span(0, 0)
 
+#: Points of paths worked out ahead of their channels hold at most this many values (paths x
+#: times), and times beyond ``_AHEAD_TIMES`` are never worked ahead: a few hundred kB at most.
+_AHEAD_VALUES = 1 << 14
+_AHEAD_TIMES = 2048
+#: Channels of the plan looked at for paths to work ahead with the one asked (a bound on the
+#: search when most channels are not paths or are warped otherwise).
+_AHEAD_CHANNELS = 4 * GROUP_PATHS
+
 
 def _is_sorted(values: FloatArray) -> bool:
     return bool(np.all(values[1:] >= values[:-1]))
@@ -86,7 +100,18 @@ def _is_sorted(values: FloatArray) -> bool:
 class Evaluator:
     """Evaluates the sound actions and channels of one document; compiles each action once."""
 
-    __slots__ = ("_ahead", "_compiled", "_plan", "doc")
+    __slots__ = (
+        "_ahead",
+        "_allowance",
+        "_compiled",
+        "_held",
+        "_kept",
+        "_plan",
+        "_points",
+        "_points_at",
+        "_position",
+        "doc",
+    )
 
     def __init__(self, doc: Document, plan: Sequence[Channel] = ()) -> None:
         """``plan``: the channels about to be evaluated, in order. A path that is not built yet
@@ -98,6 +123,17 @@ class Evaluator:
         self._plan = list(plan)
         #: The paths that the plan follows, in order of first use (found on first need).
         self._ahead: dict[_PathKey, int] | None = None
+        #: Each planned channel's place in the plan (by identity), found on first need.
+        self._position: dict[int, int] | None = None
+        #: Points of the paths the next channels follow, by path and warps, at ``_points_at``
+        #: (times, ordered): worked out together with those of the channel asked.
+        self._points: dict[tuple[_PathKey, tuple[str, ...]], FloatArray] = {}
+        self._points_at: tuple[FloatArray, bool] | None = None
+        #: The paths built last (a group), whether kept in ``PATHS`` or not, and the bytes of
+        #: paths this document put there, within its allowance.
+        self._held: dict[_PathKey, PathEvaluator] = {}
+        self._kept = 0
+        self._allowance = max(_KEPT_LEAST, _KEPT_PER_BYTE * len(doc.text))
 
     def _path(self, key: _PathKey) -> PathEvaluator:
         """A compiled path, shared by every document that has the same curve.
@@ -107,14 +143,28 @@ class Evaluator:
         document keeps the keys of its paths, not the paths: a file of a thousand paths holds
         the cache's budget of them at a time, not all of them (once 65 times the file's size).
         """
-        return PATHS.get(key, lambda: self._build(key))
+        held = self._held.get(key)
+        if held is not None:
+            return held
+        if self._kept <= self._allowance:
+            return PATHS.get(key, lambda: self._build(key))
+        return PATHS.find(key) or self._build(key)
 
     def _build(self, key: _PathKey) -> PathEvaluator:
+        """The path of ``key``, built with the next ones of the plan that are not kept; all of
+        them held until the next group is built (the cache may evict them before their turn),
+        and kept in ``PATHS`` while the document's allowance lasts."""
         group = self._group(key)
-        built = build_paths([(_nurbs(k), k[3], k[4]) for k in group])
-        for later, path in zip(group[1:], built[1:], strict=True):
-            PATHS.add(later, path)
-        return built[0]
+        paths = build_paths([(_nurbs(k), k[3], k[4]) for k in group])
+        self._held = dict(zip(group, paths, strict=True))
+        if self._kept <= self._allowance:
+            # The first is kept by ``PATHS.get``, which asked for it.
+            self._kept += held_bytes(paths[0])
+            for later, path in zip(group[1:], paths[1:], strict=True):
+                if self._kept > self._allowance:
+                    break
+                self._kept += PATHS.add(later, path)
+        return paths[0]
 
     def _group(self, key: _PathKey) -> list[_PathKey]:
         """``key`` and the paths the plan follows next that are not kept, within the bounds."""
@@ -169,6 +219,25 @@ class Evaluator:
         if channel.errors:
             return None
         chain = channel.action.chain()
+        base = chain[0]
+        action = self._compile(base.name)
+        if isinstance(action, tuple):
+            assert base.axis is not None
+            times = np.asarray(times, dtype=np.float64)
+            points = self._planned_points(channel, action, times, ordered)
+            if points is None:
+                points = self._path(action)(self._warped(chain, times, ordered)[0])
+            return np.ascontiguousarray(points[:, AXES[base.axis.upper()]])
+        inputs, ordered = self._warped(chain, times, ordered)
+        if isinstance(action, float):
+            return np.full(inputs.shape, action)
+        return action(inputs, ordered=ordered)
+
+    def _warped(
+        self, chain: Sequence[ActionRef], times: FloatArray, ordered: bool
+    ) -> tuple[FloatArray, bool]:
+        """What the warps of a chain make of the times (the last warp applied first), and
+        whether that is still sorted."""
         inputs = np.asarray(times, dtype=np.float64)
         for ref in reversed(chain[1:]):
             warp = self._compile(ref.name)
@@ -178,11 +247,55 @@ class Evaluator:
                 assert isinstance(warp, CurveEvaluator)
                 inputs = warp(inputs, ordered=ordered)
                 ordered = ordered and _is_sorted(inputs)
-        base = chain[0]
-        action = self._compile(base.name)
-        if isinstance(action, float):
-            return np.full(inputs.shape, action)
-        if isinstance(action, tuple):
-            assert base.axis is not None
-            return np.ascontiguousarray(self._path(action)(inputs)[:, AXES[base.axis.upper()]])
-        return action(inputs, ordered=ordered)
+        return inputs, ordered
+
+    def _planned_points(
+        self, channel: Channel, key: _PathKey, times: FloatArray, ordered: bool
+    ) -> FloatArray | None:
+        """The points of the channel's path at its inputs when they were worked out ahead, or
+        now with those of the next channels of the plan that follow other paths through the
+        same warps (hence at the same inputs): ``path_points``, the values of each path alone.
+        None when the times are too many to work ahead (the channel is then evaluated alone)."""
+        chain = channel.action.chain()
+        warps = tuple(ref.name for ref in chain[1:])
+        at = self._points_at
+        if at is not None and at[1] == ordered and np.array_equal(at[0], times):
+            found = self._points.get((key, warps))
+            if found is not None:
+                return found
+        if len(times) > _AHEAD_TIMES or not self._plan:
+            return None
+        keys = self._next_paths(channel, key, warps, max(1, _AHEAD_VALUES // max(1, len(times))))
+        paths = [self._path(k) for k in keys]
+        points = path_points(paths, self._warped(chain, times, ordered)[0])
+        # Their grids were built: what they hold now counts (the first's, once it is left).
+        self._kept += PATHS.measure(keys[1:])
+        self._points = dict(zip(((k, warps) for k in keys), points, strict=True))
+        self._points_at = (times.copy(), ordered)
+        return self._points[(key, warps)]
+
+    def _next_paths(
+        self, channel: Channel, key: _PathKey, warps: tuple[str, ...], most: int
+    ) -> list[_PathKey]:
+        """``key`` and the other paths that the next channels of the plan follow through
+        ``warps``, in order, within ``GROUP_PATHS``, ``GROUP_CVS`` CVs and ``most`` paths."""
+        if self._position is None:
+            self._position = {id(c): i for i, c in enumerate(self._plan)}
+        start = self._position.get(id(channel))
+        keys, cvs = {key: None}, _cvs(key)
+        if start is None:
+            return [key]
+        for later in self._plan[start + 1 : start + 1 + _AHEAD_CHANNELS]:
+            if len(keys) >= min(GROUP_PATHS, most):
+                break
+            if later.errors:
+                continue
+            chain = later.action.chain()
+            found = self._compile(chain[0].name)
+            if not isinstance(found, tuple) or found in keys or tuple(r.name for r in chain[1:]) != warps:
+                continue
+            if cvs + _cvs(found) > GROUP_CVS:
+                break
+            keys[found] = None
+            cvs += _cvs(found)
+        return list(keys)

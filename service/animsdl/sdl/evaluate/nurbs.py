@@ -30,7 +30,7 @@ import numpy as np
 from ..model import Curve, FloatArray
 from . import kernels
 
-__all__ = ["Nurbs", "NurbsBatch"]
+__all__ = ["Nurbs", "NurbsBatch", "points_of"]
 
 _IntArray = np.ndarray
 #: Basis values computed at once (parameters x (degree + 1)).
@@ -224,22 +224,8 @@ class NurbsBatch:
 
     def __init__(self, curves: Sequence[Nurbs]) -> None:
         self.curves = list(curves)
-        kinds: dict[tuple[bool, int], list[int]] = {}
-        if len(curves) > 1 and kernels.active() is None:
-            for i, nurbs in enumerate(curves):
-                form = nurbs._form()
-                if isinstance(form, _PowerForm) or len(form.starts) == 1:
-                    kinds.setdefault((isinstance(form, _PowerForm), nurbs.degree), []).append(i)
         #: Per kind of two curves or more: its curves, their stacked table, each one's first span.
-        self._groups: list[tuple[np.ndarray, _PowerForm | _BezierForm, np.ndarray]] = []
-        for members in kinds.values():
-            if len(members) > 1:
-                forms = [self.curves[i]._form() for i in members]
-                first = np.cumsum([0] + [len(form.starts) for form in forms[:-1]])
-                powers = [form for form in forms if isinstance(form, _PowerForm)]
-                beziers = [form for form in forms if isinstance(form, _BezierForm)]
-                stack = _PowerForm.stacked(powers) if powers else _BezierForm.stacked(beziers)
-                self._groups.append((np.array(members), stack, first))
+        self._groups = _stacks(self.curves) if kernels.active() is None else []
 
     def unit_speed(self, u: FloatArray, owners: _IntArray, counts: _IntArray) -> FloatArray:
         """``Nurbs.unit_speed`` of the curves at their own parameters: ``u`` is runs of
@@ -282,6 +268,59 @@ class NurbsBatch:
         for k in np.flatnonzero(alone & (counts > 0)).tolist():
             speed[starts[k] : ends[k]] = self.curves[owners[k]].unit_speed(u[starts[k] : ends[k]])
         return speed
+
+
+def _stacks(curves: Sequence[Nurbs]) -> list[tuple[np.ndarray, _PowerForm | _BezierForm, np.ndarray]]:
+    """The curves of each kind that has two or more (power form of one degree, or Bézier curves
+    of one span and one degree): their indices, their stacked table and each one's first span
+    in it."""
+    kinds: dict[tuple[bool, int], list[int]] = {}
+    if len(curves) > 1:
+        for i, nurbs in enumerate(curves):
+            form = nurbs._form()
+            if isinstance(form, _PowerForm) or len(form.starts) == 1:
+                kinds.setdefault((isinstance(form, _PowerForm), nurbs.degree), []).append(i)
+    stacks: list[tuple[np.ndarray, _PowerForm | _BezierForm, np.ndarray]] = []
+    for members in kinds.values():
+        if len(members) > 1:
+            forms = [curves[i]._form() for i in members]
+            first = np.cumsum([0] + [len(form.starts) for form in forms[:-1]])
+            powers = [form for form in forms if isinstance(form, _PowerForm)]
+            beziers = [form for form in forms if isinstance(form, _BezierForm)]
+            stack = _PowerForm.stacked(powers) if powers else _BezierForm.stacked(beziers)
+            stacks.append((np.array(members), stack, first))
+    return stacks
+
+
+def points_of(curves: Sequence[Nurbs], parameters: Sequence[FloatArray]) -> list[FloatArray]:
+    """``Nurbs.points_at`` of each curve at its own parameters (each at most ``_BEZIER_CHUNK``,
+    what one call evaluates in one chunk), the curves of one kind in one pass through their
+    stacked table (as ``NurbsBatch``): each value by the operations it has alone, so the points
+    are those of ``points_at``, to the bit. What a motion path costs at the few dozen frames of a
+    default range is then its share of a few dozen array operations, not its own."""
+    found: list[FloatArray | None] = [None] * len(curves)
+    for members, stack, first in _stacks(curves):
+        counts = [len(parameters[i]) for i in members.tolist()]
+        edges = np.cumsum([0, *counts])
+        u = np.concatenate([parameters[i] for i in members.tolist()])
+        if isinstance(stack, _PowerForm):
+            spans = np.concatenate(
+                [
+                    _locate(curves[i]._form().starts, parameters[i]) + first[k]
+                    for k, i in enumerate(members.tolist())
+                ]
+            )
+            h = stack._evaluate(u, derivative=False, spans=spans)[0]
+        else:
+            h = stack._evaluate(u, derivative=False, stacked=(np.repeat(first, counts), edges))[0]
+        units = np.repeat([curves[i].unit for i in members.tolist()], counts)
+        points = h[:, :3] / h[:, 3:4] * units[:, None]
+        for k, i in enumerate(members.tolist()):
+            found[i] = points[edges[k] : edges[k + 1]]
+    return [
+        curves[i].points_at(u) if p is None else p
+        for i, (p, u) in enumerate(zip(found, parameters, strict=True))
+    ]
 
 
 def _spans(nurbs: Nurbs) -> tuple[np.ndarray, FloatArray, FloatArray]:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Iterable
 from enum import Enum
 
 import numpy as np
@@ -84,31 +84,59 @@ class PathCache:
         with self._lock:
             return key in self._entries
 
-    def add(self, key: Hashable, path: PathEvaluator) -> None:
+    def add(self, key: Hashable, path: PathEvaluator) -> int:
         """Keeps a path built ahead of its use (with others, ``build_paths``): measured now and
-        evicted like any other, the path in use never."""
+        evicted like any other, the path in use never. Returns its bytes (0 when one was kept
+        for ``key`` already)."""
         with self._lock:
             if key in self._entries:
-                return
+                return 0
             size = held_bytes(path)
             self._entries[key] = (path, size)
             self._total += size
             self._evict()
+            return size
+
+    def find(self, key: Hashable) -> PathEvaluator | None:
+        """The path for ``key`` when it is kept (then the path in use), else None."""
+        with self._lock:
+            return self._find(key)
+
+    def _find(self, key: Hashable) -> PathEvaluator | None:
+        found = self._entries.get(key)
+        if found is not None and key == self._last:
+            # The path in use (the next chunk, the next axis): it is kept whatever its
+            # size, so it is measured once another path is asked for, not at every call.
+            return found[0]
+        self._measure_last()
+        if found is not None:
+            self._entries.move_to_end(key)
+            self._last = key
+            return found[0]
+        return None
+
+    def measure(self, keys: Iterable[Hashable]) -> int:
+        """Measures again the kept paths of ``keys`` (used since they were measured: their
+        tables may have been built) and evicts past the budget; returns the bytes they grew."""
+        grown = 0
+        with self._lock:
+            for key in keys:
+                entry = self._entries.get(key)
+                if entry is not None:
+                    size = held_bytes(entry[0])
+                    grown += size - entry[1]
+                    self._entries[key] = (entry[0], size)
+            self._total += grown
+            self._evict()
+        return grown
 
     def get(self, key: Hashable, build: Callable[[], PathEvaluator]) -> PathEvaluator:
         """The path for ``key``, built by ``build`` when it is not kept."""
         with self._lock:
-            found = self._entries.get(key)
-            if found is not None and key == self._last:
-                # The path in use (the next chunk, the next axis): it is kept whatever its
-                # size, so it is measured once another path is asked for, not at every call.
-                return found[0]
-            self._measure_last()
-            measured = self._last
+            found = self._find(key)
             if found is not None:
-                self._entries.move_to_end(key)
-                self._last = key
-                return found[0]
+                return found
+            measured = self._last
         path = build()
         with self._lock:
             if self._last != measured:  # another thread used a path meanwhile

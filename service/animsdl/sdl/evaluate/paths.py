@@ -33,7 +33,7 @@ import numpy as np
 
 from ..model import Extrapolation, FloatArray
 from . import kernels
-from .nurbs import Nurbs
+from .nurbs import Nurbs, points_of
 from .series import AT_NODES, MAX_PIECES, MAX_ROUNDS, NODES, POINTS, ArcSeries, measure_series
 
 __all__ = [
@@ -45,6 +45,8 @@ __all__ = [
     "build_paths",
     "curve_length",
     "curve_lengths",
+    "invert",
+    "path_points",
 ]
 
 #: Accuracy of the arc-length inversion, relative to the curve's length (the reference asks 1e-9).
@@ -111,7 +113,7 @@ class ArcLength:
         """The curve parameters at arc lengths ``s`` in ``[0, unit_length]`` (in units)."""
         s = np.asarray(s, dtype=np.float64)
         if len(s) <= _FEW_SAMPLES:
-            return self._newton(s)
+            return invert([self], [s])[0]
         return self.table().parameters(s)
 
     def table(self) -> _Table:
@@ -123,56 +125,82 @@ class ArcLength:
             table = self._table = _Table(self.series, TOLERANCE * self.unit_length)
         return table
 
-    def _newton(self, s: FloatArray) -> FloatArray:
-        """Each ``S(u) = s`` solved within its piece: Newton steps from the guess of the node
-        grid (``_grid``), kept inside the bracket of its two nodes and then of the signs seen
-        (a step that leaves it is a bisection instead), until the residual is at the rounding
-        of the series or the step is below a few ulps. From that guess Newton needs one step
-        and a check; bisection alone would end in about 55."""
-        series = self.series
+    def grid(self) -> _Grid:
+        """The first guesses of the direct inversion, built on the first call."""
         grid = self._grid
         if grid is None:
-            grid = self._grid = _Grid(series)
-        piece, x, low, high = grid.guess(s)
-        target = s - series.cumulative[piece]
-        integral, speed = series.integral[piece], series.slope[piece]
-        tolerance = 2.0**-50 * self.unit_length
-        # The unfinished samples' own arrays, compacted as samples finish (most finish together).
-        active, here = np.arange(len(s)), x.copy()
-        for _ in range(_MAX_STEPS):
-            if not len(active):
-                break
-            powers = np.cos(np.arccos(here)[:, None] * _ORDERS)
-            residual = (powers * integral).sum(axis=1) - target
-            slope = (powers[:, :POINTS] * speed).sum(axis=1)
-            low = np.where(residual < 0, here, low)
-            high = np.where(residual > 0, here, high)
-            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                step = here - residual / slope
-            inside = (step > low) & (step < high)
-            # NaN is never unfinished: no step can make it a number.
-            going = np.abs(residual) > tolerance
-            moved = np.where(going, np.where(inside, step, (low + high) / 2), here)
-            x[active] = moved
-            going &= np.abs(moved - here) > 4e-16
-            if not going.all():
-                active, moved, target, low, high = (
-                    active[going],
-                    moved[going],
-                    target[going],
-                    low[going],
-                    high[going],
-                )
-                integral, speed = integral[going], speed[going]
-            here = moved
-        u: FloatArray = np.clip(
-            series.starts[piece] + (x + 1) / 2 * series.widths[piece],
-            series.starts[piece],
-            series.starts[piece] + series.widths[piece],
-        )
-        # No length is no parameter, as through the table.
-        u[np.isnan(s)] = np.nan
-        return u
+            grid = self._grid = _Grid(self.series)
+        return grid
+
+
+def _joined(arrays: list[FloatArray]) -> FloatArray:
+    """One array of rows: a single curve's own (a curve of 20,000 CVs holds tens of MB of
+    series), several curves' concatenated."""
+    return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
+
+
+def invert(arcs: Sequence[ArcLength], lengths: Sequence[FloatArray]) -> list[FloatArray]:
+    """The parameters of each curve at its own arc lengths (in units, at most ``_FEW_SAMPLES``
+    per curve), every curve's Newton steps in the same array operations.
+
+    Each ``S(u) = s`` is solved within its piece: Newton steps from the guess of the node grid
+    (``_Grid``), kept inside the bracket of its two nodes and then of the signs seen (a step
+    that leaves it is a bisection instead), until the residual is at the rounding of the series
+    (``2^-50`` of its own curve's length) or the step is below a few ulps. From that guess Newton
+    needs one step and a check; bisection alone would end in about 55. The pieces of all the
+    curves are rows side by side and every operation is element by element or along one row,
+    so each value is the one its curve alone gives, to the bit: inverting the few dozen frames
+    of a default range costs a curve its share of a few dozen array operations, not its own."""
+    grids = [arc.grid() for arc in arcs]
+    counts = [len(s) for s in lengths]
+    s = _joined(list(lengths))
+    local = _joined([grid.interval(part) for grid, part in zip(grids, lengths, strict=True)])
+    piece, node = np.divmod(local, POINTS - 1)
+    series = [arc.series for arc in arcs]
+    if len(arcs) > 1:
+        piece += np.repeat(np.cumsum([0] + [len(one.starts) for one in series[:-1]]), counts)
+    x, low, high = _guess(
+        _joined([grid.values for grid in grids]), _joined([grid.slopes for grid in grids]), piece, node, s
+    )
+    target = s - _joined([one.cumulative[:-1] for one in series])[piece]
+    integral = _joined([one.integral for one in series])[piece]
+    speed = _joined([one.slope for one in series])[piece]
+    tolerance = np.repeat([2.0**-50 * arc.unit_length for arc in arcs], counts)
+    # The unfinished samples' own arrays, compacted as samples finish (most finish together).
+    active, here = np.arange(len(s)), x.copy()
+    for _ in range(_MAX_STEPS):
+        if not len(active):
+            break
+        powers = np.cos(np.arccos(here)[:, None] * _ORDERS)
+        residual = (powers * integral).sum(axis=1) - target
+        slope = (powers[:, :POINTS] * speed).sum(axis=1)
+        low = np.where(residual < 0, here, low)
+        high = np.where(residual > 0, here, high)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            step = here - residual / slope
+        inside = (step > low) & (step < high)
+        # NaN is never unfinished: no step can make it a number.
+        going = np.abs(residual) > tolerance
+        moved = np.where(going, np.where(inside, step, (low + high) / 2), here)
+        x[active] = moved
+        going &= np.abs(moved - here) > 4e-16
+        if not going.all():
+            active, moved, target, low, high, tolerance = (
+                active[going],
+                moved[going],
+                target[going],
+                low[going],
+                high[going],
+                tolerance[going],
+            )
+            integral, speed = integral[going], speed[going]
+        here = moved
+    starts = _joined([one.starts for one in series])[piece]
+    widths = _joined([one.widths for one in series])[piece]
+    u: FloatArray = np.clip(starts + (x + 1) / 2 * widths, starts, starts + widths)
+    # No length is no parameter, as through the table.
+    u[np.isnan(s)] = np.nan
+    return np.split(u, np.cumsum(counts)[:-1]) if len(arcs) > 1 else [u]
 
 
 class _Grid:
@@ -180,34 +208,39 @@ class _Grid:
     among the nodes, then the cubic Hermite inverse between two of them (their spacing is a
     sixty-fourth of the piece or less, so the guess is within about 1e-9 of it)."""
 
-    __slots__ = ("_slopes", "_starts", "_values")
+    __slots__ = ("slopes", "starts", "values")
 
     def __init__(self, series: ArcSeries) -> None:
         #: ``S`` at the nodes of each piece ``(pieces, POINTS)`` and its slope in ``x`` there.
-        self._values = series.cumulative[:-1, None] + series.integral @ AT_NODES
-        self._slopes = series.slope @ AT_NODES[:POINTS]
+        self.values = series.cumulative[:-1, None] + series.integral @ AT_NODES
+        self.slopes = series.slope @ AT_NODES[:POINTS]
         # Sorted for the search even where rounding makes a standing curve's S dip by an ulp.
-        self._starts = np.maximum.accumulate(self._values[:, :-1].ravel())
+        self.starts = np.maximum.accumulate(self.values[:, :-1].ravel())
 
-    def guess(self, s: FloatArray) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
-        """Each sample's piece, the guess of its ``x`` and the nodes around it."""
-        gaps = POINTS - 1
-        interval = np.searchsorted(self._starts, s, side="right") - 1
-        np.clip(interval, 0, len(self._starts) - 1, out=interval)
-        piece, node = np.divmod(interval, gaps)
-        s0, s1 = self._values[piece, node], self._values[piece, node + 1]
-        low, high = NODES[node], NODES[node + 1]
-        ds, dx = s1 - s0, high - low
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            tau = np.clip(np.where(ds > 0, (s - s0) / ds, 0.0), 0.0, 1.0)
-            secant = dx / ds
-            m0, m1 = (
-                np.where(m > 0, 1.0 / m, secant) * ds
-                for m in (self._slopes[piece, node], self._slopes[piece, node + 1])
-            )
-            cubic = low + tau * (m0 + tau * ((3 * dx - 2 * m0 - m1) + tau * (m0 + m1 - 2 * dx)))
-        x = np.where(np.isfinite(cubic), np.clip(cubic, low, high), low)
-        return piece, x, low.copy(), high.copy()
+    def interval(self, s: FloatArray) -> np.ndarray:
+        """Each sample's interval between two nodes, counted over every piece's."""
+        interval = np.searchsorted(self.starts, s, side="right") - 1
+        np.clip(interval, 0, len(self.starts) - 1, out=interval)
+        return interval
+
+
+def _guess(
+    values: FloatArray, slopes: FloatArray, piece: np.ndarray, node: np.ndarray, s: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The guess of each sample's ``x`` in its piece (a row of ``values`` and ``slopes``, the
+    grids') and the nodes around it."""
+    s0, s1 = values[piece, node], values[piece, node + 1]
+    low, high = NODES[node], NODES[node + 1]
+    ds, dx = s1 - s0, high - low
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        tau = np.clip(np.where(ds > 0, (s - s0) / ds, 0.0), 0.0, 1.0)
+        secant = dx / ds
+        m0, m1 = (
+            np.where(m > 0, 1.0 / m, secant) * ds for m in (slopes[piece, node], slopes[piece, node + 1])
+        )
+        cubic = low + tau * (m0 + tau * ((3 * dx - 2 * m0 - m1) + tau * (m0 + m1 - 2 * dx)))
+    x = np.where(np.isfinite(cubic), np.clip(cubic, low, high), low)
+    return x, low.copy(), high.copy()
 
 
 class _Table:
@@ -380,6 +413,12 @@ class PathEvaluator:
         """``__call__`` by whole-array operations (the path without compiled loops)."""
         p = np.asarray(percent, dtype=np.float64)
         below, above = p < 0, p > 100
+        lengths = self._lengths(p, below, above)
+        return self._extended(p, below, above, self.nurbs.points_at(self.arc.parameters(lengths)))
+
+    def _lengths(self, p: FloatArray, below: np.ndarray, above: np.ndarray) -> FloatArray:
+        """The arc lengths (in units) at percentages, those past an end mapped by its
+        extrapolation: CYCLE and OSCILLATE within the path, the others at the end."""
         mapped = p
         if below.any() or above.any():
             mapped = p.copy()
@@ -393,13 +432,36 @@ class PathEvaluator:
                     mapped[mask] = np.where(np.mod(cycles, 2) == 1, 100.0 - phase, phase)
                 else:
                     mapped[mask] = end
-        points = self.nurbs.points_at(self.arc.parameters(mapped / 100.0 * self.arc.unit_length))
+        lengths: FloatArray = mapped / 100.0 * self.arc.unit_length
+        return lengths
+
+    def _extended(
+        self, p: FloatArray, below: np.ndarray, above: np.ndarray, points: FloatArray
+    ) -> FloatArray:
+        """``points`` with those past a LINEAR end on the line it follows."""
         for mask, kind, end, index in ((below, self.pre, 0.0, 0), (above, self.post, 100.0, 1)):
             if kind is Extrapolation.LINEAR and mask.any():
                 beyond = (p[mask] - end) / 100.0 * self.arc.length
                 ends, directions = self._end_lines()
                 points[mask] = ends[index] + beyond[:, None] * directions[index]
         return points
+
+
+def path_points(paths: Sequence[PathEvaluator], percent: FloatArray) -> list[FloatArray]:
+    """Each path's points at the same percentages: ``path(percent)`` of each, to the bit.
+
+    Up to ``_FEW_SAMPLES`` percentages (what ``__call__`` inverts directly, compiled loops or
+    not), the paths' Newton steps (``invert``) and their NURBS evaluations (``points_of``) are
+    worked together: a file of a thousand paths sampled at the frames of its default range
+    costs a few dozen array operations per group of paths, not per path."""
+    p = np.asarray(percent, dtype=np.float64)
+    if len(paths) < 2 or p.ndim != 1 or not 0 < len(p) <= _FEW_SAMPLES:
+        return [path(p) for path in paths]
+    below, above = p < 0, p > 100
+    lengths = [path._lengths(p, below, above) for path in paths]
+    parameters = invert([path.arc for path in paths], lengths)
+    points = points_of([path.nurbs for path in paths], parameters)
+    return [path._extended(p, below, above, q) for path, q in zip(paths, points, strict=True)]
 
 
 def build_paths(specs: Sequence[tuple[Nurbs, Extrapolation, Extrapolation]]) -> list[PathEvaluator]:
