@@ -39,7 +39,7 @@ _CHUNK_VALUES = 1 << 18
 #: Bézier curves (monomial coefficients of high degree cancel too much for 1e-9).
 _POWER_FORM_DEGREE = 7
 #: Parameters per batch in power form: the gathered coefficients stay in the processor's cache.
-_POWER_CHUNK = 4096
+_POWER_CHUNK = 2048
 #: Parameters per batch in Bernstein form: the products stay small enough for BLAS to run them
 #: on one thread (threads spun up for a 4-row product cost more than they save, most of all on
 #: a busy machine), and the gathered coefficients of many spans stay within a few megabytes.
@@ -224,6 +224,7 @@ class NurbsBatch:
 
     def __init__(self, curves: Sequence[Nurbs]) -> None:
         self.curves = list(curves)
+        _power_forms(self.curves)
         #: Per kind of two curves or more: its curves, their stacked table, each one's first span.
         self._groups = _stacks(self.curves) if kernels.active() is None else []
 
@@ -239,7 +240,10 @@ class NurbsBatch:
             position = np.full(len(self.curves), -1)
             position[members] = np.arange(len(members))
             chosen = np.flatnonzero((position[owners] >= 0) & (counts > 0))
-            if len(np.unique(owners[chosen])) < 2:
+            mine = owners[chosen]
+            # Two curves at least (not ``np.unique``: its first call imports ``numpy.ma``,
+            # what a request of a few paths spends most of its time on).
+            if not len(mine) or bool((mine == mine[0]).all()):
                 continue
             lengths = counts[chosen]
             edges = np.concatenate(([0], np.cumsum(lengths)))
@@ -290,6 +294,19 @@ def _stacks(curves: Sequence[Nurbs]) -> list[tuple[np.ndarray, _PowerForm | _Bez
             stack = _PowerForm.stacked(powers) if powers else _BezierForm.stacked(beziers)
             stacks.append((np.array(members), stack, first))
     return stacks
+
+
+def _power_forms(curves: Sequence[Nurbs]) -> None:
+    """Gives the curves of degree 7 or less that have none their power form, those of one
+    degree made together (``_PowerForm.many``)."""
+    degrees: dict[int, list[Nurbs]] = {}
+    for nurbs in curves:
+        if nurbs.degree <= _POWER_FORM_DEGREE and nurbs._power is None:
+            degrees.setdefault(nurbs.degree, []).append(nurbs)
+    for same in degrees.values():
+        if len(same) > 1:
+            for nurbs, form in zip(same, _PowerForm.many(same), strict=True):
+                nurbs._power = form
 
 
 def points_of(curves: Sequence[Nurbs], parameters: Sequence[FloatArray]) -> list[FloatArray]:
@@ -354,15 +371,40 @@ class _PowerForm:
 
     __slots__ = ("_columns", "coefficients", "scale", "starts")
 
-    def __init__(self, nurbs: Nurbs) -> None:
-        d = nurbs.degree
+    def __init__(self, nurbs: Nurbs, coefficients: FloatArray | None = None) -> None:
+        """``coefficients``: the curve's, when they were worked out with others (``many``)."""
         spans, self.starts, self.scale = _spans(nurbs)
-        differences = _blossoms(nurbs, spans)
-        self.coefficients = np.empty_like(differences)
-        for power in range(d + 1):
-            self.coefficients[:, power] = math.comb(d, power) * differences[:, 0]
-            differences = np.diff(differences, axis=1)
+        if coefficients is None:
+            coefficients = _power_coefficients(_blossoms(nurbs, spans), nurbs.degree)
+        self.coefficients = coefficients
         self._columns = _columns(self.coefficients)
+
+    @classmethod
+    def many(cls, curves: Sequence[Nurbs]) -> list[_PowerForm]:
+        """The forms of several curves of one degree, their blossoms and differences worked out
+        in the same array operations (element by element: each curve's are those it has alone),
+        each curve then holding its own arrays (a curve kept in a cache holds its spans, not
+        the group's)."""
+        spans = [_spans(nurbs)[0] for nurbs in curves]
+        knots = np.cumsum([0] + [len(nurbs.knots) for nurbs in curves[:-1]])
+        points = np.cumsum([0] + [len(nurbs.points) for nurbs in curves[:-1]])
+        runs = [len(part) for part in spans]
+        coefficients = _power_coefficients(
+            _blossoms_of(
+                np.concatenate([nurbs.knots for nurbs in curves]),
+                np.concatenate([nurbs.points for nurbs in curves]),
+                curves[0].degree,
+                np.concatenate(spans) + np.repeat(knots, runs),
+                np.concatenate(spans) + np.repeat(points, runs),
+                runs,
+            ),
+            curves[0].degree,
+        )
+        edges = np.cumsum([0, *runs]).tolist()
+        return [
+            cls(nurbs, coefficients[lo:hi].copy())
+            for nurbs, (lo, hi) in zip(curves, itertools.pairwise(edges), strict=True)
+        ]
 
     @classmethod
     def stacked(cls, forms: Sequence[_PowerForm]) -> _PowerForm:
@@ -556,6 +598,15 @@ def _norm(vectors: FloatArray) -> FloatArray:
     return norm
 
 
+def _power_coefficients(differences: FloatArray, d: int) -> FloatArray:
+    """The coefficients of ``t^k`` from the Bernstein ones (``_PowerForm``)."""
+    coefficients = np.empty_like(differences)
+    for power in range(d + 1):
+        coefficients[:, power] = math.comb(d, power) * differences[:, 0]
+        differences = np.diff(differences, axis=1)
+    return coefficients
+
+
 def _blossoms(nurbs: Nurbs, spans: _IntArray) -> FloatArray:
     """The Bernstein coefficients ``(len(spans), degree + 1, 4)`` of the given knot spans.
 
@@ -564,14 +615,24 @@ def _blossoms(nurbs: Nurbs, spans: _IntArray) -> FloatArray:
     ``2·degree`` levels of array operations and ``O(degree²)`` arithmetic per span. Every
     combination is convex (each ``alpha`` is in ``[0, 1]``), so the rounding stays that of de
     Boor's algorithm."""
-    k, d, p = nurbs.knots, nurbs.degree, nurbs.points
-    local = p[spans[:, None] - d + np.arange(d + 1)[None, :]]
+    return _blossoms_of(nurbs.knots, nurbs.points, nurbs.degree, spans, spans, [len(spans)])
+
+
+def _blossoms_of(
+    k: FloatArray, p: FloatArray, d: int, spans: _IntArray, at: _IntArray, runs: list[int]
+) -> FloatArray:
+    """``_blossoms`` of several curves of degree ``d`` at once: their knots ``k`` and points
+    ``p`` side by side, each span's index among the knots (``spans``) and among the points
+    (``at``), each curve's number of spans (``runs``, in order)."""
+    local = p[at[:, None] - d + np.arange(d + 1)[None, :]]
     left, right = k[spans[:, None] - d + 1 + np.arange(d)], k[spans[:, None] + 1 + np.arange(d)]
-    if np.all(left == k[spans][:, None]) and np.all(right == k[spans + 1][:, None]):
-        # Every span's knots are its ends, each ``degree`` times (a Bézier curve, as one span of
-        # a clamped curve is): its control points are its Bernstein coefficients.
-        bezier: FloatArray = local
-        return bezier
+    # A curve every span of which has its ends as knots, each ``degree`` times (a Bézier curve,
+    # as one span of a clamped curve is): its control points are its Bernstein coefficients.
+    plain = np.all(left == k[spans][:, None], axis=1) & np.all(right == k[spans + 1][:, None], axis=1)
+    edges = list(itertools.pairwise(np.cumsum([0, *runs]).tolist()))
+    bezier = [bool(plain[lo:hi].all()) for lo, hi in edges]
+    if all(bezier):
+        return local
     a, b = k[spans][:, None], k[spans + 1][:, None]
     # De Boor's triangle at ``a``: level r holds the blossoms f(a^r, K[i+1], ..., K[i+d-r]) of
     # the local indices i = r..d, and its last point, f(a^r, K[j+1], ..., K[j+d-r]), is control
@@ -579,20 +640,26 @@ def _blossoms(nurbs: Nurbs, spans: _IntArray) -> FloatArray:
     right_points = np.empty_like(local)
     right_points[:, d] = local[:, d]
     current = local
-    for level in range(1, d + 1):
-        i = spans[:, None] - d + np.arange(level, d + 1)
-        left, right = k[i], k[i + d + 1 - level]
-        alpha = ((a - left) / (right - left))[..., None]
-        current = (1 - alpha) * current[:, :-1] + alpha * current[:, 1:]
-        right_points[:, d - level] = current[:, -1]
-    # The same at ``b`` on those points, whose knots are d times ``a`` then K[j+1], ..., K[j+d]:
-    # the first point of level r is f(b^r, a^(d-r)), the span's r-th Bernstein coefficient.
-    coefficients = np.empty_like(local)
-    coefficients[:, 0] = right_points[:, 0]
-    current = right_points
-    for level in range(1, d + 1):
-        far = k[spans[:, None] + 1 + np.arange(d + 1 - level)]
-        alpha = ((b - a) / (far - a))[..., None]
-        current = (1 - alpha) * current[:, :-1] + alpha * current[:, 1:]
-        coefficients[:, level] = current[:, 0]
+    # A Bézier curve's spans (worked with the others, then replaced) may divide zero by zero.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for level in range(1, d + 1):
+            i = spans[:, None] - d + np.arange(level, d + 1)
+            left, right = k[i], k[i + d + 1 - level]
+            alpha = ((a - left) / (right - left))[..., None]
+            current = (1 - alpha) * current[:, :-1] + alpha * current[:, 1:]
+            right_points[:, d - level] = current[:, -1]
+        # The same at ``b`` on those points, whose knots are d times ``a`` then K[j+1], ...,
+        # K[j+d]: the first point of level r is f(b^r, a^(d-r)), the span's r-th Bernstein
+        # coefficient.
+        coefficients = np.empty_like(local)
+        coefficients[:, 0] = right_points[:, 0]
+        current = right_points
+        for level in range(1, d + 1):
+            far = k[spans[:, None] + 1 + np.arange(d + 1 - level)]
+            alpha = ((b - a) / (far - a))[..., None]
+            current = (1 - alpha) * current[:, :-1] + alpha * current[:, 1:]
+            coefficients[:, level] = current[:, 0]
+    for (lo, hi), plainly in zip(edges, bezier, strict=True):
+        if plainly:
+            coefficients[lo:hi] = local[lo:hi]
     return coefficients
