@@ -65,16 +65,26 @@ def test_the_path_in_use_is_kept_whatever_its_size() -> None:
     assert len(cache) == 1 and cache.get("b", _path) is not first
 
 
-def _many_paths(count: int) -> bytes:
-    """``count`` cubic motion paths of 12 CVs (one CV apart each), each driving a channel."""
-    parts = ["DEFINITION\n"]
+#: A timing curve from frame 1 to 30 over the whole path, and a node's channels through it.
+_TIMING = (
+    "parameter_curve t ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( "
+    "pv(1, 0, TAN_LINEAR, (1, 3.5), TAN_LINEAR, (1, 3.5)), "
+    "pv(30, 100, TAN_LINEAR, (1, 3.5), TAN_LINEAR, (1, 3.5)) ) );\n"
+)
+_WARPED = 'channel "X Translate" ( m{p} [X] ( t ) ); channel "Y Translate" ( m{p} [Y] ( t ) ); channel "Z Translate" ( m{p} [Z] );'
+
+
+def _many_paths(count: int, channels: str = 'channel "X Translate" ( m{p} [X] );') -> bytes:
+    """``count`` cubic motion paths of 12 CVs (one CV apart each), each driving the channels
+    ``channels`` of a node of its own (``{p}``: the path's number)."""
+    parts = ["DEFINITION\n", _TIMING]
     hierarchy = ["HIERARCHY\n"]
     for p in range(count):
         points = ", ".join(f"cv(({i + p / 100!r}, {(i * 7) % 5}, {(i * 3) % 4}), 1)" for i in range(12))
         knots = ", ".join(map(repr, [0.0, 0.0, *map(float, range(10)), 9.0, 9.0]))
         parts.append(f"curve c{p} ( degree = 3, knots = ( {knots} ), cvs = ( {points} ) );\n")
         parts.append(f"motion_curve m{p} ( c{p} );\n")
-        hierarchy.append(f'{{ type "Dag Node" ( n{p} ); channel "X Translate" ( m{p} [X] ); }}\n')
+        hierarchy.append(f'{{ type "Dag Node" ( n{p} ); {channels.format(p=p)} }}\n')
     return ("".join(parts) + "".join(hierarchy)).encode()
 
 
@@ -143,3 +153,54 @@ def test_a_path_built_ahead_is_kept_within_the_budget_and_never_displaces_the_on
     assert cache.held <= 2 * size + size and cache.get("in use", lambda: _path(9.0)) is in_use
     cache.add(2, _path(5.0))  # already kept: the one kept stays
     assert cache.get(2, _path) is not None and len(cache) == 2
+
+
+def test_a_plan_samples_the_paths_it_follows_a_group_at_a_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    """An evaluator told its plan works out the points of the next paths that channels follow
+    through the same warps (so at the same inputs) with those of the channel asked
+    (``path_points``): 100 paths in groups of 42, 42 and 16 per chain of warps, each group once
+    although the channels alternate between warps and axes; the values are those of each
+    channel evaluated alone."""
+    doc = read(_many_paths(100, _WARPED)).document
+    assert doc is not None
+    refs = channels_in_order(doc)
+    times = np.arange(0.0, 40.0)
+    sizes: list[int] = []
+    real = paths.path_points
+
+    def counted(group: list[PathEvaluator], percent: np.ndarray) -> list[np.ndarray]:
+        sizes.append(len(group))
+        return real(group, percent)
+
+    monkeypatch.setattr(channels, "path_points", counted)
+    PATHS.clear()
+    planned = Evaluator(doc, [r.channel for r in refs])
+    together = [planned.channel(r.channel, times) for r in refs]
+    assert sorted(sizes) == sorted([42, 42, 16] * 2)
+    PATHS.clear()
+    alone = [Evaluator(doc).channel(r.channel, times) for r in refs]
+    assert sorted(sizes) == sorted([42, 42, 16] * 2)
+    for a, b in zip(together, alone, strict=True):
+        assert a is not None and b is not None and a.tobytes() == b.tobytes()
+
+
+def test_a_document_keeps_paths_in_proportion_to_its_size(monkeypatch: pytest.MonkeyPatch) -> None:
+    """What one document puts in the shared cache is at most ``_KEPT_PER_BYTE`` bytes of paths
+    per byte of its text (and ``_KEPT_LEAST``, none here), overshot by a path or two: the other
+    paths are built, used and let go; the values are those of a cache that keeps them all."""
+    doc = read(_many_paths(100)).document
+    assert doc is not None
+    refs = channels_in_order(doc)
+    times = np.linspace(0.0, 100.0, 41)
+    PATHS.clear()
+    every = [Evaluator(doc, [r.channel for r in refs]).channel(r.channel, times) for r in refs]
+    assert len(PATHS) == 100
+    one = PATHS.held / len(PATHS)  # the paths differ by one CV: about the same size each
+    PATHS.clear()
+    monkeypatch.setattr(channels, "_KEPT_LEAST", 0)
+    evaluator = Evaluator(doc, [r.channel for r in refs])
+    bounded = [evaluator.channel(r.channel, times) for r in refs]
+    allowance = channels._KEPT_PER_BYTE * len(doc.text)
+    assert 0 < PATHS.held <= allowance + 3 * one and len(PATHS) < 100
+    for a, b in zip(every, bounded, strict=True):
+        assert a is not None and b is not None and a.tobytes() == b.tobytes()

@@ -15,10 +15,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from animsdl.sdl.evaluate import nurbs as nurbs_module
 from animsdl.sdl.evaluate import paths, series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import ArcLength, PathEvaluator, curve_length
-from animsdl.sdl.model import Extrapolation
+from animsdl.sdl.model import Curve, Extrapolation
 
 from .reference import ReferencePath
 from .test_nurbs import alias_curves, make_curve
@@ -136,6 +137,10 @@ def test_a_curve_that_turns_back_inside_a_span(monkeypatch: pytest.MonkeyPatch) 
 
 
 def _assorted_curves() -> list[Nurbs]:
+    return [Nurbs(curve) for curve in _assorted()]
+
+
+def _assorted() -> list[Curve]:
     """Bézier curves of high degree (one span), cubics and quadratics of many spans, a degree-8
     curve of several spans (evaluated alone), CVs near 1e300, a curve that stops and turns back."""
     rng = np.random.default_rng(11)
@@ -153,9 +158,9 @@ def _assorted_curves() -> list[Nurbs]:
             cvs = cvs + np.column_stack([rng.normal(size=(count, 3)), np.zeros(count)])
             cvs[:, :3] *= scale
             cvs[:, 3] = rng.choice([1.0, 0.5, 2.0], count)
-            curves.append(Nurbs(make_curve(degree, knots, cvs)))
+            curves.append(make_curve(degree, knots, cvs))
     curves.append(
-        Nurbs(make_curve(2, [0.0, 0.0, 1.0, 1.0], np.array([[0, 0, 0, 1], [2, 0, 0, 1], [-1, 0, 0, 1.0]])))
+        make_curve(2, [0.0, 0.0, 1.0, 1.0], np.array([[0, 0, 0, 1], [2, 0, 0, 1], [-1, 0, 0, 1.0]]))
     )
     return curves
 
@@ -175,3 +180,38 @@ def test_curves_measured_together_have_the_series_they_have_alone() -> None:
     for path, (nurbs, pre, post) in zip(paths.build_paths(specs), specs, strict=True):
         assert path(percents).tobytes() == PathEvaluator(nurbs, pre, post)(percents).tobytes()
     assert paths.curve_lengths(curves) == [paths.curve_length(nurbs) for nurbs in curves]
+
+
+def test_paths_sampled_together_give_the_points_they_give_alone() -> None:
+    """``path_points`` works the Newton steps and the NURBS evaluations of many paths at the
+    same percentages in the same array operations (and ``build_paths`` their power forms): each
+    path's points are those it gives built and sampled alone, to the bit, whatever its kind,
+    its extrapolations and the percentages (past both ends, NaN)."""
+    kinds = list(Extrapolation)
+    curves = _assorted()
+    specs = [(c, kinds[i % len(kinds)], kinds[(i + 2) % len(kinds)]) for i, c in enumerate(curves)]
+    for percents in (
+        np.concatenate([np.linspace(-130.0, 230.0, 61), [np.nan, 0.0, 100.0]]),
+        np.linspace(0.0, 100.0, paths._FEW_SAMPLES),
+    ):
+        built = paths.build_paths([(Nurbs(c), pre, post) for c, pre, post in specs])
+        together = paths.path_points(built, percents)
+        for points, (curve, pre, post) in zip(together, specs, strict=True):
+            alone = PathEvaluator(Nurbs(curve), pre, post)(percents)
+            assert points.tobytes() == alone.tobytes()
+
+
+def test_power_forms_made_together_are_those_made_alone() -> None:
+    """Curves of one degree get their power forms together (``_PowerForm.many``): a Bézier
+    curve among them keeps its control points as its Bernstein coefficients, as alone, to the
+    sign of a zero."""
+    rng = np.random.default_rng(5)
+    curves = [c for c in _assorted() if c.degree == 3]
+    cvs = np.column_stack([rng.normal(size=(4, 3)), np.ones(4)])
+    cvs[0, 0] = -0.0  # de Boor's steps, exact on a Bézier span, would make it +0.0
+    curves.insert(1, make_curve(3, [0.0, 0.0, 0.0, 2.0, 2.0, 2.0], cvs))
+    together = nurbs_module._PowerForm.many([Nurbs(c) for c in curves])
+    for form, curve in zip(together, curves, strict=True):
+        alone = nurbs_module._PowerForm(Nurbs(curve))
+        for name in ("starts", "scale", "coefficients", "_columns"):
+            assert getattr(form, name).tobytes() == getattr(alone, name).tobytes(), name

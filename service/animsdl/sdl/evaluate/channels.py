@@ -9,6 +9,7 @@ is, whatever else is wrong in the file.
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -88,8 +89,10 @@ _NOWHERE = make_span(0, 0)
 #: times), and times beyond ``_AHEAD_TIMES`` are never worked ahead: a few hundred kB at most.
 _AHEAD_VALUES = 1 << 14
 _AHEAD_TIMES = 2048
-#: Channels of the plan looked at for paths to work ahead with the one asked (a bound on the
-#: search when most channels are not paths or are warped otherwise).
+#: Paths whose points are kept worked out at once, over every chain of warps.
+_AHEAD_KEPT = 4 * GROUP_PATHS
+#: Planned channels through the same warps looked at for paths to work ahead with the one
+#: asked (a bound on the search when many channels follow the same path).
 _AHEAD_CHANNELS = 4 * GROUP_PATHS
 
 
@@ -101,15 +104,17 @@ class Evaluator:
     """Evaluates the sound actions and channels of one document; compiles each action once."""
 
     __slots__ = (
+        "_added",
         "_ahead",
         "_allowance",
         "_compiled",
+        "_following",
         "_held",
         "_kept",
+        "_places",
         "_plan",
         "_points",
         "_points_at",
-        "_position",
         "doc",
     )
 
@@ -123,8 +128,10 @@ class Evaluator:
         self._plan = list(plan)
         #: The paths that the plan follows, in order of first use (found on first need).
         self._ahead: dict[_PathKey, int] | None = None
-        #: Each planned channel's place in the plan (by identity), found on first need.
-        self._position: dict[int, int] | None = None
+        #: Each planned channel's place in the plan (by identity), and per chain of warps the
+        #: places of the planned channels that follow a path through it and their paths.
+        self._places = {id(c): i for i, c in enumerate(self._plan)}
+        self._following: dict[tuple[str, ...], tuple[list[int], list[_PathKey]]] | None = None
         #: Points of the paths the next channels follow, by path and warps, at ``_points_at``
         #: (times, ordered): worked out together with those of the channel asked.
         self._points: dict[tuple[_PathKey, tuple[str, ...]], FloatArray] = {}
@@ -133,6 +140,8 @@ class Evaluator:
         #: paths this document put there, within its allowance.
         self._held: dict[_PathKey, PathEvaluator] = {}
         self._kept = 0
+        #: The paths of the last group put there, in order.
+        self._added: list[_PathKey] = []
         self._allowance = max(_KEPT_LEAST, _KEPT_PER_BYTE * len(doc.text))
 
     def _path(self, key: _PathKey) -> PathEvaluator:
@@ -145,6 +154,7 @@ class Evaluator:
         """
         held = self._held.get(key)
         if held is not None:
+            PATHS.find(key)  # now the one in use there, when kept: measured once it is left
             return held
         if self._kept <= self._allowance:
             return PATHS.get(key, lambda: self._build(key))
@@ -157,13 +167,16 @@ class Evaluator:
         group = self._group(key)
         paths = build_paths([(_nurbs(k), k[3], k[4]) for k in group])
         self._held = dict(zip(group, paths, strict=True))
+        self._added = []
         if self._kept <= self._allowance:
             # The first is kept by ``PATHS.get``, which asked for it.
             self._kept += held_bytes(paths[0])
+            self._added.append(key)
             for later, path in zip(group[1:], paths[1:], strict=True):
                 if self._kept > self._allowance:
                     break
                 self._kept += PATHS.add(later, path)
+                self._added.append(later)
         return paths[0]
 
     def _group(self, key: _PathKey) -> list[_PathKey]:
@@ -266,11 +279,23 @@ class Evaluator:
         if len(times) > _AHEAD_TIMES or not self._plan:
             return None
         keys = self._next_paths(channel, key, warps, max(1, _AHEAD_VALUES // max(1, len(times))))
-        paths = [self._path(k) for k in keys]
+        paths = [self._held.get(k) or self._path(k) for k in keys]
         points = path_points(paths, self._warped(chain, times, ordered)[0])
-        # Their grids were built: what they hold now counts (the first's, once it is left).
-        self._kept += PATHS.measure(keys[1:])
-        self._points = dict(zip(((k, warps) for k in keys), points, strict=True))
+        # Their grids were built: what they hold now counts, and those kept last go past the
+        # allowance (they were let in at the size they had before).
+        self._kept += PATHS.measure(keys)
+        while self._kept > self._allowance and len(self._added) > 1:
+            self._kept -= PATHS.discard(self._added.pop())
+        if (
+            at is None
+            or at[1] != ordered
+            or not np.array_equal(at[0], times)
+            or len(self._points) > _AHEAD_KEPT
+        ):
+            self._points = {}
+        else:  # the points at these times through other warps stay (channels alternate)
+            self._points = {k: v for k, v in self._points.items() if k[1] != warps}
+        self._points.update(zip(((k, warps) for k in keys), points, strict=True))
         self._points_at = (times.copy(), ordered)
         return self._points[(key, warps)]
 
@@ -279,23 +304,26 @@ class Evaluator:
     ) -> list[_PathKey]:
         """``key`` and the other paths that the next channels of the plan follow through
         ``warps``, in order, within ``GROUP_PATHS``, ``GROUP_CVS`` CVs and ``most`` paths."""
-        if self._position is None:
-            self._position = {id(c): i for i, c in enumerate(self._plan)}
-        start = self._position.get(id(channel))
-        keys, cvs = {key: None}, _cvs(key)
-        if start is None:
-            return [key]
-        for later in self._plan[start + 1 : start + 1 + _AHEAD_CHANNELS]:
-            if len(keys) >= min(GROUP_PATHS, most):
+        if self._following is None:
+            self._following = {}
+            for place, planned in enumerate(self._plan):
+                if not planned.errors:
+                    chain = planned.action.chain()
+                    found = self._compile(chain[0].name)
+                    if isinstance(found, tuple):
+                        places, keys = self._following.setdefault(tuple(r.name for r in chain[1:]), ([], []))
+                        places.append(place)
+                        keys.append(found)
+        places, later = self._following.get(warps, ([], []))
+        place = bisect.bisect_right(places, self._places.get(id(channel), len(self._plan)))
+        chosen, cvs = {key: None}, _cvs(key)
+        for found in later[place : place + _AHEAD_CHANNELS]:
+            if len(chosen) >= min(GROUP_PATHS, most):
                 break
-            if later.errors:
-                continue
-            chain = later.action.chain()
-            found = self._compile(chain[0].name)
-            if not isinstance(found, tuple) or found in keys or tuple(r.name for r in chain[1:]) != warps:
+            if found in chosen:
                 continue
             if cvs + _cvs(found) > GROUP_CVS:
                 break
-            keys[found] = None
+            chosen[found] = None
             cvs += _cvs(found)
-        return list(keys)
+        return list(chosen)

@@ -130,6 +130,16 @@ class PathCache:
             self._evict()
         return grown
 
+    def discard(self, key: Hashable) -> int:
+        """Lets the path of ``key`` go (never the path in use); returns the bytes it held."""
+        with self._lock:
+            entry = self._entries.get(key)
+            if entry is None or key == self._last:
+                return 0
+            del self._entries[key]
+            self._total -= entry[1]
+            return entry[1]
+
     def get(self, key: Hashable, build: Callable[[], PathEvaluator]) -> PathEvaluator:
         """The path for ``key``, built by ``build`` when it is not kept."""
         with self._lock:
