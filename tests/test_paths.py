@@ -10,6 +10,9 @@ along one axis); a fixed composite rule does not.
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -215,3 +218,30 @@ def test_power_forms_made_together_are_those_made_alone() -> None:
         alone = nurbs_module._PowerForm(Nurbs(curve))
         for name in ("starts", "scale", "coefficients", "_columns"):
             assert getattr(form, name).tobytes() == getattr(alone, name).tobytes(), name
+
+
+_FRESH = """
+import sys
+import numpy as np
+from animsdl.sdl.evaluate import paths
+from animsdl.sdl.evaluate.nurbs import Nurbs
+from animsdl.sdl.model import Curve, Extrapolation, make_span
+
+knots = np.array([0.0, 0.0, 1.0, 2.0, 3.0, 3.0, 3.0])
+curves = [
+    Curve("c", make_span(0, 0), make_span(0, 0), degree=3, knots=knots,
+          cvs=np.column_stack([np.arange(5.0) + k, np.arange(5.0) % 3, np.zeros(5), np.ones(5)]))
+    for k in range(3)
+]
+built = paths.build_paths([(Nurbs(c), Extrapolation.CONSTANT, Extrapolation.CONSTANT) for c in curves])
+paths.path_points(built, np.linspace(0.0, 100.0, 30))
+print("numpy.ma" in sys.modules)
+"""
+
+
+def test_paths_measured_and_sampled_together_import_nothing() -> None:
+    """A fresh process's first paths pay for their arithmetic, not for an import: measuring
+    curves together does not call ``np.unique``, whose first call imports ``numpy.ma`` (most of
+    what a request of a few paths cost the CLI)."""
+    done = subprocess.run([sys.executable, "-c", _FRESH], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "False"
