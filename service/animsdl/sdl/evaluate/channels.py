@@ -129,9 +129,10 @@ class Evaluator:
         #: The paths that the plan follows, in order of first use (found on first need).
         self._ahead: dict[_PathKey, int] | None = None
         #: Each planned channel's place in the plan (by identity), and per chain of warps the
-        #: places of the planned channels that follow a path through it and their paths.
+        #: places of the planned channels that follow a path through it and their paths
+        #: (found with ``_ahead``).
         self._places = {id(c): i for i, c in enumerate(self._plan)}
-        self._following: dict[tuple[str, ...], tuple[list[int], list[_PathKey]]] | None = None
+        self._following: dict[tuple[str, ...], tuple[list[int], list[_PathKey]]] = {}
         #: Points of the paths the next channels follow, by path and warps, at ``_points_at``
         #: (times, ordered): worked out together with those of the channel asked.
         self._points: dict[tuple[_PathKey, tuple[str, ...]], FloatArray] = {}
@@ -149,8 +150,9 @@ class Evaluator:
 
         Building the arc-length table costs milliseconds; the same file evaluated again (a
         service answering repeated requests, a page replotting another range) reuses it. A
-        document keeps the keys of its paths, not the paths: a file of a thousand paths holds
-        the cache's budget of them at a time, not all of them (once 65 times the file's size).
+        document keeps the keys of its paths, not the paths, and puts in the cache no more than
+        its allowance (in proportion to its size); past it, a path is built with its group and
+        held by the evaluator until the next group is built.
         """
         held = self._held.get(key)
         if held is not None:
@@ -182,12 +184,7 @@ class Evaluator:
     def _group(self, key: _PathKey) -> list[_PathKey]:
         """``key`` and the paths the plan follows next that are not kept, within the bounds."""
         if self._ahead is None:
-            self._ahead = {}
-            for channel in self._plan:
-                if not channel.errors:
-                    found = self._compile(channel.action.chain()[0].name)
-                    if isinstance(found, tuple):
-                        self._ahead.setdefault(found, len(self._ahead))
+            self._ahead = self._index()
         order = list(self._ahead)
         group, cvs = [key], _cvs(key)
         for later in order[self._ahead.get(key, len(order)) + 1 :]:
@@ -197,6 +194,22 @@ class Evaluator:
                 group.append(later)
                 cvs += _cvs(later)
         return group
+
+    def _index(self) -> dict[_PathKey, int]:
+        """The paths the plan follows, in order of first use; and per chain of warps
+        (``_following``) the places of the planned channels that follow a path through it,
+        with their paths."""
+        ahead: dict[_PathKey, int] = {}
+        for place, planned in enumerate(self._plan):
+            if not planned.errors:
+                chain = planned.action.chain()
+                found = self._compile(chain[0].name)
+                if isinstance(found, tuple):
+                    ahead.setdefault(found, len(ahead))
+                    places, keys = self._following.setdefault(tuple(r.name for r in chain[1:]), ([], []))
+                    places.append(place)
+                    keys.append(found)
+        return ahead
 
     def _compile(self, name: str) -> _Compiled:
         found = self._compiled.get(name)
@@ -304,16 +317,8 @@ class Evaluator:
     ) -> list[_PathKey]:
         """``key`` and the other paths that the next channels of the plan follow through
         ``warps``, in order, within ``GROUP_PATHS``, ``GROUP_CVS`` CVs and ``most`` paths."""
-        if self._following is None:
-            self._following = {}
-            for place, planned in enumerate(self._plan):
-                if not planned.errors:
-                    chain = planned.action.chain()
-                    found = self._compile(chain[0].name)
-                    if isinstance(found, tuple):
-                        places, keys = self._following.setdefault(tuple(r.name for r in chain[1:]), ([], []))
-                        places.append(place)
-                        keys.append(found)
+        if self._ahead is None:
+            self._ahead = self._index()
         places, later = self._following.get(warps, ([], []))
         place = bisect.bisect_right(places, self._places.get(id(channel), len(self._plan)))
         chosen, cvs = {key: None}, _cvs(key)
