@@ -204,3 +204,21 @@ def test_a_document_keeps_paths_in_proportion_to_its_size(monkeypatch: pytest.Mo
     assert 0 < PATHS.held <= allowance + 3 * one and len(PATHS) < 100
     for a, b in zip(every, bounded, strict=True):
         assert a is not None and b is not None and a.tobytes() == b.tobytes()
+
+
+def test_a_path_evicted_while_the_last_is_measured_is_built_again() -> None:
+    """The path in use grows (its inverse table) and is measured when another is asked for:
+    past the budget, that may evict the very path asked for, which is then built again."""
+    size = held_bytes(_path())
+    cache = PathCache(budget=2 * size)
+    first = cache.get("a", _path)
+    cache.add("b", _path(1.0))
+    first(np.linspace(0, 100, paths._FEW_SAMPLES + 1))  # its table is built: it grows
+    built: list[str] = []
+
+    def build() -> PathEvaluator:
+        built.append("b")
+        return _path(1.0)
+
+    assert cache.get("b", build) is not None and built == ["b"]
+    assert "b" in cache and cache.held <= 2 * size + held_bytes(first)

@@ -109,6 +109,7 @@ class PathCache:
             # size, so it is measured once another path is asked for, not at every call.
             return found[0]
         self._measure_last()
+        found = self._entries.get(key)  # measuring the last may have evicted this one
         if found is not None:
             self._entries.move_to_end(key)
             self._last = key
