@@ -100,7 +100,9 @@ def slope(x: float, y: float) -> float:
     a check of a few vertices uses, where a numpy call costs more than the arithmetic."""
     if abs(y) >= VERTICAL_SLOPE * abs(x):
         return math.copysign(VERTICAL_SLOPE, y) + 0.0
-    return divide(y, x) + 0.0
+    if x == 0:  # and not steep: y is NaN (``divide`` without its call, in the checks' inner loop)
+        return math.nan
+    return y / x + 0.0
 
 
 def divide(a: float, b: float) -> float:

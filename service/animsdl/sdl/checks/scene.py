@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import functools
 import itertools
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from ..catalogue import Severity
 from ..diagnostics import DiagnosticSink, Hint, Related
-from ..evaluate.ranges import backwards_interval, default_range
+from ..evaluate.ranges import backwards_interval, default_range, parameter_curves_in
 from ..model import (
     ActionRef,
     Body,
@@ -48,7 +48,9 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
         scene.ik_handle(handle)
     for body in doc.bodies():
         scene.node(body)
-    report_backwards_warps(doc, sink, *default_range(doc))
+    if scene.warps:  # no warp to judge (most files): no default range to work out either
+        used = parameter_curves_in(doc, scene.chains)
+        _report_warps(sink, scene.warps, *default_range(doc, used))
     if animated:
         for name, declaration in doc.declarations.items():
             if isinstance(declaration, _ACTIONS) and name not in doc.mentioned:
@@ -64,12 +66,19 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
 
 
 class _Scene:
-    __slots__ = ("_actions", "doc", "sink")
+    """One walk of the IK handles and the hierarchy; what later checks need of the channels is
+    gathered on the way (``chains``, ``warps``) rather than walked for again."""
+
+    __slots__ = ("_actions", "chains", "doc", "sink", "warps")
 
     def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
         self.doc = doc
         self.sink = sink
         self._actions: Vocabulary | None = None
+        #: Every channel's chain, in the order channels are checked.
+        self.chains: list[list[ActionRef]] = []
+        #: The warps SDL413 judges (``_judged``), with the node or handle of their channel.
+        self.warps: list[tuple[str, ActionRef, ParameterCurve]] = []
 
     def ik_handle(self, handle: IKHandle) -> None:
         where = handle.id
@@ -173,12 +182,17 @@ class _Scene:
             self.action(channel, where)
 
     def action(self, channel: Channel, where: str) -> None:
-        errors = set(channel.errors)
-        self._chain(channel, errors, where)
-        channel.errors = with_errors(channel.errors, errors)
+        chain = channel.action.chain()
+        self.chains.append(chain)
+        errors: set[str] = set()
+        self._chain(chain, errors, where)
+        if errors:
+            channel.errors = with_errors(channel.errors, errors)
+        if len(chain) > 1:
+            self.warps += ((where, ref, warp) for ref, warp in _judged(self.doc, chain))
 
-    def _chain(self, channel: Channel, errors: set[str], where: str) -> None:
-        for index, ref in enumerate(channel.action.chain()):
+    def _chain(self, chain: list[ActionRef], errors: set[str], where: str) -> None:
+        for index, ref in enumerate(chain):
             declaration = self.doc.find(ref.name)
             span = ref.span
             if declaration is None:
@@ -205,7 +219,8 @@ class _Scene:
                 )
                 errors.add("SDL421")
                 continue
-            errors |= declaration.errors
+            if declaration.errors:
+                errors |= declaration.errors
             if index == 0:
                 self._base(ref, declaration, errors, where)
             else:
@@ -283,26 +298,37 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
     below it are checked.
     """
     handles = [(h.id, c) for h in doc.ik for c in h.channels]
-    for where, channel in handles + [(n.id, c) for n in doc.bodies() for c in n.channels]:
-        chain = channel.action.chain()
-        base = doc.find(chain[0].name)
-        first = 2 if isinstance(base, MotionCurve) else 1
-        for ref in chain[first:]:
-            warp = doc.find(ref.name)
-            if not isinstance(warp, ParameterCurve) or warp.errors:
-                continue
-            interval = backwards_interval(warp, low, high)
-            if interval is not None:
-                start, end = interval
-                sink.add(
-                    "SDL413",
-                    span_start(ref.span),
-                    span_end(ref.span),
-                    name=ref.name,
-                    first=f"{start:g}",
-                    last=f"{end:g}",
-                    where=where,
-                )
+    channels = handles + [(n.id, c) for n in doc.bodies() for c in n.channels]
+    warps = [(where, ref, warp) for where, c in channels for ref, warp in _judged(doc, c.action.chain())]
+    _report_warps(sink, warps, low, high)
+
+
+def _judged(doc: Document, chain: list[ActionRef]) -> Iterator[tuple[ActionRef, ParameterCurve]]:
+    """The warps of a chain that SDL413 judges: sound parameter curves, below the first warp of
+    a motion path (which yields a percentage of arc length, not a time)."""
+    first = 2 if isinstance(doc.find(chain[0].name), MotionCurve) else 1
+    for ref in chain[first:]:
+        warp = doc.find(ref.name)
+        if isinstance(warp, ParameterCurve) and not warp.errors:
+            yield ref, warp
+
+
+def _report_warps(
+    sink: DiagnosticSink, warps: list[tuple[str, ActionRef, ParameterCurve]], low: float, high: float
+) -> None:
+    for where, ref, warp in warps:
+        interval = backwards_interval(warp, low, high)
+        if interval is not None:
+            start, end = interval
+            sink.add(
+                "SDL413",
+                span_start(ref.span),
+                span_end(ref.span),
+                name=ref.name,
+                first=f"{start:g}",
+                last=f"{end:g}",
+                where=where,
+            )
 
 
 def _hint(word: str, names: Sequence[str]) -> Hint:

@@ -221,83 +221,144 @@ def _agree(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.asarray(np.abs(a - b) <= SLOPE_TOLERANCE * scale)
 
 
+#: The findings of ``_array_findings`` in the order it yields them, for the plain path: the
+#: code, the argument pointed at, the fields every row shares, and the fields taken per row
+#: (field name → column name, the columns ``_plain_columns`` makes when something is found).
+_PLAIN_KINDS: tuple[tuple[str, int | None, dict[str, Any], dict[str, str]], ...] = (
+    ("SDL321", 0, {"variant": "equal"}, {"time": "times", "previous": "previous"}),
+    ("SDL321", 0, {}, {"time": "times", "previous": "previous"}),
+    *(
+        kind
+        for side, argument in (("in", 3), ("out", 5))
+        for kind in (
+            ("SDL323", argument, {"side": side}, {}),
+            ("SDL324", argument, {"side": side}, {"slope": f"{side}_slopes"}),
+            ("SDL324", argument, {"variant": "steep", "side": side}, {"slope": f"{side}_slopes"}),
+            ("SDL325", argument, {"variant": "flat", "side": side}, {"slope": f"{side}_slopes"}),
+            (
+                "SDL325",
+                argument,
+                {"variant": "linear", "side": side},
+                {"slope": f"{side}_slopes", "chord": f"chord_{side}"},
+            ),
+        )
+    ),
+    ("SDL325", None, {"variant": "smooth"}, {"in_slope": "in_slopes", "out_slope": "out_slopes"}),
+    ("SDL326", 2, {}, {}),
+)
+
+_EQUAL, _BACKWARDS, _IN, _OUT, _SMOOTH_KIND, _STEP_KIND = 0, 1, 2, 7, 12, 13
+#: Offsets of one side's kinds from ``_IN`` or ``_OUT``.
+_ZERO, _VERTICAL, _STEEP, _FLAT_KIND, _LINEAR_KIND = range(5)
+
+
 def _plain_findings(listed: list[ParameterCurve]) -> Iterator[_Finding]:
-    """The findings of ``_array_findings``, row by row on Python floats (a step for each of its
-    steps, wrap-arounds at the ends included)."""
-    times: list[float] = []
-    values: list[float] = []
-    in_types: list[int] = []
-    out_types: list[int] = []
-    in_pairs: list[list[float]] = []
-    out_pairs: list[list[float]] = []
-    first: list[bool] = []
+    """The findings of ``_array_findings``, on Python floats, in the same order (kind by kind,
+    each kind's rows in order), yielded only for kinds that found a row.
+
+    One pass over the rows finds what looks at a vertex alone, with a cheap test first: a
+    tangent neither vertical, steep nor TAN_FLAT has nothing to say alone, and two equal pairs
+    have equal slopes. Chords and the tangent type before (TAN_LINEAR, TAN_STEP) need the
+    standing neighbours, worked out only for a file that has one of those types; the columns
+    a message quotes are made only when something is found.
+    """
+    found: dict[int, list[int]] = {}
+    neighbours = False
+    row = 0
     for curve in listed:
-        times += curve.times.tolist()
-        values += curve.values.tolist()
-        in_types += curve.in_types.tolist()
-        out_types += curve.out_types.tolist()
-        in_pairs += curve.in_tangents.tolist()
-        out_pairs += curve.out_tangents.tolist()
-        first += [True] + [False] * (len(curve.times) - 1)
-    rows = range(len(times))
-    previous_time = [times[r - 1] for r in rows]
-    steps = [math.inf if first[r] else times[r] - previous_time[r] for r in rows]
-    equal = [r for r in rows if steps[r] == 0]
-    yield "SDL321", equal, 0, {"variant": "equal", "time": times, "previous": previous_time}
-    yield "SDL321", [r for r in rows if steps[r] < 0], 0, {"time": times, "previous": previous_time}
-    last = len(times) - 1
-    dropped = [r < last and steps[r + 1] == 0 and not first[r + 1] for r in rows]
-    chord_in, chord_out, previous_out = _plain_neighbours(dropped, first, times, values, out_types)
-    in_slopes = [slope(x, y) for x, y in in_pairs]
-    out_slopes = [slope(x, y) for x, y in out_pairs]
-    for side, pairs, types, slope_, chord, argument in (
-        ("in", in_pairs, in_types, in_slopes, chord_in, 3),
-        ("out", out_pairs, out_types, out_slopes, chord_out, 5),
-    ):
-        zero = [x == 0 and y == 0 for x, y in pairs]
-        yield "SDL323", [r for r in rows if zero[r]], argument, {"side": side}
-        vertical = [r for r in rows if pairs[r][0] == 0 and not zero[r]]
-        yield "SDL324", vertical, argument, {"side": side, "slope": slope_}
-        steep = [
-            r for r in rows if pairs[r][0] != 0 and abs(pairs[r][1]) >= VERTICAL_SLOPE * abs(pairs[r][0])
-        ]
-        yield "SDL324", steep, argument, {"variant": "steep", "side": side, "slope": slope_}
-        flat = [r for r in rows if types[r] == _FLAT and not zero[r] and abs(slope_[r]) > 1e-9]
-        yield "SDL325", flat, argument, {"variant": "flat", "side": side, "slope": slope_}
-        linear = [
-            r
-            for r in rows
-            if types[r] == _LINEAR
-            and not zero[r]
-            and math.isfinite(chord[r])
-            and not _agrees(slope_[r], chord[r])
-        ]
-        fields = {"variant": "linear", "side": side, "slope": slope_, "chord": chord}
-        yield "SDL325", linear, argument, fields
-    smooth = [
-        r
-        for r in rows
-        if in_types[r] == _SMOOTH
-        and out_types[r] == _SMOOTH
-        and in_pairs[r] != [0, 0]
-        and out_pairs[r] != [0, 0]
-        and not _agrees(in_slopes[r], out_slopes[r])
-    ]
-    yield "SDL325", smooth, None, {"variant": "smooth", "in_slope": in_slopes, "out_slope": out_slopes}
-    step_in = [
-        r
-        for r in rows
-        if not dropped[r] and previous_out[r] >= 0 and in_types[r] == _STEP and previous_out[r] != _STEP
-    ]
-    yield "SDL326", step_in, 2, {}
+        in_types, out_types = curve.in_types.tolist(), curve.out_types.tolist()
+        previous: float | None = None  # the first vertex has no step: never equal, never backwards
+        for time, in_pair, out_pair, in_type, out_type in zip(
+            curve.times.tolist(),
+            curve.in_tangents.tolist(),
+            curve.out_tangents.tolist(),
+            in_types,
+            out_types,
+            strict=True,
+        ):
+            if previous is not None and not time - previous > 0:
+                step = time - previous
+                if step == 0:
+                    found.setdefault(_EQUAL, []).append(row)
+                elif step < 0:
+                    found.setdefault(_BACKWARDS, []).append(row)
+            previous = time
+            x, y = in_pair
+            if x == 0 or abs(y) >= VERTICAL_SLOPE * abs(x) or in_type == _FLAT:
+                _plain_tangent(found, row, x, y, in_type, _IN)
+            x, y = out_pair
+            if x == 0 or abs(y) >= VERTICAL_SLOPE * abs(x) or out_type == _FLAT:
+                _plain_tangent(found, row, x, y, out_type, _OUT)
+            if (
+                in_type == _SMOOTH
+                and out_type == _SMOOTH
+                and in_pair != out_pair
+                and in_pair != [0, 0]
+                and out_pair != [0, 0]
+                and not _agrees(slope(*in_pair), slope(*out_pair))
+            ):
+                found.setdefault(_SMOOTH_KIND, []).append(row)
+            row += 1
+        neighbours = neighbours or _LINEAR in in_types or _LINEAR in out_types or _STEP in in_types
+    if not found and not neighbours:
+        return  # the usual case: nothing to say, and nothing to prepare
+    columns = _plain_columns(listed)
+    if neighbours:
+        _plain_neighbours(columns, found)
+    for kind in sorted(found):
+        code, argument, fields, per_row = _PLAIN_KINDS[kind]
+        yield (
+            code,
+            found[kind],
+            argument,
+            fields | {name: columns[column] for name, column in per_row.items()},
+        )
 
 
-def _plain_neighbours(
-    dropped: list[bool], first: list[bool], times: list[float], values: list[float], out_types: list[int]
-) -> tuple[list[float], list[float], list[int]]:
-    """``_neighbours`` on Python floats: the standing vertices in one sequence, each one's
+def _plain_tangent(found: dict[int, list[int]], row: int, x: float, y: float, kind: int, side: int) -> None:
+    """A tangent's own findings (SDL323, SDL324, SDL325 ``flat``) under ``side``."""
+    zero = x == 0 and y == 0
+    if zero:
+        found.setdefault(side + _ZERO, []).append(row)
+    elif x == 0:
+        found.setdefault(side + _VERTICAL, []).append(row)
+    elif abs(y) >= VERTICAL_SLOPE * abs(x):
+        found.setdefault(side + _STEEP, []).append(row)
+    if kind == _FLAT and not zero and abs(slope(x, y)) > 1e-9:
+        found.setdefault(side + _FLAT_KIND, []).append(row)
+
+
+def _plain_columns(listed: list[ParameterCurve]) -> dict[str, list[Any]]:
+    """The vertices of every curve in one sequence, as Python lists, and the values the messages
+    quote: each time's predecessor (wrapping at the start, as ``_before``) and the slopes."""
+    columns: dict[str, list[Any]] = {
+        name: [] for name in ("times", "values", "in_types", "out_types", "in_pairs", "out_pairs", "first")
+    }
+    for curve in listed:
+        columns["times"] += curve.times.tolist()
+        columns["values"] += curve.values.tolist()
+        columns["in_types"] += curve.in_types.tolist()
+        columns["out_types"] += curve.out_types.tolist()
+        columns["in_pairs"] += curve.in_tangents.tolist()
+        columns["out_pairs"] += curve.out_tangents.tolist()
+        columns["first"] += [True] + [False] * (len(curve.times) - 1)
+    times = columns["times"]
+    columns["previous"] = [times[r - 1] for r in range(len(times))]
+    columns["in_slopes"] = [slope(x, y) for x, y in columns["in_pairs"]]
+    columns["out_slopes"] = [slope(x, y) for x, y in columns["out_pairs"]]
+    return columns
+
+
+def _plain_neighbours(columns: dict[str, list[Any]], found: dict[int, list[int]]) -> None:
+    """``_neighbours`` on Python floats (the chords, added to ``columns``), and the findings that
+    need them (SDL325 ``linear``, SDL326): the standing vertices in one sequence, each one's
     predecessor the one before it (the last for the first, as ``_before`` wraps)."""
-    stands = [r for r, gone in enumerate(dropped) if not gone]
+    times, values, first = columns["times"], columns["values"], columns["first"]
+    in_types, out_types = columns["in_types"], columns["out_types"]
+    rows = range(len(times))
+    last = len(times) - 1
+    dropped = [r < last and not first[r + 1] and times[r + 1] - times[r] == 0 for r in rows]
+    stands = [r for r in rows if not dropped[r]]
     chords = [
         math.nan if first[r] else divide(values[r] - values[p], times[r] - times[p])
         for r, p in zip(stands, [stands[-1], *stands[:-1]], strict=True)
@@ -309,11 +370,33 @@ def _plain_neighbours(
         following = i + 1 < len(stands) and not first[stands[i + 1]]
         chord_out[r] = chords[i + 1] if following else math.nan
         previous_out[r] = -1 if first[r] else out_types[stands[i - 1]]
-    return chord_in, chord_out, previous_out
+    columns["chord_in"], columns["chord_out"] = chord_in, chord_out
+    for side, types, pairs, slopes_, chord in (
+        (_IN, in_types, columns["in_pairs"], columns["in_slopes"], chord_in),
+        (_OUT, out_types, columns["out_pairs"], columns["out_slopes"], chord_out),
+    ):
+        linear = [
+            r
+            for r in rows
+            if types[r] == _LINEAR
+            and pairs[r] != [0, 0]
+            and math.isfinite(chord[r])
+            and not _agrees(slopes_[r], chord[r])
+        ]
+        if linear:
+            found[side + _LINEAR_KIND] = linear
+    step_in = [
+        r
+        for r in rows
+        if not dropped[r] and previous_out[r] >= 0 and in_types[r] == _STEP and previous_out[r] != _STEP
+    ]
+    if step_in:
+        found[_STEP_KIND] = step_in
 
 
 def _agrees(a: float, b: float) -> bool:
-    """``_agree`` of two floats: NaN agrees with nothing (numpy's maximum propagates it)."""
-    if math.isnan(a) or math.isnan(b):
-        return False
-    return abs(a - b) <= SLOPE_TOLERANCE * max(abs(a), abs(b), 1.0)
+    """``_agree`` of two floats: NaN agrees with nothing (numpy's maximum propagates it; here the
+    difference is NaN, which compares false). The scale is at least 1: a difference within the
+    tolerance agrees without it."""
+    difference = abs(a - b)
+    return difference <= SLOPE_TOLERANCE or difference <= SLOPE_TOLERANCE * max(abs(a), abs(b), 1.0)

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TypeAlias
 
 import numpy as np
 
-from ..model import Document, Extrapolation, ParameterCurve, Tangent, slope
+from ..model import ActionRef, Document, Extrapolation, ParameterCurve, Tangent, slope
 
-__all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
+__all__ = ["backwards_interval", "default_range", "parameter_curves_in", "used_parameter_curves"]
 
 #: The range used when no channel uses any parameter curve (language reference, Samples).
 FALLBACK_RANGE = (0.0, 100.0)
@@ -22,17 +23,27 @@ def used_parameter_curves(doc: Document) -> list[ParameterCurve]:
     Looked up by name: a file sees every declaration of the files it includes, and going through
     all of them for each file of a long ``#include`` chain would cost the square of its length.
     """
+    channels = [c for h in doc.ik for c in h.channels] + [c for n in doc.bodies() for c in n.channels]
+    return parameter_curves_in(doc, [channel.action.chain() for channel in channels])
+
+
+def parameter_curves_in(doc: Document, chains: Iterable[list[ActionRef]]) -> list[ParameterCurve]:
+    """The parameter curves the chains name (``ActionRef.chain``), in the order they first do:
+    ``used_parameter_curves`` for a caller that already holds every channel's chain."""
     names: dict[str, None] = {}
-    for channel in [c for h in doc.ik for c in h.channels] + [c for n in doc.bodies() for c in n.channels]:
-        names.update(dict.fromkeys(ref.name for ref in channel.action.chain()))
+    for chain in chains:
+        names.update(dict.fromkeys(ref.name for ref in chain))
     found = (doc.find(name) for name in names)
     return [d for d in found if isinstance(d, ParameterCurve)]
 
 
-def default_range(doc: Document) -> tuple[float, float]:
+def default_range(doc: Document, used: list[ParameterCurve] | None = None) -> tuple[float, float]:
     """Earliest to latest vertex time of every parameter curve a channel uses; when no channel
-    uses one (a library of actions), of every parameter curve the file declares; else 0 to 100."""
-    curves = used_parameter_curves(doc) or [
+    uses one (a library of actions), of every parameter curve the file declares; else 0 to 100.
+
+    ``used``: ``used_parameter_curves(doc)``, when the caller already has it (the checks gather
+    every channel's chain in their walk of the hierarchy)."""
+    curves = (used_parameter_curves(doc) if used is None else used) or [
         d for d in doc.declarations.values() if isinstance(d, ParameterCurve)
     ]
     firsts: list[float] = []
