@@ -10,7 +10,6 @@ around (the later vertex stands, the earlier is dropped), so it does not.
 from __future__ import annotations
 
 import math
-from collections import Counter
 
 import numpy as np
 
@@ -38,15 +37,25 @@ SMALL_ITEMS = 64
 
 
 def check_actions(doc: Document, sink: DiagnosticSink, locator: ItemSpans, source: SourceMap) -> None:
+    """NURBS curves, then parameter curves, then motion curves (which take on the errors of the
+    curves they follow), each kind in file order."""
+    nurbs: list[Curve] = []
+    curves: list[ParameterCurve] = []
+    paths: list[MotionCurve] = []
     for declaration in doc.declarations.values():
-        if isinstance(declaration, Curve):
-            _check_curve(declaration, sink, locator)
-    curves = [d for d in doc.declarations.values() if isinstance(d, ParameterCurve)]
+        if isinstance(declaration, ParameterCurve):
+            curves.append(declaration)
+        elif isinstance(declaration, Curve):
+            nurbs.append(declaration)
+        elif isinstance(declaration, MotionCurve):
+            paths.append(declaration)
+    for curve in nurbs:
+        _check_curve(curve, sink, locator)
     check_parameter_curves(curves, sink, locator)
-    paths = _Paths(doc, sink, source)
-    for declaration in doc.declarations.values():
-        if isinstance(declaration, MotionCurve):
-            paths.check(declaration)
+    if paths:
+        followed = _Paths(doc, sink, source)
+        for path in paths:
+            followed.check(path)
 
 
 def _fmt(value: float) -> str:
@@ -59,6 +68,8 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
     degree, knots, cvs = curve.degree, curve.knots, curve.cvs
     n = len(cvs)
     small = len(knots) + n <= SMALL_ITEMS
+    # A small curve's knots as Python floats, once for every check that reads them.
+    plain = knots.tolist() if small else None
     counts_ok = False
     if degree is not None and curve.cvs_span is not None and curve.knots_span is not None:
         if n < degree + 1:
@@ -98,7 +109,7 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
             counts_ok = n >= degree + 1
     ordered = True
     if curve.knots_span is not None and len(knots) > 1:
-        for i in _unordered(knots, small):
+        for i in _unordered(knots, plain):
             ordered = False
             span = locator.item(curve.knots_span, i)
             sink.add(
@@ -123,17 +134,17 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
                 where=where,
             )
     # An unknown knot (an invalid number, reported where it is written) leaves no domain to judge.
-    known = all(map(math.isfinite, knots.tolist())) if small else bool(np.isfinite(knots).all())
+    known = all(map(math.isfinite, plain)) if plain is not None else bool(np.isfinite(knots).all())
     if degree is not None and counts_ok and ordered and known and curve.knots_span is not None:
-        _check_domain(curve, degree, sink, where, small)
+        _check_domain(curve, degree, sink, where, plain)
     curve.errors = with_errors(curve.errors, sink.errors_since(mark))
 
 
-def _unordered(knots: FloatArray, small: bool) -> list[int]:
-    """The index of every knot below the one before it (SDL312)."""
-    if small:
-        values = knots.tolist()
-        return [i for i in range(1, len(values)) if values[i] < values[i - 1]]
+def _unordered(knots: FloatArray, plain: list[float] | None) -> list[int]:
+    """The index of every knot below the one before it (SDL312); ``plain``: the knots as Python
+    floats, for a small curve."""
+    if plain is not None:
+        return [i for i in range(1, len(plain)) if plain[i] < plain[i - 1]]
     return [int(i) for i in np.flatnonzero(knots[1:] < knots[:-1]) + 1]
 
 
@@ -144,7 +155,11 @@ def _weightless(cvs: FloatArray, small: bool) -> list[int]:
     return [int(i) for i in np.flatnonzero(cvs[:, 3] <= 0)]
 
 
-def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str, small: bool) -> None:
+def _check_domain(
+    curve: Curve, degree: int, sink: DiagnosticSink, where: str, plain: list[float] | None
+) -> None:
+    """SDL317 for an empty domain, SDL316 for an inner knot repeated past the degree (the knots
+    in order and their count sound); ``plain``: the knots as written, as Python floats."""
     knots = curve.alias_knots()
     domain = curve.domain()
     assert domain is not None
@@ -162,7 +177,7 @@ def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str, s
             where=where,
         )
         return
-    if small and max(Counter(k for k in knots.tolist() if low < k < high).values(), default=0) <= degree:
+    if plain is not None and _longest_inner_run(plain, low, high) <= degree:
         return  # no inner knot repeated past the degree: nothing to report, and nothing to sort
     inside = knots[(knots > low) & (knots < high)]
     values, multiplicity = np.unique(inside, return_counts=True)
@@ -176,6 +191,19 @@ def _check_domain(curve: Curve, degree: int, sink: DiagnosticSink, where: str, s
             degree=degree,
             where=where,
         )
+
+
+def _longest_inner_run(knots: list[float], low: float, high: float) -> int:
+    """The largest multiplicity of a knot strictly inside ``(low, high)``, the knots in order:
+    equal knots are next to each other (a textbook vector's two extra ends are never inside)."""
+    longest = run = 0
+    previous = math.nan
+    for knot in knots:
+        if low < knot < high:
+            run = run + 1 if knot == previous else 1
+            longest = max(longest, run)
+            previous = knot
+    return longest
 
 
 class _Paths:

@@ -13,11 +13,12 @@ from collections.abc import Iterator, Sequence
 
 from ..catalogue import Severity
 from ..diagnostics import DiagnosticSink, Hint, Related
-from ..evaluate.ranges import backwards_interval, default_range, parameter_curves_in
+from ..evaluate.ranges import backwards_interval, default_range
 from ..model import (
     ActionRef,
     Body,
     Channel,
+    Declaration,
     Document,
     IKHandle,
     MotionCurve,
@@ -34,6 +35,8 @@ __all__ = ["check_scene", "report_backwards_warps"]
 
 _DAG = find_item_type("Dag Node")
 _ACTIONS = (ParameterCurve, MotionCurve, Scalar)
+#: The axes a motion path's channel names as written.
+_AXES = ("X", "Y", "Z")
 
 
 def check_scene(doc: Document, sink: DiagnosticSink) -> None:
@@ -49,8 +52,7 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
     for body in doc.bodies():
         scene.node(body)
     if scene.warps:  # no warp to judge (most files): no default range to work out either
-        used = parameter_curves_in(doc, scene.chains)
-        _report_warps(sink, scene.warps, *default_range(doc, used))
+        _report_warps(sink, scene.warps, *default_range(doc, list(scene.used.values())))
     if animated:
         for name, declaration in doc.declarations.items():
             if isinstance(declaration, _ACTIONS) and name not in doc.mentioned:
@@ -67,16 +69,17 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
 
 class _Scene:
     """One walk of the IK handles and the hierarchy; what later checks need of the channels is
-    gathered on the way (``chains``, ``warps``) rather than walked for again."""
+    gathered on the way (``used``, ``warps``) rather than walked for again."""
 
-    __slots__ = ("_actions", "chains", "doc", "sink", "warps")
+    __slots__ = ("_actions", "doc", "sink", "used", "warps")
 
     def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
         self.doc = doc
         self.sink = sink
         self._actions: Vocabulary | None = None
-        #: Every channel's chain, in the order channels are checked.
-        self.chains: list[list[ActionRef]] = []
+        #: ``used_parameter_curves``: the parameter curves the chains name, by name, in the order
+        #: they are first named.
+        self.used: dict[str, ParameterCurve] = {}
         #: The warps SDL413 judges (``_judged``), with the node or handle of their channel.
         self.warps: list[tuple[str, ActionRef, ParameterCurve]] = []
 
@@ -182,49 +185,64 @@ class _Scene:
             self.action(channel, where)
 
     def action(self, channel: Channel, where: str) -> None:
+        """The channel's chain: each name resolved, the base and the warps checked, the errors
+        of every action used taken on. The usual channel (a sound action, an axis only on a
+        motion path, every letter upper case) goes through without a call for its findings."""
         chain = channel.action.chain()
-        self.chains.append(chain)
         errors: set[str] = set()
-        self._chain(chain, errors, where)
-        if errors:
-            channel.errors = with_errors(channel.errors, errors)
-        if len(chain) > 1:
-            self.warps += ((where, ref, warp) for ref, warp in _judged(self.doc, chain))
-
-    def _chain(self, chain: list[ActionRef], errors: set[str], where: str) -> None:
+        found: list[Declaration | None] = []
+        doc, used = self.doc, self.used
         for index, ref in enumerate(chain):
-            declaration = self.doc.find(ref.name)
-            span = ref.span
-            if declaration is None:
-                suggestion = self._action_names().closest(ref.name)
-                hint = phrase(suggestion)
-                if suggestion is not None:
-                    # The action this typo meant is not "unused" (no SDL420 cascade).
-                    self.doc.mentioned.add(suggestion)
-                self.sink.add(
-                    "SDL302", span_start(span), span_end(span), name=ref.name, hint=hint, where=where
-                )
-                errors.add("SDL302")
+            name = ref.name
+            declaration = doc.find(name)
+            found.append(declaration)
+            if declaration is None or not isinstance(declaration, _ACTIONS):
+                self._unusable(ref, declaration, errors, where)
                 continue
             # Used (no SDL420); only declared names are kept, however many channels name them.
-            self.doc.mentioned.add(ref.name)
-            if not isinstance(declaration, _ACTIONS):
-                self.sink.add(
-                    "SDL421",
-                    span_start(span),
-                    span_end(span),
-                    name=ref.name,
-                    kind=declaration.kind,
-                    where=where,
-                )
-                errors.add("SDL421")
-                continue
+            doc.mentioned.add(name)
             if declaration.errors:
                 errors |= declaration.errors
+            if isinstance(declaration, ParameterCurve):
+                if name not in used:
+                    used[name] = declaration
+                if ref.axis is None:
+                    continue  # a parameter curve, base or warp, without an axis: nothing to say
+            elif isinstance(declaration, MotionCurve) and index == 0 and ref.axis in _AXES:
+                continue
             if index == 0:
                 self._base(ref, declaration, errors, where)
             else:
                 self._warp(ref, declaration, errors, where)
+        if errors:
+            channel.errors = with_errors(channel.errors, errors)
+        if len(chain) > 1:
+            self.warps.extend((where, ref, warp) for ref, warp in _judged(chain, found))
+
+    def _unusable(
+        self, ref: ActionRef, declaration: Declaration | None, errors: set[str], where: str
+    ) -> None:
+        """A name in a chain that declares nothing (SDL302) or no action (SDL421)."""
+        span = ref.span
+        if declaration is None:
+            suggestion = self._action_names().closest(ref.name)
+            hint = phrase(suggestion)
+            if suggestion is not None:
+                # The action this typo meant is not "unused" (no SDL420 cascade).
+                self.doc.mentioned.add(suggestion)
+            self.sink.add("SDL302", span_start(span), span_end(span), name=ref.name, hint=hint, where=where)
+            errors.add("SDL302")
+            return
+        self.doc.mentioned.add(ref.name)
+        self.sink.add(
+            "SDL421",
+            span_start(span),
+            span_end(span),
+            name=ref.name,
+            kind=declaration.kind,
+            where=where,
+        )
+        errors.add("SDL421")
 
     def _base(
         self, ref: ActionRef, action: ParameterCurve | MotionCurve | Scalar, errors: set[str], where: str
@@ -241,7 +259,7 @@ class _Scene:
     def _axis(self, ref: ActionRef, errors: set[str], where: str) -> None:
         axis, span = ref.axis, ref.axis_span
         assert axis is not None and span is not None
-        if axis in ("X", "Y", "Z"):
+        if axis in _AXES:
             return
         if axis in ("x", "y", "z"):
             self.sink.add(
@@ -299,16 +317,21 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
     """
     handles = [(h.id, c) for h in doc.ik for c in h.channels]
     channels = handles + [(n.id, c) for n in doc.bodies() for c in n.channels]
-    warps = [(where, ref, warp) for where, c in channels for ref, warp in _judged(doc, c.action.chain())]
+    warps: list[tuple[str, ActionRef, ParameterCurve]] = []
+    for where, channel in channels:
+        chain = channel.action.chain()
+        warps += ((where, ref, warp) for ref, warp in _judged(chain, [doc.find(r.name) for r in chain]))
     _report_warps(sink, warps, low, high)
 
 
-def _judged(doc: Document, chain: list[ActionRef]) -> Iterator[tuple[ActionRef, ParameterCurve]]:
-    """The warps of a chain that SDL413 judges: sound parameter curves, below the first warp of
-    a motion path (which yields a percentage of arc length, not a time)."""
-    first = 2 if isinstance(doc.find(chain[0].name), MotionCurve) else 1
-    for ref in chain[first:]:
-        warp = doc.find(ref.name)
+def _judged(
+    chain: list[ActionRef], found: list[Declaration | None]
+) -> Iterator[tuple[ActionRef, ParameterCurve]]:
+    """The warps of a chain (``found``: what each of its names declares) that SDL413 judges:
+    sound parameter curves, below the first warp of a motion path (which yields a percentage of
+    arc length, not a time)."""
+    first = 2 if isinstance(found[0], MotionCurve) else 1
+    for ref, warp in zip(chain[first:], found[first:], strict=True):
         if isinstance(warp, ParameterCurve) and not warp.errors:
             yield ref, warp
 

@@ -15,7 +15,6 @@ vertex's neighbours look past a dropped one, as evaluation does.
 from __future__ import annotations
 
 import bisect
-import itertools
 import math
 from collections.abc import Iterator, Sequence
 from typing import Any, TypeAlias
@@ -64,21 +63,26 @@ def _fmt(value: float) -> str:
 def check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, locator: ItemSpans) -> None:
     """Report every finding of the vertices of ``curves``, on Python floats when they are at
     most ``SMALL_VERTICES`` in all (read at each call: the tests set it to take either path)."""
-    listed = [c for c in curves if c.cvs_span is not None]
-    for curve in listed:
-        if len(curve.times) == 0:
-            sink.add(
-                "SDL320",
-                span_start(curve.name_span),
-                span_end(curve.name_span),
-                name=curve.name,
-                where=location(curve),
-            )
-            curve.errors = with_errors(curve.errors, ("SDL320",))
-    listed = [c for c in listed if len(c.times)]
+    listed: list[ParameterCurve] = []
+    offsets = [0]
+    for curve in curves:
+        if curve.cvs_span is None:
+            continue
+        count = len(curve.times)
+        if count:
+            listed.append(curve)
+            offsets.append(offsets[-1] + count)
+            continue
+        sink.add(
+            "SDL320",
+            span_start(curve.name_span),
+            span_end(curve.name_span),
+            name=curve.name,
+            where=location(curve),
+        )
+        curve.errors = with_errors(curve.errors, ("SDL320",))
     if not listed:
         return
-    offsets = [0, *itertools.accumulate(len(c.times) for c in listed)]
     small = offsets[-1] <= SMALL_VERTICES
     findings = _plain_findings(listed) if small else _array_findings(listed, offsets)
     for code, rows, argument, fields in findings:

@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TypeAlias
 
 import numpy as np
 
-from ..model import ActionRef, Document, Extrapolation, ParameterCurve, Tangent, slope
+from ..model import Document, Extrapolation, ParameterCurve, Tangent, slope
 
-__all__ = ["backwards_interval", "default_range", "parameter_curves_in", "used_parameter_curves"]
+__all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
 
 #: The range used when no channel uses any parameter curve (language reference, Samples).
 FALLBACK_RANGE = (0.0, 100.0)
@@ -23,16 +22,9 @@ def used_parameter_curves(doc: Document) -> list[ParameterCurve]:
     Looked up by name: a file sees every declaration of the files it includes, and going through
     all of them for each file of a long ``#include`` chain would cost the square of its length.
     """
-    channels = [c for h in doc.ik for c in h.channels] + [c for n in doc.bodies() for c in n.channels]
-    return parameter_curves_in(doc, [channel.action.chain() for channel in channels])
-
-
-def parameter_curves_in(doc: Document, chains: Iterable[list[ActionRef]]) -> list[ParameterCurve]:
-    """The parameter curves the chains name (``ActionRef.chain``), in the order they first do:
-    ``used_parameter_curves`` for a caller that already holds every channel's chain."""
     names: dict[str, None] = {}
-    for chain in chains:
-        names.update(dict.fromkeys(ref.name for ref in chain))
+    for channel in [c for h in doc.ik for c in h.channels] + [c for n in doc.bodies() for c in n.channels]:
+        names.update(dict.fromkeys(ref.name for ref in channel.action.chain()))
     found = (doc.find(name) for name in names)
     return [d for d in found if isinstance(d, ParameterCurve)]
 
@@ -42,7 +34,7 @@ def default_range(doc: Document, used: list[ParameterCurve] | None = None) -> tu
     uses one (a library of actions), of every parameter curve the file declares; else 0 to 100.
 
     ``used``: ``used_parameter_curves(doc)``, when the caller already has it (the checks gather
-    every channel's chain in their walk of the hierarchy)."""
+    it in their walk of the hierarchy)."""
     curves = (used_parameter_curves(doc) if used is None else used) or [
         d for d in doc.declarations.values() if isinstance(d, ParameterCurve)
     ]
@@ -52,7 +44,7 @@ def default_range(doc: Document, used: list[ParameterCurve] | None = None) -> tu
         times = curve.times
         if not len(times):
             continue
-        first, last = float(times[0]), float(times[-1])
+        first, last = times.item(0), times.item(-1)
         if not (math.isfinite(first) and math.isfinite(last) and first <= last):
             # Broken or unordered vertices: look at every time, not just the ends.
             finite = times[np.isfinite(times)]
@@ -153,11 +145,11 @@ def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
     last = len(times) - 1
     keep = [i for i in range(len(times)) if i == last or times[i] != times[i + 1]]
     t, v = [times[i] for i in keep], [values[i] for i in keep]
-    if not t or not all(math.isfinite(x) for x in t + v):
+    if not t or not (all(map(math.isfinite, t)) and all(map(math.isfinite, v))):
         return None
     ins, outs, types = curve.in_tangents.tolist(), curve.out_tangents.tolist(), curve.out_types.tolist()
     m_in, m_out = [slope(*ins[i]) for i in keep], [slope(*outs[i]) for i in keep]
-    scale = max(1.0, max(abs(x) for x in v))
+    scale = max(1.0, max(map(abs, v)))
     step = int(Tangent.STEP)
     for i in range(len(t) - 1):
         d = t[i + 1] - t[i]
