@@ -34,7 +34,11 @@ _OWNERS = {Curve: "curve", ParameterCurve: "parameter curve"}
 def resolve_items(doc: Document, sink: DiagnosticSink, locator: ItemSpans, source: SourceMap) -> None:
     used = doc.mentioned
     names: dict[str, Vocabulary] = {}
-    for owner in list(doc.declarations.values()):
+    declared: list[tuple[str, Item]] = []  # for SDL420, once every list has named its items
+    for name, owner in list(doc.declarations.items()):
+        if isinstance(owner, Item):
+            declared.append((name, owner))
+            continue
         if not isinstance(owner, (Curve, ParameterCurve)) or not owner.references:
             continue
         kind = _KINDS[type(owner)]
@@ -52,9 +56,9 @@ def resolve_items(doc: Document, sink: DiagnosticSink, locator: ItemSpans, sourc
             locator.refer(owner.cvs_span, reference.index, item.literal_span if here else reference.span)
         if codes:
             owner.errors = with_errors(owner.errors, codes)
-    if doc.hierarchy or doc.ik:
-        for name, declaration in doc.declarations.items():
-            if isinstance(declaration, Item) and name not in used:
+    if declared and (doc.hierarchy or doc.ik):
+        for name, declaration in declared:
+            if name not in used:
                 span = declaration.name_span
                 where = location(declaration)
                 sink.add(

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import functools
 import itertools
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
+from typing import TypeAlias
 
 from ..catalogue import Severity
 from ..diagnostics import DiagnosticSink, Hint, Related
@@ -40,11 +41,11 @@ _AXES = ("X", "Y", "Z")
 
 
 def check_scene(doc: Document, sink: DiagnosticSink) -> None:
-    rendering = doc.has_section("ENVIRONMENT") or doc.has_section("MODEL")
+    titles = {title for title, _ in doc.sections}
+    rendering = "ENVIRONMENT" in titles or "MODEL" in titles
     animated = bool(doc.hierarchy or doc.ik)
     # Asked of every error recorded: past the listing limit the SDL204 is only counted.
-    truncated = sink.has_error("SDL204")
-    if not doc.has_section("HIERARCHY") and not rendering and not truncated:
+    if "HIERARCHY" not in titles and not rendering and not sink.has_error("SDL204"):
         sink.add("SDL401", 0, 0, count=len(doc.declarations))
     scene = _Scene(doc, sink)
     for handle in doc.ik:
@@ -81,7 +82,7 @@ class _Scene:
         #: they are first named.
         self.used: dict[str, ParameterCurve] = {}
         #: The warps SDL413 judges (``_judged``), with the node or handle of their channel.
-        self.warps: list[tuple[str, ActionRef, ParameterCurve]] = []
+        self.warps: list[_Warp] = []
 
     def ik_handle(self, handle: IKHandle) -> None:
         where = handle.id
@@ -188,7 +189,8 @@ class _Scene:
         """The channel's chain: each name resolved, the base and the warps checked, the errors
         of every action used taken on. The usual channel (a sound action, an axis only on a
         motion path, every letter upper case) goes through without a call for its findings."""
-        chain = channel.action.chain()
+        base = channel.action
+        chain = base.chain() if base.warps else [base]
         errors: set[str] = set()
         found: list[Declaration | None] = []
         doc, used = self.doc, self.used
@@ -217,7 +219,7 @@ class _Scene:
         if errors:
             channel.errors = with_errors(channel.errors, errors)
         if len(chain) > 1:
-            self.warps.extend((where, ref, warp) for ref, warp in _judged(chain, found))
+            self.warps += _judged(where, chain, found)
 
     def _unusable(
         self, ref: ActionRef, declaration: Declaration | None, errors: set[str], where: str
@@ -317,28 +319,32 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
     """
     handles = [(h.id, c) for h in doc.ik for c in h.channels]
     channels = handles + [(n.id, c) for n in doc.bodies() for c in n.channels]
-    warps: list[tuple[str, ActionRef, ParameterCurve]] = []
+    warps: list[_Warp] = []
     for where, channel in channels:
         chain = channel.action.chain()
-        warps += ((where, ref, warp) for ref, warp in _judged(chain, [doc.find(r.name) for r in chain]))
+        warps += _judged(where, chain, [doc.find(r.name) for r in chain])
     _report_warps(sink, warps, low, high)
 
 
-def _judged(
-    chain: list[ActionRef], found: list[Declaration | None]
-) -> Iterator[tuple[ActionRef, ParameterCurve]]:
+#: A warp SDL413 judges: the node or handle of its channel, where it is named, what it names.
+_Warp: TypeAlias = tuple[str, ActionRef, ParameterCurve]
+
+
+def _judged(where: str, chain: list[ActionRef], found: list[Declaration | None]) -> list[_Warp]:
     """The warps of a chain (``found``: what each of its names declares) that SDL413 judges:
     sound parameter curves, below the first warp of a motion path (which yields a percentage of
     arc length, not a time)."""
     first = 2 if isinstance(found[0], MotionCurve) else 1
-    for ref, warp in zip(chain[first:], found[first:], strict=True):
-        if isinstance(warp, ParameterCurve) and not warp.errors:
-            yield ref, warp
+    if len(chain) <= first:
+        return []
+    return [
+        (where, ref, warp)
+        for ref, warp in zip(chain[first:], found[first:], strict=True)
+        if isinstance(warp, ParameterCurve) and not warp.errors
+    ]
 
 
-def _report_warps(
-    sink: DiagnosticSink, warps: list[tuple[str, ActionRef, ParameterCurve]], low: float, high: float
-) -> None:
+def _report_warps(sink: DiagnosticSink, warps: list[_Warp], low: float, high: float) -> None:
     for where, ref, warp in warps:
         interval = backwards_interval(warp, low, high)
         if interval is not None:
