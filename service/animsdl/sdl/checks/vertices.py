@@ -287,21 +287,24 @@ def _plain_findings(listed: list[ParameterCurve]) -> Iterator[_Finding]:
                 elif step < 0:
                     found.setdefault(_BACKWARDS, []).append(row)
             previous = time
-            x, y = in_pair
-            if x == 0 or abs(y) >= VERTICAL_SLOPE * abs(x) or in_type == _FLAT:
-                _plain_tangent(found, row, x, y, in_type, _IN)
-            x, y = out_pair
-            if x == 0 or abs(y) >= VERTICAL_SLOPE * abs(x) or out_type == _FLAT:
-                _plain_tangent(found, row, x, y, out_type, _OUT)
-            if (
-                in_type == _SMOOTH
-                and out_type == _SMOOTH
-                and in_pair != out_pair
-                and in_pair != [0, 0]
-                and out_pair != [0, 0]
-                and not _agrees(slope(*in_pair), slope(*out_pair))
-            ):
-                found.setdefault(_SMOOTH_KIND, []).append(row)
+            in_x, in_y = in_pair
+            out_x, out_y = out_pair
+            # Plain: neither vertical nor steep, so its slope is y / x (``slope`` has no clamp to apply).
+            in_plain = not (in_x == 0 or abs(in_y) >= VERTICAL_SLOPE * abs(in_x))
+            out_plain = not (out_x == 0 or abs(out_y) >= VERTICAL_SLOPE * abs(out_x))
+            if not in_plain or in_type == _FLAT:
+                _plain_tangent(found, row, in_x, in_y, in_type, _IN)
+            if not out_plain or out_type == _FLAT:
+                _plain_tangent(found, row, out_x, out_y, out_type, _OUT)
+            if in_type == _SMOOTH and out_type == _SMOOTH and in_pair != out_pair:
+                if in_plain and out_plain:
+                    agree = _agrees(in_y / in_x + 0.0, out_y / out_x + 0.0)
+                else:  # a zero pair has no slope to compare
+                    agree = (
+                        in_pair == [0, 0] or out_pair == [0, 0] or _agrees(slope(*in_pair), slope(*out_pair))
+                    )
+                if not agree:
+                    found.setdefault(_SMOOTH_KIND, []).append(row)
             row += 1
         neighbours = neighbours or _LINEAR in in_types or _LINEAR in out_types or _STEP in in_types
     if not found and not neighbours:

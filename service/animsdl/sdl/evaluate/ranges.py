@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TypeAlias
+from typing import NamedTuple, TypeAlias
 
 import numpy as np
 
@@ -12,6 +11,7 @@ from ..model import Document, Extrapolation, ParameterCurve, Tangent, slope
 
 __all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
 
+_STEP = int(Tangent.STEP)
 #: The range used when no channel uses any parameter curve (language reference, Samples).
 FALLBACK_RANGE = (0.0, 100.0)
 
@@ -89,10 +89,10 @@ def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[
     return None
 
 
-@dataclass(frozen=True, slots=True)
-class _Ends:
+class _Ends(NamedTuple):
     """What the extrapolations are judged on: the first and last standing times, whether the
-    values vary, the first in-slope and the last out-slope."""
+    values vary, the first in-slope and the last out-slope (a named tuple: made for every warp
+    judged, three times quicker than a frozen dataclass)."""
 
     first: float
     last: float
@@ -150,7 +150,6 @@ def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
     ins, outs, types = curve.in_tangents.tolist(), curve.out_tangents.tolist(), curve.out_types.tolist()
     m_in, m_out = [slope(*ins[i]) for i in keep], [slope(*outs[i]) for i in keep]
     scale = max(1.0, max(map(abs, v)))
-    step = int(Tangent.STEP)
     for i in range(len(t) - 1):
         d = t[i + 1] - t[i]
         va, vb, ma, mb = v[i], v[i + 1], m_out[i] * d, m_in[i + 1] * d
@@ -161,7 +160,7 @@ def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
         u = -b / (2 * a) if a > 0 else -1.0
         if 0 < u < 1:
             lowest = _minimum(lowest, c - b * b / (4 * a))
-        decreasing = vb < va - 1e-12 * scale if types[keep[i]] == step else lowest < -1e-9 * scale
+        decreasing = vb < va - 1e-12 * scale if types[keep[i]] == _STEP else lowest < -1e-9 * scale
         if decreasing and t[i + 1] > low and t[i] < high:
             return t[i], t[i + 1]
     return _Ends(t[0], t[-1], len(t) >= 2 and max(v) - min(v) > 0, m_in[0], m_out[-1])
