@@ -119,6 +119,21 @@ def test_default_range_spans_every_used_parameter_curve() -> None:
     assert default_range(read(HEAD + "scalar s = 1;\n" + channel("s")).document) == (0.0, 100.0)
 
 
+def test_a_warp_is_judged_over_every_curve_the_channels_use() -> None:
+    """SDL413's default range takes in the curves of every channel, warps included: ``w`` runs
+    back past its last vertex (POST_OSCILLATE), which matters only once the range reaches there."""
+    text = HEAD + curve("a", [(0, 0), (1, 1)]) + curve("w", [(0, 0), (1, 1)], post="POST_OSCILLATE")
+    assert codes(text + channel("a ( w )")) == []
+    text += curve("b", [(0, 0), (10, 10)])
+    two = (
+        'HIERARCHY\n{ type "Dag Node" (); channel "X Translate" ( a ( w ) ); channel "Y Translate" ( b ); }\n'
+    )
+    assert codes(text + two) == ["SDL413"]
+    assert codes(text + channel("a ( w ( b ) )")) == ["SDL413"]
+    both = 'HIERARCHY\n{ type "Dag Node" (); channel "X Translate" ( a ( w ) ); channel "Y Translate" ( b ( w ) ); }\n'
+    assert codes(text + both) == ["SDL413", "SDL413"]
+
+
 def _warp(
     times: list[float], values: list[float], slopes: list[float], pre: Extrapolation, post: Extrapolation
 ) -> ParameterCurve:

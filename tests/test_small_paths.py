@@ -169,3 +169,27 @@ def test_one_slope_is_the_slope_of_the_arrays(x: float) -> None:
     expected = slopes(pairs).tolist()
     got = [slope(x, y) for y in ys]
     assert [repr(v) for v in got] == [repr(v) for v in expected]
+
+
+_SLOPES = [
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    1.00001,
+    1.0001,
+    2e4,
+    2.00001e4,
+    1e308,
+    -1e308,
+    math.inf,
+    -math.inf,
+    math.nan,
+]
+
+
+@pytest.mark.parametrize("a", _SLOPES)
+def test_two_slopes_agree_as_the_arrays_do(a: float) -> None:
+    got = [vertices._agrees(a, b) for b in _SLOPES]
+    expected = vertices._agree(np.full(len(_SLOPES), a), np.array(_SLOPES)).tolist()
+    assert got == expected

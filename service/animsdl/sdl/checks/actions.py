@@ -137,7 +137,8 @@ def _check_curve(curve: Curve, sink: DiagnosticSink, locator: ItemSpans) -> None
     known = all(map(math.isfinite, plain)) if plain is not None else bool(np.isfinite(knots).all())
     if degree is not None and counts_ok and ordered and known and curve.knots_span is not None:
         _check_domain(curve, degree, sink, where, plain)
-    curve.errors = with_errors(curve.errors, sink.errors_since(mark))
+    if sink.mark() != mark:
+        curve.errors = with_errors(curve.errors, sink.errors_since(mark))
 
 
 def _unordered(knots: FloatArray, plain: list[float] | None) -> list[int]:
@@ -160,7 +161,6 @@ def _check_domain(
 ) -> None:
     """SDL317 for an empty domain, SDL316 for an inner knot repeated past the degree (the knots
     in order and their count sound); ``plain``: the knots as written, as Python floats."""
-    knots = curve.alias_knots()
     domain = curve.domain()
     assert domain is not None
     low, high = domain
@@ -179,6 +179,7 @@ def _check_domain(
         return
     if plain is not None and _longest_inner_run(plain, low, high) <= degree:
         return  # no inner knot repeated past the degree: nothing to report, and nothing to sort
+    knots = curve.alias_knots()
     inside = knots[(knots > low) & (knots < high)]
     values, multiplicity = np.unique(inside, return_counts=True)
     for value, count in zip(values[multiplicity > degree], multiplicity[multiplicity > degree], strict=True):

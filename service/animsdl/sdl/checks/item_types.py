@@ -57,9 +57,13 @@ class ItemType:
         already reported) is not judged again; an infinite one is not an integer."""
         if len(arguments) not in self.counts:
             return False
-        if self.indices:
-            return all(isinstance(a, float) and (math.isnan(a) or _is_index(a)) for a in arguments)
-        return all(isinstance(a, str) for a in arguments)
+        for a in arguments:  # a loop, not ``all``: a type statement has at most two arguments
+            if self.indices:
+                if not isinstance(a, float) or not (math.isnan(a) or _is_index(a)):
+                    return False
+            elif not isinstance(a, str):
+                return False
+        return True
 
     def channel(self, written: str) -> str | None:
         """The canonical spelling of a channel name, or None when the type lacks it."""
