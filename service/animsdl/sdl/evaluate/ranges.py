@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TypeAlias
+from typing import NamedTuple, TypeAlias
 
 import numpy as np
 
@@ -12,6 +11,7 @@ from ..model import Document, Extrapolation, ParameterCurve, Tangent, slope
 
 __all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
 
+_STEP = int(Tangent.STEP)
 #: The range used when no channel uses any parameter curve (language reference, Samples).
 FALLBACK_RANGE = (0.0, 100.0)
 
@@ -29,10 +29,13 @@ def used_parameter_curves(doc: Document) -> list[ParameterCurve]:
     return [d for d in found if isinstance(d, ParameterCurve)]
 
 
-def default_range(doc: Document) -> tuple[float, float]:
+def default_range(doc: Document, used: list[ParameterCurve] | None = None) -> tuple[float, float]:
     """Earliest to latest vertex time of every parameter curve a channel uses; when no channel
-    uses one (a library of actions), of every parameter curve the file declares; else 0 to 100."""
-    curves = used_parameter_curves(doc) or [
+    uses one (a library of actions), of every parameter curve the file declares; else 0 to 100.
+
+    ``used``: ``used_parameter_curves(doc)``, when the caller already has it (the checks gather
+    it in their walk of the hierarchy)."""
+    curves = (used_parameter_curves(doc) if used is None else used) or [
         d for d in doc.declarations.values() if isinstance(d, ParameterCurve)
     ]
     firsts: list[float] = []
@@ -41,7 +44,7 @@ def default_range(doc: Document) -> tuple[float, float]:
         times = curve.times
         if not len(times):
             continue
-        first, last = float(times[0]), float(times[-1])
+        first, last = times.item(0), times.item(-1)
         if not (math.isfinite(first) and math.isfinite(last) and first <= last):
             # Broken or unordered vertices: look at every time, not just the ends.
             finite = times[np.isfinite(times)]
@@ -86,10 +89,10 @@ def backwards_interval(curve: ParameterCurve, low: float, high: float) -> tuple[
     return None
 
 
-@dataclass(frozen=True, slots=True)
-class _Ends:
+class _Ends(NamedTuple):
     """What the extrapolations are judged on: the first and last standing times, whether the
-    values vary, the first in-slope and the last out-slope."""
+    values vary, the first in-slope and the last out-slope (a named tuple: made for every warp
+    judged, three times quicker than a frozen dataclass)."""
 
     first: float
     last: float
@@ -142,12 +145,11 @@ def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
     last = len(times) - 1
     keep = [i for i in range(len(times)) if i == last or times[i] != times[i + 1]]
     t, v = [times[i] for i in keep], [values[i] for i in keep]
-    if not t or not all(math.isfinite(x) for x in t + v):
+    if not t or not (all(map(math.isfinite, t)) and all(map(math.isfinite, v))):
         return None
     ins, outs, types = curve.in_tangents.tolist(), curve.out_tangents.tolist(), curve.out_types.tolist()
     m_in, m_out = [slope(*ins[i]) for i in keep], [slope(*outs[i]) for i in keep]
-    scale = max(1.0, max(abs(x) for x in v))
-    step = int(Tangent.STEP)
+    scale = max(1.0, max(map(abs, v)))
     for i in range(len(t) - 1):
         d = t[i + 1] - t[i]
         va, vb, ma, mb = v[i], v[i + 1], m_out[i] * d, m_in[i + 1] * d
@@ -158,7 +160,7 @@ def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
         u = -b / (2 * a) if a > 0 else -1.0
         if 0 < u < 1:
             lowest = _minimum(lowest, c - b * b / (4 * a))
-        decreasing = vb < va - 1e-12 * scale if types[keep[i]] == step else lowest < -1e-9 * scale
+        decreasing = vb < va - 1e-12 * scale if types[keep[i]] == _STEP else lowest < -1e-9 * scale
         if decreasing and t[i + 1] > low and t[i] < high:
             return t[i], t[i + 1]
     return _Ends(t[0], t[-1], len(t) >= 2 and max(v) - min(v) > 0, m_in[0], m_out[-1])
