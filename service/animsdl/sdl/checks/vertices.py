@@ -15,6 +15,7 @@ vertex's neighbours look past a dropped one, as evaluation does.
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from collections.abc import Iterator, Sequence
 from typing import Any, TypeAlias
@@ -187,11 +188,16 @@ def _neighbours(
     """Per vertex, the chord slopes to the standing vertices before and after it in its curve and
     the out-tangent type of the one before (-1 where none); NaN chords for a dropped vertex.
 
-    ``has_previous`` is false at each curve's first vertex, which always stands (only the earlier
-    of two equal times is dropped), so curves stay apart in the standing sequence.
+    ``has_previous`` is false at each curve's first vertex. That vertex is dropped when the next
+    has its time (the later of two stands), so a curve's first *standing* vertex is the one whose
+    curve differs from that of the standing vertex before it: it has no chord in, and the one
+    before has none out, so curves stay apart in the standing sequence.
     """
     rows = np.flatnonzero(stands)
-    t, v, first = times[rows], values[rows], ~has_previous[rows]
+    curve = np.cumsum(~has_previous)[rows]
+    first = np.ones(len(rows), dtype=bool)
+    first[1:] = curve[1:] != curve[:-1]
+    t, v = times[rows], values[rows]
     # Values and tangents may be any finite double: a chord or a product near the largest one
     # overflows to infinity, which compares as it should, so the overflow is not a problem.
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -366,17 +372,19 @@ def _plain_neighbours(columns: dict[str, list[Any]], found: dict[int, list[int]]
     last = len(times) - 1
     dropped = [r < last and not first[r + 1] and times[r + 1] - times[r] == 0 for r in rows]
     stands = [r for r in rows if not dropped[r]]
+    curve = list(itertools.accumulate(first))  # each row's curve, counted by its first rows
+    leads = [i == 0 or curve[r] != curve[stands[i - 1]] for i, r in enumerate(stands)]
     chords = [
-        math.nan if first[r] else divide(values[r] - values[p], times[r] - times[p])
-        for r, p in zip(stands, [stands[-1], *stands[:-1]], strict=True)
+        math.nan if lead else divide(values[r] - values[p], times[r] - times[p])
+        for r, p, lead in zip(stands, [stands[-1], *stands[:-1]], leads, strict=True)
     ]
     chord_in, chord_out = [math.nan] * len(times), [math.nan] * len(times)
     previous_out = [-1] * len(times)
     for i, r in enumerate(stands):
         chord_in[r] = chords[i]
-        following = i + 1 < len(stands) and not first[stands[i + 1]]
+        following = i + 1 < len(stands) and not leads[i + 1]
         chord_out[r] = chords[i + 1] if following else math.nan
-        previous_out[r] = -1 if first[r] else out_types[stands[i - 1]]
+        previous_out[r] = -1 if leads[i] else out_types[stands[i - 1]]
     columns["chord_in"], columns["chord_out"] = chord_in, chord_out
     for side, types, pairs, slopes_, chord in (
         (_IN, in_types, columns["in_pairs"], columns["in_slopes"], chord_in),
