@@ -16,8 +16,8 @@ from dataclasses import dataclass
 from ..diagnostics import Related
 from ..model import ActionRef, Body, Channel, Hierarchy, IKHandle, Span, make_span, span_end, span_start
 from ..suggest import did_you_mean
-from .braces import read_braces
-from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, STRING, Token, source_text
+from .braces import MIN_RUN, read_braces
+from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, SKIP, STRING, Token, source_text
 from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["read_hierarchy", "read_ik"]
@@ -72,8 +72,9 @@ def read_hierarchy(r: Reader) -> None:
     """HIERARCHY: nested blocks; node ids are dotted paths of child indices (``0.2.0``).
 
     The blocks go into the document's columns (``tree``); a block gets a ``Body`` only when a
-    statement in it says something. Runs of braces and white space go the fast way
-    (``braces``), which stops where a brace would be a problem and leaves it to this loop.
+    statement in it says something. Braces and statements written plainly go the fast way, a
+    match a step (``_plain_steps``), and long runs of braces and white space with numpy
+    (``braces``); both stop where a brace would be a problem and leave it to this loop.
     """
     lex = r.lex
     doc = r.doc
@@ -84,6 +85,8 @@ def read_hierarchy(r: Reader) -> None:
         token = lex.token
         if _section_ends(r, token):
             break
+        if r.fast_paths and _plain_steps(r, tree):
+            continue
         if token.kind == PUNCT and token.value in ("{", "}"):
             if r.fast_paths and _brace_run(r, tree):
                 continue
@@ -232,48 +235,138 @@ _STRING = r'"([^"\\\r\n]*)"'
 #: precisely and reported, SDL104).
 _INDEX = r"[0-9]{1,200}+"
 #: Type and channel statements as Alias writes them, each read in one match (the fast path).
-_PLAIN_TYPE = re.compile(
-    rf"type{_WS}({_STRING}){_WS}(\({_WS}(?:({_NAME})|({_INDEX})(?:{_WS},{_WS}({_INDEX}))?)?{_WS}\)){_WS};"
-)
-_PLAIN_CHANNEL = re.compile(
+_TYPE = rf"type{_WS}({_STRING}){_WS}(\({_WS}(?:({_NAME})|({_INDEX})(?:{_WS},{_WS}({_INDEX}))?)?{_WS}\)){_WS};"
+_CHANNEL = (
     rf"channel{_WS}({_STRING}){_WS}\({_WS}({_NAME})(?:{_WS}\[{_WS}([XYZ]){_WS}\])?"
     rf"(?:{_WS}\({_WS}({_NAME}){_WS}\))?{_WS}(\)){_WS};"
 )
+_PLAIN_TYPE = re.compile(_TYPE)
+_PLAIN_CHANNEL = re.compile(_CHANNEL)
+#: What the lexer skips, then a run of braces, a plain type statement or a plain channel
+#: statement: the hierarchy as Alias writes it is read a match a step (``_plain_steps``), not a
+#: token at a time. The groups of each statement follow its own group (``_TYPE_AT``, ...).
+_STEP = re.compile(rf"{SKIP}(?:([{{}}](?:{_WS}[{{}}])*+)|({_TYPE})|({_CHANNEL}))")
+_TYPE_AT, _CHANNEL_AT = 2, 2 + 1 + _PLAIN_TYPE.groups
 
 
 def _plain_type(r: Reader) -> _TypeStatement | None:
     match = _PLAIN_TYPE.match(r.src, r.lex.token.start) if r.fast_paths else None
-    if match is None or match.group(4) in SECTION_TITLES:
+    statement = _type_of(match, 0) if match is not None else None
+    if statement is not None:
+        _skip_to(r, match.end())  # type: ignore[union-attr]
+    return statement
+
+
+def _type_of(match: re.Match[str], at: int) -> _TypeStatement | None:
+    """The type statement ``_TYPE``'s groups from ``at`` on hold (None for a section title as its
+    name: the precise parser reads that)."""
+    name = match.group(at + 4)
+    if name in SECTION_TITLES:
         return None
     arguments: list[str | float] = []
     spans: list[Span] = []
-    if match.group(4) is not None:
-        arguments.append(match.group(4))
-        spans.append(make_span(*match.span(4)))
-    for group in (5, 6):
-        if match.group(group) is not None:
-            arguments.append(float(match.group(group)))
+    if name is not None:
+        arguments.append(name)
+        spans.append(make_span(*match.span(at + 4)))
+    for group in (at + 5, at + 6):
+        index = match.group(group)
+        if index is not None:
+            arguments.append(float(index))
             spans.append(make_span(*match.span(group)))
-    _skip_to(r, match.end())
     return _TypeStatement(
-        match.group(2), make_span(*match.span(1)), arguments, spans, make_span(*match.span(3))
+        match.group(at + 2), make_span(*match.span(at + 1)), arguments, spans, make_span(*match.span(at + 3))
     )
 
 
 def _plain_channel(r: Reader) -> Channel | None:
     match = _PLAIN_CHANNEL.match(r.src, r.lex.token.start) if r.fast_paths else None
-    if match is None or match.group(3) in SECTION_TITLES or match.group(5) in SECTION_TITLES:
+    channel = _channel_of(match, 0) if match is not None else None
+    if channel is not None:
+        _skip_to(r, match.end())  # type: ignore[union-attr]
+    return channel
+
+
+def _channel_of(match: re.Match[str], at: int) -> Channel | None:
+    """The channel statement ``_CHANNEL``'s groups from ``at`` on hold (None for a section title
+    as a name: the precise parser reads that)."""
+    name, warp = match.group(at + 3, at + 5)
+    if name in SECTION_TITLES or warp in SECTION_TITLES:
         return None
-    action = ActionRef(match.group(3), make_span(*match.span(3)))
-    if match.group(4) is not None:
-        action.axis, action.axis_span = match.group(4), make_span(*match.span(4))
-    if match.group(5) is not None:
-        action.warps = (ActionRef(match.group(5), make_span(*match.span(5))),)
+    action = ActionRef(name, make_span(*match.span(at + 3)))
+    axis = match.group(at + 4)
+    if axis is not None:
+        action.axis, action.axis_span = axis, make_span(*match.span(at + 4))
+    if warp is not None:
+        action.warps = (ActionRef(warp, make_span(*match.span(at + 5))),)
     # Interned: a file names a handful of channels thousands of times each.
-    written = sys.intern(match.group(2))
-    span = make_span(match.start(), match.end(6))
-    _skip_to(r, match.end())
-    return Channel(written, written, span, make_span(*match.span(1)), action)
+    written = sys.intern(match.group(at + 2))
+    span = make_span(match.start(at), match.end(at + 6))
+    return Channel(written, written, span, make_span(*match.span(at + 1)), action)
+
+
+def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
+    """Read braces and plain statements a match at a time from the cursor, as the loop of
+    ``read_hierarchy`` reads them, until something else (or a brace that is a problem, a
+    statement outside a block, a run of braces worth ``read_braces``): False when nothing was
+    read. The lexer is set after what was read; one match a statement, no token at all."""
+    lex, src, bodies, stack = r.lex, r.src, tree.bodies, tree.stack
+    pos = done = lex.token.start
+    step = _STEP.match
+    while (match := step(src, pos)) is not None:
+        which = match.lastindex
+        if which == 1:
+            start, end = match.span(1)
+            if end - start >= MIN_RUN:
+                break
+            for at in range(start, end):
+                char = src[at]
+                if char == "{":
+                    if len(stack) >= r.max_depth:
+                        break
+                    tree.open(at)
+                elif char == "}":
+                    if not stack:
+                        break
+                    tree.close(at + 1)
+                else:
+                    continue
+                done = at + 1
+            else:
+                pos = end
+                continue
+            break
+        if not stack:
+            break
+        row = stack[-1]
+        body = bodies.get(row)
+        if body is None:
+            body = Body(tree.open_id())
+        if which == _TYPE_AT:
+            statement = _type_of(match, _TYPE_AT)
+            if statement is None:
+                break
+            _apply_type(r, body, statement, body.id)
+        else:
+            channel = _channel_of(match, _CHANNEL_AT)
+            if channel is None:
+                break
+            if body.type_span is None:
+                r.report(
+                    "SDL403",
+                    match.start(which),
+                    match.start(which) + 7,
+                    channel=channel.written,
+                    where=body.id,
+                )
+            body.channels.append(channel)
+        bodies[row] = body
+        pos = done = match.end()
+    if done == lex.token.start:
+        return False
+    lex.prev_problem = False
+    lex.prev_end = done
+    lex.reset(done)
+    return True
 
 
 def _skip_to(r: Reader, end: int) -> None:

@@ -133,12 +133,12 @@ class _Runs:
         self.counts.append(count)
         return len(self.spans) - 1
 
-    def room(self) -> tuple[FloatArray, IntArray]:
-        """The rows with space for one more run after the kept ones."""
+    def room(self, most: int) -> tuple[FloatArray, IntArray]:
+        """The rows with space for a run of ``most`` items after the kept ones."""
         rows, kinds = self.rows, self.kinds
-        if rows is None or kinds is None or len(rows) < (self.used + _CHUNK) * self.spec.width:
+        if rows is None or kinds is None or len(rows) < (self.used + most) * self.spec.width:
             width, words = self.spec.width, self.spec.words
-            capacity = max(self.used + _CHUNK, 0 if rows is None else 2 * len(rows) // width)
+            capacity = max(self.used + most, 0 if rows is None else 2 * len(rows) // width)
             grown, grown_kinds = np.empty(capacity * width), np.empty(capacity * words, np.int8)
             if rows is not None and kinds is not None:
                 grown[: len(rows)] = rows
@@ -221,9 +221,10 @@ class Buffers:
                 return pos, 0
             return found.end(), spec.count(src, pos, found.end())
         runs = self._room(spec)
-        rows, kinds = runs.room()
+        most = bulk.most(spec.kind, len(src) - pos)
+        rows, kinds = runs.room(most)
         end, count, self._staged = self._scanner.run(
-            self._bytes, pos, spec.kind, _CHUNK, rows, kinds, self._handed, runs.used, 0
+            self._bytes, pos, spec.kind, most, rows, kinds, self._handed, runs.used, 0
         )
         return end, count
 
@@ -234,7 +235,7 @@ class Buffers:
         if self._scanner is None:
             return []
         runs = self._room(spec)
-        rows, kinds = runs.room()
+        rows, kinds = runs.room(bulk.most(spec.kind, len(self._src) - pos))
         count, self._staged = self._scanner.curves(
             self._bytes, pos, rows, kinds, self._handed, runs.used, self._table
         )
@@ -258,8 +259,10 @@ class Buffers:
         """The runs of ``spec``'s kind, the text's bytes and the tables the loop fills made."""
         if self._bytes is None:
             self._bytes = bulk.text_bytes(self._src)
-            self._handed = np.empty((_CHUNK * max(bulk.WIDTHS), 3), np.int64)
-            self._table = np.empty((_CURVES, bulk.CURVE_COLUMNS), np.int64)
+            length = len(self._src)
+            handed = max(width * bulk.most(kind, length) for kind, width in enumerate(bulk.WIDTHS))
+            self._handed = np.empty((handed, 3), np.int64)
+            self._table = np.empty((min(_CURVES, length // 40 + 1), bulk.CURVE_COLUMNS), np.int64)
         return self.runs(spec)
 
     def _hand_back(self, runs: _Runs) -> None:

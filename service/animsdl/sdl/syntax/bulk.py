@@ -46,6 +46,7 @@ __all__ = [
     "Scanner",
     "active",
     "compiled",
+    "most",
     "text_bytes",
     "warm_up",
 ]
@@ -109,6 +110,28 @@ _EXTRAPOLATION_LETTERS, _EXTRAPOLATION_LENGTHS = _table([kind.name for kind in E
 _PARAMETER_CURVE, _PC, _IN, _OUT, _CVS = (_bytes(w) for w in ("parameter_curve", "pc", "in", "out", "cvs"))
 _PRE, _POST = _bytes("PRE_"), _bytes("POST_")
 _VERTEX_LONG = _bytes("parameter_vertex")
+
+
+def _shortest(program: list[int]) -> int:
+    """The fewest characters an item of ``program`` is written in: a number is at least one
+    digit, a tangent type its shortest word, an item's keyword two letters (``pv``, ``cv``)."""
+    sizes = {_NUMBER: 1, _TANGENT: int(_TANGENT_LENGTHS.min()), _VERTEX_WORD: 2, _CV_WORD: 2}
+    return sum(sizes.get(step, 1) for step in program)
+
+
+#: Characters an item takes at least, with the ``,`` before the next one, by kind: ``k`` items of
+#: a run take at least ``k * step - 1``, so a text leaves room for few items where it ends.
+_STEPS = tuple(_shortest(program) + 1 for program in (_VERTEX_PROGRAM, _CV_PROGRAM, _KNOT_PROGRAM))
+_VERTEX_STEP = _STEPS[VERTEX]
+
+
+def most(kind: int, length: int) -> int:
+    """The most items of ``kind`` one run in ``length`` characters can hold (``CHUNK`` at most):
+    what the rows the loop fills must have room for. A small file's rows stay small, not the
+    ``CHUNK`` rows a large file's runs need (their allocation cost more than reading it)."""
+    return min(CHUNK, (length + 1) // _STEPS[kind])
+
+
 #: 10**0 to 10**22: every one an exact double.
 _POWERS = np.array([10.0**k for k in range(23)])
 #: The largest mantissa converted here: every integer up to it is an exact double.
@@ -447,11 +470,16 @@ def _curves(
 ) -> tuple[int, int]:
     """Parameter curves written plainly one after another from ``pos``, only blanks between
     them: ``(curves, hand-backs)``, one row of ``out`` each, vertices in rows from ``row`` on.
-    Stops before a curve that might not fit in ``numbers`` or ``fallback``."""
+    Stops before a curve that might not fit in ``numbers`` or ``fallback``: the vertices the rest
+    of the text can hold (``most``) must fit, which they do all along once they did at ``pos``
+    (a curve's vertices take at least as many characters as they shrink that room by)."""
     count = 0
     handed = 0
     p = pos
-    while count < len(out) and (row + CHUNK) * 6 <= len(numbers) and handed + 6 * CHUNK <= len(fallback):
+    while count < len(out):
+        room = min(CHUNK, (len(buf) - p + 1) // _VERTEX_STEP)
+        if (row + room) * 6 > len(numbers) or handed + 6 * room > len(fallback):
+            break
         more = _curve(buf, p, numbers, words, fallback, row, handed, out[count])
         if more < 0:
             break

@@ -16,7 +16,6 @@ from collections.abc import Callable
 import numpy as np
 
 from ..catalogue import Severity
-from ..diagnostics import Related
 from ..model import (
     EXTRAPOLATION_WORDS,
     Curve,
@@ -41,6 +40,15 @@ from ..suggest import did_you_mean
 from .buffers import FINITE_NUMBER
 from .lexer import BAD, EOF, NAME, PUNCT, Token
 from .lists import CVS, KNOTS, VERTICES, ListSpec, read_list, read_literal
+from .plain import (
+    HEAD,
+    assign_vertices,
+    declare,
+    plain_curve,
+    plain_motion_curve,
+    plain_parameter_curve,
+    plain_parameter_curves,
+)
 from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["KEYWORDS", "READERS", "read_skipped", "starts_declaration"]
@@ -51,30 +59,6 @@ _ITEM_KEYWORDS = ("parameter_vertex", "pv", "cv")
 
 def starts_declaration(token: Token) -> bool:
     return token.kind == NAME and (token.value in KEYWORDS or token.value in _ITEM_KEYWORDS)
-
-
-def _declare(r: Reader, declaration: Declaration) -> None:
-    """Enter a name in the one namespace; a second declaration is reported and ignored."""
-    assert declaration.name is not None
-    if declaration.name in r.doc.included:
-        r.report(
-            "SDL301",
-            span_start(declaration.name_span),
-            span_end(declaration.name_span),
-            name=declaration.name,
-        )
-        return
-    first = r.doc.declarations.get(declaration.name)
-    if first is not None:
-        r.report(
-            "SDL301",
-            span_start(declaration.name_span),
-            span_end(declaration.name_span),
-            name=declaration.name,
-            related=[Related("first declared here", span_start(first.name_span), span_end(first.name_span))],
-        )
-        return
-    r.doc.declarations[declaration.name] = declaration
 
 
 def _declaration(r: Reader, declaration: Declaration, body: Callable[[], None], keyword: str) -> None:
@@ -101,7 +85,7 @@ def _register(r: Reader, declaration: Declaration, mark: int) -> None:
     if r.sink.mark() > mark:
         declaration.errors = with_errors(declaration.errors, r.sink.errors_since(mark))
     declaration.span = make_span(span_start(declaration.span), r.lex.prev_end)
-    _declare(r, declaration)
+    declare(r, declaration)
     r.where = None
 
 
@@ -114,6 +98,8 @@ def _head(r: Reader, kind: str) -> tuple[Token, Token]:
 
 
 def _read_curve(r: Reader) -> None:
+    if r.fast_paths and plain_curve(r):
+        return
     keyword, name = _head(r, "curve")
     curve = Curve(str(name.value), make_span(keyword.start, name.end), make_span(name.start, name.end))
 
@@ -155,98 +141,13 @@ def _read_curve(r: Reader) -> None:
 
 
 _WS = r"[ \t\n\r\f\v]*+"
-_KIND = r"(?:CONSTANT|LINEAR|CYCLE|OSCILLATE|IDENTITY)(?![A-Za-z0-9_#.])"
-#: The head of a parameter curve as Alias writes it, up to its vertex list: read in one match.
-_HEAD = (
-    rf"(?:parameter_curve|pc)[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*){_WS}\({_WS}"
-    rf"in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS}"
-)
-_PLAIN_HEAD = re.compile(_HEAD + rf"(?=cvs{_WS}=)")
-#: A whole parameter curve written plainly is this head, a run of plain vertices, and its end.
-_CURVE_HEAD = re.compile(_HEAD + rf"cvs{_WS}={_WS}(\(){_WS}")
-_CURVE_END = re.compile(rf"{_WS}(\)){_WS}(\)){_WS};")
-#: What a plain curve's vertex arrays are until ``Buffers.finish`` assigns them (shared: a few
-#: microseconds less per curve than six new empty arrays; empty, so nothing can write in them).
-_PENDING = (
-    np.zeros(0),
-    np.zeros(0),
-    np.zeros(0, np.int8),
-    np.zeros(0, np.int8),
-    np.zeros((0, 2)),
-    np.zeros((0, 2)),
-)
-_EXTRAPOLATIONS = dict(Extrapolation.__members__)
-_EXTRAPOLATION_KINDS = list(Extrapolation)
-
-
-def _assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:
-    curve.times, curve.values = numbers[:, 0], numbers[:, 1]
-    curve.in_tangents, curve.out_tangents = numbers[:, 2:4], numbers[:, 4:6]
-    curve.in_types, curve.out_types = words[:, 0], words[:, 1]
-
-
-def _plain_parameter_curves(r: Reader) -> bool:
-    """With the compiled loop: plain parameter curves one after another, matched in one call."""
-    lex = r.lex
-    found = r.buffers.curves(VERTICES, lex.token.start)
-    if not found:
-        return False
-    src = r.src
-    kinds = _EXTRAPOLATION_KINDS
-    for start, name_start, name_end, pre, post, opened, _, _, _, closed, close, _, run in found:
-        curve = ParameterCurve(
-            src[name_start:name_end],
-            make_span(start, close),
-            make_span(name_start, name_end),
-            kinds[pre],
-            kinds[post],
-            *_PENDING,
-            cvs_span=make_span(opened, closed),
-        )
-        r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
-        r.where = curve
-        _declare(r, curve)
-    r.where = None
-    end = found[-1][11]
-    lex.prev_end = end
-    lex.reset(end)
-    return True
-
-
-def _plain_parameter_curve(r: Reader) -> bool:
-    """The fastest path: a whole plain parameter curve in three matches, nothing to report."""
-    src, lex = r.src, r.lex
-    head = _CURVE_HEAD.match(src, lex.token.start)
-    if head is None or head.group(1) in SECTION_TITLES:
-        return False
-    start = head.end()
-    end, count = r.buffers.match(VERTICES, start)
-    tail = _CURVE_END.match(src, end) if count else None
-    if tail is None:
-        return False
-    name, pre, post = head.group(1, 2, 3)
-    curve = ParameterCurve(
-        name,
-        make_span(head.start(), tail.end(2)),
-        make_span(*head.span(1)),
-        _EXTRAPOLATIONS[pre],
-        _EXTRAPOLATIONS[post],
-        *_PENDING,
-        cvs_span=make_span(head.start(4), tail.end(1)),
-    )
-    run = r.buffers.keep(VERTICES, start, end, count)
-    r.buffers.deliver(VERTICES, [run], functools.partial(_assign_vertices, curve))
-    r.where = curve
-    _declare(r, curve)
-    r.where = None
-    lex.prev_end = tail.end()
-    lex.reset(tail.end())
-    return True
+#: A parameter curve whose head is plain, up to its ``cvs`` component (the rest read precisely).
+_PLAIN_HEAD = re.compile(HEAD + rf"(?=cvs{_WS}=)")
 
 
 def _read_parameter_curve(r: Reader) -> None:
     lex = r.lex
-    if r.fast_paths and (_plain_parameter_curves(r) or _plain_parameter_curve(r)):
+    if r.fast_paths and (plain_parameter_curves(r) or plain_parameter_curve(r)):
         return
     plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
     if plain is not None and plain.group(1) not in SECTION_TITLES:
@@ -268,7 +169,7 @@ def _read_parameter_curve(r: Reader) -> None:
 
     def cvs() -> None:
         references: list[Reference] = []
-        curve.cvs_span = read_list(r, VERTICES, functools.partial(_assign_vertices, curve), references)
+        curve.cvs_span = read_list(r, VERTICES, functools.partial(assign_vertices, curve), references)
         curve.references = tuple(references)
 
     def body() -> None:
@@ -288,6 +189,8 @@ def _read_parameter_curve(r: Reader) -> None:
 
 
 def _read_motion_curve(r: Reader) -> None:
+    if r.fast_paths and plain_motion_curve(r):
+        return
     keyword, name = _head(r, "motion_curve")
     path = MotionCurve(str(name.value), make_span(keyword.start, name.end), make_span(name.start, name.end))
 
@@ -339,7 +242,7 @@ def _plain_scalar(r: Reader) -> bool:
         r.resync(r.statement_depth, starts_declaration)
         return True
     scalar.value = float(match.group(2))
-    _declare(r, scalar)
+    declare(r, scalar)
     r.where = None
     lex.prev_end = match.end()
     lex.reset(match.end())
@@ -464,7 +367,7 @@ def read_skipped(r: Reader) -> None:
         r.report("SDL340", keyword.start, keyword.end, keyword=word, hint=hint)
     r.doc.skipped.append(skipped)
     if skipped.name is not None:
-        _declare(r, skipped)
+        declare(r, skipped)
     r.terminator("end_declaration", {"keyword": word})
 
 

@@ -22,6 +22,7 @@ __all__ = [
     "NAME",
     "NUMBER",
     "PUNCT",
+    "SKIP",
     "STRING",
     "Lexer",
     "Problem",
@@ -43,10 +44,14 @@ BAD: Final = "bad"
 DIRECTIVE: Final = "directive"
 EOF: Final = "eof"
 
+#: White space and complete comments: what the lexer skips before a token (a pattern, for the
+#: fast paths that read statements in one match to skip the same).
+SKIP = r"(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*"
 #: White space and complete comments, then the token if it is an ordinary one: one match per
 #: token. Anything else (end, unterminated string, directive, bad character) is looked at after.
 _SKIP_TOKEN = re.compile(
-    r"""(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*
+    SKIP
+    + r"""
        (?:(?P<name>[A-Za-z_][A-Za-z0-9_#.]*)
          |(?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)
          |(?P<punct>[(){}\[\],;=+\-*/])
