@@ -142,10 +142,12 @@ _OFFSET_MASK = (1 << _OFFSET_BITS) - 1
 
 
 def make_span(start: int, end: int) -> Span:
-    """The span ``[start, end)``; offsets beyond 4 GiB raise ``ValueError``."""
+    """The span ``[start, end)``; offsets beyond 4 GiB raise ``ValueError``. (The packed int is
+    returned as it is: calling ``Span`` on it is a Python call, a third of the cost, and the
+    parser makes dozens of spans a statement.)"""
     if end >> _OFFSET_BITS:
         raise ValueError(f"offset {end} is beyond what a span holds (files up to 4 GiB)")
-    return Span((start << _OFFSET_BITS) | end)
+    return (start << _OFFSET_BITS) | end  # type: ignore[return-value]
 
 
 def span_start(packed: Span) -> int:

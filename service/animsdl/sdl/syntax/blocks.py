@@ -289,17 +289,16 @@ def _plain_channel(r: Reader) -> Channel | None:
 def _channel_of(match: re.Match[str], at: int) -> Channel | None:
     """The channel statement ``_CHANNEL``'s groups from ``at`` on hold (None for a section title
     as a name: the precise parser reads that)."""
-    name, warp = match.group(at + 3, at + 5)
+    written, name, axis, warp = match.group(at + 2, at + 3, at + 4, at + 5)
     if name in SECTION_TITLES or warp in SECTION_TITLES:
         return None
     action = ActionRef(name, make_span(*match.span(at + 3)))
-    axis = match.group(at + 4)
     if axis is not None:
         action.axis, action.axis_span = axis, make_span(*match.span(at + 4))
     if warp is not None:
         action.warps = (ActionRef(warp, make_span(*match.span(at + 5))),)
     # Interned: a file names a handful of channels thousands of times each.
-    written = sys.intern(match.group(at + 2))
+    written = sys.intern(written)
     span = make_span(match.start(at), match.end(at + 6))
     return Channel(written, written, span, make_span(*match.span(at + 1)), action)
 
@@ -351,13 +350,8 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
             if channel is None:
                 break
             if body.type_span is None:
-                r.report(
-                    "SDL403",
-                    match.start(which),
-                    match.start(which) + 7,
-                    channel=channel.written,
-                    where=body.id,
-                )
+                keyword = match.start(_CHANNEL_AT)
+                r.report("SDL403", keyword, keyword + 7, channel=channel.written, where=body.id)
             body.channels.append(channel)
         bodies[row] = body
         pos = done = match.end()

@@ -127,6 +127,8 @@ class _Runs:
     rows: FloatArray | None = None
     kinds: IntArray | None = None
     used: int = 0
+    #: ``numbers`` and ``words`` are ``(items, width)`` (the loop's rows), not column-major.
+    by_rows: bool = False
 
     def add(self, start: int, end: int, count: int) -> int:
         self.spans.append((start, end))
@@ -147,13 +149,15 @@ class _Runs:
         return rows, kinds
 
     def convert(self, src: str) -> None:
-        """Numbers as ``(width, items)`` and keywords as ``(words, items)``, column-major."""
+        """Numbers as ``(width, items)`` and keywords as ``(words, items)``, column-major (the
+        loop's as ``(items, width)`` rows: ``by_rows``)."""
         spec = self.spec
         self.offsets = [0, *itertools.accumulate(self.counts)]
         if self.rows is not None and self.kinds is not None:
             used = self.used
-            self.numbers = self.rows[: used * spec.width].copy().reshape(used, spec.width).T
-            self.words = self.kinds[: used * spec.words].copy().reshape(used, spec.words).T
+            self.numbers = self.rows[: used * spec.width].copy().reshape(used, spec.width)
+            self.words = self.kinds[: used * spec.words].copy().reshape(used, spec.words)
+            self.by_rows = True
             return
         number_blocks: list[FloatArray] = []
         word_blocks: list[IntArray] = []
@@ -178,6 +182,8 @@ class _Runs:
 
     def block(self, index: int) -> tuple[FloatArray, IntArray]:
         start, end = self.offsets[index], self.offsets[index + 1]
+        if self.by_rows:  # the same rows as the columns' transposed, one operation less each
+            return self.numbers[start:end], self.words[start:end]
         return self.numbers[:, start:end].T, self.words[:, start:end].T
 
 
