@@ -108,6 +108,17 @@ def test_every_near_miss_on_its_own_reads_as_the_precise_parser_reads_it() -> No
             _agree(f"DEFINITION\n{_DEFINITIONS[0]}HIERARCHY\n{{ {before}{statement} }}\n")
 
 
+def test_a_statement_in_a_comment_before_something_else_is_never_read() -> None:
+    """What the lexer skips is skipped whole: a fast step that fails after it never backs into
+    a comment (to find a statement written in it) or into a run of blanks (trying every way of
+    cutting it, exponential in its length)."""
+    for comment in ('// channel "X Translate" ( a );\n', '/* channel "X Translate" ( a ); */'):
+        result = _agree(f'DEFINITION\nHIERARCHY\n{{ type "Dag Node" ( n ); {comment} x }}\n')
+        assert result.document is not None
+        assert [b.channels for b in result.document.hierarchy.ordered_bodies()] == [[]]
+    _agree("DEFINITION\nHIERARCHY\n{ type \"Dag Node\" ( n );" + " \n" * 200 + "x }\n")
+
+
 def test_a_plainly_written_file_goes_a_statement_a_match(monkeypatch: pytest.MonkeyPatch) -> None:
     """cylinder.sdl: every declaration and statement read whole; the lexer only resumes after
     each run of them (the precise parser scans some 660 tokens)."""

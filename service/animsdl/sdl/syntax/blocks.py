@@ -244,8 +244,10 @@ _PLAIN_TYPE = re.compile(_TYPE)
 _PLAIN_CHANNEL = re.compile(_CHANNEL)
 #: What the lexer skips, then a run of braces, a plain type statement or a plain channel
 #: statement: the hierarchy as Alias writes it is read a match a step (``_plain_steps``), not a
-#: token at a time. The groups of each statement follow its own group (``_TYPE_AT``, ...).
-_STEP = re.compile(rf"{SKIP}(?:([{{}}](?:{_WS}[{{}}])*+)|({_TYPE})|({_CHANNEL}))")
+#: token at a time. The groups of each statement follow its own group (``_TYPE_AT``, ...). What
+#: is skipped is an atomic group, as long as the lexer's skip: where nothing follows it, backing
+#: into its runs of blanks would try every way of cutting them (exponential in their length).
+_STEP = re.compile(rf"(?>{SKIP})(?:([{{}}](?:{_WS}[{{}}])*+)|({_TYPE})|({_CHANNEL}))")
 _TYPE_AT, _CHANNEL_AT = 2, 2 + 1 + _PLAIN_TYPE.groups
 
 
