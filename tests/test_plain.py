@@ -116,7 +116,7 @@ def test_a_statement_in_a_comment_before_something_else_is_never_read() -> None:
         result = _agree(f'DEFINITION\nHIERARCHY\n{{ type "Dag Node" ( n ); {comment} x }}\n')
         assert result.document is not None
         assert [b.channels for b in result.document.hierarchy.ordered_bodies()] == [[]]
-    _agree("DEFINITION\nHIERARCHY\n{ type \"Dag Node\" ( n );" + " \n" * 200 + "x }\n")
+    _agree('DEFINITION\nHIERARCHY\n{ type "Dag Node" ( n );' + " \n" * 200 + "x }\n")
 
 
 def test_a_plainly_written_file_goes_a_statement_a_match(monkeypatch: pytest.MonkeyPatch) -> None:
