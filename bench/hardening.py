@@ -79,6 +79,12 @@ def _glued_blocks(size: int) -> dict[str, bytes]:
     return {"glued.sdl": ("HIERARCHY\n" + "{}" * (size // 2) + "\n").encode()}
 
 
+def _stray_braces(size: int, line: str) -> dict[str, bytes]:
+    """``line`` (braces that close nothing, SDL202 each, between blocks) again and again: each
+    stray brace matched the whole rest of the run once (quadratic: 6 KB took 0.4 s)."""
+    return {"stray.sdl": ("DEFINITION\nHIERARCHY\n" + line * max(1, size // len(line))).encode()}
+
+
 def _nested_blocks(size: int, depth: int = 900) -> dict[str, bytes]:
     """Empty blocks ``depth`` deep, again and again: the deepest stack the reader allows."""
     tower = "{" * depth + "}" * depth + "\n"
@@ -121,6 +127,12 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
     "'{}{}...' 2 MB, validate": (lambda k: _glued_blocks(int(2 * MB * k)), "validate", {}),
     "'{{{...}}}' 900 deep, 2 MB, parse": (lambda k: _nested_blocks(int(2 * MB * k)), "parse", {}),
     "'{{{...}}}' 900 deep, 2 MB, validate": (lambda k: _nested_blocks(int(2 * MB * k)), "validate", {}),
+    "stray '}' lines 2 MB, validate": (lambda k: _stray_braces(int(2 * MB * k), "}\n"), "validate", {}),
+    "'} ; }' and '{ }' lines 2 MB, validate": (
+        lambda k: _stray_braces(int(2 * MB * k), "} ; }\n{ }\n"),
+        "validate",
+        {},
+    ),
     "1,000-deep hierarchy, parse": (lambda k: _deep(1000), "parse", {}),
     "500 files chained by #include, validate": (
         lambda k: _include_chain(int(500 * k) or 1, 200),

@@ -11,6 +11,7 @@ import tracemalloc
 from collections.abc import Iterator
 from unittest import mock
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -18,7 +19,7 @@ from animsdl.documents import document_model, to_json
 from animsdl.documents.text import channel_text
 from animsdl.sdl.model import Document, Node
 from animsdl.sdl.reading import Limits, Result, read
-from animsdl.sdl.syntax import braces
+from animsdl.sdl.syntax import blocks, braces, lexer
 
 _PIECES = [
     "{",
@@ -84,6 +85,52 @@ def test_fast_path_stops_at_the_depth_limit_and_at_a_stray_brace() -> None:
     assert fast == slow
     codes = [d.code for d in read(text, limits=Limits(max_depth=10)).diagnostics]
     assert codes == ["SDL208", *["SDL202"] * 5, "SDL202", "SDL202", "SDL208"]
+
+
+def test_stray_closing_braces_are_read_in_one_match(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A file of ``}`` lines after HIERARCHY: each one matched the whole rest of the run (twice),
+    which made reading it quadratic (6 KB took 0.4 s); now the run of them is one match."""
+    scanned: list[int] = []
+    scan = lexer.scan
+
+    def counted(src: str, pos: int) -> lexer.Token:
+        scanned.append(pos)
+        return scan(src, pos)
+
+    monkeypatch.setattr(lexer, "scan", counted)
+    counts = []
+    for lines in (1_000, 20_000):
+        scanned.clear()
+        result = read("DEFINITION\nHIERARCHY\n" + "}\n" * lines)
+        listed = [d.code for d in result.diagnostics].count("SDL202")
+        assert listed == lines or (listed > 9_000 and result.unlisted)
+        counts.append(len(scanned))
+    assert counts[0] == counts[1] < 10
+
+
+def test_a_brace_that_stops_a_run_early_costs_no_more_than_its_window() -> None:
+    """A stray ``}`` soon after the start of a long run: what is read before it is matched a
+    window at a time, not the whole run at each such brace (quadratic in the run's length)."""
+    sizes: list[int] = []
+    chunk = braces._chunk
+
+    def recorded(
+        tree: object, src: str, base: int, end: int, max_depth: int
+    ) -> tuple[int | None, int | None]:
+        sizes.append(end - base)
+        return chunk(tree, src, base, end, max_depth)  # type: ignore[arg-type]
+
+    text = "HIERARCHY\n" + "{}" * 40 + "}" + "{}" * 100_000
+    with mock.patch.object(braces, "_chunk", recorded):
+        fast, slow = _both(text, 1000)
+    assert fast == slow
+    assert sizes[0] <= braces._FIRST_WINDOW
+    assert sum(sizes) <= 2 * len(text)
+
+
+def test_a_step_of_the_hierarchy_looks_at_most_min_run_braces_ahead() -> None:
+    match = blocks._STEP.match("}" * 10_000)
+    assert match is not None and match.end(1) - match.start(1) == braces.MIN_RUN
 
 
 def _nodes_text(roots: list[Node]) -> Iterator[str]:

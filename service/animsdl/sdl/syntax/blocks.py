@@ -98,12 +98,14 @@ def read_hierarchy(r: Reader) -> None:
                     continue
                 lex.advance()
                 tree.open(token.start)
+            elif stack:
+                lex.advance()
+                tree.close(token.end)
+            elif r.fast_paths:
+                r.stray_run()  # this '}' and the stray ones after it, in one match
             else:
                 lex.advance()
-                if stack:
-                    tree.close(token.end)
-                else:
-                    r.extra_brace(token)
+                r.extra_brace(token)
         elif tree.stack:
             row = tree.stack[-1]
             body = tree.bodies.get(row)
@@ -247,7 +249,10 @@ _PLAIN_CHANNEL = re.compile(_CHANNEL)
 #: token at a time. The groups of each statement follow its own group (``_TYPE_AT``, ...). What
 #: is skipped is an atomic group, as long as the lexer's skip: where nothing follows it, backing
 #: into its runs of blanks would try every way of cutting them (exponential in their length).
-_STEP = re.compile(rf"(?>{SKIP})(?:([{{}}](?:{_WS}[{{}}])*+)|({_TYPE})|({_CHANNEL}))")
+#: A run of braces stops at ``MIN_RUN`` of them, so that no step looks further than that: a
+#: longer run is ``read_braces``' anyway, and matching the whole of it at each step of a file
+#: of stray ``}`` lines (one step a brace) was quadratic.
+_STEP = re.compile(rf"(?>{SKIP})(?:([{{}}](?:{_WS}[{{}}]){{0,{MIN_RUN - 1}}}+)|({_TYPE})|({_CHANNEL}))")
 _TYPE_AT, _CHANNEL_AT = 2, 2 + 1 + _PLAIN_TYPE.groups
 
 

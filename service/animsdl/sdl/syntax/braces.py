@@ -31,6 +31,10 @@ _RUN = re.compile(r"[{}](?:[ \t\n\r\f\v]*+[{}])*+")
 MIN_RUN = 48
 #: Characters of a run handled at once: bounds the temporary arrays (about 3 MB; no faster longer).
 _CHUNK = 1 << 15
+#: The first window of a run: a few times ``MIN_RUN``, what a problem brace early in it can waste.
+_FIRST_WINDOW = 256
+#: White space between two windows of a run.
+_GAP = re.compile(r"[ \t\n\r\f\v]*+")
 _OPEN, _CLOSE = ord("{"), ord("}")
 
 Ints = npt.NDArray[np.int64]
@@ -41,22 +45,38 @@ def read_braces(tree: Tree[Any], src: str, start: int, max_depth: int) -> tuple[
 
     Returns where the last brace read ends and where reading goes on, or None when the run is
     too short to be worth it or its first brace is a problem.
+
+    Work is in proportion to what is read: a first brace that is a problem is seen without
+    looking further (a file of stray ``}`` lines asked for the whole rest of the run at each
+    one: quadratic), and the run is matched a window at a time, the first ``_FIRST_WINDOW``
+    characters, each next one twice as long up to ``_CHUNK``, so a problem brace soon after the
+    start costs no more than the window it is in.
     """
-    match = _RUN.match(src, start)
+    depth = len(tree.stack)
+    first = src[start]
+    if (first == "}" and depth == 0) or (first == "{" and depth >= max_depth):
+        return None
+    window = min(_FIRST_WINDOW, _CHUNK)
+    match = _RUN.match(src, start, start + window)
     if match is None or match.end() - start < MIN_RUN:
         return None
-    end = match.end()
     last_end = None
-    chunk_start = start
-    while chunk_start < end:
-        chunk_end = min(chunk_start + _CHUNK, end)
+    chunk_start, chunk_end = start, match.end()
+    while True:
         read, stop = _chunk(tree, src, chunk_start, chunk_end, max_depth)
         if read is not None:
             last_end = read
         if stop is not None:
             return None if last_end is None else (last_end, stop)
-        chunk_start = chunk_end
-    return None if last_end is None else (last_end, end)
+        if chunk_end < chunk_start + window:  # the run ended inside the window
+            break
+        following = _GAP.match(src, chunk_end).end()
+        window = min(2 * window, _CHUNK)
+        match = _RUN.match(src, following, following + window)
+        if match is None:
+            break
+        chunk_start, chunk_end = following, match.end()
+    return None if last_end is None else (last_end, chunk_end)
 
 
 def _chunk(tree: Tree[Any], src: str, base: int, end: int, max_depth: int) -> tuple[int | None, int | None]:
