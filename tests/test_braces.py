@@ -118,7 +118,7 @@ def test_a_brace_that_stops_a_run_early_costs_no_more_than_its_window() -> None:
         tree: object, src: str, base: int, end: int, max_depth: int
     ) -> tuple[int | None, int | None]:
         sizes.append(end - base)
-        return chunk(tree, src, base, end, max_depth)  # type: ignore[arg-type]
+        return chunk(tree, src, base, end, max_depth)
 
     text = "HIERARCHY\n" + "{}" * 40 + "}" + "{}" * 100_000
     with mock.patch.object(braces, "_chunk", recorded):

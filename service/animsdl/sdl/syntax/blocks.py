@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from ..diagnostics import Related
 from ..model import ActionRef, Body, Channel, Hierarchy, IKHandle, Span, make_span, span_end, span_start
 from ..suggest import did_you_mean
-from .braces import MIN_RUN, read_braces
+from .braces import MIN_RUN, early_problem, read_braces
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, SKIP, STRING, Token, source_text
 from .reader import SECTION_TITLES, Reader, Syntax
 
@@ -315,15 +315,16 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
     ``read_hierarchy`` reads them, until something else (or a brace that is a problem, a
     statement outside a block, a run of braces worth ``read_braces``): False when nothing was
     read. The lexer is set after what was read; one match a statement, no token at all."""
-    lex, src, bodies, stack = r.lex, r.src, tree.bodies, tree.stack
+    lex, src, bodies, stack, sink = r.lex, r.src, tree.bodies, tree.stack, r.sink
     pos = done = lex.token.start
     step = _STEP.match
     while (match := step(src, pos)) is not None:
         which = match.lastindex
         if which == 1:
             start, end = match.span(1)
-            if end - start >= MIN_RUN:
-                break
+            if end - start >= MIN_RUN and not early_problem(src, start, len(stack), r.max_depth):
+                break  # a long run: read_braces'
+            counted = 0  # braces that close nothing past the diagnostic limit, counted at once
             for at in range(start, end):
                 char = src[at]
                 if char == "{":
@@ -331,15 +332,22 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
                         break
                     tree.open(at)
                 elif char == "}":
-                    if not stack:
-                        break
-                    tree.close(at + 1)
+                    if stack:
+                        tree.close(at + 1)
+                    elif sink.full:
+                        counted += 1
+                    else:  # closes nothing: SDL202, as the loop of read_hierarchy says it
+                        r.report("SDL202", at, at + 1, variant="close", close="}", open="{")
                 else:
                     continue
                 done = at + 1
             else:
+                if counted:
+                    sink.count("SDL202", times=counted)
                 pos = end
                 continue
+            if counted:
+                sink.count("SDL202", times=counted)
             break
         if not stack:
             break

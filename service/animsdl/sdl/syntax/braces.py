@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from ..tree import Tree
 
-__all__ = ["read_braces"]
+__all__ = ["early_problem", "read_braces"]
 
 #: Braces with only white space (as the lexer knows it) between them, ending at a brace.
 _RUN = re.compile(r"[{}](?:[ \t\n\r\f\v]*+[{}])*+")
@@ -36,6 +36,7 @@ _FIRST_WINDOW = 256
 #: White space between two windows of a run.
 _GAP = re.compile(r"[ \t\n\r\f\v]*+")
 _OPEN, _CLOSE = ord("{"), ord("}")
+_BRACES = ("{", "}")
 
 Ints = npt.NDArray[np.int64]
 
@@ -46,15 +47,14 @@ def read_braces(tree: Tree[Any], src: str, start: int, max_depth: int) -> tuple[
     Returns where the last brace read ends and where reading goes on, or None when the run is
     too short to be worth it or its first brace is a problem.
 
-    Work is in proportion to what is read: a first brace that is a problem is seen without
-    looking further (a file of stray ``}`` lines asked for the whole rest of the run at each
-    one: quadratic), and the run is matched a window at a time, the first ``_FIRST_WINDOW``
+    Work is in proportion to what is read: a brace that is a problem among the first
+    ``MIN_RUN`` characters is seen without looking further (a file of stray ``}`` lines asked
+    for the whole rest of the run at each one: quadratic), and the run is matched a window at a
+    time, the first ``_FIRST_WINDOW``
     characters, each next one twice as long up to ``_CHUNK``, so a problem brace soon after the
     start costs no more than the window it is in.
     """
-    depth = len(tree.stack)
-    first = src[start]
-    if (first == "}" and depth == 0) or (first == "{" and depth >= max_depth):
+    if early_problem(src, start, len(tree.stack), max_depth):
         return None
     window = min(_FIRST_WINDOW, _CHUNK)
     match = _RUN.match(src, start, start + window)
@@ -68,15 +68,29 @@ def read_braces(tree: Tree[Any], src: str, start: int, max_depth: int) -> tuple[
             last_end = read
         if stop is not None:
             return None if last_end is None else (last_end, stop)
-        if chunk_end < chunk_start + window:  # the run ended inside the window
+        following = _GAP.match(src, chunk_end).end()  # type: ignore[union-attr] # matches always
+        if src[following : following + 1] not in _BRACES:  # the run ended with this window
             break
-        following = _GAP.match(src, chunk_end).end()
         window = min(2 * window, _CHUNK)
-        match = _RUN.match(src, following, following + window)
-        if match is None:
-            break
-        chunk_start, chunk_end = following, match.end()
+        chunk_start = following
+        chunk_end = _RUN.match(src, following, following + window).end()  # type: ignore[union-attr]
     return None if last_end is None else (last_end, chunk_end)
+
+
+def early_problem(src: str, start: int, depth: int, max_depth: int) -> bool:
+    """Whether a brace among the first ``MIN_RUN`` characters of the run at ``start`` is a
+    problem: then the arrays would read less than they cost (a ``}`` that closes nothing every
+    few braces made each brace pay for a window), and the braces go token by token."""
+    for char in src[start : start + MIN_RUN]:
+        if char == "{":
+            if depth >= max_depth:
+                return True
+            depth += 1
+        elif char == "}":
+            if depth == 0:
+                return True
+            depth -= 1
+    return False
 
 
 def _chunk(tree: Tree[Any], src: str, base: int, end: int, max_depth: int) -> tuple[int | None, int | None]:
