@@ -128,6 +128,26 @@ def test_a_brace_that_stops_a_run_early_costs_no_more_than_its_window() -> None:
     assert sum(sizes) <= 2 * len(text)
 
 
+def test_a_long_run_is_read_in_windows_that_grow_to_the_chunk() -> None:
+    """A run without a problem: each window twice the last up to ``_CHUNK``, all in one call
+    (a window that ended the run handed each 256 characters back to the token loop)."""
+    sizes: list[int] = []
+    chunk = braces._chunk
+
+    def recorded(
+        tree: object, src: str, base: int, end: int, max_depth: int
+    ) -> tuple[int | None, int | None]:
+        sizes.append(end - base)
+        return chunk(tree, src, base, end, max_depth)
+
+    text = "HIERARCHY\n" + "{}\n" * 200_000
+    with mock.patch.object(braces, "_chunk", recorded):
+        fast, slow = _both(text, 1000)
+    assert fast == slow
+    doublings = (braces._CHUNK // braces._FIRST_WINDOW).bit_length()
+    assert len(sizes) <= doublings + len(text) // (braces._CHUNK - 4) + 1
+
+
 def test_a_step_of_the_hierarchy_looks_at_most_min_run_braces_ahead() -> None:
     match = blocks._STEP.match("}" * 10_000)
     assert match is not None and match.end(1) - match.start(1) == braces.MIN_RUN
