@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import itertools
 from collections.abc import Sequence
+from typing import TypeAlias
 
 from ..catalogue import Severity
 from ..diagnostics import DiagnosticSink, Hint, Related
@@ -18,6 +19,7 @@ from ..model import (
     ActionRef,
     Body,
     Channel,
+    Declaration,
     Document,
     IKHandle,
     MotionCurve,
@@ -34,21 +36,24 @@ __all__ = ["check_scene", "report_backwards_warps"]
 
 _DAG = find_item_type("Dag Node")
 _ACTIONS = (ParameterCurve, MotionCurve, Scalar)
+#: The axes a motion path's channel names as written.
+_AXES = ("X", "Y", "Z")
 
 
 def check_scene(doc: Document, sink: DiagnosticSink) -> None:
-    rendering = doc.has_section("ENVIRONMENT") or doc.has_section("MODEL")
+    titles = {title for title, _ in doc.sections}
+    rendering = "ENVIRONMENT" in titles or "MODEL" in titles
     animated = bool(doc.hierarchy or doc.ik)
     # Asked of every error recorded: past the listing limit the SDL204 is only counted.
-    truncated = sink.has_error("SDL204")
-    if not doc.has_section("HIERARCHY") and not rendering and not truncated:
+    if "HIERARCHY" not in titles and not rendering and not sink.has_error("SDL204"):
         sink.add("SDL401", 0, 0, count=len(doc.declarations))
     scene = _Scene(doc, sink)
     for handle in doc.ik:
         scene.ik_handle(handle)
     for body in doc.bodies():
         scene.node(body)
-    report_backwards_warps(doc, sink, *default_range(doc))
+    if scene.warps:  # no warp to judge (most files): no default range to work out either
+        _report_warps(sink, scene.warps, *default_range(doc, list(scene.used.values())))
     if animated:
         for name, declaration in doc.declarations.items():
             if isinstance(declaration, _ACTIONS) and name not in doc.mentioned:
@@ -64,12 +69,20 @@ def check_scene(doc: Document, sink: DiagnosticSink) -> None:
 
 
 class _Scene:
-    __slots__ = ("_actions", "doc", "sink")
+    """One walk of the IK handles and the hierarchy; what later checks need of the channels is
+    gathered on the way (``used``, ``warps``) rather than walked for again."""
+
+    __slots__ = ("_actions", "doc", "sink", "used", "warps")
 
     def __init__(self, doc: Document, sink: DiagnosticSink) -> None:
         self.doc = doc
         self.sink = sink
         self._actions: Vocabulary | None = None
+        #: ``used_parameter_curves``: the parameter curves the chains name, by name, in the order
+        #: they are first named.
+        self.used: dict[str, ParameterCurve] = {}
+        #: The warps SDL413 judges (``_judged``), with the node or handle of their channel.
+        self.warps: list[_Warp] = []
 
     def ik_handle(self, handle: IKHandle) -> None:
         where = handle.id
@@ -173,43 +186,65 @@ class _Scene:
             self.action(channel, where)
 
     def action(self, channel: Channel, where: str) -> None:
-        errors = set(channel.errors)
-        self._chain(channel, errors, where)
-        channel.errors = with_errors(channel.errors, errors)
-
-    def _chain(self, channel: Channel, errors: set[str], where: str) -> None:
-        for index, ref in enumerate(channel.action.chain()):
-            declaration = self.doc.find(ref.name)
-            span = ref.span
-            if declaration is None:
-                suggestion = self._action_names().closest(ref.name)
-                hint = phrase(suggestion)
-                if suggestion is not None:
-                    # The action this typo meant is not "unused" (no SDL420 cascade).
-                    self.doc.mentioned.add(suggestion)
-                self.sink.add(
-                    "SDL302", span_start(span), span_end(span), name=ref.name, hint=hint, where=where
-                )
-                errors.add("SDL302")
+        """The channel's chain: each name resolved, the base and the warps checked, the errors
+        of every action used taken on. The usual channel (a sound action, an axis only on a
+        motion path, every letter upper case) goes through without a call for its findings."""
+        base = channel.action
+        chain = base.chain() if base.warps else [base]
+        errors: set[str] = set()
+        found: list[Declaration | None] = []
+        doc, used = self.doc, self.used
+        for index, ref in enumerate(chain):
+            name = ref.name
+            declaration = doc.find(name)
+            found.append(declaration)
+            if declaration is None or not isinstance(declaration, _ACTIONS):
+                self._unusable(ref, declaration, errors, where)
                 continue
             # Used (no SDL420); only declared names are kept, however many channels name them.
-            self.doc.mentioned.add(ref.name)
-            if not isinstance(declaration, _ACTIONS):
-                self.sink.add(
-                    "SDL421",
-                    span_start(span),
-                    span_end(span),
-                    name=ref.name,
-                    kind=declaration.kind,
-                    where=where,
-                )
-                errors.add("SDL421")
+            doc.mentioned.add(name)
+            if declaration.errors:
+                errors |= declaration.errors
+            if isinstance(declaration, ParameterCurve):
+                if name not in used:
+                    used[name] = declaration
+                if ref.axis is None:
+                    continue  # a parameter curve, base or warp, without an axis: nothing to say
+            elif isinstance(declaration, MotionCurve) and index == 0 and ref.axis in _AXES:
                 continue
-            errors |= declaration.errors
             if index == 0:
                 self._base(ref, declaration, errors, where)
             else:
                 self._warp(ref, declaration, errors, where)
+        if errors:
+            channel.errors = with_errors(channel.errors, errors)
+        if len(chain) > 1:
+            self.warps += _judged(where, chain, found)
+
+    def _unusable(
+        self, ref: ActionRef, declaration: Declaration | None, errors: set[str], where: str
+    ) -> None:
+        """A name in a chain that declares nothing (SDL302) or no action (SDL421)."""
+        span = ref.span
+        if declaration is None:
+            suggestion = self._action_names().closest(ref.name)
+            hint = phrase(suggestion)
+            if suggestion is not None:
+                # The action this typo meant is not "unused" (no SDL420 cascade).
+                self.doc.mentioned.add(suggestion)
+            self.sink.add("SDL302", span_start(span), span_end(span), name=ref.name, hint=hint, where=where)
+            errors.add("SDL302")
+            return
+        self.doc.mentioned.add(ref.name)
+        self.sink.add(
+            "SDL421",
+            span_start(span),
+            span_end(span),
+            name=ref.name,
+            kind=declaration.kind,
+            where=where,
+        )
+        errors.add("SDL421")
 
     def _base(
         self, ref: ActionRef, action: ParameterCurve | MotionCurve | Scalar, errors: set[str], where: str
@@ -226,7 +261,7 @@ class _Scene:
     def _axis(self, ref: ActionRef, errors: set[str], where: str) -> None:
         axis, span = ref.axis, ref.axis_span
         assert axis is not None and span is not None
-        if axis in ("X", "Y", "Z"):
+        if axis in _AXES:
             return
         if axis in ("x", "y", "z"):
             self.sink.add(
@@ -283,26 +318,46 @@ def report_backwards_warps(doc: Document, sink: DiagnosticSink, low: float, high
     below it are checked.
     """
     handles = [(h.id, c) for h in doc.ik for c in h.channels]
-    for where, channel in handles + [(n.id, c) for n in doc.bodies() for c in n.channels]:
+    channels = handles + [(n.id, c) for n in doc.bodies() for c in n.channels]
+    warps: list[_Warp] = []
+    for where, channel in channels:
         chain = channel.action.chain()
-        base = doc.find(chain[0].name)
-        first = 2 if isinstance(base, MotionCurve) else 1
-        for ref in chain[first:]:
-            warp = doc.find(ref.name)
-            if not isinstance(warp, ParameterCurve) or warp.errors:
-                continue
-            interval = backwards_interval(warp, low, high)
-            if interval is not None:
-                start, end = interval
-                sink.add(
-                    "SDL413",
-                    span_start(ref.span),
-                    span_end(ref.span),
-                    name=ref.name,
-                    first=f"{start:g}",
-                    last=f"{end:g}",
-                    where=where,
-                )
+        warps += _judged(where, chain, [doc.find(r.name) for r in chain])
+    _report_warps(sink, warps, low, high)
+
+
+#: A warp SDL413 judges: the node or handle of its channel, where it is named, what it names.
+_Warp: TypeAlias = tuple[str, ActionRef, ParameterCurve]
+
+
+def _judged(where: str, chain: list[ActionRef], found: list[Declaration | None]) -> list[_Warp]:
+    """The warps of a chain (``found``: what each of its names declares) that SDL413 judges:
+    sound parameter curves, below the first warp of a motion path (which yields a percentage of
+    arc length, not a time)."""
+    first = 2 if isinstance(found[0], MotionCurve) else 1
+    if len(chain) <= first:
+        return []
+    return [
+        (where, ref, warp)
+        for ref, warp in zip(chain[first:], found[first:], strict=True)
+        if isinstance(warp, ParameterCurve) and not warp.errors
+    ]
+
+
+def _report_warps(sink: DiagnosticSink, warps: list[_Warp], low: float, high: float) -> None:
+    for where, ref, warp in warps:
+        interval = backwards_interval(warp, low, high)
+        if interval is not None:
+            start, end = interval
+            sink.add(
+                "SDL413",
+                span_start(ref.span),
+                span_end(ref.span),
+                name=ref.name,
+                first=f"{start:g}",
+                last=f"{end:g}",
+                where=where,
+            )
 
 
 def _hint(word: str, names: Sequence[str]) -> Hint:

@@ -29,8 +29,9 @@ import numpy as np
 
 from ..model import Curve, FloatArray
 from . import kernels
+from .blossoms import blossoms, power_coefficients
 
-__all__ = ["Nurbs", "NurbsBatch"]
+__all__ = ["Nurbs", "NurbsBatch", "points_of"]
 
 _IntArray = np.ndarray
 #: Basis values computed at once (parameters x (degree + 1)).
@@ -39,7 +40,7 @@ _CHUNK_VALUES = 1 << 18
 #: Bézier curves (monomial coefficients of high degree cancel too much for 1e-9).
 _POWER_FORM_DEGREE = 7
 #: Parameters per batch in power form: the gathered coefficients stay in the processor's cache.
-_POWER_CHUNK = 4096
+_POWER_CHUNK = 2048
 #: Parameters per batch in Bernstein form: the products stay small enough for BLAS to run them
 #: on one thread (threads spun up for a 4-row product cost more than they save, most of all on
 #: a busy machine), and the gathered coefficients of many spans stay within a few megabytes.
@@ -224,22 +225,9 @@ class NurbsBatch:
 
     def __init__(self, curves: Sequence[Nurbs]) -> None:
         self.curves = list(curves)
-        kinds: dict[tuple[bool, int], list[int]] = {}
-        if len(curves) > 1 and kernels.active() is None:
-            for i, nurbs in enumerate(curves):
-                form = nurbs._form()
-                if isinstance(form, _PowerForm) or len(form.starts) == 1:
-                    kinds.setdefault((isinstance(form, _PowerForm), nurbs.degree), []).append(i)
+        _power_forms(self.curves)
         #: Per kind of two curves or more: its curves, their stacked table, each one's first span.
-        self._groups: list[tuple[np.ndarray, _PowerForm | _BezierForm, np.ndarray]] = []
-        for members in kinds.values():
-            if len(members) > 1:
-                forms = [self.curves[i]._form() for i in members]
-                first = np.cumsum([0] + [len(form.starts) for form in forms[:-1]])
-                powers = [form for form in forms if isinstance(form, _PowerForm)]
-                beziers = [form for form in forms if isinstance(form, _BezierForm)]
-                stack = _PowerForm.stacked(powers) if powers else _BezierForm.stacked(beziers)
-                self._groups.append((np.array(members), stack, first))
+        self._groups = _stacks(self.curves) if kernels.active() is None else []
 
     def unit_speed(self, u: FloatArray, owners: _IntArray, counts: _IntArray) -> FloatArray:
         """``Nurbs.unit_speed`` of the curves at their own parameters: ``u`` is runs of
@@ -253,7 +241,10 @@ class NurbsBatch:
             position = np.full(len(self.curves), -1)
             position[members] = np.arange(len(members))
             chosen = np.flatnonzero((position[owners] >= 0) & (counts > 0))
-            if len(np.unique(owners[chosen])) < 2:
+            mine = owners[chosen]
+            # Two curves at least (not ``np.unique``: its first call imports ``numpy.ma``,
+            # what a request of a few paths spends most of its time on).
+            if not len(mine) or bool((mine == mine[0]).all()):
                 continue
             lengths = counts[chosen]
             edges = np.concatenate(([0], np.cumsum(lengths)))
@@ -282,6 +273,72 @@ class NurbsBatch:
         for k in np.flatnonzero(alone & (counts > 0)).tolist():
             speed[starts[k] : ends[k]] = self.curves[owners[k]].unit_speed(u[starts[k] : ends[k]])
         return speed
+
+
+def _stacks(curves: Sequence[Nurbs]) -> list[tuple[np.ndarray, _PowerForm | _BezierForm, np.ndarray]]:
+    """The curves of each kind that has two or more (power form of one degree, or Bézier curves
+    of one span and one degree): their indices, their stacked table and each one's first span
+    in it."""
+    kinds: dict[tuple[bool, int], list[int]] = {}
+    if len(curves) > 1:
+        for i, nurbs in enumerate(curves):
+            form = nurbs._form()
+            if isinstance(form, _PowerForm) or len(form.starts) == 1:
+                kinds.setdefault((isinstance(form, _PowerForm), nurbs.degree), []).append(i)
+    stacks: list[tuple[np.ndarray, _PowerForm | _BezierForm, np.ndarray]] = []
+    for members in kinds.values():
+        if len(members) > 1:
+            forms = [curves[i]._form() for i in members]
+            first = np.cumsum([0] + [len(form.starts) for form in forms[:-1]])
+            powers = [form for form in forms if isinstance(form, _PowerForm)]
+            beziers = [form for form in forms if isinstance(form, _BezierForm)]
+            stack = _PowerForm.stacked(powers) if powers else _BezierForm.stacked(beziers)
+            stacks.append((np.array(members), stack, first))
+    return stacks
+
+
+def _power_forms(curves: Sequence[Nurbs]) -> None:
+    """Gives the curves of degree 7 or less that have none their power form, those of one
+    degree made together (``_PowerForm.many``)."""
+    degrees: dict[int, list[Nurbs]] = {}
+    for nurbs in curves:
+        if nurbs.degree <= _POWER_FORM_DEGREE and nurbs._power is None:
+            degrees.setdefault(nurbs.degree, []).append(nurbs)
+    for same in degrees.values():
+        if len(same) > 1:
+            for nurbs, form in zip(same, _PowerForm.many(same), strict=True):
+                nurbs._power = form
+
+
+def points_of(curves: Sequence[Nurbs], parameters: Sequence[FloatArray]) -> list[FloatArray]:
+    """``Nurbs.points_at`` of each curve at its own parameters (each at most ``_BEZIER_CHUNK``,
+    what one call evaluates in one chunk), the curves of one kind in one pass through their
+    stacked table (as ``NurbsBatch``): each value by the operations it has alone, so the points
+    are those of ``points_at``, to the bit. What a motion path costs at the few dozen frames of a
+    default range is then its share of a few dozen array operations, not its own."""
+    found: list[FloatArray | None] = [None] * len(curves)
+    for members, stack, first in _stacks(curves):
+        counts = [len(parameters[i]) for i in members.tolist()]
+        edges = np.cumsum([0, *counts])
+        u = np.concatenate([parameters[i] for i in members.tolist()])
+        if isinstance(stack, _PowerForm):
+            spans = np.concatenate(
+                [
+                    _locate(curves[i]._form().starts, parameters[i]) + first[k]
+                    for k, i in enumerate(members.tolist())
+                ]
+            )
+            h = stack._evaluate(u, derivative=False, spans=spans)[0]
+        else:
+            h = stack._evaluate(u, derivative=False, stacked=(np.repeat(first, counts), edges))[0]
+        units = np.repeat([curves[i].unit for i in members.tolist()], counts)
+        points = h[:, :3] / h[:, 3:4] * units[:, None]
+        for k, i in enumerate(members.tolist()):
+            found[i] = points[edges[k] : edges[k + 1]]
+    return [
+        curves[i].points_at(u) if p is None else p
+        for i, (p, u) in enumerate(zip(found, parameters, strict=True))
+    ]
 
 
 def _spans(nurbs: Nurbs) -> tuple[np.ndarray, FloatArray, FloatArray]:
@@ -315,15 +372,40 @@ class _PowerForm:
 
     __slots__ = ("_columns", "coefficients", "scale", "starts")
 
-    def __init__(self, nurbs: Nurbs) -> None:
-        d = nurbs.degree
+    def __init__(self, nurbs: Nurbs, coefficients: FloatArray | None = None) -> None:
+        """``coefficients``: the curve's, when they were worked out with others (``many``)."""
         spans, self.starts, self.scale = _spans(nurbs)
-        differences = _blossoms(nurbs, spans)
-        self.coefficients = np.empty_like(differences)
-        for power in range(d + 1):
-            self.coefficients[:, power] = math.comb(d, power) * differences[:, 0]
-            differences = np.diff(differences, axis=1)
+        if coefficients is None:
+            coefficients = power_coefficients(_blossoms(nurbs, spans), nurbs.degree)
+        self.coefficients = coefficients
         self._columns = _columns(self.coefficients)
+
+    @classmethod
+    def many(cls, curves: Sequence[Nurbs]) -> list[_PowerForm]:
+        """The forms of several curves of one degree, their blossoms and differences worked out
+        in the same array operations (element by element: each curve's are those it has alone),
+        each curve then holding its own arrays (a curve kept in a cache holds its spans, not
+        the group's)."""
+        spans = [_spans(nurbs)[0] for nurbs in curves]
+        knots = np.cumsum([0] + [len(nurbs.knots) for nurbs in curves[:-1]])
+        points = np.cumsum([0] + [len(nurbs.points) for nurbs in curves[:-1]])
+        runs = [len(part) for part in spans]
+        coefficients = power_coefficients(
+            blossoms(
+                np.concatenate([nurbs.knots for nurbs in curves]),
+                np.concatenate([nurbs.points for nurbs in curves]),
+                curves[0].degree,
+                np.concatenate(spans) + np.repeat(knots, runs),
+                np.concatenate(spans) + np.repeat(points, runs),
+                runs,
+            ),
+            curves[0].degree,
+        )
+        edges = np.cumsum([0, *runs]).tolist()
+        return [
+            cls(nurbs, coefficients[lo:hi].copy())
+            for nurbs, (lo, hi) in zip(curves, itertools.pairwise(edges), strict=True)
+        ]
 
     @classmethod
     def stacked(cls, forms: Sequence[_PowerForm]) -> _PowerForm:
@@ -518,42 +600,5 @@ def _norm(vectors: FloatArray) -> FloatArray:
 
 
 def _blossoms(nurbs: Nurbs, spans: _IntArray) -> FloatArray:
-    """The Bernstein coefficients ``(len(spans), degree + 1, 4)`` of the given knot spans.
-
-    Coefficient r of span ``[a, b]`` is the blossom ``f(a^(d-r), b^r)``: two de Boor triangles
-    per span (``a`` inserted to full multiplicity, then ``b``), every span at once, so
-    ``2·degree`` levels of array operations and ``O(degree²)`` arithmetic per span. Every
-    combination is convex (each ``alpha`` is in ``[0, 1]``), so the rounding stays that of de
-    Boor's algorithm."""
-    k, d, p = nurbs.knots, nurbs.degree, nurbs.points
-    local = p[spans[:, None] - d + np.arange(d + 1)[None, :]]
-    left, right = k[spans[:, None] - d + 1 + np.arange(d)], k[spans[:, None] + 1 + np.arange(d)]
-    if np.all(left == k[spans][:, None]) and np.all(right == k[spans + 1][:, None]):
-        # Every span's knots are its ends, each ``degree`` times (a Bézier curve, as one span of
-        # a clamped curve is): its control points are its Bernstein coefficients.
-        bezier: FloatArray = local
-        return bezier
-    a, b = k[spans][:, None], k[spans + 1][:, None]
-    # De Boor's triangle at ``a``: level r holds the blossoms f(a^r, K[i+1], ..., K[i+d-r]) of
-    # the local indices i = r..d, and its last point, f(a^r, K[j+1], ..., K[j+d-r]), is control
-    # point d - r of the span once ``a`` is a knot of multiplicity d.
-    right_points = np.empty_like(local)
-    right_points[:, d] = local[:, d]
-    current = local
-    for level in range(1, d + 1):
-        i = spans[:, None] - d + np.arange(level, d + 1)
-        left, right = k[i], k[i + d + 1 - level]
-        alpha = ((a - left) / (right - left))[..., None]
-        current = (1 - alpha) * current[:, :-1] + alpha * current[:, 1:]
-        right_points[:, d - level] = current[:, -1]
-    # The same at ``b`` on those points, whose knots are d times ``a`` then K[j+1], ..., K[j+d]:
-    # the first point of level r is f(b^r, a^(d-r)), the span's r-th Bernstein coefficient.
-    coefficients = np.empty_like(local)
-    coefficients[:, 0] = right_points[:, 0]
-    current = right_points
-    for level in range(1, d + 1):
-        far = k[spans[:, None] + 1 + np.arange(d + 1 - level)]
-        alpha = ((b - a) / (far - a))[..., None]
-        current = (1 - alpha) * current[:, :-1] + alpha * current[:, 1:]
-        coefficients[:, level] = current[:, 0]
-    return coefficients
+    """The Bernstein coefficients ``(len(spans), degree + 1, 4)`` of the given knot spans."""
+    return blossoms(nurbs.knots, nurbs.points, nurbs.degree, spans, spans, [len(spans)])

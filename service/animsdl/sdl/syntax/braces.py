@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from ..tree import Tree
 
-__all__ = ["read_braces"]
+__all__ = ["early_problem", "read_braces"]
 
 #: Braces with only white space (as the lexer knows it) between them, ending at a brace.
 _RUN = re.compile(r"[{}](?:[ \t\n\r\f\v]*+[{}])*+")
@@ -31,7 +31,12 @@ _RUN = re.compile(r"[{}](?:[ \t\n\r\f\v]*+[{}])*+")
 MIN_RUN = 48
 #: Characters of a run handled at once: bounds the temporary arrays (about 3 MB; no faster longer).
 _CHUNK = 1 << 15
+#: The first window of a run: a few times ``MIN_RUN``, what a problem brace early in it can waste.
+_FIRST_WINDOW = 256
+#: White space between two windows of a run.
+_GAP = re.compile(r"[ \t\n\r\f\v]*+")
 _OPEN, _CLOSE = ord("{"), ord("}")
+_BRACES = ("{", "}")
 
 Ints = npt.NDArray[np.int64]
 
@@ -41,22 +46,51 @@ def read_braces(tree: Tree[Any], src: str, start: int, max_depth: int) -> tuple[
 
     Returns where the last brace read ends and where reading goes on, or None when the run is
     too short to be worth it or its first brace is a problem.
+
+    Work is in proportion to what is read: a brace that is a problem among the first
+    ``MIN_RUN`` characters is seen without looking further (a file of stray ``}`` lines asked
+    for the whole rest of the run at each one: quadratic), and the run is matched a window at a
+    time, the first ``_FIRST_WINDOW``
+    characters, each next one twice as long up to ``_CHUNK``, so a problem brace soon after the
+    start costs no more than the window it is in.
     """
-    match = _RUN.match(src, start)
+    if early_problem(src, start, len(tree.stack), max_depth):
+        return None
+    window = min(_FIRST_WINDOW, _CHUNK)
+    match = _RUN.match(src, start, start + window)
     if match is None or match.end() - start < MIN_RUN:
         return None
-    end = match.end()
     last_end = None
-    chunk_start = start
-    while chunk_start < end:
-        chunk_end = min(chunk_start + _CHUNK, end)
+    chunk_start, chunk_end = start, match.end()
+    while True:
         read, stop = _chunk(tree, src, chunk_start, chunk_end, max_depth)
         if read is not None:
             last_end = read
         if stop is not None:
             return None if last_end is None else (last_end, stop)
-        chunk_start = chunk_end
-    return None if last_end is None else (last_end, end)
+        following = _GAP.match(src, chunk_end).end()  # type: ignore[union-attr] # matches always
+        if src[following : following + 1] not in _BRACES:  # the run ended with this window
+            break
+        window = min(2 * window, _CHUNK)
+        chunk_start = following
+        chunk_end = _RUN.match(src, following, following + window).end()  # type: ignore[union-attr]
+    return None if last_end is None else (last_end, chunk_end)
+
+
+def early_problem(src: str, start: int, depth: int, max_depth: int) -> bool:
+    """Whether a brace among the first ``MIN_RUN`` characters of the run at ``start`` is a
+    problem: then the arrays would read less than they cost (a ``}`` that closes nothing every
+    few braces made each brace pay for a window), and the braces go token by token."""
+    for char in src[start : start + MIN_RUN]:
+        if char == "{":
+            if depth >= max_depth:
+                return True
+            depth += 1
+        elif char == "}":
+            if depth == 0:
+                return True
+            depth -= 1
+    return False
 
 
 def _chunk(tree: Tree[Any], src: str, base: int, end: int, max_depth: int) -> tuple[int | None, int | None]:
