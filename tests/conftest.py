@@ -11,6 +11,7 @@ import pytest
 from hypothesis import HealthCheck, settings
 
 from animsdl.app import create_app
+from animsdl.sdl.syntax import lexer
 from animsdl.settings import Settings
 
 from .node_tools import GltfValidator, validator_process
@@ -59,3 +60,16 @@ class FixtureReader:
             if path.exists():
                 return path.read_bytes()
         raise FileNotFoundError(name)
+
+
+def counted_scans(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """Where the lexer scans a token from now on, one position a token (a test counts them)."""
+    scanned: list[int] = []
+    scan = lexer.scan
+
+    def counted(src: str, pos: int) -> lexer.Token:
+        scanned.append(pos)
+        return scan(src, pos)
+
+    monkeypatch.setattr(lexer, "scan", counted)
+    return scanned

@@ -19,7 +19,9 @@ from animsdl.documents import document_model, to_json
 from animsdl.documents.text import channel_text
 from animsdl.sdl.model import Document, Node
 from animsdl.sdl.reading import Limits, Result, read
-from animsdl.sdl.syntax import blocks, braces, lexer
+from animsdl.sdl.syntax import blocks, braces
+
+from .conftest import counted_scans
 
 _PIECES = [
     "{",
@@ -87,17 +89,26 @@ def test_fast_path_stops_at_the_depth_limit_and_at_a_stray_brace() -> None:
     assert codes == ["SDL208", *["SDL202"] * 5, "SDL202", "SDL202", "SDL208"]
 
 
+def _chunk_sizes(text: str) -> tuple[object, object, list[int]]:
+    """``_both`` of ``text``, and the size of each piece the fast path gave ``_chunk``."""
+    sizes: list[int] = []
+    chunk = braces._chunk
+
+    def recorded(
+        tree: object, src: str, base: int, end: int, max_depth: int
+    ) -> tuple[int | None, int | None]:
+        sizes.append(end - base)
+        return chunk(tree, src, base, end, max_depth)
+
+    with mock.patch.object(braces, "_chunk", recorded):
+        fast, slow = _both(text, 1000)
+    return fast, slow, sizes
+
+
 def test_stray_closing_braces_are_read_in_one_match(monkeypatch: pytest.MonkeyPatch) -> None:
     """A file of ``}`` lines after HIERARCHY: each one matched the whole rest of the run (twice),
     which made reading it quadratic (6 KB took 0.4 s); now the run of them is one match."""
-    scanned: list[int] = []
-    scan = lexer.scan
-
-    def counted(src: str, pos: int) -> lexer.Token:
-        scanned.append(pos)
-        return scan(src, pos)
-
-    monkeypatch.setattr(lexer, "scan", counted)
+    scanned = counted_scans(monkeypatch)
     counts = []
     for lines in (1_000, 20_000):
         scanned.clear()
@@ -111,18 +122,8 @@ def test_stray_closing_braces_are_read_in_one_match(monkeypatch: pytest.MonkeyPa
 def test_a_brace_that_stops_a_run_early_costs_no_more_than_its_window() -> None:
     """A stray ``}`` soon after the start of a long run: what is read before it is matched a
     window at a time, not the whole run at each such brace (quadratic in the run's length)."""
-    sizes: list[int] = []
-    chunk = braces._chunk
-
-    def recorded(
-        tree: object, src: str, base: int, end: int, max_depth: int
-    ) -> tuple[int | None, int | None]:
-        sizes.append(end - base)
-        return chunk(tree, src, base, end, max_depth)
-
     text = "HIERARCHY\n" + "{}" * 40 + "}" + "{}" * 100_000
-    with mock.patch.object(braces, "_chunk", recorded):
-        fast, slow = _both(text, 1000)
+    fast, slow, sizes = _chunk_sizes(text)
     assert fast == slow
     assert sizes[0] <= braces._FIRST_WINDOW
     assert sum(sizes) <= 2 * len(text)
@@ -131,18 +132,8 @@ def test_a_brace_that_stops_a_run_early_costs_no_more_than_its_window() -> None:
 def test_a_long_run_is_read_in_windows_that_grow_to_the_chunk() -> None:
     """A run without a problem: each window twice the last up to ``_CHUNK``, all in one call
     (a window that ended the run handed each 256 characters back to the token loop)."""
-    sizes: list[int] = []
-    chunk = braces._chunk
-
-    def recorded(
-        tree: object, src: str, base: int, end: int, max_depth: int
-    ) -> tuple[int | None, int | None]:
-        sizes.append(end - base)
-        return chunk(tree, src, base, end, max_depth)
-
     text = "HIERARCHY\n" + "{}\n" * 200_000
-    with mock.patch.object(braces, "_chunk", recorded):
-        fast, slow = _both(text, 1000)
+    fast, slow, sizes = _chunk_sizes(text)
     assert fast == slow
     doublings = (braces._CHUNK // braces._FIRST_WINDOW).bit_length()
     assert len(sizes) <= doublings + len(text) // (braces._CHUNK - 4) + 1

@@ -14,11 +14,11 @@ from hypothesis import strategies as st
 
 from animsdl.documents import document_model, to_json
 from animsdl.sdl.reading import Limits, Result, read
-from animsdl.sdl.syntax import bulk, lexer
+from animsdl.sdl.syntax import bulk
 from animsdl.sdl.syntax.buffers import Buffers
 from animsdl.sdl.syntax.lists import CVS, KNOTS, VERTICES
 
-from .conftest import FIXTURES
+from .conftest import FIXTURES, counted_scans
 from .fuzzing import compiled_lists
 
 _CVS = "cv((0.0, 0.0, 0.0), 1.0), cv((3.0, 3.0, 3.0), 1.0), cv((-4, 2, -6), 1), cv((-3, 2, 3), 1)"
@@ -124,14 +124,7 @@ def test_a_plainly_written_file_goes_a_statement_a_match(monkeypatch: pytest.Mon
     each run of them (the precise parser scans some 660 tokens)."""
     text = (FIXTURES / "valid" / "cylinder.sdl").read_text()
     assert _agree(text).valid
-    scanned: list[int] = []
-    scan = lexer.scan
-
-    def counted(src: str, pos: int) -> lexer.Token:
-        scanned.append(pos)
-        return scan(src, pos)
-
-    monkeypatch.setattr(lexer, "scan", counted)
+    scanned = counted_scans(monkeypatch)
     for on in (False, True):
         scanned.clear()
         with compiled_lists(on):
