@@ -133,6 +133,11 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
         "validate",
         {},
     ),
+    "30 blocks and a stray '}' a line, 2 MB, validate": (
+        lambda k: _stray_braces(int(2 * MB * k), "{}" * 30 + "}\n"),
+        "validate",
+        {},
+    ),
     "1,000-deep hierarchy, parse": (lambda k: _deep(1000), "parse", {}),
     "500 files chained by #include, validate": (
         lambda k: _include_chain(int(500 * k) or 1, 200),

@@ -105,16 +105,19 @@ def _chunk_sizes(text: str) -> tuple[object, object, list[int]]:
     return fast, slow, sizes
 
 
-def test_stray_closing_braces_are_read_in_one_match(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize("line", ["}\n", "} ; }\n{ }\n"])
+def test_stray_closing_braces_are_read_without_tokens(monkeypatch: pytest.MonkeyPatch, line: str) -> None:
     """A file of ``}`` lines after HIERARCHY: each one matched the whole rest of the run (twice),
-    which made reading it quadratic (6 KB took 0.4 s); now the run of them is one match."""
+    which made reading it quadratic (6 KB took 0.4 s); now runs of them, empty statements and
+    blocks between them are read a step at a time, with no token (the lexer's few are fixed)."""
     scanned = counted_scans(monkeypatch)
     counts = []
     for lines in (1_000, 20_000):
         scanned.clear()
-        result = read("DEFINITION\nHIERARCHY\n" + "}\n" * lines)
+        result = read("DEFINITION\nHIERARCHY\n" + line * lines)
         listed = [d.code for d in result.diagnostics].count("SDL202")
-        assert listed == lines or (listed > 9_000 and result.unlisted)
+        strays = line.count("}") - line.count("{")
+        assert listed == strays * lines or (listed > 9_000 and result.unlisted)
         counts.append(len(scanned))
     assert counts[0] == counts[1] < 10
 

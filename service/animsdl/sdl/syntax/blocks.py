@@ -249,10 +249,11 @@ _PLAIN_CHANNEL = re.compile(_CHANNEL)
 #: token at a time. The groups of each statement follow its own group (``_TYPE_AT``, ...). What
 #: is skipped is an atomic group, as long as the lexer's skip: where nothing follows it, backing
 #: into its runs of blanks would try every way of cutting them (exponential in their length).
-#: A run of braces stops at ``MIN_RUN`` of them, so that no step looks further than that: a
-#: longer run is ``read_braces``' anyway, and matching the whole of it at each step of a file
-#: of stray ``}`` lines (one step a brace) was quadratic.
-_STEP = re.compile(rf"(?>{SKIP})(?:([{{}}](?:{_WS}[{{}}]){{0,{MIN_RUN - 1}}}+)|({_TYPE})|({_CHANNEL}))")
+#: A run of braces and empty statements (``;``, which say nothing, in a block or not) stops at
+#: ``MIN_RUN`` of them, so that no step looks further than that: a longer run is
+#: ``read_braces``' anyway, and matching the whole of it at each step of a file of stray ``}``
+#: lines (one step a brace) was quadratic.
+_STEP = re.compile(rf"(?>{SKIP})(?:([{{}};](?:{_WS}[{{}};]){{0,{MIN_RUN - 1}}}+)|({_TYPE})|({_CHANNEL}))")
 _TYPE_AT, _CHANNEL_AT = 2, 2 + 1 + _PLAIN_TYPE.groups
 
 
@@ -322,8 +323,12 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
         which = match.lastindex
         if which == 1:
             start, end = match.span(1)
-            if end - start >= MIN_RUN and not early_problem(src, start, len(stack), r.max_depth):
-                break  # a long run: read_braces'
+            if (
+                end - start >= MIN_RUN
+                and src.find(";", start, end) < 0
+                and not early_problem(src, start, len(stack), r.max_depth)
+            ):
+                break  # a long run of braces: read_braces'
             counted = 0  # braces that close nothing past the diagnostic limit, counted at once
             for at in range(start, end):
                 char = src[at]
@@ -338,7 +343,7 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
                         counted += 1
                     else:  # closes nothing: SDL202, as the loop of read_hierarchy says it
                         r.report("SDL202", at, at + 1, variant="close", close="}", open="{")
-                else:
+                elif char != ";":  # an empty statement says nothing, in a block or not
                     continue
                 done = at + 1
             else:
