@@ -238,3 +238,20 @@ def test_a_long_file_of_plain_curves_is_read_as_without_the_loop() -> None:
     from bench.sdlgen import generate
 
     _documents(generate(3_000_000).encode())
+
+
+@pytest.mark.parametrize(("kind", "tail"), [(bulk.CV, "cv((0.0,"), (bulk.VERTEX, "pv(1, 2,")])
+def test_the_loop_writes_nothing_when_no_item_fits(kind: int, tail: str) -> None:
+    """Rows are sized by the text left (``bulk.most``): at the end of a truncated file that is
+    none, and the first item, written as it was read, went past the rows (heap corruption in
+    the server; the fuzzer found it with NUMBA_BOUNDSCHECK=1). Rows of one item, limit 0: none
+    of it may be touched."""
+    scanner = bulk.compiled()
+    if scanner is None:
+        pytest.skip("numba is not installed")
+    numbers, words = np.full(8, -7.0), np.full(4, -1, np.int8)
+    fallback = np.full((8, 3), -1, np.int64)
+    assert bulk.most(kind, len(tail)) == 0
+    end, count, handed = scanner.run(bulk.text_bytes(tail), 0, kind, 0, numbers, words, fallback, 0, 0)
+    assert (end, count, handed) == (0, 0, 0)
+    assert (numbers == -7.0).all() and (words == -1).all() and (fallback == -1).all()

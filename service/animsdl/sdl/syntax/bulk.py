@@ -344,7 +344,11 @@ def _run(
 ) -> tuple[int, int, int]:
     """``run_pattern``'s match at ``pos``: ``(end, items, hand-backs)``, rows from ``row`` on
     and hand-backs from ``handed`` on (``(pos, 0, handed)`` when no item starts there). At most
-    ``limit`` items."""
+    ``limit`` items: with ``limit`` 0 (no item fits in what is left of the text: the rows are
+    sized by it) nothing is read, since an item writes its numbers as it goes and the loop does
+    not check its bounds (a truncated list at the end of a file wrote past the rows)."""
+    if limit <= 0:
+        return pos, 0, handed
     end, handed = _item(buf, pos, kind, numbers, row, words, fallback, handed)
     if end < 0:
         return pos, 0, handed
