@@ -36,8 +36,10 @@ test-repeat: $(VENV)/.test
 	$(BIN)/python -m tests.repeat --runs 5
 
 # A long fuzzing round; the smallest input of each failure is kept in tests/fixtures/fuzz/.
+# The compiled loops check their bounds here (an index out of them is an IndexError, not a
+# heap silently written over), compiled into a cache of their own, not the one they run from.
 fuzz: $(VENV)/.test
-	ANIMSDL_FUZZ_EXAMPLES=$${ANIMSDL_FUZZ_EXAMPLES:-100000} ANIMSDL_FUZZ_KEEP=1 $(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz.py
+	NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR=$$(mktemp -d) ANIMSDL_FUZZ_EXAMPLES=$${ANIMSDL_FUZZ_EXAMPLES:-100000} ANIMSDL_FUZZ_KEEP=1 $(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz.py
 
 # Style, types and the architecture: the same checks .pre-commit-config.yaml runs.
 lint: $(VENV)/.test
