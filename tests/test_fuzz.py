@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import hashlib
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
@@ -72,3 +75,37 @@ def test_every_input_found_before_keeps_the_contract() -> None:
 def test_every_seed_keeps_the_contract() -> None:
     for seed in SEEDS:
         check(seed)
+
+
+#: The fuzz contract in a child whose compiled loops are warmed up and check their bounds: in
+#: this process an index past an array is a silent write (the compiled reading loop once wrote
+#: past its rows, and the suite aborted only later, in pydantic, on some runs).
+_BOUNDED_ROUND = """
+import sys
+from hypothesis import HealthCheck, given, settings
+from animsdl import operations
+from tests.fuzzing import FOUND, SEEDS, check, mutations
+assert operations.warm_up()
+for path in sorted(FOUND.glob("*.sdl")):
+    check(path.read_bytes(), path.name)
+for seed in SEEDS:
+    check(seed)
+@settings(max_examples=int(sys.argv[1]), deadline=None, database=None, suppress_health_check=list(HealthCheck))
+@given(mutations())
+def round(text):
+    check(text)
+round()
+"""
+
+
+def test_the_compiled_loops_stay_in_bounds(tmp_path: Path) -> None:
+    environment = {**os.environ, "NUMBA_BOUNDSCHECK": "1", "NUMBA_CACHE_DIR": str(tmp_path)}
+    done = subprocess.run(
+        [sys.executable, "-c", _BOUNDED_ROUND, str(max(1, EXAMPLES // 10))],
+        cwd=Path(__file__).resolve().parent.parent,
+        env=environment,
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
+    assert done.returncode == 0, done.stderr[-4000:]
