@@ -105,7 +105,7 @@ def read_hierarchy(r: Reader) -> None:
                 r.stray_run()  # this '}' and the stray ones after it, in one match
             else:
                 lex.advance()
-                r.extra_brace(token)
+                r.extra_brace(token.start)
         elif tree.stack:
             row = tree.stack[-1]
             body = tree.bodies.get(row)
@@ -157,7 +157,7 @@ def _stray(r: Reader, token: Token, section: str) -> None:
         lex.advance()
         return
     if lex.is_punct("}"):
-        r.extra_brace(token)
+        r.extra_brace(token.start)
         lex.advance()
         return
     if token.kind == BAD:
@@ -330,10 +330,12 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
             ):
                 break  # a long run of braces: read_braces'
             counted = 0  # braces that close nothing past the diagnostic limit, counted at once
+            too_deep = False
             for at in range(start, end):
                 char = src[at]
                 if char == "{":
-                    if len(stack) >= r.max_depth:
+                    too_deep = len(stack) >= r.max_depth
+                    if too_deep:
                         break
                     tree.open(at)
                 elif char == "}":
@@ -341,19 +343,17 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
                         tree.close(at + 1)
                     elif sink.full:
                         counted += 1
-                    else:  # closes nothing: SDL202, as the loop of read_hierarchy says it
-                        r.report("SDL202", at, at + 1, variant="close", close="}", open="{")
+                    else:
+                        r.extra_brace(at)
                 elif char != ";":  # an empty statement says nothing, in a block or not
                     continue
                 done = at + 1
-            else:
-                if counted:
-                    sink.count("SDL202", times=counted)
-                pos = end
-                continue
             if counted:
                 sink.count("SDL202", times=counted)
-            break
+            if too_deep:
+                break  # SDL208: the loop of read_hierarchy says it
+            pos = end
+            continue
         if not stack:
             break
         row = stack[-1]

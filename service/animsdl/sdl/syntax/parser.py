@@ -115,7 +115,7 @@ def _skip_section(r: Reader) -> None:
                 r.report("SDL208", token.start, token.end, limit=r.max_depth)
         elif lex.is_punct("}"):
             if depth == 0:
-                r.extra_brace(token)
+                r.extra_brace(token.start)
             else:
                 if depth <= r.max_depth:
                     opened.pop()
@@ -144,7 +144,7 @@ def _read_definition(r: Reader) -> None:
                 r.stray_run()
             else:
                 if value == "}":
-                    r.extra_brace(token)
+                    r.extra_brace(token.start)
                 lex.advance()
             continue
         base = r.statement_depth = lex.depth

@@ -299,9 +299,9 @@ class Reader:
             lex.advance()
             lex.depth = max(lex.depth, list_depth)
 
-    def extra_brace(self, token: Token) -> None:
-        """Report a ``}`` that closes nothing (SDL202)."""
-        self.report("SDL202", token.start, token.end, variant="close", close="}", open="{")
+    def extra_brace(self, at: int) -> None:
+        """Report the ``}`` at ``at`` that closes nothing (SDL202)."""
+        self.report("SDL202", at, at + 1, variant="close", close="}", open="{")
 
     def stray_run(self) -> None:
         """A run of empty statements and braces that close nothing, in one match (a fast path).
@@ -315,7 +315,7 @@ class Reader:
         src, end = self.src, match.end()
         brace = src.find("}", match.start(), end)
         while brace >= 0 and not self.sink.full:
-            self.report("SDL202", brace, brace + 1, variant="close", close="}", open="{")
+            self.extra_brace(brace)
             brace = src.find("}", brace + 1, end)
         if brace >= 0:
             self.sink.count("SDL202", times=src.count("}", brace, end))
