@@ -81,7 +81,7 @@ def test_fast_path_gives_the_nodes_and_diagnostics_of_the_tokens(
     assert fast == slow
 
 
-def test_fast_path_stops_at_the_depth_limit_and_at_a_stray_brace() -> None:
+def test_fast_path_stops_at_the_depth_limit_and_reads_stray_braces_in_order() -> None:
     text = "HIERARCHY\n" + "{" * 30 + "}" * 35 + "{}" * 40 + "{" * 12
     fast, slow = _both(text, 10)
     assert fast == slow
@@ -89,19 +89,19 @@ def test_fast_path_stops_at_the_depth_limit_and_at_a_stray_brace() -> None:
     assert codes == ["SDL208", *["SDL202"] * 5, "SDL202", "SDL202", "SDL208"]
 
 
-def _chunk_sizes(text: str) -> tuple[object, object, list[int]]:
+def _chunk_sizes(text: str, max_depth: int = 1000) -> tuple[object, object, list[int]]:
     """``_both`` of ``text``, and the size of each piece the fast path gave ``_chunk``."""
     sizes: list[int] = []
     chunk = braces._chunk
 
     def recorded(
-        tree: object, src: str, base: int, end: int, max_depth: int
+        tree: object, src: str, base: int, end: int, max_depth: int, strays: braces.Strays
     ) -> tuple[int | None, int | None]:
         sizes.append(end - base)
-        return chunk(tree, src, base, end, max_depth)
+        return chunk(tree, src, base, end, max_depth, strays)
 
     with mock.patch.object(braces, "_chunk", recorded):
-        fast, slow = _both(text, 1000)
+        fast, slow = _both(text, max_depth)
     return fast, slow, sizes
 
 
@@ -109,24 +109,40 @@ def _chunk_sizes(text: str) -> tuple[object, object, list[int]]:
 def test_stray_closing_braces_are_read_without_tokens(monkeypatch: pytest.MonkeyPatch, line: str) -> None:
     """A file of ``}`` lines after HIERARCHY: each one matched the whole rest of the run (twice),
     which made reading it quadratic (6 KB took 0.4 s); now runs of them, empty statements and
-    blocks between them are read a step at a time, with no token (the lexer's few are fixed)."""
+    blocks between them are read a step or a run at a time, with no token (the lexer's few are
+    fixed)."""
     scanned = counted_scans(monkeypatch)
     counts = []
     for lines in (1_000, 20_000):
+        text = "DEFINITION\nHIERARCHY\n" + line * lines
+        precise = read(text, limits=Limits(fast_paths=False))
         scanned.clear()
-        result = read("DEFINITION\nHIERARCHY\n" + line * lines)
+        result = read(text)
         listed = [d.code for d in result.diagnostics].count("SDL202")
         strays = line.count("}") - line.count("{")
         assert listed == strays * lines or (listed > 9_000 and result.unlisted)
+        assert result.unlisted == precise.unlisted
         counts.append(len(scanned))
     assert counts[0] == counts[1] < 10
 
 
-def test_a_brace_that_stops_a_run_early_costs_no_more_than_its_window() -> None:
-    """A stray ``}`` soon after the start of a long run: what is read before it is matched a
-    window at a time, not the whole run at each such brace (quadratic in the run's length)."""
-    text = "HIERARCHY\n" + "{}" * 40 + "}" + "{}" * 100_000
+def test_blocks_with_a_stray_brace_a_line_are_read_by_the_arrays() -> None:
+    """Blocks with a ``}`` that closes nothing a line: each stray brace ended the run, and the
+    next ``MIN_RUN`` braces went a character at a time in Python (~1.5 µs a brace, 1.6 s per
+    MB); now a stray brace is one of the run's, and the whole file is a few chunks."""
+    line = "{}" * 30 + "}\n"
+    text = "HIERARCHY\n" + line * 2_000
     fast, slow, sizes = _chunk_sizes(text)
+    assert fast == slow
+    doublings = (braces._CHUNK // braces._FIRST_WINDOW).bit_length()
+    assert len(sizes) <= doublings + len(text) // (braces._CHUNK - len(line)) + 1
+
+
+def test_a_brace_that_stops_a_run_early_costs_no_more_than_its_window() -> None:
+    """A ``{`` too deep soon after the start of a long run: what is read before it is matched a
+    window at a time, not the whole run at each such brace (quadratic in the run's length)."""
+    text = "HIERARCHY\n" + "{}" * 40 + "{" * 9 + "}" * 9 + "{}" * 100_000
+    fast, slow, sizes = _chunk_sizes(text, max_depth=8)
     assert fast == slow
     assert sizes[0] <= braces._FIRST_WINDOW
     assert sum(sizes) <= 2 * len(text)

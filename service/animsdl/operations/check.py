@@ -22,7 +22,7 @@ def validate(
 ) -> ValidationReport:
     """The validation report of files read together (their ``#include`` lines resolve); past
     ``deadline``, ``DeadlineExceeded`` before the next file is read."""
-    return validation_report(read_files(sources, reading, deadline))
+    return validation_report([r.without_document() for r in read_files(sources, reading, deadline)])
 
 
 def parse(

@@ -71,4 +71,4 @@ def _parts(plan: BatchPlan, jobs: int) -> list[list[int]]:
 def _read_part(part: BatchPlan, limits: Limits) -> list[FileReport]:
     """The reports of a part's sources, in order (what one process sends back)."""
     final = part.read(range(len(part.files)), limits)
-    return [file_report(final[number]) for number in range(part.sources)]
+    return [file_report(final.pop(number).without_document()) for number in range(part.sources)]

@@ -96,6 +96,14 @@ class Result:
     def valid(self) -> bool:
         return not any(d.is_error for d in self.diagnostics) and not self.unlisted.get(Severity.ERROR)
 
+    def without_document(self) -> Result:
+        """This result with no document: all a report needs. A report's models are made after
+        the documents are let go, so the two are never held at once (a block-dense file's
+        hierarchy is as large as the models of its ten thousand listed diagnostics)."""
+        bare = Result(self.path, self.text, None, self.diagnostics, self.unlisted)
+        bare.source = self.source
+        return bare
+
     def counts(self) -> dict[Severity, int]:
         """Every diagnostic of the file by severity, those past the listing limit included."""
         counts = {severity: self.unlisted.get(severity, 0) for severity in Severity}

@@ -137,7 +137,7 @@ def read_hierarchy(r: Reader) -> None:
 def _brace_run(r: Reader, tree: Hierarchy) -> bool:
     """Read the run of braces at the current token at once; False when it is not worth it."""
     lex = r.lex
-    run = read_braces(tree, r.src, lex.token.start, r.max_depth)
+    run = read_braces(tree, r.src, lex.token.start, r.max_depth, r.extra_braces)
     if run is None:
         return False
     lex.prev_problem = False

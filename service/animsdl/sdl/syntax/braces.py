@@ -3,11 +3,14 @@
 A file of empty placeholder blocks (``{}`` a line, ``{}{}{}``, towers ``{{{...}}}``) is nothing
 but such runs; read a token at a time it cost about 3 µs a brace. Here a run is cut into chunks
 of ``_CHUNK`` characters and each chunk becomes rows of the ``Tree`` with a few array operations.
-Where a brace would be a problem (a ``}`` that closes nothing, SDL202; a ``{`` deeper than the
-limit, SDL208) the fast path stops before it and the token-by-token reader takes over, so both
-give the same nodes and diagnostics (``tests/test_braces.py`` compares them).
+A ``}`` that closes nothing (SDL202) is read here too, its offset given to the caller to report
+(a file of blocks with a stray ``}`` a line went token by token after each one, ~1.5 µs a
+brace); where a ``{`` would be deeper than the limit (SDL208) the fast path stops before it and
+the token-by-token reader takes over, so both give the same nodes and diagnostics
+(``tests/test_braces.py`` compares them).
 
-How: with each brace's depth known (a running sum), blocks at one depth open and close in turn,
+How: with each brace's depth known (a running sum floored at zero: a ``}`` at depth 0 closes
+nothing and leaves the depth at 0), blocks at one depth open and close in turn,
 so a ``}`` closes the latest ``{`` at its depth before it, and a block's parent is the latest
 ``{`` one level up; both are found by a binary search among the ``{`` sorted by depth and
 position. A ``}`` with no such ``{`` in the chunk closes a block that was already open.
@@ -16,6 +19,7 @@ position. A ``}`` with no such ``{`` in the chunk closes a block that was alread
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -39,20 +43,23 @@ _OPEN, _CLOSE = ord("{"), ord("}")
 _BRACES = ("{", "}")
 
 Ints = npt.NDArray[np.int64]
+#: Takes the offsets, in order, of the braces of a run that close nothing.
+Strays = Callable[[list[int]], None]
 
 
-def read_braces(tree: Tree[Any], src: str, start: int, max_depth: int) -> tuple[int, int] | None:
-    """Read the run of braces at ``start`` into ``tree``, up to the first brace that is a problem.
+def read_braces(
+    tree: Tree[Any], src: str, start: int, max_depth: int, strays: Strays
+) -> tuple[int, int] | None:
+    """Read the run of braces at ``start`` into ``tree``, up to the first ``{`` too deep;
+    ``strays`` gets the offsets of the ``}`` that close nothing, a window at a time.
 
     Returns where the last brace read ends and where reading goes on, or None when the run is
-    too short to be worth it or its first brace is a problem.
+    too short to be worth it or its first brace is too deep.
 
-    Work is in proportion to what is read: a brace that is a problem among the first
-    ``MIN_RUN`` characters is seen without looking further (a file of stray ``}`` lines asked
-    for the whole rest of the run at each one: quadratic), and the run is matched a window at a
-    time, the first ``_FIRST_WINDOW``
-    characters, each next one twice as long up to ``_CHUNK``, so a problem brace soon after the
-    start costs no more than the window it is in.
+    Work is in proportion to what is read: a brace too deep among the first ``MIN_RUN``
+    characters is seen without looking further, and the run is matched a window at a time, the
+    first ``_FIRST_WINDOW`` characters, each next one twice as long up to ``_CHUNK``, so a
+    problem brace soon after the start costs no more than the window it is in.
     """
     if early_problem(src, start, len(tree.stack), max_depth):
         return None
@@ -63,7 +70,7 @@ def read_braces(tree: Tree[Any], src: str, start: int, max_depth: int) -> tuple[
     last_end = None
     chunk_start, chunk_end = start, match.end()
     while True:
-        read, stop = _chunk(tree, src, chunk_start, chunk_end, max_depth)
+        read, stop = _chunk(tree, src, chunk_start, chunk_end, max_depth, strays)
         if read is not None:
             last_end = read
         if stop is not None:
@@ -78,24 +85,23 @@ def read_braces(tree: Tree[Any], src: str, start: int, max_depth: int) -> tuple[
 
 
 def early_problem(src: str, start: int, depth: int, max_depth: int) -> bool:
-    """Whether a brace among the first ``MIN_RUN`` characters of the run at ``start`` is a
-    problem: then the arrays would read less than they cost (a ``}`` that closes nothing every
-    few braces made each brace pay for a window), and the braces go token by token."""
+    """Whether a ``{`` among the first ``MIN_RUN`` characters of the run at ``start`` is too
+    deep: then the arrays would read less than they cost, and the braces go token by token."""
     for char in src[start : start + MIN_RUN]:
         if char == "{":
             if depth >= max_depth:
                 return True
             depth += 1
-        elif char == "}":
-            if depth == 0:
-                return True
+        elif char == "}" and depth:
             depth -= 1
     return False
 
 
-def _chunk(tree: Tree[Any], src: str, base: int, end: int, max_depth: int) -> tuple[int | None, int | None]:
+def _chunk(
+    tree: Tree[Any], src: str, base: int, end: int, max_depth: int, strays: Strays
+) -> tuple[int | None, int | None]:
     """Rows for the braces in ``src[base:end]``: (end of the last brace read or None, where a
-    problem brace stopped the run or None)."""
+    ``{`` too deep stopped the run or None)."""
     text = np.frombuffer(src[base:end].encode("ascii"), np.uint8)
     positions: Ints = np.flatnonzero((text == _OPEN) | (text == _CLOSE)).astype(np.int64)
     if not len(positions):
@@ -103,16 +109,28 @@ def _chunk(tree: Tree[Any], src: str, base: int, end: int, max_depth: int) -> tu
     opening = text[positions] == _OPEN
     stack, open_counts = tree.stack, tree.open_counts
     outer = len(stack)
-    after: Ints = outer + np.cumsum(np.where(opening, 1, -1), dtype=np.int64)
-    before = after - np.where(opening, 1, -1)
-    problem = np.flatnonzero((opening & (before >= max_depth)) | (~opening & (before == 0)))
+    step = np.where(opening, 1, -1)
+    # The depth after each brace, floored at zero (a '}' at depth 0 closes nothing): the
+    # running sum less the lowest it has reached below zero.
+    running: Ints = outer + np.cumsum(step, dtype=np.int64)
+    after = running - np.minimum(np.minimum.accumulate(running), 0)
+    before = np.concatenate(([outer], after[:-1]))
     stop = None
-    if len(problem):
-        first = int(problem[0])
+    too_deep = np.flatnonzero(opening & (before >= max_depth))
+    if len(too_deep):
+        first = int(too_deep[0])
         stop = base + int(positions[first])
         if first == 0:
             return None, stop
         positions, opening, after, before = positions[:first], opening[:first], after[:first], before[:first]
+    read = base + int(positions[-1]) + 1
+    closing_nothing = ~opening & (before == 0)
+    if closing_nothing.any():
+        strays((base + positions[closing_nothing]).tolist())
+        kept = ~closing_nothing
+        positions, opening, after, before = positions[kept], opening[kept], after[kept], before[kept]
+        if not len(positions):
+            return read, stop
     # A block's depth: where its '{' starts, where its '}' leaves.
     level = np.where(opening, before, after)
     opens, open_level = positions[opening], level[opening]
@@ -170,7 +188,7 @@ def _chunk(tree: Tree[Any], src: str, base: int, end: int, max_depth: int) -> tu
         kept_counts + [int(children[1 + outer + rank]) for rank in still_open],
     )
     _append(tree, base + opens, base + ends, parents, sizes)
-    return base + int(positions[-1]) + 1, stop
+    return read, stop
 
 
 def _append(tree: Tree[Any], starts: Ints, ends: Ints, parents: Ints, sizes: Ints) -> None:

@@ -303,6 +303,15 @@ class Reader:
         """Report the ``}`` at ``at`` that closes nothing (SDL202)."""
         self.report("SDL202", at, at + 1, variant="close", close="}", open="{")
 
+    def extra_braces(self, offsets: list[int]) -> None:
+        """Report the ``}`` at each of ``offsets`` (in order) that closes nothing; past the
+        diagnostic limit the rest are counted at once."""
+        for done, at in enumerate(offsets):
+            if self.sink.full:
+                self.sink.count("SDL202", times=len(offsets) - done)
+                return
+            self.extra_brace(at)
+
     def stray_run(self) -> None:
         """A run of empty statements and braces that close nothing, in one match (a fast path).
 
