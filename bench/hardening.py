@@ -67,8 +67,17 @@ def _paths(count: int, degree: int, cvs: int, magnitude: float = 1.0) -> dict[st
     return {"paths.sdl": ("".join(parts) + "".join(hierarchy)).encode()}
 
 
-def _errors_per_line(size: int) -> dict[str, bytes]:
-    return {"errors.sdl": ("DEFINITION\n" + "scalar = ;\n" * (size // 11)).encode()}
+def _errors_per_line(size: int, line: str = "scalar = ;\n") -> dict[str, bytes]:
+    """``line``, a statement with an error, again and again: past the listing limit each is only
+    counted, but each is still read token by token (``x;`` is two tokens in three bytes)."""
+    return {"errors.sdl": ("DEFINITION\n" + line * (size // len(line))).encode()}
+
+
+def _declarations(size: int, line: str) -> dict[str, bytes]:
+    """``line`` with ``{n}`` numbered, again and again: as many declarations as fit ``size``, each
+    a model in the document (a few bytes of SDL each, hundreds as pydantic objects)."""
+    count = size // len(line.format(n=10**5))
+    return {"declarations.sdl": ("DEFINITION\n" + "".join(line.format(n=n) for n in range(count))).encode()}
 
 
 def _empty_blocks(size: int) -> dict[str, bytes]:
@@ -120,6 +129,30 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
     "scene 4 MB, evaluate": (lambda k: _scene(int(4 * MB * k)), "evaluate", {}),
     "an error per line 2 MB, validate": (lambda k: _errors_per_line(int(2 * MB * k)), "validate", {}),
     "an error per line 2 MB, parse": (lambda k: _errors_per_line(int(2 * MB * k)), "parse", {}),
+    # Found by trying statement shapes past the listing limit: the costliest per MB.
+    "'x;' lines 2 MB, validate": (lambda k: _errors_per_line(int(2 * MB * k), "x;\n"), "validate", {}),
+    "'x;' lines 2 MB, parse": (lambda k: _errors_per_line(int(2 * MB * k), "x;\n"), "parse", {}),
+    "'scalar aN = 1;' lines 2 MB, parse": (
+        lambda k: _declarations(int(2 * MB * k), "scalar a{n} = 1;\n"),
+        "parse",
+        {},
+    ),
+    "'motion_curve mN ( c );' lines 2 MB, parse": (
+        lambda k: _declarations(int(2 * MB * k), "motion_curve m{n} ( c );\n"),
+        "parse",
+        {},
+    ),
+    "one-vertex parameter curves 2 MB, parse": (
+        lambda k: _declarations(int(2 * MB * k), "parameter_curve p{n} ( cvs = ( pv(1, 0) ) );\n"),
+        "parse",
+        {},
+    ),
+    "'@' lines 2 MB, validate": (lambda k: _errors_per_line(int(2 * MB * k), "@\n"), "validate", {}),
+    "'triple t = (1,2);' lines 2 MB, validate": (
+        lambda k: _errors_per_line(int(2 * MB * k), "triple t = (1,2);\n"),
+        "validate",
+        {},
+    ),
     "'{}' lines 2 MB, parse": (lambda k: _empty_blocks(int(2 * MB * k)), "parse", {}),
     "'{}' lines 2 MB, validate": (lambda k: _empty_blocks(int(2 * MB * k)), "validate", {}),
     "'{}' lines 2 MB, evaluate": (lambda k: _empty_blocks(int(2 * MB * k)), "evaluate", {}),
