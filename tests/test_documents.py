@@ -13,7 +13,6 @@ from pydantic import BaseModel
 
 from animsdl.documents import (
     DocumentModel,
-    ParameterCurveModel,
     Written,
     document_model,
     to_json,
@@ -116,9 +115,9 @@ def test_written_lists_give_what_their_models_give() -> None:
     number here is one that pydantic spells differently from ``repr``, as ``1e-05``), and the
     whole document, compact or indented, is what pydantic gives once every list is read back."""
     for name, model in _documents():
+        # A curve's CVs and a parameter curve's vertices are written inside its text.
         lists: list[Sequence[BaseModel]] = [model.hierarchy, *(h.channels for h in model.ik)]
-        lists += [c.cvs for c in model.curves]
-        lists += [a.vertices for a in model.actions if isinstance(a, ParameterCurveModel)]
+        lists += [model.curves, model.actions, model.triples, model.skipped]
         for written in lists:
             if not isinstance(written, Written):  # a file with no document at all
                 assert written == [] and model.hierarchy == [], name

@@ -2,17 +2,18 @@
 
 What a document reports that the file does not say outright (arc lengths, the default range,
 curve domains, tangent slopes) is asked of the core; this module only copies it into the models.
-The lists that grow with the file (hierarchy nodes, channels, vertices, CVs) are written as JSON
-text by ``text`` and kept as ``Written`` lists: a model per item would cost hundreds of bytes per
+The lists that grow with the file (hierarchy nodes, declarations, channels, vertices, CVs) are
+written as JSON text by ``text`` and kept as ``Written`` lists (the hierarchy and the declarations
+``Streamed``: written as they are written): a model per item would cost hundreds of bytes per
 byte of the file.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import TypeVar
 
-import numpy as np
+from pydantic import BaseModel, TypeAdapter
 
 from ..sdl.catalogue import RULES, Rule, Severity
 from ..sdl.diagnostics import Diagnostic, SourceMap
@@ -24,35 +25,41 @@ from ..sdl.model import (
     ParameterCurve,
     Scalar,
     Triple,
-    span_end,
-    span_start,
 )
 from ..sdl.reading import Result
 from .models import (
+    ACTION,
     ChannelModel,
     CurveModel,
-    CVModel,
     DiagnosticModel,
     DocumentModel,
     FileReport,
     IKModel,
-    MotionCurveModel,
     NodeModel,
-    ParameterCurveModel,
     Position,
     Range,
     RelatedLocation,
     RuleList,
     RuleModel,
-    ScalarModel,
     SkippedModel,
     Summary,
     TripleModel,
     ValidationReport,
-    VertexModel,
 )
-from .text import channel_text, cv_texts, node_batches, node_text, node_texts, vertex_texts
+from .text import (
+    action_text,
+    channel_text,
+    curve_text,
+    node_batches,
+    node_text,
+    node_texts,
+    skipped_text,
+    triple_text,
+)
 from .written import Streamed, Written
+
+M = TypeVar("M", bound=BaseModel)
+T = TypeVar("T")
 
 __all__ = [
     "all_rules",
@@ -155,33 +162,6 @@ def validation_report(results: Sequence[Result]) -> ValidationReport:
     return ValidationReport(valid=all(f.valid for f in files), files=files)
 
 
-def _numbers(values: np.ndarray) -> list[float | None]:
-    return [v if math.isfinite(v) else None for v in values.tolist()]
-
-
-def _curve(curve: Curve, length: float | None) -> CurveModel:
-    domain = curve.domain() if not curve.errors else None
-    return CurveModel(
-        name=curve.name,
-        degree=curve.degree,
-        knots=_numbers(curve.knots),
-        cvs=Written(CVModel, cv_texts(curve)),
-        domain=list(domain) if domain is not None else None,
-        length=length,
-        errors=sorted(curve.errors),
-    )
-
-
-def _parameter_curve(curve: ParameterCurve, vertices: bool) -> ParameterCurveModel:
-    return ParameterCurveModel(
-        name=curve.name,
-        pre=f"PRE_{curve.pre.name}",
-        post=f"POST_{curve.post.name}",
-        vertices=Written(VertexModel, vertex_texts(curve)) if vertices else [],
-        errors=sorted(curve.errors),
-    )
-
-
 def _ik(handle: IKHandle) -> IKModel:
     return IKModel(
         id=handle.id,
@@ -210,37 +190,13 @@ def document_model(result: Result, *, vertices: bool = True) -> DocumentModel:
         return base
     measures = measure(doc)
     lengths = measures.lengths
-    actions: list[ParameterCurveModel | MotionCurveModel | ScalarModel] = []
-    curves: list[CurveModel] = []
-    triples: list[TripleModel] = []
-    for declaration in doc.declarations.values():
-        if isinstance(declaration, Curve):
-            curves.append(_curve(declaration, lengths.get(declaration.name)))
-        elif isinstance(declaration, ParameterCurve):
-            actions.append(_parameter_curve(declaration, vertices))
-        elif isinstance(declaration, MotionCurve):
-            actions.append(
-                MotionCurveModel(
-                    name=declaration.name,
-                    curve=declaration.curve,
-                    pre=f"PRE_{declaration.pre.name}",
-                    post=f"POST_{declaration.post.name}",
-                    errors=sorted(declaration.errors),
-                )
-            )
-        elif isinstance(declaration, Scalar):
-            actions.append(
-                ScalarModel(name=declaration.name, value=declaration.value, errors=sorted(declaration.errors))
-            )
-        elif isinstance(declaration, Triple):
-            triples.append(
-                TripleModel(
-                    name=declaration.name, value=list(declaration.value) if declaration.value else None
-                )
-            )
-    base.curves = curves
-    base.actions = actions
-    base.triples = triples
+    declared = doc.declarations.values()
+    curves = [d for d in declared if isinstance(d, Curve)]
+    actions = [d for d in declared if isinstance(d, ParameterCurve | MotionCurve | Scalar)]
+    triples = [d for d in declared if isinstance(d, Triple)]
+    base.curves = _streamed(CurveModel, curves, lambda c: curve_text(c, lengths.get(c.name)))
+    base.actions = _streamed(ACTION, actions, lambda a: action_text(a, vertices))
+    base.triples = _streamed(TripleModel, triples, triple_text)
     base.ik = [_ik(h) for h in doc.ik]
     tree = doc.hierarchy
     base.hierarchy = Streamed(
@@ -251,13 +207,12 @@ def document_model(result: Result, *, vertices: bool = True) -> DocumentModel:
         lambda items, characters: node_batches(tree, items, characters),
     )
     base.default_range = list(measures.default_range)
-    base.skipped = [
-        SkippedModel(
-            keyword=s.keyword,
-            name=s.name,
-            text=s.text_in(doc.text),
-            range=_range(source, span_start(s.span), span_end(s.span)),
-        )
-        for s in doc.skipped
-    ]
+    base.skipped = _streamed(SkippedModel, doc.skipped, lambda s: skipped_text(s, doc.text, source))
     return base
+
+
+def _streamed(item: type[M] | TypeAdapter[M], objects: Sequence[T], write: Callable[[T], str]) -> Streamed[M]:
+    """The models of ``objects`` as a list written when it is written, each by ``write``: the
+    declarations of a file of small ones (a ``scalar`` a line, ``x;`` a line) as pydantic
+    objects cost 50 to 600 bytes of memory per byte of the file."""
+    return Streamed(item, len(objects), lambda: map(write, objects), lambda index: write(objects[index]))

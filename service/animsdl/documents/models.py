@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, TypeAdapter
 
 from ..sdl.diagnostics import SourceMap
 from .written import AS_WRITTEN
@@ -188,6 +188,8 @@ class ScalarModel(_Model):
 
 
 ActionModel = Annotated[ParameterCurveModel | MotionCurveModel | ScalarModel, Field(discriminator="kind")]
+#: Reads one action back from its JSON (the item of the ``Written`` list of actions).
+ACTION: TypeAdapter[ParameterCurveModel | MotionCurveModel | ScalarModel] = TypeAdapter(ActionModel)
 
 
 class TripleModel(_Model):
@@ -251,14 +253,14 @@ class DocumentModel(_Model):
     valid: bool
     summary: Summary
     diagnostics: list[DiagnosticModel]
-    curves: list[CurveModel] = []
-    actions: list[ActionModel] = []
-    triples: list[TripleModel] = []
+    curves: Annotated[Sequence[CurveModel], AS_WRITTEN] = []
+    actions: Annotated[Sequence[ActionModel], AS_WRITTEN] = []
+    triples: Annotated[Sequence[TripleModel], AS_WRITTEN] = []
     ik: list[IKModel] = []
     hierarchy: Annotated[Sequence[NodeModel], AS_WRITTEN] = Field(
         [], description="every node, flat, in document (pre-)order; children and parent are ids"
     )
-    skipped: list[SkippedModel] = []
+    skipped: Annotated[Sequence[SkippedModel], AS_WRITTEN] = []
     default_range: list[float] | None = Field(
         None, description="[start, end] that samples span when no times are asked (service §1 Samples)"
     )

@@ -1,10 +1,12 @@
 """JSON text straight from the core's objects, for the lists of a document that grow with the file.
 
-Hierarchy nodes, channels, parameter-curve vertices and CVs are written here, each item as the
-compact JSON its model (``models``) would give, with the fields in the model's order; ``build``
-keeps them as ``Written`` lists. One string per item and no object in between: the hierarchy of
-a 16 MiB file may hold five million nodes. ``tests/test_documents.py`` holds every item to its
-model.
+Hierarchy nodes, channels, declarations (curves, actions, triples, skipped declarations),
+parameter-curve vertices and CVs are written here, each item as the compact JSON its model
+(``models``) would give, with the fields in the model's order; ``build`` keeps them as
+``Written`` lists. One string per item and no object in between: the hierarchy of a 16 MiB file
+may hold five million nodes, and a file of ``x;`` lines five million skipped declarations (as
+models, 600 bytes of memory per byte of the file). ``tests/test_documents.py`` holds every item
+to its model.
 """
 
 from __future__ import annotations
@@ -16,9 +18,35 @@ from json.encoder import encode_basestring
 import numpy as np
 from pydantic_core import to_json
 
-from ..sdl.model import Body, Channel, Curve, Hierarchy, ParameterCurve, Reference, Tangent
+from ..sdl.diagnostics import SourceMap
+from ..sdl.model import (
+    Body,
+    Channel,
+    Curve,
+    Hierarchy,
+    MotionCurve,
+    ParameterCurve,
+    Reference,
+    Scalar,
+    Skipped,
+    Tangent,
+    Triple,
+    span_end,
+    span_start,
+)
 
-__all__ = ["channel_text", "cv_texts", "node_batches", "node_text", "node_texts", "vertex_texts"]
+__all__ = [
+    "action_text",
+    "channel_text",
+    "curve_text",
+    "cv_texts",
+    "node_batches",
+    "node_text",
+    "node_texts",
+    "skipped_text",
+    "triple_text",
+    "vertex_texts",
+]
 
 #: A tangent type as its JSON string (``TAN_IN_OUT`` is reported as ``TAN_INOUT``); -1 is unknown.
 _TANGENT_WORDS = {t.value: f'"TAN_{t.name}"' for t in Tangent} | {-1: "null"}
@@ -39,6 +67,57 @@ def _strings(values: Sequence[str]) -> str:
 
 def _argument(value: str | float) -> str:
     return encode_basestring(value) if isinstance(value, str) else _number(value)
+
+
+def _value(value: object) -> str:
+    """A number or a list of numbers as pydantic writes it (its spelling; not finite is null)."""
+    return to_json(value, inf_nan_mode="null").decode()
+
+
+def curve_text(curve: Curve, length: float | None) -> str:
+    """A ``CurveModel``, with its arc length (None when not measured)."""
+    domain = curve.domain() if not curve.errors else None
+    return (
+        f'{{"name":{encode_basestring(curve.name)},"degree":{_value(curve.degree)},'
+        f'"knots":{_value(curve.knots.tolist())},"cvs":[{",".join(cv_texts(curve))}],'
+        f'"domain":{_value(None if domain is None else list(domain))},"length":{_value(length)},'
+        f'"errors":{_strings(sorted(curve.errors))}}}'
+    )
+
+
+def action_text(action: ParameterCurve | MotionCurve | Scalar, vertices: bool = True) -> str:
+    """A ``ParameterCurveModel`` (its vertices left out unless ``vertices``), ``MotionCurveModel``
+    or ``ScalarModel``."""
+    name, errors = encode_basestring(action.name), _strings(sorted(action.errors))
+    if isinstance(action, Scalar):
+        return f'{{"kind":"scalar","name":{name},"value":{_value(action.value)},"errors":{errors}}}'
+    ends = f'"pre":"PRE_{action.pre.name}","post":"POST_{action.post.name}"'
+    if isinstance(action, MotionCurve):
+        curve = _string(action.curve)
+        return f'{{"kind":"motion_curve","name":{name},"curve":{curve},{ends},"errors":{errors}}}'
+    listed = ",".join(vertex_texts(action)) if vertices else ""
+    return f'{{"kind":"parameter_curve","name":{name},{ends},"vertices":[{listed}],"errors":{errors}}}'
+
+
+def triple_text(triple: Triple) -> str:
+    """A ``TripleModel``."""
+    value = None if triple.value is None else list(triple.value)
+    return f'{{"name":{encode_basestring(triple.name)},"value":{_value(value)}}}'
+
+
+def skipped_text(skipped: Skipped, text: str, source: SourceMap) -> str:
+    """A ``SkippedModel``: its text is ``text`` (the document's) over its span."""
+    start, end = span_start(skipped.span), span_end(skipped.span)
+    return (
+        f'{{"keyword":{encode_basestring(skipped.keyword)},"name":{_string(skipped.name)},'
+        f'"text":{encode_basestring(text[start:end])},'
+        f'"range":{{"start":{_position(source, start)},"end":{_position(source, end)}}}}}'
+    )
+
+
+def _position(source: SourceMap, offset: int) -> str:
+    p = source.position(offset)
+    return f'{{"line":{p.line},"column":{p.column},"offset":{p.offset}}}'
 
 
 def channel_text(channel: Channel) -> str:

@@ -21,7 +21,7 @@ from array import array
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any, Generic, TypeVar, overload
 
-from pydantic import BaseModel, GetCoreSchemaHandler, SerializationInfo
+from pydantic import BaseModel, GetCoreSchemaHandler, SerializationInfo, TypeAdapter
 from pydantic_core import core_schema
 
 __all__ = ["AS_WRITTEN", "SPLICE", "Splice", "Streamed", "Written"]
@@ -38,12 +38,16 @@ SPLICE = "animsdl.splice"
 
 
 class Written(Sequence[M], Generic[M]):
-    """A read-only sequence of ``item`` models whose JSON texts are given in order."""
+    """A read-only sequence of ``item`` models whose JSON texts are given in order; ``item`` is
+    a model class or, for a list of a union of models (the actions), its ``TypeAdapter``."""
 
-    __slots__ = ("_bounds", "_item", "_length", "_pieces")
+    __slots__ = ("_bounds", "_item", "_length", "_pieces", "_read")
 
-    def __init__(self, item: type[M], texts: Iterable[str]) -> None:
+    def __init__(self, item: type[M] | TypeAdapter[M], texts: Iterable[str]) -> None:
         self._item = item
+        self._read: Callable[[str], M] = (
+            item.validate_json if isinstance(item, TypeAdapter) else item.model_validate_json
+        )
         self._pieces: list[str] = []
         #: Per piece, where each item starts, and one past the end of the piece (plus its comma).
         self._bounds: list[array[int]] = []
@@ -98,10 +102,10 @@ class Written(Sequence[M], Generic[M]):
     def __getitem__(self, index: int | slice) -> M | list[M]:
         if isinstance(index, slice):
             return [self[i] for i in range(*index.indices(self._length))]
-        return self._item.model_validate_json(self.text(index))
+        return self._read(self.text(index))
 
     def __iter__(self) -> Iterator[M]:
-        return (self._item.model_validate_json(text) for text in self.texts())
+        return map(self._read, self.texts())
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, Written):
@@ -113,7 +117,8 @@ class Written(Sequence[M], Generic[M]):
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
-        return f"Written({self._item.__name__}, {self._length} items)"
+        name = getattr(self._item, "__name__", type(self._item).__name__)
+        return f"Written({name}, {self._length} items)"
 
 
 class Streamed(Written[M]):
@@ -130,7 +135,7 @@ class Streamed(Written[M]):
 
     def __init__(
         self,
-        item: type[M],
+        item: type[M] | TypeAdapter[M],
         length: int,
         texts: Callable[[], Iterator[str]],
         one: Callable[[int], str],
