@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -38,6 +39,15 @@ def test_positions_count_code_points_and_lines() -> None:
         (4, 2),
         (4, 3),
     ]
+
+
+def test_positions_of_many_offsets_are_each_offsets_position() -> None:
+    text = "ab\r\ncé\rd\n\U0001f600x\r\n\n\r"
+    source = SourceMap(text)
+    offsets = np.arange(-2, len(text) + 3, dtype=np.int64)
+    lines, columns = source.positions(offsets)
+    expected = [(p.line, p.column) for p in (source.position(int(o)) for o in offsets)]
+    assert list(zip(lines.tolist(), columns.tolist(), strict=True)) == expected
 
 
 def test_past_the_limit_diagnostics_are_counted_by_severity() -> None:

@@ -18,6 +18,7 @@ from animsdl.documents import (
     to_json,
     validation_report,
 )
+from animsdl.sdl.model import span_end, span_start
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
 from bench.sdlgen import generate
 
@@ -274,6 +275,22 @@ def test_skipped_declarations_keep_their_text() -> None:
     assert (skipped.keyword, skipped.name) == ("shader", "Default")
     assert skipped.text == "shader Default ( model = lambert, color = (1.0, 0.5, 0.25) )"
     assert skipped.range.start.line == 2
+
+
+def test_skipped_declarations_are_placed_as_their_diagnostics_are() -> None:
+    """Their ranges are found a block at a time: each is the position of its span's ends."""
+    text = "DEFINITION\r\n" + "".join(f"x{n} y;\r" if n % 3 else f"/* é */ z{n};\n" for n in range(9000))
+    result = read(text, "s.sdl")
+    assert result.document is not None
+    model = document_model(result)
+    assert len(model.skipped) == len(result.document.skipped) == 9000
+    for index in (0, 1, 2, 4095, 4096, 4097, 8999):
+        skipped, core = model.skipped[index], result.document.skipped[index]
+        start, end = span_start(core.span), span_end(core.span)
+        assert skipped.text == text[start:end] and skipped.name == core.name
+        for at, offset in ((skipped.range.start, start), (skipped.range.end, end)):
+            position = result.source.position(offset)
+            assert (at.line, at.column, at.offset) == (position.line, position.column, position.offset)
 
 
 def test_summary_counts_every_diagnostic_past_the_listing_limit_by_severity() -> None:

@@ -53,7 +53,7 @@ from .text import (
     node_batches,
     node_text,
     node_texts,
-    skipped_text,
+    skipped_texts,
     triple_text,
 )
 from .written import Streamed, Written
@@ -207,7 +207,13 @@ def document_model(result: Result, *, vertices: bool = True) -> DocumentModel:
         lambda items, characters: node_batches(tree, items, characters),
     )
     base.default_range = list(measures.default_range)
-    base.skipped = _streamed(SkippedModel, doc.skipped, lambda s: skipped_text(s, doc.text, source))
+    skipped = doc.skipped
+    base.skipped = Streamed(
+        SkippedModel,
+        len(skipped),
+        lambda: skipped_texts(skipped, doc.text, source),
+        lambda index: next(skipped_texts(skipped[index : index + 1], doc.text, source)),
+    )
     return base
 
 

@@ -31,8 +31,7 @@ from ..sdl.model import (
     Skipped,
     Tangent,
     Triple,
-    span_end,
-    span_start,
+    span_bounds,
 )
 
 __all__ = [
@@ -43,7 +42,7 @@ __all__ = [
     "node_batches",
     "node_text",
     "node_texts",
-    "skipped_text",
+    "skipped_texts",
     "triple_text",
     "vertex_texts",
 ]
@@ -105,19 +104,34 @@ def triple_text(triple: Triple) -> str:
     return f'{{"name":{encode_basestring(triple.name)},"value":{_value(value)}}}'
 
 
-def skipped_text(skipped: Skipped, text: str, source: SourceMap) -> str:
-    """A ``SkippedModel``: its text is ``text`` (the document's) over its span."""
-    start, end = span_start(skipped.span), span_end(skipped.span)
-    return (
-        f'{{"keyword":{encode_basestring(skipped.keyword)},"name":{_string(skipped.name)},'
-        f'"text":{encode_basestring(text[start:end])},'
-        f'"range":{{"start":{_position(source, start)},"end":{_position(source, end)}}}}}'
-    )
+def skipped_texts(skipped: Sequence[Skipped], text: str, source: SourceMap) -> Iterator[str]:
+    """Every ``SkippedModel`` of ``skipped`` (their text is ``text``'s over their spans), the
+    positions found a block at a time (one search each was most of the cost)."""
+    for first in range(0, len(skipped), _BLOCK):
+        block = skipped[first : first + _BLOCK]
+        starts, ends = span_bounds([s.span for s in block])
+        lines, columns = source.positions(np.concatenate((starts, ends)))
+        count = len(block)
+        for s, start, end, start_line, start_column, end_line, end_column in zip(
+            block,
+            starts.tolist(),
+            ends.tolist(),
+            lines[:count].tolist(),
+            columns[:count].tolist(),
+            lines[count:].tolist(),
+            columns[count:].tolist(),
+            strict=True,
+        ):
+            yield (
+                f'{{"keyword":{encode_basestring(s.keyword)},"name":{_string(s.name)},'
+                f'"text":{encode_basestring(text[start:end])},"range":{{'
+                f'"start":{{"line":{start_line},"column":{start_column},"offset":{start}}},'
+                f'"end":{{"line":{end_line},"column":{end_column},"offset":{end}}}}}}}'
+            )
 
 
-def _position(source: SourceMap, offset: int) -> str:
-    p = source.position(offset)
-    return f'{{"line":{p.line},"column":{p.column},"offset":{p.offset}}}'
+#: Skipped declarations whose positions are found at once.
+_BLOCK = 4096
 
 
 def channel_text(channel: Channel) -> str:

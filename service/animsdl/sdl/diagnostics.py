@@ -96,6 +96,16 @@ class SourceMap:
         # An offset between the '\r' and '\n' of a CRLF pair still belongs to the earlier line.
         return Position(line + 1, offset - int(starts[line]) + 1, offset)
 
+    def positions(
+        self, offsets: npt.NDArray[np.int64]
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+        """The 1-based lines and columns of many ``offsets`` at once (as ``position`` gives each):
+        a document that writes a position per declaration asks for millions."""
+        starts = self._line_index()
+        offsets = np.clip(offsets, 0, len(self._text))
+        lines = np.searchsorted(starts, offsets, side="right") - 1
+        return lines + 1, offsets - starts[lines] + 1
+
     @property
     def line_count(self) -> int:
         return len(self._line_index())

@@ -51,6 +51,7 @@ __all__ = [
     "make_span",
     "slope",
     "slopes",
+    "span_bounds",
     "span_end",
     "span_start",
     "with_errors",
@@ -160,6 +161,14 @@ def span_start(packed: Span) -> int:
 def span_end(packed: Span) -> int:
     """The offset just past a span."""
     return packed & _OFFSET_MASK
+
+
+def span_bounds(spans: Sequence[Span]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """The starts and the ends of many spans, as arrays."""
+    packed = np.array(spans, dtype=np.uint64)
+    return (packed >> np.uint64(_OFFSET_BITS)).astype(np.int64), (packed & np.uint64(_OFFSET_MASK)).astype(
+        np.int64
+    )
 
 
 class Extrapolation(IntEnum):
