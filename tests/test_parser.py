@@ -117,6 +117,37 @@ def test_stray_braces_in_a_run_are_each_reported_on_both_paths(limit: int) -> No
     assert fast.counts() == precise.counts() and fast.counts()[Severity.ERROR] == 31
 
 
+@pytest.mark.parametrize("limit", [3, 10_000])
+def test_skipped_declarations_read_in_one_match_are_those_read_token_by_token(limit: int) -> None:
+    """``x;`` and ``light l;`` are read in one match: the same declarations, diagnostics and
+    cursor as token by token, near the shapes the match must leave alone."""
+    lines = [
+        "x;",
+        "light l ;",
+        "cv;",
+        "pv p;",
+        "shadr /* c */ s // c\n;",
+        "x y z;",
+        "x 1;",
+        "x y",
+        "light l;",
+        "scalar s = 1;",
+        "m n ( 1 );",
+        "x;",
+    ]
+    text = "DEFINITION\n" + "\n".join(lines) + "\nx y;\n@;\nx HIERARCHY;"
+    fast = read(text, limits=Limits(max_diagnostics=limit))
+    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
+    assert [(d.code, d.start, d.end, d.message, d.hint) for d in fast.diagnostics] == [
+        (d.code, d.start, d.end, d.message, d.hint) for d in precise.diagnostics
+    ]
+    assert fast.counts() == precise.counts()
+    assert fast.document is not None and precise.document is not None
+    assert repr(fast.document.skipped) == repr(precise.document.skipped)
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+    assert len(fast.document.skipped) >= 9
+
+
 def test_expressions_follow_precedence() -> None:
     doc = parse(
         "DEFINITION\nscalar a = 2 + 3 * 4 - -2 / (1 + 1);\nscalar b = -a * 2;\nscalar c = ((((1))));\n",

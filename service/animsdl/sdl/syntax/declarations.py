@@ -38,7 +38,7 @@ from ..model import (
 )
 from ..suggest import did_you_mean
 from .buffers import FINITE_NUMBER
-from .lexer import BAD, EOF, NAME, PUNCT, Token
+from .lexer import BAD, EOF, NAME, PUNCT, SKIP, Token
 from .lists import CVS, KNOTS, VERTICES, ListSpec, read_list, read_literal
 from .plain import (
     HEAD,
@@ -325,9 +325,34 @@ def _read_item(r: Reader) -> None:
     _declaration(r, item, body, str(keyword.value))
 
 
+_NAME = r"[A-Za-z_][A-Za-z0-9_#.]*"
+#: A declaration of one or two words and its ``;`` (``light l;``, ``x;``), read in one match.
+_PLAIN_SKIPPED = re.compile(rf"({_NAME})(?:{SKIP}({_NAME}))?{SKIP};")
+
+
+def _plain_skipped(r: Reader) -> bool:
+    """The fast path of ``read_skipped``: a declaration with nothing between its words and its
+    ``;`` but white space and comments (a file of ``x;`` lines read token by token cost four
+    scans a line). The same declaration, diagnostic and cursor as the precise path."""
+    match = _PLAIN_SKIPPED.match(r.src, r.lex.token.start)
+    if match is None or match.group(2) in SECTION_TITLES:
+        return False
+    word, name = match.group(1), match.group(2)
+    last = 2 if name is not None else 1
+    skipped = Skipped(word, name, make_span(match.start(), match.end(last)), make_span(*match.span(last)))
+    _skipped(r, skipped, match.start(), match.end(1))
+    lex = r.lex
+    lex.prev_problem = False
+    lex.prev_end = match.end()
+    lex.reset(match.end())
+    return True
+
+
 def read_skipped(r: Reader) -> None:
     """Keep any other declaration as balanced text up to its ``;`` (SDL340)."""
     lex = r.lex
+    if r.fast_paths and _plain_skipped(r):
+        return
     keyword = lex.advance()
     name = lex.advance() if lex.kind == NAME and lex.token.value not in SECTION_TITLES else None
     depth = 0
@@ -359,16 +384,24 @@ def read_skipped(r: Reader) -> None:
         make_span(keyword.start, lex.prev_end),
         name_span,
     )
+    _skipped(r, skipped, keyword.start, keyword.end)
+    r.terminator("end_declaration", {"keyword": word})
+
+
+def _skipped(r: Reader, skipped: Skipped, start: int, end: int) -> None:
+    """Report and keep a skipped declaration whose keyword is at ``[start, end)``."""
+    word = skipped.keyword
     # A literal vertex or CV on its own is no misspelled animation keyword.
-    if word in _ITEM_KEYWORDS:
-        r.report("SDL340", keyword.start, keyword.end, variant="literal", keyword=word)
+    if r.sink.full:
+        r.sink.count("SDL340")
+    elif word in _ITEM_KEYWORDS:
+        r.report("SDL340", start, end, variant="literal", keyword=word)
     else:
         hint = functools.partial(did_you_mean, word, KEYWORDS, key=str)
-        r.report("SDL340", keyword.start, keyword.end, keyword=word, hint=hint)
+        r.report("SDL340", start, end, keyword=word, hint=hint)
     r.doc.skipped.append(skipped)
     if skipped.name is not None:
         declare(r, skipped)
-    r.terminator("end_declaration", {"keyword": word})
 
 
 READERS: dict[str, Callable[[Reader], None]] = {
