@@ -16,7 +16,16 @@ from hypothesis import strategies as st
 from animsdl.documents import document_model, to_json
 from animsdl.sdl.checks import actions, vertices
 from animsdl.sdl.evaluate import ranges
-from animsdl.sdl.model import Extrapolation, ParameterCurve, Tangent, make_span, slope, slopes
+from animsdl.sdl.model import (
+    FEW_PAIRS,
+    Extrapolation,
+    ParameterCurve,
+    Tangent,
+    array_slopes,
+    make_span,
+    slope,
+    slopes,
+)
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
 from bench.sdlgen import generate
 
@@ -166,9 +175,12 @@ def test_a_warp_runs_backwards_alike_on_both_paths(
 def test_one_slope_is_the_slope_of_the_arrays(x: float) -> None:
     ys = [0.0, -0.0, 1.0, -2.0, 5729577.95, 1e308, -1e308, 5e-324, math.inf, -math.inf, math.nan]
     pairs = np.array([(x, y) for y in ys])
-    expected = slopes(pairs).tolist()
+    expected = array_slopes(pairs).tolist()
     got = [slope(x, y) for y in ys]
     assert [repr(v) for v in got] == [repr(v) for v in expected]
+    for first in range(0, len(ys), FEW_PAIRS):  # a few pairs at once go one at a time
+        few = pairs[first : first + FEW_PAIRS]
+        assert [repr(v) for v in slopes(few).tolist()] == [repr(v) for v in array_slopes(few).tolist()]
 
 
 _SLOPES = [

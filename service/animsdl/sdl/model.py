@@ -46,6 +46,7 @@ __all__ = [
     "Span",
     "Tangent",
     "Triple",
+    "array_slopes",
     "divide",
     "location",
     "make_span",
@@ -81,12 +82,24 @@ def with_errors(errors: frozenset[str], codes: Iterable[str]) -> frozenset[str]:
 VERTICAL_SLOPE = 5729577.95
 
 
+#: Pairs whose slopes are found one at a time by ``slope``: for a curve of a vertex or two the
+#: array operations (and their ``errstate``) cost ten times the arithmetic.
+FEW_PAIRS = 8
+
+
 def slopes(pairs: FloatArray) -> FloatArray:
     """``y / x`` of each tangent pair, clamped to ±VERTICAL_SLOPE as Alias clamps tangent angles.
 
     A vertical pair (``x = 0``) takes the clamp with the sign of ``y``; so does any pair steeper
     than it (which also keeps a tiny ``x`` from overflowing to infinity).
     """
+    if len(pairs) <= FEW_PAIRS:
+        return np.array([slope(x, y) for x, y in pairs.tolist()], dtype=np.float64)
+    return array_slopes(pairs)
+
+
+def array_slopes(pairs: FloatArray) -> FloatArray:
+    """``slopes`` with array operations, whatever the number of pairs."""
     x, y = pairs[:, 0], pairs[:, 1]
     # ``VERTICAL_SLOPE * |x|`` overflows for an |x| near the largest double: it is then not steep.
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
