@@ -12,7 +12,12 @@ import pytest
 from pydantic import BaseModel
 
 from animsdl.documents import (
+    DiagnosticModel,
     DocumentModel,
+    Position,
+    Range,
+    RelatedLocation,
+    diagnostic_models,
     Written,
     document_model,
     to_json,
@@ -267,6 +272,42 @@ def test_report_summary_and_validity() -> None:
     assert report.valid is False
     assert [f.valid for f in report.files] == [False, True]
     assert report.fails("error") and report.fails("warning") and not report.fails("never")
+
+
+def test_diagnostic_models_are_those_pydantic_validates() -> None:
+    """The models are made without pydantic's field walk: each must be the model pydantic
+    validates from the same values, down to its fields set and its private template."""
+    checked = 0
+    for path in sorted((FIXTURES / "invalid").glob("*.sdl")):
+        result = read(path.read_bytes(), path.name)
+        source = result.source
+        for d, model in zip(result.diagnostics, diagnostic_models(result.diagnostics, source), strict=True):
+
+            def placed(start: int, end: int) -> Range:
+                first, last = source.position(start), source.position(end)
+                return Range(
+                    start=Position(line=first.line, column=first.column, offset=first.offset),
+                    end=Position(line=last.line, column=last.column, offset=last.offset),
+                )
+
+            expected = DiagnosticModel(
+                code=d.code,
+                severity=d.severity.value,
+                message=d.message,
+                range=placed(d.start, d.end),
+                hint=d.hint,
+                related=[RelatedLocation(message=r.message, range=placed(r.start, r.end)) for r in d.related],
+                where=d.where,
+                url=f"/rules/{d.code}",
+            )
+            assert model == expected and repr(model) == repr(expected), path.name
+            assert model.model_dump_json() == expected.model_dump_json()
+            assert model.model_fields_set == expected.model_fields_set
+            assert model.range.model_fields_set == expected.range.model_fields_set
+            assert model._template == (d.variant, d.arguments)
+            assert model.model_copy(deep=True) == expected
+            checked += 1
+    assert checked > 100
 
 
 def test_skipped_declarations_keep_their_text() -> None:

@@ -8,6 +8,7 @@ from .bake import BakeChannel, BakeDocument, bake_document
 from .build import (
     all_rules,
     diagnostic_model,
+    diagnostic_models,
     document_model,
     file_report,
     rule_list,
@@ -99,6 +100,7 @@ __all__ = [
     "all_rules",
     "bake_document",
     "diagnostic_model",
+    "diagnostic_models",
     "diff_document",
     "document_model",
     "file_report",

@@ -11,8 +11,9 @@ byte of the file.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import TypeVar
+from typing import Any, TypeVar
 
+import numpy as np
 from pydantic import BaseModel, TypeAdapter
 
 from ..sdl.catalogue import RULES, Rule, Severity
@@ -64,6 +65,7 @@ T = TypeVar("T")
 __all__ = [
     "all_rules",
     "diagnostic_model",
+    "diagnostic_models",
     "document_model",
     "file_report",
     "rule_list",
@@ -106,33 +108,73 @@ def rule_list() -> RuleList:
 _POSITION_FIELDS = set(Position.model_fields)
 _RANGE_FIELDS = set(Range.model_fields)
 _DIAGNOSTIC_FIELDS = set(DiagnosticModel.model_fields)
+_DIAGNOSTIC_PRIVATE = {name: a.get_default() for name, a in DiagnosticModel.__private_attributes__.items()}
 
 
-def _position(source: SourceMap, offset: int) -> Position:
-    p = source.position(offset)
-    return Position.model_construct(_POSITION_FIELDS, line=p.line, column=p.column, offset=p.offset)
+def _trusted(
+    cls: type[M], fields: set[str], values: dict[str, Any], private: dict[str, Any] | None = None
+) -> M:
+    """``cls.model_construct(fields, **values)`` when ``values`` gives every field and ``cls``
+    has no aliases nor extra fields: the same object, without the walk over the fields that
+    made four such models (a diagnostic, its range, two positions) half the cost of listing
+    ten thousand diagnostics. ``tests/test_documents.py`` holds it to ``model_construct``."""
+    model = cls.__new__(cls)
+    object.__setattr__(model, "__dict__", values)
+    object.__setattr__(model, "__pydantic_fields_set__", fields)
+    object.__setattr__(model, "__pydantic_extra__", None)
+    object.__setattr__(model, "__pydantic_private__", private)
+    return model
+
+
+def _position(line: int, column: int, offset: int) -> Position:
+    return _trusted(Position, _POSITION_FIELDS, {"line": line, "column": column, "offset": offset})
 
 
 def _range(source: SourceMap, start: int, end: int) -> Range:
-    first = _position(source, start)
-    end_position = first if end == start else _position(source, end)
-    return Range.model_construct(_RANGE_FIELDS, start=first, end=end_position)
+    first, last = source.position(start), source.position(end)
+    return _trusted(
+        Range,
+        _RANGE_FIELDS,
+        {
+            "start": _position(first.line, first.column, first.offset),
+            "end": _position(last.line, last.column, last.offset),
+        },
+    )
 
 
 def diagnostic_model(d: Diagnostic, source: SourceMap) -> DiagnosticModel:
-    model = DiagnosticModel.model_construct(
-        _DIAGNOSTIC_FIELDS,
-        code=d.code,
-        severity=d.severity.value,
-        message=d.message,
-        range=_range(source, d.start, d.end),
-        hint=d.hint,
-        related=[RelatedLocation(message=r.message, range=_range(source, r.start, r.end)) for r in d.related],
-        where=d.where,
-        url=rule_url(d.code),
-    )
-    model._template = (d.variant, d.arguments)
+    (model,) = diagnostic_models([d], source)
     return model
+
+
+def diagnostic_models(diagnostics: Sequence[Diagnostic], source: SourceMap) -> list[DiagnosticModel]:
+    """The models of ``diagnostics``, their positions found at once (a search each was a sixth
+    of the cost of ten thousand)."""
+    offsets = np.array([o for d in diagnostics for o in (d.start, d.end)], dtype=np.int64)
+    offsets = np.clip(offsets, 0, len(source.text))  # as ``position`` places them
+    lines, columns = source.positions(offsets)
+    placed = zip(offsets.tolist(), lines.tolist(), columns.tolist(), strict=True)
+    models = []
+    for d in diagnostics:
+        start, end = (
+            _position(line, column, offset) for offset, line, column in (next(placed), next(placed))
+        )
+        related = [
+            RelatedLocation(message=r.message, range=_range(source, r.start, r.end)) for r in d.related
+        ]
+        values = {
+            "code": d.code,
+            "severity": d.severity.value,
+            "message": d.message,
+            "range": _trusted(Range, _RANGE_FIELDS, {"start": start, "end": end}),
+            "hint": d.hint,
+            "related": related,
+            "where": d.where,
+            "url": rule_url(d.code),
+        }
+        private = {**_DIAGNOSTIC_PRIVATE, "_template": (d.variant, d.arguments)}
+        models.append(_trusted(DiagnosticModel, _DIAGNOSTIC_FIELDS, values, private))
+    return models
 
 
 def summary(diagnostics: Sequence[Diagnostic], unlisted: Mapping[Severity, int] | None = None) -> Summary:
@@ -151,7 +193,7 @@ def file_report(result: Result) -> FileReport:
         path=result.path,
         valid=result.valid,
         summary=summary(result.diagnostics, result.unlisted),
-        diagnostics=[diagnostic_model(d, result.source) for d in result.diagnostics],
+        diagnostics=diagnostic_models(result.diagnostics, result.source),
     )
     report._source = result.source
     return report
@@ -183,7 +225,7 @@ def document_model(result: Result, *, vertices: bool = True) -> DocumentModel:
         path=result.path,
         valid=result.valid,
         summary=summary(result.diagnostics, result.unlisted),
-        diagnostics=[diagnostic_model(d, source) for d in result.diagnostics],
+        diagnostics=diagnostic_models(result.diagnostics, source),
     )
     doc = result.document
     if doc is None:

@@ -13,7 +13,7 @@ from collections.abc import Iterable, Iterator
 
 import numpy as np
 
-from ..documents import ActionSamples, ChannelSamples, SamplesModel, diagnostic_model, to_json
+from ..documents import ActionSamples, ChannelSamples, SamplesModel, diagnostic_models, to_json
 from ..sdl.diagnostics import SourceMap
 from ..sdl.model import FloatArray
 from ..sdl.sampling import SampleRun
@@ -58,7 +58,7 @@ def samples_json(run: SampleRun, source: SourceMap) -> Iterator[str]:
         yield ("," if index else "") + _open({"name": curve.name})
         yield from _array(run.action_values(curve))
         yield ',"errors":' + json.dumps(sorted(curve.errors)) + "}"
-    diagnostics = [diagnostic_model(d, source) for d in run.diagnostics]
+    diagnostics = diagnostic_models(run.diagnostics, source)
     yield '],"diagnostics":[' + ",".join(to_json(d) for d in diagnostics) + "]}"
 
 
@@ -125,5 +125,5 @@ def samples_model(run: SampleRun, source: SourceMap) -> SamplesModel:
             ActionSamples(name=c.name, values=values(run.action_values(c)), errors=sorted(c.errors))
             for c in run.actions
         ],
-        diagnostics=[diagnostic_model(d, source) for d in run.diagnostics],
+        diagnostics=diagnostic_models(run.diagnostics, source),
     )
