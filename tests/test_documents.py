@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import shutil
 import subprocess
@@ -17,12 +18,13 @@ from animsdl.documents import (
     Position,
     Range,
     RelatedLocation,
-    diagnostic_models,
     Written,
+    diagnostic_models,
     document_model,
     to_json,
     validation_report,
 )
+from animsdl.sdl.diagnostics import SourceMap
 from animsdl.sdl.model import span_end, span_start
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
 from bench.sdlgen import generate
@@ -274,6 +276,14 @@ def test_report_summary_and_validity() -> None:
     assert report.fails("error") and report.fails("warning") and not report.fails("never")
 
 
+def _placed(source: SourceMap, start: int, end: int) -> Range:
+    first, last = source.position(start), source.position(end)
+    return Range(
+        start=Position(line=first.line, column=first.column, offset=first.offset),
+        end=Position(line=last.line, column=last.column, offset=last.offset),
+    )
+
+
 def test_diagnostic_models_are_those_pydantic_validates() -> None:
     """The models are made without pydantic's field walk: each must be the model pydantic
     validates from the same values, down to its fields set and its private template."""
@@ -282,14 +292,7 @@ def test_diagnostic_models_are_those_pydantic_validates() -> None:
         result = read(path.read_bytes(), path.name)
         source = result.source
         for d, model in zip(result.diagnostics, diagnostic_models(result.diagnostics, source), strict=True):
-
-            def placed(start: int, end: int) -> Range:
-                first, last = source.position(start), source.position(end)
-                return Range(
-                    start=Position(line=first.line, column=first.column, offset=first.offset),
-                    end=Position(line=last.line, column=last.column, offset=last.offset),
-                )
-
+            placed = functools.partial(_placed, source)
             expected = DiagnosticModel(
                 code=d.code,
                 severity=d.severity.value,
