@@ -147,6 +147,20 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
         "parse",
         {},
     ),
+    # Every listed diagnostic (up to ANIMSDL_MAX_DIAGNOSTICS a file) is a model and a SARIF
+    # result: the listing, not the file, then sets the cost.
+    "10,000 '@' lines (20 KB), validate": (
+        lambda k: _errors_per_line(max(3, int(20_000 * k)), "@\n"),
+        "validate",
+        {},
+    ),
+    "50 files of 10,000 '@' lines (1 MB), validate": (
+        lambda k: {
+            f"f{n}.sdl": _errors_per_line(20_000, "@\n")["errors.sdl"] for n in range(max(1, int(50 * k)))
+        },
+        "validate",
+        {},
+    ),
     "'@' lines 2 MB, validate": (lambda k: _errors_per_line(int(2 * MB * k), "@\n"), "validate", {}),
     "'triple t = (1,2);' lines 2 MB, validate": (
         lambda k: _errors_per_line(int(2 * MB * k), "triple t = (1,2);\n"),
