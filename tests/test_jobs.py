@@ -10,6 +10,7 @@ from animsdl.cli import main
 from animsdl.operations import Reading, Source, validate, validate_in_jobs
 from animsdl.operations.jobs import _parts
 from animsdl.operations.reading import plan_files
+from animsdl.sdl.reading import Limits
 
 from .conftest import FIXTURES
 
@@ -79,6 +80,26 @@ def test_includes_resolve_in_a_pool_as_with_one_job(tmp_path: Path) -> None:
     cycle = {d.code for name in ("b010.sdl", "y080.sdl") for d in by_name[name].diagnostics}
     assert "SDL107" in cycle
     assert {d.code for d in by_name["missing.sdl"].diagnostics} >= {"SDL106"}
+
+
+def test_the_reports_listing_limit_is_applied_in_the_files_order_whatever_the_jobs(tmp_path: Path) -> None:
+    """A report lists ``max_report_diagnostics`` over all its files, the first files' first: the
+    same diagnostics whether one process read the files or several, in whatever order."""
+    (folder,) = _folder(tmp_path)
+    paths = sorted(str(p) for p in folder.rglob("*.sdl"))
+    sources = [Source(p, Path(p).read_bytes()) for p in paths]
+    reading = Reading(Limits(max_report_diagnostics=20), on_disk=True)
+    pooled = validate_in_jobs(sources, reading, 2)
+    assert pooled == validate_in_jobs(sources, reading, 1) == validate(sources, reading)
+    listed = [sum(d.code != "SDL209" for d in f.diagnostics) for f in pooled.files]
+    assert sum(listed) == 20
+    everything = validate(sources, Reading(on_disk=True))
+    # Every file's errors and warnings are still counted (a closing SDL209 is one more info).
+    counted = [(f.summary.errors, f.summary.warnings, f.valid) for f in pooled.files]
+    assert counted == [(f.summary.errors, f.summary.warnings, f.valid) for f in everything.files]
+    cut = next(n for n, f in enumerate(pooled.files) if f.diagnostics and f.diagnostics[-1].code == "SDL209")
+    assert [f.diagnostics for f in pooled.files[:cut]] == [f.diagnostics for f in everything.files[:cut]]
+    assert "per report" in pooled.files[cut].diagnostics[-1].message
 
 
 def test_jobs_must_be_a_positive_number(capsys: pytest.CaptureFixture[str]) -> None:

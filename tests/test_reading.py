@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from animsdl import read
 from animsdl.sdl.diagnostics import DiagnosticSink
-from animsdl.sdl.reading import decode
+from animsdl.sdl.reading import Limits, decode
 
 _CURVE = (
     b"parameter_curve a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = (\n"
@@ -71,3 +71,20 @@ def test_a_binary_byte_anywhere_in_a_large_file_is_found_first_as_it_stands() ->
         assert not ok and len(text) == at and binary.code == "SDL001" and f"offset '{at}'" in binary.message
     text, ok = decode(b"// " + b"\t\n\r\f\v x" * slice_size, DiagnosticSink())
     assert ok and len(text) == 3 + 7 * slice_size
+
+
+def test_a_result_listing_fewer_counts_the_rest_and_says_why() -> None:
+    text = "DEFINITION\n" + "@\n" * 30
+    full = read(text, "many.sdl", Limits(max_diagnostics=20))
+    assert full.diagnostics[-1].code == "SDL209" and len(full.diagnostics) == 21
+    trimmed = full.listing_at_most(5, 99)
+    assert trimmed.diagnostics[:5] == full.diagnostics[:5]
+    closing = trimmed.diagnostics[-1]
+    assert len(trimmed.diagnostics) == 6 and closing.code == "SDL209" and closing.variant == "report"
+    unlisted = sum(full.unlisted.values()) + 15  # the file's own, and 15 more
+    assert closing.arguments == (str(unlisted), "99") and "per report" in closing.message
+    assert trimmed.counts() == full.counts() and trimmed.valid == full.valid
+    assert sum(trimmed.unlisted.values()) == unlisted
+    assert full.listing_at_most(20, 99) is full
+    nothing = full.listing_at_most(0, 99)
+    assert [d.code for d in nothing.diagnostics] == ["SDL209"] and nothing.counts() == full.counts()

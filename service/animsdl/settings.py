@@ -23,6 +23,9 @@ class Settings(BaseSettings):
     max_samples: int = Field(5_000_000, ge=1, description="times x channels per evaluation")
     max_depth: int = Field(1000, ge=1, le=100_000, description="brace and parenthesis nesting")
     max_diagnostics: int = Field(10_000, ge=1, description="diagnostics listed per file")
+    max_report_diagnostics: int = Field(
+        25_000, ge=0, description="diagnostics listed per report, over all its files (the rest counted)"
+    )
     webhook_secret: str | None = Field(None, description="shared secret of the CI webhook")
     cors_origins: str = Field("", description="comma-separated origins allowed by CORS")
     public_url: str | None = Field(
@@ -59,7 +62,11 @@ class Settings(BaseSettings):
 
     @property
     def limits(self) -> Limits:
-        return Limits(max_depth=self.max_depth, max_diagnostics=self.max_diagnostics)
+        return Limits(
+            max_depth=self.max_depth,
+            max_diagnostics=self.max_diagnostics,
+            max_report_diagnostics=self.max_report_diagnostics,
+        )
 
 
 @lru_cache(maxsize=1)

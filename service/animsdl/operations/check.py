@@ -12,7 +12,7 @@ from ..documents import DocumentModel, ValidationReport, document_model, validat
 from ..render import REPORT_FORMATS, RenderContext, report_chunks
 from ..sdl.batch import Source
 from .deadline import Deadline
-from .reading import Reading, read_files
+from .reading import Reading, read_files, within_report
 
 __all__ = ["parse", "render_report", "render_report_chunks", "validate"]
 
@@ -20,9 +20,11 @@ __all__ = ["parse", "render_report", "render_report_chunks", "validate"]
 def validate(
     sources: Sequence[Source], reading: Reading, *, deadline: Deadline | None = None
 ) -> ValidationReport:
-    """The validation report of files read together (their ``#include`` lines resolve); past
-    ``deadline``, ``DeadlineExceeded`` before the next file is read."""
-    return validation_report([r.without_document() for r in read_files(sources, reading, deadline)])
+    """The validation report of files read together (their ``#include`` lines resolve), listing
+    at most ``max_report_diagnostics`` diagnostics over them all; past ``deadline``,
+    ``DeadlineExceeded`` before the next file is read."""
+    results = (r.without_document() for r in read_files(sources, reading, deadline))
+    return validation_report(list(within_report(results, reading.limits)))
 
 
 def parse(

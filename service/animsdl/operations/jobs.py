@@ -4,7 +4,8 @@ The include graph is found first, in this process, exactly as one job finds it
 (``plan_files``); its groups (files that include one another, directly or not, with the files
 found on disk for them) are then read apart, each whole in one process, and a file's result
 depends only on its group (``BatchPlan``). The reports come back in the order of the files,
-so the output is the one of ``--jobs 1`` byte for byte.
+so the output is the one of ``--jobs 1`` byte for byte (the report's listing limit is applied
+here, in the files' order, once all are back).
 
 Consecutive groups go to a process together, in parts of about ``_PART_FILES`` files, so that
 each part's sending and its reports' return cost little beside reading it, and a few parts per
@@ -19,10 +20,10 @@ import multiprocessing
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 
-from ..documents import FileReport, ValidationReport, file_report
+from ..documents import ValidationReport, validation_report
 from ..sdl.batch import BatchPlan, Source
-from ..sdl.reading import Limits
-from .reading import Reading, plan_files
+from ..sdl.reading import Limits, Result
+from .reading import Reading, plan_files, within_report
 
 __all__ = ["validate_in_jobs"]
 
@@ -44,12 +45,12 @@ def validate_in_jobs(sources: Sequence[Source], reading: Reading, jobs: int) -> 
         context = multiprocessing.get_context("fork" if "fork" in methods else None)
         with ProcessPoolExecutor(max_workers=min(jobs, len(parts)), mp_context=context) as pool:
             pieces = list(pool.map(_read_part, plans, [reading.limits] * len(plans)))
-    by_number: dict[int, FileReport] = {}
+    by_number: dict[int, Result] = {}
     for numbers, piece in zip(parts, pieces, strict=True):
         # A part's sources are its smallest numbers (sources come before files found on disk).
         by_number.update(zip(sorted(numbers), piece, strict=False))
-    reports = [by_number[number] for number in range(plan.sources)]
-    return ValidationReport(valid=all(r.valid for r in reports), files=reports)
+    results = (by_number.pop(number) for number in range(plan.sources))
+    return validation_report(list(within_report(results, reading.limits)))
 
 
 def _parts(plan: BatchPlan, jobs: int) -> list[list[int]]:
@@ -68,7 +69,8 @@ def _parts(plan: BatchPlan, jobs: int) -> list[list[int]]:
     return parts
 
 
-def _read_part(part: BatchPlan, limits: Limits) -> list[FileReport]:
-    """The reports of a part's sources, in order (what one process sends back)."""
+def _read_part(part: BatchPlan, limits: Limits) -> list[Result]:
+    """The results of a part's sources, in order, without their documents (what one process
+    sends back: the report's models are made once the report's listing limit is applied)."""
     final = part.read(range(len(part.files)), limits)
-    return [file_report(final.pop(number).without_document()) for number in range(part.sources)]
+    return [final.pop(number).without_document() for number in range(part.sources)]

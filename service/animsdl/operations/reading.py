@@ -10,7 +10,7 @@ read once however it is named.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
 from ..sdl.batch import BatchPlan, FindInclude, Source, plan_batch, read_batch
@@ -19,7 +19,7 @@ from .cache import ReadCache
 from .deadline import Deadline
 from .paths import distinct_labels, once_on_disk
 
-__all__ = ["Reading", "plan_files", "read_files"]
+__all__ = ["Reading", "plan_files", "read_files", "within_report"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,6 +47,18 @@ def read_files(sources: Sequence[Source], reading: Reading, deadline: Deadline |
             deadline.check()
         return [reading.cache.read(sources[0].data, sources[0].path, reading.limits)]
     return read_batch(sources, reading.limits, between=between)
+
+
+def within_report(results: Iterable[Result], limits: Limits) -> Iterator[Result]:
+    """The results of one report's files, in its order, listing at most
+    ``limits.max_report_diagnostics`` diagnostics over them all: the first files' are listed,
+    the rest counted (``Result.listing_at_most``). In the report's order, not the order files
+    are read in, so the report is the same however its files were read (``--jobs``)."""
+    left = limits.max_report_diagnostics
+    for result in results:
+        result = result.listing_at_most(left, limits.max_report_diagnostics)
+        left -= sum(d.code != "SDL209" for d in result.diagnostics)
+        yield result
 
 
 def plan_files(sources: Sequence[Source], reading: Reading) -> BatchPlan:

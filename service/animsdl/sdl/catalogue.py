@@ -229,7 +229,11 @@ _ALL = [
         "SDL209",
         INFO,
         "diagnostic limit reached",
-        "'{count}' further diagnostics are not listed (the limit is '{limit}' per file)",
+        {
+            "default": "'{count}' further diagnostics are not listed (the limit is '{limit}' per file)",
+            "report": "'{count}' further diagnostics are not listed (the limit is '{limit}' per report, "
+            "over all its files)",
+        },
         "A file with very many problems is reported up to a limit so reports stay usable.",
         "Fix the problems listed and check again.",
     ),

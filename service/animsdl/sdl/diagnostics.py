@@ -20,6 +20,7 @@ from .escapes import escape_text
 
 __all__ = [
     "DEFAULT_MAX_DIAGNOSTICS",
+    "DEFAULT_MAX_REPORT_DIAGNOSTICS",
     "Diagnostic",
     "DiagnosticSink",
     "Hint",
@@ -27,10 +28,16 @@ __all__ = [
     "Related",
     "Severity",
     "SourceMap",
+    "not_listed",
 ]
 
 #: A file may hold millions of independent mistakes; past this many the rest are counted, not kept.
 DEFAULT_MAX_DIAGNOSTICS = 10_000
+#: Diagnostics listed in one report over all its files (the rest counted, file by file, in the
+#: order the files were given): each listed one is a model and a SARIF result, so fifty files
+#: of 20 KB with ten thousand each took 70 s and 1.2 GB. GitHub code scanning takes at most
+#: 25,000 results a SARIF run.
+DEFAULT_MAX_REPORT_DIAGNOSTICS = 25_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -273,15 +280,21 @@ class DiagnosticSink:
         """The diagnostics sorted by position, with a closing SDL209 when some were dropped."""
         result = sorted(self.items, key=_order)
         if self.dropped:
-            rule = RULES["SDL209"]
-            message, arguments = rule.render(count=self.dropped, limit=self.limit)
-            result.append(
-                Diagnostic("SDL209", rule.severity, message, text_length, text_length, arguments=arguments)
-            )
+            result.append(not_listed(self.dropped, self.limit, text_length))
         return result
 
     def __iter__(self) -> Iterator[Diagnostic]:
         return iter(self.items)
+
+
+def not_listed(count: int, limit: int, text_length: int, variant: str = "default") -> Diagnostic:
+    """The closing SDL209 of a file: ``count`` diagnostics not listed past ``limit`` (a file's,
+    or with ``variant="report"`` a report's), at the end of the text."""
+    rule = RULES["SDL209"]
+    message, arguments = rule.render(variant, count=count, limit=limit)
+    return Diagnostic(
+        "SDL209", rule.severity, message, text_length, text_length, variant=variant, arguments=arguments
+    )
 
 
 def _order(d: Diagnostic) -> tuple[int, int, str]:

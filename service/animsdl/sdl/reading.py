@@ -17,7 +17,14 @@ from .catalogue import Severity
 from .checks.actions import check_actions
 from .checks.items import resolve_items
 from .checks.scene import check_scene
-from .diagnostics import DEFAULT_MAX_DIAGNOSTICS, Diagnostic, DiagnosticSink, SourceMap
+from .diagnostics import (
+    DEFAULT_MAX_DIAGNOSTICS,
+    DEFAULT_MAX_REPORT_DIAGNOSTICS,
+    Diagnostic,
+    DiagnosticSink,
+    SourceMap,
+    not_listed,
+)
 from .escapes import escape_text
 from .evaluate import kernels
 from .model import Document
@@ -56,6 +63,9 @@ _WINDOWS_1252 = str.maketrans(
 class Limits:
     max_depth: int = DEFAULT_MAX_DEPTH
     max_diagnostics: int = DEFAULT_MAX_DIAGNOSTICS
+    #: Diagnostics listed by a report over all its files (``Result.listing_at_most``); a read
+    #: of one file lists at most ``max_diagnostics`` whatever this is.
+    max_report_diagnostics: int = DEFAULT_MAX_REPORT_DIAGNOSTICS
     #: Read plainly written lists and curve heads with regular expressions. Off, everything goes
     #: through the precise parser: the results are the same, which the tests check.
     fast_paths: bool = True
@@ -103,6 +113,22 @@ class Result:
         bare = Result(self.path, self.text, None, self.diagnostics, self.unlisted)
         bare.source = self.source
         return bare
+
+    def listing_at_most(self, count: int, report_limit: int) -> Result:
+        """This result with at most ``count`` diagnostics listed, the first by position: the rest
+        are counted as those past a file's limit are, and the closing SDL209 numbers them all and
+        names the report's limit (a report's files share ``report_limit``). The counts, and so
+        the summary and whether the file is valid, stay those of the file."""
+        listed = [d for d in self.diagnostics if d.code != "SDL209"]
+        if len(listed) <= count:
+            return self
+        unlisted = dict(self.unlisted)
+        for d in listed[count:]:
+            unlisted[d.severity] = unlisted.get(d.severity, 0) + 1
+        closing = not_listed(sum(unlisted.values()), report_limit, len(self.text), variant="report")
+        trimmed = Result(self.path, self.text, self.document, [*listed[:count], closing], unlisted)
+        trimmed.source = self.source
+        return trimmed
 
     def counts(self) -> dict[Severity, int]:
         """Every diagnostic of the file by severity, those past the listing limit included."""
