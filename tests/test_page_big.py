@@ -137,15 +137,16 @@ def test_a_new_check_cancels_the_old_one(page: Page, big_file: Path) -> None:
     expect(page.locator("article.file h2 .path")).to_have_text("cylinder.sdl")
 
 
-def _many(tmp_path: Path) -> Path:
-    """2,000 errors (declared twice) and 3,999 infos (unused, TAN_STEP without effect)."""
+def _many(tmp_path: Path, scalars: int = 2000) -> Path:
+    """``scalars`` errors (declared twice) and twice as many infos less one (unused, TAN_STEP
+    without effect): 2,000 and 3,999 by default."""
     parts = ["DEFINITION\n"]
-    parts += [f"scalar s{i} = 1;\n" for i in range(2000)]
-    parts += [f"scalar s{i} = 2;\n" for i in range(2000)]
+    parts += [f"scalar s{i} = 1;\n" for i in range(scalars)]
+    parts += [f"scalar s{i} = 2;\n" for i in range(scalars)]
     parts += [
         f"parameter_curve p{i} ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( "
         "pv(1, 0, TAN_FLAT, (-1,0), TAN_FLAT, (1,0)), pv(2, 1, TAN_STEP, (-1,0), TAN_FLAT, (1,0)) ) );\n"
-        for i in range(1000)
+        for i in range(scalars // 2)
     ]
     parts.append('HIERARCHY\n{ type "Dag Node" ( box ); channel "X Translate" ( p0 ); }\n')
     path = tmp_path / "many.sdl"
@@ -179,7 +180,18 @@ def test_six_thousand_diagnostics_are_filtered_and_stepped_through(page: Page, t
     article.locator(".filter.info input").check()
     page.keyboard.press("n")
     expect(current).to_have_attribute("data-severity", "info")
-    accessible(page, "six thousand diagnostics")
+
+
+def test_a_long_list_of_diagnostics_filtered_and_stepped_is_accessible(page: Page, tmp_path: Path) -> None:
+    """axe-core over the list of the test above, in the same state, with a tenth of its items:
+    they are alike, and over six thousand axe took four minutes (the CI's budget is 20)."""
+    page.set_input_files("#files", str(_many(tmp_path, scalars=200)))
+    article = page.locator("article.file")
+    expect(article.locator(".diagnostic")).to_have_count(599)
+    article.locator(".filter.error input").uncheck()
+    page.keyboard.press("n")
+    expect(article.locator(".diagnostic.current")).to_have_attribute("data-severity", "info")
+    accessible(page, "a long list of diagnostics")
 
 
 @pytest.mark.parametrize("depth", [300, 1000])
