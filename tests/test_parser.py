@@ -127,6 +127,8 @@ def test_skipped_declarations_read_in_one_match_are_those_read_token_by_token(li
         "cv;",
         "pv p;",
         "shadr /* c */ s // c\n;",
+        "k1// a ( 1 );\npv k2 ( 1, 2 );",
+        "k3 /* ; */ k4 k5 /* ; */;",
         "x y z;",
         "x 1;",
         "x y",

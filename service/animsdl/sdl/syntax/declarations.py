@@ -325,9 +325,11 @@ def _read_item(r: Reader) -> None:
     _declaration(r, item, body, str(keyword.value))
 
 
-_NAME = r"[A-Za-z_][A-Za-z0-9_#.]*"
+_NAME = r"[A-Za-z_][A-Za-z0-9_#.]*+"
 #: A declaration of one or two words and its ``;`` (``light l;``, ``x;``), read in one match.
-_PLAIN_SKIPPED = re.compile(rf"({_NAME})(?:{SKIP}({_NAME}))?{SKIP};")
+#: Names and skipped text are matched once, never given back: a ``;`` inside a comment
+#: (``x // a;`` then a line) must not end the match as the fuzzer found it could.
+_PLAIN_SKIPPED = re.compile(rf"({_NAME})(?:(?>{SKIP})({_NAME}))?(?>{SKIP});")
 
 
 def _plain_skipped(r: Reader) -> bool:
