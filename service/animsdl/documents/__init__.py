@@ -7,7 +7,6 @@ from __future__ import annotations
 from .bake import BakeChannel, BakeDocument, bake_document
 from .build import (
     all_rules,
-    diagnostic_model,
     diagnostic_models,
     document_model,
     file_report,
@@ -99,7 +98,6 @@ __all__ = [
     "Written",
     "all_rules",
     "bake_document",
-    "diagnostic_model",
     "diagnostic_models",
     "diff_document",
     "document_model",

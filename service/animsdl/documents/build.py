@@ -64,7 +64,6 @@ T = TypeVar("T")
 
 __all__ = [
     "all_rules",
-    "diagnostic_model",
     "diagnostic_models",
     "document_model",
     "file_report",
@@ -142,14 +141,11 @@ def _range(source: SourceMap, start: int, end: int) -> Range:
     )
 
 
-def diagnostic_model(d: Diagnostic, source: SourceMap) -> DiagnosticModel:
-    (model,) = diagnostic_models([d], source)
-    return model
-
-
 def diagnostic_models(diagnostics: Sequence[Diagnostic], source: SourceMap) -> list[DiagnosticModel]:
     """The models of ``diagnostics``, their positions found at once (a search each was a sixth
     of the cost of ten thousand)."""
+    if not diagnostics:  # most files: no array calls for them
+        return []
     offsets = np.array([o for d in diagnostics for o in (d.start, d.end)], dtype=np.int64)
     offsets = np.clip(offsets, 0, len(source.text))  # as ``position`` places them
     lines, columns = source.positions(offsets)
