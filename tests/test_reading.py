@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
+import pytest
+
 from animsdl import read
+from animsdl.documents import document_model, json_chunks
 from animsdl.sdl.diagnostics import DiagnosticSink
-from animsdl.sdl.reading import Limits, decode
+from animsdl.sdl.reading import Limits, Result, decode
+
+from .conftest import FIXTURES
 
 _CURVE = (
     b"parameter_curve a ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = (\n"
@@ -88,3 +96,25 @@ def test_a_result_listing_fewer_counts_the_rest_and_says_why() -> None:
     assert full.listing_at_most(20, 99) is full
     nothing = full.listing_at_most(0, 99)
     assert [d.code for d in nothing.diagnostics] == ["SDL209"] and nothing.counts() == full.counts()
+
+
+def _without_diagnostics(result: Result) -> object:
+    """The document model as JSON, less what the listing decides."""
+    if result.document is None:
+        return None
+    model = json.loads("".join(json_chunks(document_model(result))))
+    return {key: value for key, value in model.items() if key not in ("diagnostics", "summary")}
+
+
+@pytest.mark.parametrize("path", sorted(FIXTURES.rglob("*.sdl")), ids=lambda p: str(p.relative_to(FIXTURES)))
+def test_a_read_listing_nothing_counts_the_same_and_makes_the_same_document(path: Path) -> None:
+    """What a batch relies on to read a file no report shows listing nothing: the limit only
+    decides which diagnostics are listed, never what is counted or read."""
+    data = path.read_bytes()
+    listed, quiet = read(data, path.name), read(data, path.name, Limits(max_diagnostics=0))
+    counts, closing = quiet.counts(), quiet.diagnostics[-1:]
+    for d in closing:
+        assert d.code == "SDL209" and d.arguments[0] == str(sum(listed.counts().values()))
+        counts[d.severity] -= 1
+    assert counts == listed.counts() and quiet.valid == listed.valid
+    assert _without_diagnostics(quiet) == _without_diagnostics(listed)

@@ -23,7 +23,7 @@ def validate(
     """The validation report of files read together (their ``#include`` lines resolve), listing
     at most ``max_report_diagnostics`` diagnostics over them all; past ``deadline``,
     ``DeadlineExceeded`` before the next file is read."""
-    results = (r.without_document() for r in read_files(sources, reading, deadline))
+    results = (r.without_document() for r in read_files(sources, reading, deadline, report=True))
     return validation_report(list(within_report(results, reading.limits)))
 
 

@@ -32,21 +32,24 @@ class Reading:
     cache: ReadCache | None = None
 
 
-def read_files(sources: Sequence[Source], reading: Reading, deadline: Deadline | None = None) -> list[Result]:
+def read_files(
+    sources: Sequence[Source], reading: Reading, deadline: Deadline | None = None, *, report: bool = False
+) -> list[Result]:
     """One result per source, in order: per file on disk, or ``DuplicatePath`` for sent files
     with the same path (``paths``); past ``deadline`` the batch stops before its next file
-    (``DeadlineExceeded``)."""
+    (``DeadlineExceeded``). ``report``: the sources are one report's files, so those past its
+    listing limit are read listing nothing (``BatchPlan.read``)."""
     between = deadline.check if deadline is not None else None
     if reading.on_disk:
         plan = plan_files(sources, reading)
-        final = plan.read(range(len(plan.files)), reading.limits, between)
+        final = plan.read(range(len(plan.files)), reading.limits, between, report=report)
         return [final[number] for number in range(plan.sources)]
     distinct_labels(sources)
     if len(sources) == 1 and reading.cache is not None:
         if deadline is not None:
             deadline.check()
         return [reading.cache.read(sources[0].data, sources[0].path, reading.limits)]
-    return read_batch(sources, reading.limits, between=between)
+    return read_batch(sources, reading.limits, between=between, report=report)
 
 
 def within_report(results: Iterable[Result], limits: Limits) -> Iterator[Result]:

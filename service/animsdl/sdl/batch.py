@@ -16,6 +16,7 @@ stands for every ``#include`` (the API refuses such a batch before it gets here)
 
 from __future__ import annotations
 
+import dataclasses
 import posixpath
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -132,10 +133,24 @@ class BatchPlan:
         return BatchPlan(files, sum(1 for n in chosen if n < self.sources), self.labels)
 
     def read(
-        self, numbers: Sequence[int], limits: Limits, between: Callable[[], None] | None = None
+        self,
+        numbers: Sequence[int],
+        limits: Limits,
+        between: Callable[[], None] | None = None,
+        *,
+        report: bool = False,
     ) -> dict[int, Result]:
-        """The results of the files ``numbers`` (whole groups), by number."""
-        return _resolve(list(self.files), sorted(numbers), limits, self.labels, between or _nothing)
+        """The results of the files ``numbers`` (whole groups), by number.
+
+        A file found on disk is read listing no diagnostic: only its declarations are used (no
+        report shows it). With ``report`` the sources are one report's files, so once the
+        sources before one (all of them read) list ``max_report_diagnostics``, it is read
+        listing none too, as the report will show it (``Result.listing_at_most(0)``): its
+        diagnostics only counted, a tenth of the work of ten thousand listed. The counts and
+        the document are those of a read listing every diagnostic.
+        """
+        walk = _Walk(list(self.files), self.sources, limits, self.labels, between or _nothing, report)
+        return walk.resolve(sorted(numbers))
 
 
 def plan_batch(
@@ -180,14 +195,16 @@ def read_batch(
     load: Load | None = None,
     labels: bool = True,
     between: Callable[[], None] | None = None,
+    report: bool = False,
 ) -> list[Result]:
     """One result per source, in order. ``labels``: paths are labels (SDL108 for unsafe ones).
 
     ``between`` is called before each file is read: it may raise to stop a long batch there,
-    which is how a caller's deadline stops it.
+    which is how a caller's deadline stops it. ``report``: the sources are one report's files
+    (``BatchPlan.read``).
     """
     plan = plan_batch(sources, locate=locate, load=load, labels=labels)
-    final = plan.read(range(len(plan.files)), limits, between)
+    final = plan.read(range(len(plan.files)), limits, between, report=report)
     return [final[number] for number in range(len(sources))]
 
 
@@ -195,46 +212,78 @@ def _nothing() -> None:
     return None
 
 
-def _resolve(
-    files: list[_File], roots: list[int], limits: Limits, labels: bool, step: Callable[[], None]
-) -> dict[int, Result]:
-    """Read files with includes after what they include (an iterative depth-first walk from
-    each of ``roots`` in turn, ascending; every file they reach is among them)."""
-    library = Library()
-    final: dict[int, Result] = {}
-    exported: dict[int, Exports] = {}
-    for root in roots:
-        if root in final:
-            continue
-        stack = [root]  # the walk from the root to the file at hand, for cycles
-        walking = {root}
-        while stack:
-            number = stack[-1]
-            file = files[number]
-            unvisited = next(
-                (n for _, n, _ in file.edges if n is not None and n not in final and n not in walking), None
-            )
-            if unvisited is not None:
-                stack.append(unvisited)
-                walking.add(unvisited)
+@dataclass(slots=True)
+class _Walk:
+    """One ``BatchPlan.read``: the files read so far and what the report has listed."""
+
+    files: list[_File]
+    sources: int
+    limits: Limits
+    labels: bool
+    step: Callable[[], None]
+    report: bool
+    final: dict[int, Result] = dataclasses.field(default_factory=dict)
+    #: The first source not read yet, and what the sources before it list.
+    waiting: int = 0
+    listed: int = 0
+
+    def resolve(self, roots: list[int]) -> dict[int, Result]:
+        """Read files with includes after what they include (an iterative depth-first walk
+        from each of ``roots`` in turn, ascending; every file they reach is among them)."""
+        files, final = self.files, self.final
+        library = Library()
+        exported: dict[int, Exports] = {}
+        for root in roots:
+            if root in final:
                 continue
-            stack.pop()
-            walking.discard(number)
-            includes: dict[str, Include] = {}
-            for target, found, problem in file.edges:
-                if found is None:
-                    kind, _, detail = (problem or "missing").partition(": ")
-                    includes[target] = Include(problem=kind, detail=detail)
-                elif found in final:
-                    includes[target] = Include(declarations=exported[found])
-                else:
-                    cycle = [*stack[stack.index(found) :], number] if found in walking else [number]
-                    chain = " -> ".join(files[n].path for n in [*cycle, found])
-                    includes[target] = Include(problem="cycle", detail=chain)
-            step()
-            result = read(file.data, file.path, limits, includes, labels=labels)
-            final[number] = result
-            doc = result.document
-            seen = doc.included if doc is not None and isinstance(doc.included, Visible) else Visible()
-            exported[number] = library.export(doc.declarations if doc is not None else {}, seen)
-    return final
+            stack = [root]  # the walk from the root to the file at hand, for cycles
+            walking = {root}
+            while stack:
+                number = stack[-1]
+                file = files[number]
+                unvisited = next(
+                    (n for _, n, _ in file.edges if n is not None and n not in final and n not in walking),
+                    None,
+                )
+                if unvisited is not None:
+                    stack.append(unvisited)
+                    walking.add(unvisited)
+                    continue
+                stack.pop()
+                walking.discard(number)
+                includes: dict[str, Include] = {}
+                for target, found, problem in file.edges:
+                    if found is None:
+                        kind, _, detail = (problem or "missing").partition(": ")
+                        includes[target] = Include(problem=kind, detail=detail)
+                    elif found in final:
+                        includes[target] = Include(declarations=exported[found])
+                    else:
+                        cycle = [*stack[stack.index(found) :], number] if found in walking else [number]
+                        chain = " -> ".join(files[n].path for n in [*cycle, found])
+                        includes[target] = Include(problem="cycle", detail=chain)
+                self.step()
+                result = self._read(number, includes)
+                self._done(number, result)
+                doc = result.document
+                seen = doc.included if doc is not None and isinstance(doc.included, Visible) else Visible()
+                exported[number] = library.export(doc.declarations if doc is not None else {}, seen)
+        return final
+
+    def _read(self, number: int, includes: dict[str, Include]) -> Result:
+        """File ``number``, listing none where nothing it lists would be shown."""
+        file, limits = self.files[number], self.limits
+        past_report = self.report and number == self.waiting and self.listed >= limits.max_report_diagnostics
+        if number < self.sources and not past_report:
+            return read(file.data, file.path, limits, includes, labels=self.labels)
+        quiet = read(
+            file.data, file.path, dataclasses.replace(limits, max_diagnostics=0), includes, labels=self.labels
+        )
+        return quiet.listing_at_most(0, limits.max_report_diagnostics) if past_report else quiet
+
+    def _done(self, number: int, result: Result) -> None:
+        self.final[number] = result
+        while self.waiting < self.sources and self.waiting in self.final:
+            diagnostics = self.final[self.waiting].diagnostics
+            self.listed += sum(d.code != "SDL209" for d in diagnostics)
+            self.waiting += 1

@@ -120,7 +120,8 @@ class Result:
         names the report's limit (a report's files share ``report_limit``). The counts, and so
         the summary and whether the file is valid, stay those of the file."""
         listed = [d for d in self.diagnostics if d.code != "SDL209"]
-        if len(listed) <= count:
+        # Listing none, a file read listing none (``BatchPlan.read``) still says why by the report.
+        if len(listed) < count or (len(listed) == count and (count or not self.unlisted)):
             return self
         unlisted = dict(self.unlisted)
         for d in listed[count:]:
