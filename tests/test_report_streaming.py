@@ -21,7 +21,7 @@ from animsdl.api import bodies
 from animsdl.documents import ValidationReport
 from animsdl.operations import Reading, Source
 from animsdl.render import RenderContext, report_chunks
-from animsdl.render.sarif import render_sarif, sarif_chunks
+from animsdl.render.sarif import _BATCH, render_sarif, sarif_chunks
 
 _VARIED = {
     "a.sdl": "DEFINITION\nscalar d = 1;\nscalar d = 2;\nscalar e = f;\nscalar g = 1 @;\n",
@@ -37,13 +37,26 @@ def _report(files: dict[str, str]) -> ValidationReport:
 
 @pytest.mark.parametrize("files", [_VARIED, {"clean.sdl": "DEFINITION\nscalar s = 1;\n"}])
 def test_the_pieces_join_to_the_log(files: dict[str, str]) -> None:
-    """Header, one piece per result, the end: together ``render_sarif``'s text, to the byte."""
+    """Header, a piece per ``_BATCH`` results, the end: together ``render_sarif``'s text, to the
+    byte."""
     report = _report(files)
     context = RenderContext(public_url="https://animsdl.example", source_root="/work")
     pieces = list(sarif_chunks(report, context))
     results = sum(len(file.diagnostics) for file in report.files)
-    assert len(pieces) == (results + 2 if results else 1)
+    assert len(pieces) == (-(-results // _BATCH) + 2 if results else 1)
     assert "".join(pieces) == render_sarif(report, context)
+
+
+def test_many_results_come_in_pieces_of_a_batch() -> None:
+    """Results are written a batch at a time, across files: no piece holds more than a batch."""
+    files = {f"f{n}.sdl": "DEFINITION\n" + "@\n" * (_BATCH + 5) for n in range(3)}
+    report = _report(files)
+    pieces = list(sarif_chunks(report, RenderContext()))
+    full, rest = divmod(sum(len(file.diagnostics) for file in report.files), _BATCH)
+    assert full >= 3 and rest > 0
+    assert [piece.count('"ruleId"') for piece in pieces[1:-1]] == [_BATCH] * full + [rest]
+    text = "".join(pieces)
+    assert text == json.dumps(json.loads(text), indent=2) + "\n"
 
 
 @pytest.mark.parametrize("format", ["text", "json", "sarif", "junit", "github"])

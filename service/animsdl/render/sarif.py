@@ -33,8 +33,10 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
+from pydantic_core import to_json
+
 from .. import __version__
-from ..documents import DiagnosticModel, FileReport, Range, ValidationReport, rule_url
+from ..documents import DiagnosticModel, Range, ValidationReport, rule_url
 from ..sdl.catalogue import RULES, Rule
 from ..sdl.diagnostics import SourceMap
 from ..sdl.excerpts import context as excerpt_context
@@ -112,7 +114,8 @@ def _rule(rule: Rule, public_url: str | None) -> Json:
 def _message(d: DiagnosticModel) -> Json:
     """The message as ``text``, and as ``id`` and ``arguments`` when the report kept them; the
     text is the template filled with the arguments, so the two never disagree."""
-    template = d._template
+    # Read from where pydantic keeps it: ``d._template`` goes through its ``__getattr__`` (4 µs).
+    template = (d.__pydantic_private__ or {}).get("_template")
     if template is None or d.code not in RULES:
         return {"text": f"{d.message} Hint: {d.hint}" if d.hint else d.message}
     variant, arguments = template
@@ -201,10 +204,11 @@ def _fingerprint(uri: str, d: DiagnosticModel, seen: Counter[tuple[str, ...]]) -
 
 #: Where the results go in the log written without them: a string no result text can hold.
 _RESULTS = "\0animsdl-results\0"
-#: Line breaks and indentation at each nesting level, as ``json.dumps(..., indent=2)`` writes them.
-_BREAK = ["\n" + "  " * level for level in range(12)]
-#: The nesting level of a result in the log (log, runs, the run, results, a result).
-_LEVEL = 4
+#: Results written by one call of the compiled writer, and so in one piece of the log.
+_BATCH = 64
+#: A result's lines in the log: ``to_json(indent=2)`` writes a list's items at two spaces, the
+#: log holds them at eight (log, runs, the run, results).
+_INDENT = "\n      "
 
 
 def render_sarif(report: ValidationReport, context: RenderContext) -> str:
@@ -223,11 +227,12 @@ def render_sarif(report: ValidationReport, context: RenderContext) -> str:
 
 def sarif_chunks(report: ValidationReport, context: RenderContext) -> Iterator[str]:
     """The SARIF log in pieces, for a writer that sends them as they come: the log up to its
-    results, each result (after its separator), then the rest of the log and the final newline.
+    results, the results ``_BATCH`` at a time, then the rest of the log and the final newline.
 
-    The text is ``json.dumps(log, indent=2)``'s, but each result is written as text as soon as
-    it is made (``_result_text``): the standard encoder writes indented JSON in pure Python, a
-    few dozen pieces per result all held until the end (9 KB and 64 µs a result).
+    The text is ``json.dumps(log, indent=2)``'s, but the results are written by pydantic's
+    compiled writer a batch at a time as they are made: the standard encoder writes indented
+    JSON in pure Python (a few dozen pieces per result, 9 KB and 64 µs a result, all held until
+    the end), and so did a hand-made writer of the same text (30 µs a result).
     """
     public_url = context.public_url.rstrip("/") if context.public_url else None
     drives: dict[str, str] = {}
@@ -247,20 +252,53 @@ def sarif_chunks(report: ValidationReport, context: RenderContext) -> Iterator[s
         }
     run |= {"columnKind": "unicodeCodePoints", "results": _RESULTS}
     log = {"$schema": _SCHEMA, "version": "2.1.0", "runs": [run]}
-    before, after = json.dumps(log, indent=2).split(_string(_RESULTS))
+    before, after = json.dumps(log, indent=2).split(json.dumps(_RESULTS))
     if not any(file.diagnostics for file in report.files):
         yield before + "[]" + after + "\n"
         return
-    yield before + "[" + _BREAK[_LEVEL]
+    yield before + "["
     separator = ""
+    batch: list[Json] = []
     for file, artifact in zip(report.files, artifacts, strict=True):
-        artifact_text = _indented(artifact, _LEVEL + 4)
         seen: Counter[tuple[str, ...]] = Counter()
         for d in file.diagnostics:
-            fingerprint = _fingerprint(artifact["uri"], d, seen)
-            yield separator + _result_text(d, file, artifact, artifact_text, fingerprint)
-            separator = "," + _BREAK[_LEVEL]
-    yield _BREAK[_LEVEL - 1] + "]" + after + "\n"
+            batch.append(_result(d, file._source, artifact, _fingerprint(artifact["uri"], d, seen)))
+            if len(batch) == _BATCH:
+                yield separator + _results_text(batch)
+                separator, batch = ",", []
+    if batch:
+        yield separator + _results_text(batch)
+    yield "\n      ]" + after + "\n"
+
+
+def _results_text(results: list[Json]) -> str:
+    """Results as the log holds them: each on its own lines at its level, a comma between."""
+    text = to_json(results, indent=2, ensure_ascii=True).decode()
+    return text[1:-2].replace("\n", _INDENT)
+
+
+def _result(d: DiagnosticModel, source: SourceMap | None, artifact: Json, fingerprint: str) -> Json:
+    """A result: rule, level, message, the location, the fingerprint, related locations."""
+    result: Json = {"ruleId": d.code}
+    if d.code in _RULE_INDEX:
+        result["ruleIndex"] = _RULE_INDEX[d.code]
+    result["level"] = _LEVELS[d.severity]
+    result["message"] = _message(d)
+    location: Json = {"physicalLocation": _physical(artifact, d.range, source)}
+    if d.where:
+        location["logicalLocations"] = [{"fullyQualifiedName": d.where}]
+    result["locations"] = [location]
+    result["partialFingerprints"] = {_FINGERPRINT_KEY: fingerprint}
+    if d.related:
+        result["relatedLocations"] = [
+            {
+                "id": number,
+                "physicalLocation": _physical(artifact, r.range, source),
+                "message": {"text": r.message},
+            }
+            for number, r in enumerate(d.related, start=1)
+        ]
+    return result
 
 
 def _provenance(provenance: Provenance) -> Json:
@@ -273,100 +311,3 @@ def _provenance(provenance: Provenance) -> Json:
         details["branch"] = provenance.branch
     details["mappedTo"] = {"uriBaseId": _SRCROOT}
     return details
-
-
-def _result_text(
-    d: DiagnosticModel, file: FileReport, artifact: Json, artifact_text: str, fingerprint: str
-) -> str:
-    """A result as indented JSON at its level: rule, level, message, the location, the
-    fingerprint, related locations. The parts every result has are written directly, the rest
-    through ``_indented``."""
-    keys, inner = _BREAK[_LEVEL + 1], _BREAK[_LEVEL + 2]
-    source = file._source
-    parts = ['"ruleId": ' + _string(d.code)]
-    if d.code in _RULE_INDEX:
-        parts.append(f'"ruleIndex": {_RULE_INDEX[d.code]}')
-    parts.append('"level": ' + _string(_LEVELS[d.severity]))
-    parts.append('"message": ' + _indented(_message(d), _LEVEL + 1))
-    location = _location_text(artifact_text, _physical(artifact, d.range, source), d.where)
-    parts.append('"locations": [' + inner + location + keys + "]")
-    parts.append(
-        '"partialFingerprints": {'
-        + inner
-        + _string(_FINGERPRINT_KEY)
-        + ": "
-        + _string(fingerprint)
-        + keys
-        + "}"
-    )
-    if d.related:
-        related = [
-            {
-                "id": number,
-                "physicalLocation": _physical(artifact, r.range, source),
-                "message": {"text": r.message},
-            }
-            for number, r in enumerate(d.related, start=1)
-        ]
-        parts.append('"relatedLocations": ' + _indented(related, _LEVEL + 1))
-    return "{" + keys + ("," + keys).join(parts) + _BREAK[_LEVEL] + "}"
-
-
-def _location_text(artifact_text: str, physical: Json, where: str | None) -> str:
-    """The one location of a result (the artifact written once per file, the logical location
-    if any)."""
-    at = _LEVEL + 2
-    rest = "".join(
-        "," + _BREAK[at + 2] + _string(key) + ": " + _region_text(value, at + 2)
-        for key, value in physical.items()
-        if key != "artifactLocation"
-    )
-    text = (
-        '"physicalLocation": {'
-        + _BREAK[at + 2]
-        + '"artifactLocation": '
-        + artifact_text
-        + rest
-        + _BREAK[at + 1]
-        + "}"
-    )
-    if where:
-        logical = '"logicalLocations": ' + _indented([{"fullyQualifiedName": where}], at + 1)
-        return "{" + _BREAK[at + 1] + text + "," + _BREAK[at + 1] + logical + _BREAK[at] + "}"
-    return "{" + _BREAK[at + 1] + text + _BREAK[at] + "}"
-
-
-def _region_text(region: Json, level: int) -> str:
-    """A region (integers, and a snippet holding one string) as ``_indented`` writes it."""
-    keys = _BREAK[level + 1]
-    parts = [
-        _string(key) + ": " + ("{" + _BREAK[level + 2] + '"text": ' + _string(value["text"]) + keys + "}")
-        if isinstance(value, dict)
-        else f'"{key}": {value}'
-        for key, value in region.items()
-    ]
-    return "{" + keys + ("," + keys).join(parts) + _BREAK[level] + "}"
-
-
-_string = json.encoder.encode_basestring_ascii
-
-
-def _indented(value: object, level: int) -> str:
-    """``value`` as ``json.dumps(..., indent=2)`` writes it at nesting ``level``, in one string
-    (strings, integers, None, lists and dicts: what a result holds)."""
-    if isinstance(value, str):
-        return _string(value)
-    if value is None:
-        return "null"
-    if isinstance(value, int) and not isinstance(value, bool):
-        return int.__repr__(value)
-    inner = "\n" + "  " * (level + 1)
-    if isinstance(value, dict) and value:
-        items = (_string(key) + ": " + _indented(item, level + 1) for key, item in value.items())
-        return "{" + inner + ("," + inner).join(items) + "\n" + "  " * level + "}"
-    if isinstance(value, list) and value:
-        listed = ("," + inner).join(_indented(item, level + 1) for item in value)
-        return "[" + inner + listed + "\n" + "  " * level + "]"
-    if value == {} or value == []:
-        return "{}" if isinstance(value, dict) else "[]"
-    raise TypeError(f"a SARIF result holds no {type(value).__name__}")
