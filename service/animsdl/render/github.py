@@ -25,34 +25,31 @@ if TYPE_CHECKING:
 __all__ = ["render_github"]
 
 _COMMANDS = {"error": "error", "warning": "warning", "info": "notice"}
-_DATA_ESCAPES = {"%": "%25", "\r": "%0D", "\n": "%0A"}
-_PROPERTY_ESCAPES = {**_DATA_ESCAPES, ":": "%3A", ",": "%2C"}
-
-
+_DATA_ESCAPES = str.maketrans({"%": "%25", "\r": "%0D", "\n": "%0A"})
+_PROPERTY_ESCAPES = str.maketrans({"%": "%25", "\r": "%0D", "\n": "%0A", ":": "%3A", ",": "%2C"})
 _LINE = re.compile(r"[^\r\n]+")
 
 
-def _escape(text: str, escapes: dict[str, str]) -> str:
+def _escape(text: str, escapes: dict[int, str]) -> str:
     """The toolkit's escapes, after every invisible character but CR and LF is made visible."""
-    visible = _LINE.sub(lambda m: escape_text(m.group()), text)
-    return "".join(escapes.get(char, char) for char in visible)
+    return _LINE.sub(lambda m: escape_text(m.group()), text).translate(escapes)
 
 
-def _command(path: str, d: DiagnosticModel) -> str:
+def _command(file: str, d: DiagnosticModel) -> str:
+    """One diagnostic's line; ``file`` its file's ``file=`` property, escaped."""
     start, end = d.range.start, d.range.end
-    properties = {
-        "file": path,
-        "line": str(start.line),
-        "col": str(start.column),
-        "endLine": str(end.line),
-        "endColumn": str(end.column),
-        "title": d.code,
-    }
-    listed = ",".join(f"{name}={_escape(value, _PROPERTY_ESCAPES)}" for name, value in properties.items())
+    title = _escape(d.code, _PROPERTY_ESCAPES)
     message = f"{d.message} ({d.hint})" if d.hint else d.message
-    return f"::{_COMMANDS[d.severity]} {listed}::{_escape(message, _DATA_ESCAPES)}\n"
+    return (
+        f"::{_COMMANDS[d.severity]} {file},line={start.line},col={start.column},"
+        f"endLine={end.line},endColumn={end.column},title={title}::{_escape(message, _DATA_ESCAPES)}\n"
+    )
 
 
 def render_github(report: ValidationReport, context: RenderContext) -> str:
     """The report as workflow commands, one line each; the empty string when there is nothing."""
-    return "".join(_command(file.path, d) for file in report.files for d in file.diagnostics)
+    lines: list[str] = []
+    for file in report.files:
+        prefix = "file=" + _escape(file.path, _PROPERTY_ESCAPES)
+        lines.extend(_command(prefix, d) for d in file.diagnostics)
+    return "".join(lines)
