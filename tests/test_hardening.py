@@ -26,7 +26,7 @@ from animsdl.sdl import catalogue, diagnostics
 from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
-from animsdl.sdl.model import Curve, Extrapolation, make_span, span_end, span_start
+from animsdl.sdl.model import Curve, Extrapolation, Skipped, SkippedList, make_span, span_end, span_start
 from animsdl.sdl.reading import Limits, read
 
 MB = 1 << 20
@@ -189,6 +189,43 @@ def test_a_declaration_costs_a_bounded_number_of_bytes() -> None:
     assert len(declarations) == count
     assert all(type(d.span) is int and type(d.name_span) is int for d in declarations.values())
     assert kept / count <= 224, f"{kept / count:.1f} bytes a declaration"
+
+
+def test_a_skipped_declaration_without_a_name_costs_a_few_bytes() -> None:
+    """A file of ``x;`` lines keeps a skipped declaration for each, as columns (a keyword's
+    number and two spans): a ``Skipped`` object with its spans took 140 bytes, 47 times the
+    line. Measured in traced bytes kept by the result."""
+    count = 20_000
+    text = "DEFINITION\n" + "x;\n" * count
+    gc.collect()
+    tracemalloc.start()
+    try:
+        result = read(text, "e.sdl", Limits(max_diagnostics=50))
+        gc.collect()
+        kept = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    assert result.document is not None and len(result.document.skipped) == count
+    assert kept / count <= 32, f"{kept / count:.1f} bytes a line of three"
+
+
+def test_skipped_declarations_kept_as_columns_read_back_as_they_were_given() -> None:
+    """Every item, slice and negative index is the declaration appended; one with a name (also
+    among the declarations) or with errors is the very object."""
+    named = Skipped("light", "l", make_span(10, 17), make_span(16, 17))
+    broken = Skipped("spot", None, make_span(20, 24), make_span(20, 24), errors=frozenset({"SDL201"}))
+    given = [Skipped("x", None, make_span(0, 1), make_span(0, 1)), named, broken]
+    given += [Skipped("x", None, make_span(30 + i, 31 + i), make_span(30 + i, 31 + i)) for i in range(3)]
+    kept = SkippedList(given)
+    fields = [(s.keyword, s.name, s.span, s.name_span, s.errors) for s in given]
+    assert [(s.keyword, s.name, s.span, s.name_span, s.errors) for s in kept] == fields
+    assert len(kept) == 6 and kept[1] is named and kept[2] is broken and kept[-5] is named
+    assert [s.span for s in kept[3:]] == [s.span for s in given[3:]] and kept[-1].span == given[-1].span
+    assert repr(kept) == repr(given)
+    with pytest.raises(IndexError):
+        kept[6]
+    with pytest.raises(IndexError):
+        kept[-7]
 
 
 def test_spans_are_plain_ints_that_keep_their_offsets() -> None:

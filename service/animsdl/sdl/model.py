@@ -8,6 +8,7 @@ from this model by ``documents``; nothing here knows about JSON.
 
 from __future__ import annotations
 
+import array
 import functools
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -43,6 +44,7 @@ __all__ = [
     "Reference",
     "Scalar",
     "Skipped",
+    "SkippedList",
     "Span",
     "Tangent",
     "Triple",
@@ -368,6 +370,69 @@ class Skipped:
         return source[span_start(self.span) : span_end(self.span)]
 
 
+class SkippedList(Sequence[Skipped]):
+    """A document's skipped declarations, in order, kept as columns: a keyword's number and two
+    spans each, the ``Skipped`` made again when asked for.
+
+    A file of ``x;`` lines is a million of them in 3 MB: as objects, 140 bytes each (the object
+    and its two spans), 47 times the file; here 18. One with a name or errors is kept as it was
+    given, since it is also among the declarations (by identity) and may change there.
+    """
+
+    __slots__ = ("_index", "_kept", "_keywords", "_spans", "_words")
+
+    def __init__(self, items: Iterable[Skipped] = ()) -> None:
+        self._words: list[str] = []
+        self._index: dict[str, int] = {}
+        self._keywords = array.array("I")
+        #: Each declaration's span and name span, one after the other.
+        self._spans = array.array("Q")
+        self._kept: dict[int, Skipped] = {}
+        for item in items:
+            self.append(item)
+
+    def append(self, skipped: Skipped) -> None:
+        number = len(self._keywords)
+        if skipped.name is not None or skipped.errors:
+            self._kept[number] = skipped
+        word = self._index.setdefault(skipped.keyword, len(self._words))
+        if word == len(self._words):
+            self._words.append(skipped.keyword)
+        self._keywords.append(word)
+        self._spans.append(skipped.span)
+        self._spans.append(skipped.name_span)
+
+    def __len__(self) -> int:
+        return len(self._keywords)
+
+    @overload
+    def __getitem__(self, index: int) -> Skipped: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> list[Skipped]: ...
+
+    def __getitem__(self, index: int | slice) -> Skipped | list[Skipped]:
+        if isinstance(index, slice):
+            return [self._item(number) for number in range(*index.indices(len(self)))]
+        count = len(self)
+        if not -count <= index < count:
+            raise IndexError("skipped declaration index out of range")
+        return self._item(index % count)
+
+    def __iter__(self) -> Iterator[Skipped]:
+        return (self._item(number) for number in range(len(self)))
+
+    def __repr__(self) -> str:
+        return repr(list(self))
+
+    def _item(self, number: int) -> Skipped:
+        kept = self._kept.get(number)
+        if kept is not None:
+            return kept
+        keyword, spans = self._words[self._keywords[number]], self._spans
+        return Skipped(keyword, None, spans[2 * number], spans[2 * number + 1])  # type: ignore[arg-type]
+
+
 Action: TypeAlias = ParameterCurve | MotionCurve | Scalar
 Declaration: TypeAlias = Curve | ParameterCurve | MotionCurve | Scalar | Triple | Item | Skipped
 
@@ -560,7 +625,7 @@ class Document:
 
     text: str
     declarations: dict[str, Declaration] = field(default_factory=dict)
-    skipped: list[Skipped] = field(default_factory=list)
+    skipped: SkippedList = field(default_factory=SkippedList)
     ik: list[IKHandle] = field(default_factory=list)
     hierarchy: Hierarchy = field(default_factory=Hierarchy)
     directives: list[Directive] = field(default_factory=list)

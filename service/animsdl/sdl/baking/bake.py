@@ -51,6 +51,7 @@ from ..model import (
     MotionCurve,
     ParameterCurve,
     Skipped,
+    SkippedList,
     Tangent,
     make_span,
 )
@@ -329,7 +330,7 @@ def _document(
     return Document(
         doc.text,
         declarations=declarations,
-        skipped=list(doc.skipped),
+        skipped=SkippedList(doc.skipped),
         ik=ik,
         hierarchy=hierarchy,
         directives=[d for d in doc.directives if d.name == "include"] if needs_includes else [],
@@ -362,7 +363,7 @@ def _unchanged(doc: Document) -> Document:
     return replace(
         doc,
         declarations=dict(doc.declarations),
-        skipped=list(doc.skipped),
+        skipped=SkippedList(doc.skipped),
         ik=list(doc.ik),
         hierarchy=_hierarchy(doc.hierarchy, lambda listed: list(listed)),
         directives=list(doc.directives),
