@@ -162,6 +162,9 @@ def test_six_thousand_diagnostics_are_filtered_and_stepped_through(page: Page, t
     assert page.evaluate("document.documentElement.scrollHeight") < 12_000
     expect(article.locator(".filter.error")).to_have_text("2,000 errors")
     expect(article.locator(".filter.info")).to_have_text("3,999 infos")
+    # Blocks, not list items: hiding 3,999 list items made Chromium number the rest again for
+    # each one (12 s in headless Chromium; as blocks, 64 ms).
+    assert page.evaluate("getComputedStyle(document.querySelector('.diagnostic')).display") == "block"
     article.locator(".filter.info input").uncheck()
     expect(article.locator(".diagnostic:visible")).to_have_count(2000)
     article.locator("button.next").click()
