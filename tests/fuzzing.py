@@ -13,7 +13,10 @@
 6. the fast and the precise parsers agree (the same diagnostics and the same document model), so
    does the compiled loop of bulk lists (``sdl/syntax/bulk.py``), and the directive scan a batch
    uses finds the same ``#include`` lines as the parser;
-7. the lists the documents write straight from the core say what their models say.
+7. the lists the documents write straight from the core say what their models say;
+8. the listing limit decides only what is listed: a read listing nothing counts the same
+   diagnostics and makes the same document (what a batch relies on to read the files its report
+   shows nothing of listing nothing).
 
 ``mutations`` makes inputs from a seed corpus (every valid and invalid fixture) by dropping,
 repeating, swapping and replacing tokens and by inserting the fragments that broke readers
@@ -142,6 +145,12 @@ def _documents(result: Result) -> tuple[str, str]:
     return report, model
 
 
+def _without_diagnostics(model: str) -> dict[str, object]:
+    """A document model's JSON less what the listing decides."""
+    document: dict[str, object] = json.loads(model)
+    return {key: value for key, value in document.items() if key not in ("diagnostics", "summary")}
+
+
 def _diagnostics(result: Result) -> list[tuple[str, str, int, int, str]]:
     return [(d.code, d.severity.value, d.start, d.end, d.message) for d in result.diagnostics]
 
@@ -197,6 +206,17 @@ def check(data: bytes | str, path: str = "fuzz.sdl") -> None:
         looped = read(data, path)
     assert _diagnostics(looped) == _diagnostics(result)
     assert to_json(document_model(looped)) == model
+    # 8. Listing nothing, the same counts and the same document.
+    quiet = read(data, path, Limits(max_diagnostics=0))
+    counts = quiet.counts()
+    if quiet.diagnostics:
+        assert [d.code for d in quiet.diagnostics] == ["SDL209"]
+        counts[quiet.diagnostics[0].severity] -= 1
+    listed = result.counts()
+    if result.diagnostics and result.diagnostics[-1].code == "SDL209":
+        listed[result.diagnostics[-1].severity] -= 1
+    assert counts == listed and quiet.valid == result.valid
+    assert _without_diagnostics(to_json(document_model(quiet))) == _without_diagnostics(model)
     # 1. A batch that includes the file reads, and reports the file the same way.
     including = Source("main.sdl", f'#include "{Path(path).name}"\nDEFINITION\nscalar s = 1;\n'.encode())
     batch = read_batch(
