@@ -13,6 +13,7 @@ from animsdl.sdl.catalogue import Severity
 from animsdl.sdl.diagnostics import DiagnosticSink
 from animsdl.sdl.model import Curve, Extrapolation, MotionCurve, ParameterCurve, Tangent
 from animsdl.sdl.reading import Limits, read
+from animsdl.sdl.syntax import lexer
 from animsdl.sdl.syntax.parser import parse
 
 from .conftest import FIXTURES
@@ -115,6 +116,41 @@ def test_stray_braces_in_a_run_are_each_reported_on_both_paths(limit: int) -> No
         (d.code, d.start, d.message) for d in precise.diagnostics
     ]
     assert fast.counts() == precise.counts() and fast.counts()[Severity.ERROR] == 31
+
+
+@pytest.mark.parametrize("limit", [2, 10_000])
+def test_bad_runs_past_the_limit_are_counted_as_when_read_one_by_one(limit: int) -> None:
+    """Past the diagnostic limit a run of characters that start no token, and those after it,
+    are counted a match each: the same SDL101s, cursor and directives as token by token (a '#'
+    that is no directive, a '.' before a digit, a comment, an unterminated one at the end)."""
+    lines = ["@ $ ~", "@@/* a ; */ ` \\", ". .. ~.", "# x", "@ # $", '#include "m.sdl"', "é “” @"]
+    text = "DEFINITION\n" + "\n".join(lines * 3) + "\nscalar s = 1;\n@ /* open"
+    fast = read(text, limits=Limits(max_diagnostics=limit))
+    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
+    assert [(d.code, d.start, d.end, d.message) for d in fast.diagnostics] == [
+        (d.code, d.start, d.end, d.message) for d in precise.diagnostics
+    ]
+    assert fast.counts() == precise.counts() and fast.counts()[Severity.ERROR] == 56
+    assert fast.document is not None and precise.document is not None
+    assert fast.document.directives == precise.document.directives and len(fast.document.directives) == 6
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+
+
+def test_bad_runs_past_the_limit_make_no_token(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Ten thousand lines of ``@`` past the limit: counted without a token each (a token a line
+    was four times the cost), the cursor set after them once."""
+    scans = [0]
+    real = lexer.scan
+
+    def counted(src: str, pos: int) -> lexer.Token:
+        scans[0] += 1
+        return real(src, pos)
+
+    monkeypatch.setattr(lexer, "scan", counted)
+    result = read("DEFINITION\n" + "@\n" * 10_000 + "scalar s = 1;\n", limits=Limits(max_diagnostics=5))
+    assert result.counts()[Severity.ERROR] == 10_000 and result.document is not None
+    assert "s" in result.document.declarations
+    assert scans[0] < 100, scans[0]
 
 
 @pytest.mark.parametrize("limit", [3, 10_000])

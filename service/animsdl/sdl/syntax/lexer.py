@@ -62,7 +62,12 @@ _SKIP_TOKEN = re.compile(
 _NUMBER_TAIL = re.compile(r"(?:[A-Za-z0-9_.#]|(?<=[eE])[-+])+")
 _STRING_REST = re.compile(r'"(?:[^"\\\r\n]|\\[^\r\n])*\\?')
 _ESCAPE = re.compile(r"\\([\"\\])")
-_BAD_RUN = re.compile(r"[^A-Za-z0-9_(){}\[\],;=+\-*/\"#. \t\n\r\f\v]*")
+#: Characters that start no token, nor a directive, string or number, after the first.
+_NOT_TOKEN = r"[^A-Za-z0-9_(){}\[\],;=+\-*/\"#. \t\n\r\f\v]"
+_BAD_RUN = re.compile(_NOT_TOKEN + "*")
+#: A bad run as ``scan`` reads it (but one that starts with ``#``, which a directive may), then
+#: what ``scan`` skips before the next token.
+_BAD_STEP = re.compile(rf"((?:{_NOT_TOKEN}|\.(?![0-9])){_NOT_TOKEN}*)(?>{SKIP})")
 _LINE_END = re.compile(r"[^\r\n]*")
 _INCLUDE = re.compile(r'#[ \t]*include[ \t]*(?:"([^"\r\n]*)"|<([^>\r\n]*)>)')
 _DIRECTIVE_NAME = re.compile(r"#[ \t]*([A-Za-z_][A-Za-z0-9_]*)")
@@ -245,6 +250,24 @@ class Lexer:
         token = scan(self.src, end)
         self.token = self._directives(token) if token.kind == DIRECTIVE else token
         return current
+
+    def skip_bad(self) -> int:
+        """Consume the current token, a bad run, and the bad runs that follow it with only white
+        space and comments between: how many (one match each, no token: for a file of them
+        past the diagnostic limit, where each is only counted)."""
+        src, step = self.src, _BAD_STEP.match
+        pos = end = self.token.start
+        count = 0
+        while (match := step(src, pos)) is not None:
+            count += 1
+            end, pos = match.end(1), match.end()
+        if not count:  # a '#' that starts no directive
+            self.advance()
+            return 1
+        self.prev_problem = False
+        self.prev_end = end
+        self.reset(pos)
+        return count
 
     def flush(self) -> None:
         """Report the current token's problem now (the end-of-file token is never consumed)."""

@@ -151,6 +151,8 @@ def _read_definition(r: Reader) -> None:
         try:
             if kind == NAME:
                 READERS.get(str(value), read_skipped)(r)
+            elif kind == BAD and r.fast_paths and r.sink.full:
+                r.sink.count("SDL101", times=lex.skip_bad())  # as ``bad`` counts each
             elif kind == BAD:
                 r.bad(lex.advance())
             else:
