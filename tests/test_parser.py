@@ -153,6 +153,25 @@ def test_bad_runs_past_the_limit_make_no_token(monkeypatch: pytest.MonkeyPatch) 
     assert scans[0] < 100, scans[0]
 
 
+def test_plain_skipped_declarations_one_after_another_make_no_token(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A thousand ``x;`` and ``light lN;`` lines are read a match each, the cursor set once after
+    them (a scan and a dispatch a line were half their cost); the names still declared."""
+    scans = [0]
+    real = lexer.scan
+
+    def counted(src: str, pos: int) -> lexer.Token:
+        scans[0] += 1
+        return real(src, pos)
+
+    monkeypatch.setattr(lexer, "scan", counted)
+    lines = "".join(f"x;\nlight l{i} /* a */ ;\n" for i in range(1000))
+    result = read("DEFINITION\n" + lines + "light l0;\nscalar s = 1;\n")
+    assert result.document is not None and len(result.document.skipped) == 2001
+    assert "l999" in result.document.declarations and "s" in result.document.declarations
+    assert [d.code for d in result.diagnostics].count("SDL301") == 1  # l0 declared twice
+    assert scans[0] < 100, scans[0]
+
+
 @pytest.mark.parametrize("limit", [3, 10_000])
 def test_skipped_declarations_read_in_one_match_are_those_read_token_by_token(limit: int) -> None:
     """``x;`` and ``light l;`` are read in one match: the same declarations, diagnostics and

@@ -329,24 +329,40 @@ _NAME = r"[A-Za-z_][A-Za-z0-9_#.]*+"
 #: A declaration of one or two words and its ``;`` (``light l;``, ``x;``), read in one match.
 #: Names and skipped text are matched once, never given back: a ``;`` inside a comment
 #: (``x // a;`` then a line) must not end the match as the fuzzer found it could.
-_PLAIN_SKIPPED = re.compile(rf"({_NAME})(?:(?>{SKIP})({_NAME}))?(?>{SKIP});")
+_PLAIN_SKIPPED = re.compile(rf"(?>{SKIP})({_NAME})(?:(?>{SKIP})({_NAME}))?(?>{SKIP});")
 
 
 def _plain_skipped(r: Reader) -> bool:
     """The fast path of ``read_skipped``: a declaration with nothing between its words and its
     ``;`` but white space and comments (a file of ``x;`` lines read token by token cost four
-    scans a line). The same declaration, diagnostic and cursor as the precise path."""
-    match = _PLAIN_SKIPPED.match(r.src, r.lex.token.start)
+    scans a line), and the plain skipped declarations that follow it, without a token between
+    (a scan and a dispatch a line were half the cost of a file of them). The same declarations,
+    diagnostics and cursor as the precise path."""
+    src, step = r.src, _PLAIN_SKIPPED.match
+    match = step(src, r.lex.token.start)
     if match is None or match.group(2) in SECTION_TITLES:
         return False
-    word, name = match.group(1), match.group(2)
-    last = 2 if name is not None else 1
-    skipped = Skipped(word, name, make_span(match.start(), match.end(last)), make_span(*match.span(last)))
-    _skipped(r, skipped, match.start(), match.end(1))
+    while True:
+        word, name = match.group(1, 2)
+        last = 2 if name is not None else 1
+        skipped = Skipped(
+            word, name, make_span(match.start(1), match.end(last)), make_span(*match.span(last))
+        )
+        _skipped(r, skipped, match.start(1), match.end(1))
+        end = match.end()
+        following = step(src, end)
+        if (
+            following is None
+            or following.group(1) in READERS
+            or following.group(1) in SECTION_TITLES
+            or following.group(2) in SECTION_TITLES
+        ):
+            break
+        match = following
     lex = r.lex
     lex.prev_problem = False
-    lex.prev_end = match.end()
-    lex.reset(match.end())
+    lex.prev_end = end
+    lex.reset(end)
     return True
 
 
