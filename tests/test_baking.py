@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 
 import numpy as np
@@ -10,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from animsdl.sdl.baking import BakingError, bake, check_times
-from animsdl.sdl.baking.fit import fit
+from animsdl.sdl.baking.fit import RELATIVE_TOLERANCE, fit, tolerance_for
 from animsdl.sdl.evaluate.channels import Evaluator, channels_in_order
 from animsdl.sdl.evaluate.hermite import CurveEvaluator
 from animsdl.sdl.model import Document, MotionCurve, ParameterCurve, Scalar, Tangent
@@ -348,3 +349,10 @@ def test_a_step_too_small_for_distinct_times_is_refused() -> None:
     for start, end, step in ((0.0, 0.0, 5e-324), (1e6, 1e6 + 1, 1e-12)):
         with pytest.raises(BakingError, match="too small to make distinct times"):
             check_times(start, end, step)
+
+
+def test_the_tolerance_of_values_between_the_largest_doubles_is_finite() -> None:
+    """Their range overflows a double: the relative tolerance is scaled before the difference
+    (``ptp`` warned of the overflow and gave an infinite tolerance, any fit passing)."""
+    tolerance = tolerance_for(np.array([1e308, -1e308, 0.0]), None)
+    assert math.isfinite(tolerance) and tolerance == pytest.approx(2 * RELATIVE_TOLERANCE * 1e308)

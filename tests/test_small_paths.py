@@ -205,3 +205,17 @@ def test_two_slopes_agree_as_the_arrays_do(a: float) -> None:
     got = [vertices._agrees(a, b) for b in _SLOPES]
     expected = vertices._agree(np.full(len(_SLOPES), a), np.array(_SLOPES)).tolist()
     assert got == expected
+
+
+def test_a_warp_between_the_largest_doubles_varies_on_both_paths(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Values 1e308 and -1e308: their range overflows, so whether they vary is max > min (the
+    arrays' ``ptp`` warned of the overflow, an error in the suite, as hypothesis found)."""
+    text = (
+        "DEFINITION\nparameter_curve w ( in = PRE_CONSTANT, out = POST_OSCILLATE, cvs = (\n"
+        "  pv(0, 1e308, TAN_LINEAR, (1, 0), TAN_LINEAR, (1, 0)), pv(1, -1e308, TAN_STEP, (1, 0), TAN_STEP, (1, 0)) ) );\n"
+        "parameter_curve c ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = (\n"
+        "  pv(0, 0, TAN_LINEAR, (1, 1), TAN_LINEAR, (1, 1)), pv(5, 5, TAN_LINEAR, (1, 1), TAN_LINEAR, (1, 1)) ) );\n"
+        'HIERARCHY\n{ type "Dag Node" ( n ); channel "X Translate" ( c ( w ) ); }\n'
+    )
+    arrays, plain = _both(monkeypatch, text.encode())
+    assert arrays == plain and "SDL413" in arrays

@@ -84,7 +84,9 @@ def tolerance_for(values: FloatArray, tolerance: float | None) -> float:
     if tolerance is not None:
         return tolerance
     scale = max(1.0, float(np.max(np.abs(values))))
-    return max(RELATIVE_TOLERANCE * float(np.ptp(values)), FLOOR * scale)
+    # Scaled before the difference: the range of values near the largest doubles overflows.
+    spread = RELATIVE_TOLERANCE * float(np.max(values)) - RELATIVE_TOLERANCE * float(np.min(values))
+    return max(spread, FLOOR * scale)
 
 
 def fit(function: Function, grid: FloatArray, name: str, tolerance: float | None = None) -> Fit:

@@ -134,7 +134,8 @@ def _array_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
         if len(found):
             i = int(found[0])
             return float(t[i]), float(t[i + 1])
-    varies = len(t) >= 2 and bool(np.ptp(v) > 0)
+    # max > min, not ptp > 0: the range of values near the largest doubles overflows.
+    varies = len(t) >= 2 and bool(np.max(v) > np.min(v))
     return _Ends(float(t[0]), float(t[-1]), varies, float(m_in[0]), float(m_out[-1]))
 
 
@@ -163,7 +164,7 @@ def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
         decreasing = vb < va - 1e-12 * scale if types[keep[i]] == _STEP else lowest < -1e-9 * scale
         if decreasing and t[i + 1] > low and t[i] < high:
             return t[i], t[i + 1]
-    return _Ends(t[0], t[-1], len(t) >= 2 and max(v) - min(v) > 0, m_in[0], m_out[-1])
+    return _Ends(t[0], t[-1], len(t) >= 2 and max(v) > min(v), m_in[0], m_out[-1])
 
 
 def _minimum(a: float, b: float) -> float:
