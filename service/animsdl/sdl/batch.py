@@ -16,10 +16,9 @@ stands for every ``#include`` (the API refuses such a batch before it gets here)
 
 from __future__ import annotations
 
-import dataclasses
 import posixpath
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 from .reading import DEFAULT_LIMITS, Include, Limits, Result, include_targets, label_problem, read
 from .scope import Exports, Library, Visible
@@ -222,7 +221,7 @@ class _Walk:
     labels: bool
     step: Callable[[], None]
     report: bool
-    final: dict[int, Result] = dataclasses.field(default_factory=dict)
+    final: dict[int, Result] = field(default_factory=dict)
     #: The first source not read yet, and what the sources before it list.
     waiting: int = 0
     listed: int = 0
@@ -276,9 +275,7 @@ class _Walk:
         past_report = self.report and number == self.waiting and self.listed >= limits.max_report_diagnostics
         if number < self.sources and not past_report:
             return read(file.data, file.path, limits, includes, labels=self.labels)
-        quiet = read(
-            file.data, file.path, dataclasses.replace(limits, max_diagnostics=0), includes, labels=self.labels
-        )
+        quiet = read(file.data, file.path, replace(limits, max_diagnostics=0), includes, labels=self.labels)
         return quiet.listing_at_most(0, limits.max_report_diagnostics) if past_report else quiet
 
     def _done(self, number: int, result: Result) -> None:
