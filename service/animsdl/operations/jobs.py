@@ -71,6 +71,10 @@ def _parts(plan: BatchPlan, jobs: int) -> list[list[int]]:
 
 def _read_part(part: BatchPlan, limits: Limits) -> list[Result]:
     """The results of a part's sources, in order, without their documents (what one process
-    sends back: the report's models are made once the report's listing limit is applied)."""
-    final = part.read(range(len(part.files)), limits)
+    sends back: the report's models are made once the report's listing limit is applied).
+
+    The part's sources are read as a report's files: past what the first of them list, the
+    report can list nothing of the rest whatever the parts before, so they are read listing
+    nothing (``BatchPlan.read``): less to read and to send back, the same report."""
+    final = part.read(range(len(part.files)), limits, report=True)
     return [final.pop(number).without_document() for number in range(part.sources)]
