@@ -27,7 +27,7 @@ from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
 from animsdl.sdl.model import Curve, Extrapolation, Skipped, SkippedList, make_span, span_end, span_start
-from animsdl.sdl.reading import Limits, read
+from animsdl.sdl.reading import Limits, Result, read
 
 MB = 1 << 20
 
@@ -170,21 +170,26 @@ def _no_message(real: Callable[..., str]) -> Callable[..., str]:
     return message
 
 
+def _kept(text: str) -> tuple[Result, int]:
+    """The file read (listing 50 diagnostics) and the traced bytes its result keeps."""
+    gc.collect()
+    tracemalloc.start()
+    try:
+        result = read(text, "e.sdl", Limits(max_diagnostics=50))
+        gc.collect()
+        return result, tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+
+
 def test_a_declaration_costs_a_bounded_number_of_bytes() -> None:
     """A file of one broken declaration a line (``scalar a1 = ;``) keeps a ``Scalar`` for each:
     its name, two spans and an entry of the declarations. Spans are plain ints (an ``int``
     subclass is tracked by the garbage collector: 64 traced bytes where an int takes 32, which
     put this at 260 bytes). Measured in traced bytes kept by the result, not in time."""
     count = 20_000
-    text = "DEFINITION\n" + "".join(f"scalar a{i} = ;\n" for i in range(count))
-    gc.collect()
-    tracemalloc.start()
-    try:
-        result = read(text, "e.sdl", Limits(max_diagnostics=50))
-        gc.collect()
-        kept = tracemalloc.get_traced_memory()[0]
-    finally:
-        tracemalloc.stop()
+    result, kept = _kept("DEFINITION\n" + "".join(f"scalar a{i} = ;\n" for i in range(count)))
+    assert result.document is not None
     declarations = result.document.declarations
     assert len(declarations) == count
     assert all(type(d.span) is int and type(d.name_span) is int for d in declarations.values())
@@ -196,15 +201,7 @@ def test_a_skipped_declaration_without_a_name_costs_a_few_bytes() -> None:
     number and two spans): a ``Skipped`` object with its spans took 140 bytes, 47 times the
     line. Measured in traced bytes kept by the result."""
     count = 20_000
-    text = "DEFINITION\n" + "x;\n" * count
-    gc.collect()
-    tracemalloc.start()
-    try:
-        result = read(text, "e.sdl", Limits(max_diagnostics=50))
-        gc.collect()
-        kept = tracemalloc.get_traced_memory()[0]
-    finally:
-        tracemalloc.stop()
+    result, kept = _kept("DEFINITION\n" + "x;\n" * count)
     assert result.document is not None and len(result.document.skipped) == count
     assert kept / count <= 32, f"{kept / count:.1f} bytes a line of three"
 

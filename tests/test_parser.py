@@ -136,34 +136,32 @@ def test_bad_runs_past_the_limit_are_counted_as_when_read_one_by_one(limit: int)
     assert repr(fast.document.declarations) == repr(precise.document.declarations)
 
 
-def test_bad_runs_past_the_limit_make_no_token(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Ten thousand lines of ``@`` past the limit: counted without a token each (a token a line
-    was four times the cost), the cursor set after them once."""
-    scans = [0]
+@pytest.fixture
+def scans(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """How many tokens the lexer scans from here on (one count, in a list)."""
+    count = [0]
     real = lexer.scan
 
     def counted(src: str, pos: int) -> lexer.Token:
-        scans[0] += 1
+        count[0] += 1
         return real(src, pos)
 
     monkeypatch.setattr(lexer, "scan", counted)
+    return count
+
+
+def test_bad_runs_past_the_limit_make_no_token(scans: list[int]) -> None:
+    """Ten thousand lines of ``@`` past the limit: counted without a token each (a token a line
+    was four times the cost), the cursor set after them once."""
     result = read("DEFINITION\n" + "@\n" * 10_000 + "scalar s = 1;\n", limits=Limits(max_diagnostics=5))
     assert result.counts()[Severity.ERROR] == 10_000 and result.document is not None
     assert "s" in result.document.declarations
     assert scans[0] < 100, scans[0]
 
 
-def test_plain_skipped_declarations_one_after_another_make_no_token(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_plain_skipped_declarations_one_after_another_make_no_token(scans: list[int]) -> None:
     """A thousand ``x;`` and ``light lN;`` lines are read a match each, the cursor set once after
     them (a scan and a dispatch a line were half their cost); the names still declared."""
-    scans = [0]
-    real = lexer.scan
-
-    def counted(src: str, pos: int) -> lexer.Token:
-        scans[0] += 1
-        return real(src, pos)
-
-    monkeypatch.setattr(lexer, "scan", counted)
     lines = "".join(f"x;\nlight l{i} /* a */ ;\n" for i in range(1000))
     result = read("DEFINITION\n" + lines + "light l0;\nscalar s = 1;\n")
     assert result.document is not None and len(result.document.skipped) == 2001
