@@ -167,6 +167,12 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
         "validate",
         {},
     ),
+    # A valid file: triples were read token by token (1.7 s/MB) until they had a fast path.
+    "'triple tN = (1, 2, 3);' lines 2 MB, validate": (
+        lambda k: _declarations(int(2 * MB * k), "triple t{n} = (1, 2, 3);\n"),
+        "validate",
+        {},
+    ),
     "'{}' lines 2 MB, parse": (lambda k: _empty_blocks(int(2 * MB * k)), "parse", {}),
     "'{}' lines 2 MB, validate": (lambda k: _empty_blocks(int(2 * MB * k)), "validate", {}),
     "'{}' lines 2 MB, evaluate": (lambda k: _empty_blocks(int(2 * MB * k)), "evaluate", {}),

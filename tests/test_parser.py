@@ -136,6 +136,41 @@ def test_bad_runs_past_the_limit_are_counted_as_when_read_one_by_one(limit: int)
     assert repr(fast.document.declarations) == repr(precise.document.declarations)
 
 
+@pytest.mark.parametrize("limit", [2, 10_000])
+def test_plain_triples_read_in_one_match_are_those_read_token_by_token(limit: int, scans: list[int]) -> None:
+    """``triple t = (1, 2, 3);`` in one match: the same declarations, values, diagnostics and
+    cursor as token by token, beside the shapes the match must leave to the precise path."""
+    lines = [
+        "triple a = (1, -2.5, 3e2);",
+        "triple a = (4, 5, 6);",  # declared twice
+        "triple b.c#d=(0,.5,1.);",
+        "triple e = (1, 2);",
+        "triple f = (1, 2, 3, 4);",
+        "triple g = (1, 2, s);",
+        "triple h = (1, 2, 1e999);",
+        "triple i = (1, 2, 3)",
+        "triple j = (1, /* c */ 2, 3);",
+        "triple HIERARCHY = (1, 2, 3);",
+        "triple k = (1, 2, 3) ;",
+        "scalar s = 1;",
+    ]
+    text = (
+        "DEFINITION\n" + "\n".join(lines) + "\n" + "".join(f"triple t{i} = (1, 2, 3);\n" for i in range(500))
+    )
+    fast = read(text, limits=Limits(max_diagnostics=limit))
+    fast_scans = scans[0]
+    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
+    assert [(d.code, d.start, d.end, d.message, d.where) for d in fast.diagnostics] == [
+        (d.code, d.start, d.end, d.message, d.where) for d in precise.diagnostics
+    ]
+    assert fast.counts() == precise.counts()
+    assert fast.document is not None and precise.document is not None
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+    assert fast.document.find("b.c#d").value == (0.0, 0.5, 1.0)
+    # A scan after each triple read in one match; eleven a triple token by token.
+    assert fast_scans < 1_000 < scans[0] - fast_scans, (fast_scans, scans[0])
+
+
 @pytest.fixture
 def scans(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     """How many tokens the lexer scans from here on (one count, in a list)."""

@@ -44,6 +44,7 @@ from .plain import (
     HEAD,
     assign_vertices,
     declare,
+    declared,
     plain_curve,
     plain_motion_curve,
     plain_parameter_curve,
@@ -285,7 +286,29 @@ def _read_scalar(r: Reader) -> None:
     _declaration(r, scalar, body, "scalar")
 
 
+#: A triple as Alias writes it, ``triple NAME = ( NUMBER, NUMBER, NUMBER );``, in one match.
+_PLAIN_TRIPLE = re.compile(
+    rf"triple[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*+){_WS}={_WS}\({_WS}"
+    rf"({FINITE_NUMBER}){_WS},{_WS}({FINITE_NUMBER}){_WS},{_WS}({FINITE_NUMBER}){_WS}(\)){_WS};"
+)
+
+
+def _plain_triple(r: Reader) -> bool:
+    """The fast path of a triple: three plain numbers (always finite), so nothing can be wrong
+    but its name (declared twice). The same declaration, diagnostics and cursor as the precise
+    path: a file of triples read token by token took 1.7 s a megabyte."""
+    match = _PLAIN_TRIPLE.match(r.src, r.lex.token.start)
+    if match is None or match.group(1) in SECTION_TITLES:
+        return False
+    triple = Triple(match.group(1), make_span(match.start(), match.end(5)), make_span(*match.span(1)))
+    triple.value = (float(match.group(2)), float(match.group(3)), float(match.group(4)))
+    declared(r, triple, match.end())
+    return True
+
+
 def _read_triple(r: Reader) -> None:
+    if r.fast_paths and _plain_triple(r):
+        return
     keyword, name = _head(r, "triple")
     triple = Triple(str(name.value), make_span(keyword.start, name.end), make_span(name.start, name.end))
 

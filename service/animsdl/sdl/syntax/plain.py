@@ -37,6 +37,7 @@ __all__ = [
     "HEAD",
     "assign_vertices",
     "declare",
+    "declared",
     "plain_curve",
     "plain_motion_curve",
     "plain_parameter_curve",
@@ -108,7 +109,7 @@ def declare(r: Reader, declaration: Declaration) -> None:
     r.doc.declarations[declaration.name] = declaration
 
 
-def _declared(r: Reader, declaration: Declaration, end: int) -> None:
+def declared(r: Reader, declaration: Declaration, end: int) -> None:
     """Declare what a fast path read (in its name, as the precise path does), the cursor after
     it: nothing was reported while it was read."""
     r.where = declaration
@@ -221,7 +222,7 @@ def plain_curve(r: Reader) -> bool:
     )
     buffers.deliver(KNOTS, [knots_run], functools.partial(_assign_knots, curve))
     buffers.deliver(CVS, [cvs_run], functools.partial(_assign_cvs, curve))
-    _declared(r, curve, tail.end())
+    declared(r, curve, tail.end())
     return True
 
 
@@ -250,5 +251,5 @@ def plain_motion_curve(r: Reader) -> bool:
         _EXTRAPOLATIONS[pre],
         _EXTRAPOLATIONS[post],
     )
-    _declared(r, path, match.end())
+    declared(r, path, match.end())
     return True
