@@ -167,9 +167,15 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
         "validate",
         {},
     ),
-    # A valid file: triples were read token by token (1.7 s/MB) until they had a fast path.
+    # Valid files: triples and named CVs were read token by token (1.7 and 3 s/MB) until they
+    # had fast paths.
     "'triple tN = (1, 2, 3);' lines 2 MB, validate": (
         lambda k: _declarations(int(2 * MB * k), "triple t{n} = (1, 2, 3);\n"),
+        "validate",
+        {},
+    ),
+    "'cv uN ((1, 2, 3), 1);' lines 2 MB, validate": (
+        lambda k: _declarations(int(2 * MB * k), "cv u{n} ((1, 2, 3), 1);\n"),
         "validate",
         {},
     ),

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from animsdl.documents import document_model, to_json
 from animsdl.sdl.catalogue import Severity
 from animsdl.sdl.diagnostics import DiagnosticSink
 from animsdl.sdl.model import Curve, Extrapolation, MotionCurve, ParameterCurve, Tangent
@@ -169,6 +170,47 @@ def test_plain_triples_read_in_one_match_are_those_read_token_by_token(limit: in
     assert fast.document.find("b.c#d").value == (0.0, 0.5, 1.0)
     # A scan after each triple read in one match; eleven a triple token by token.
     assert fast_scans < 1_000 < scans[0] - fast_scans, (fast_scans, scans[0])
+
+
+@pytest.mark.parametrize("limit", [2, 10_000])
+def test_plain_named_items_read_in_one_match_are_those_read_token_by_token(
+    limit: int, scans: list[int]
+) -> None:
+    """``cv u ((1, 2, 3), 1);`` and ``pv k (...);`` in one match: the same items, diagnostics,
+    curves that use them and cursor as token by token, beside the shapes left to the precise
+    path (an expression, a comment, an unknown tangent, a number too large, a missing ``;``)."""
+    vertex = "(1, 0, TAN_FLAT, (-1, 0), TAN_IN_OUT, (1, .5))"
+    lines = [
+        "cv u0 ((1, -2.5, 3e2), 1);",
+        "cv u0 ((4, 5, 6), 1);",  # declared twice
+        "cv u1((0,0,0),1.);",
+        "cv u2 ((1, 2, 3 + 1), 1);",
+        "cv u3 ((1, 2, /* c */ 3), 1);",
+        "cv u4 ((1, 2, 1e999), 1);",
+        "cv u5 ((1, 2, 3), 1)",
+        f"pv k0 {vertex};",
+        f"parameter_vertex k1 {vertex} ;",
+        "pv k2 (2, 1, TAN_STEP, (-1, 0), TAN_SMOOTH, (1, 0));",
+        "pv k3 (3, 1, TAN_WOBBLY, (-1, 0), TAN_FLAT, (1, 0));",
+        "pv k4 (4, 1, TAN_FLAT, (-1, 0), TAN_FLAT);",
+        "curve c ( degree = 1, knots = (0, 0, 1, 1), cvs = ( u0, u1 ) );",
+        "parameter_curve p ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( k0, k2 ) );",
+    ]
+    many = "".join(f"cv w{i} ((1, 2, 3), 1);\npv v{i} {vertex};\n" for i in range(300))
+    # A section title for a name starts that section (last, so the rest is read as DEFINITION).
+    text = "DEFINITION\n" + "\n".join(lines) + "\n" + many + "cv HIERARCHY ((1, 2, 3), 1);\n"
+    fast = read(text, limits=Limits(max_diagnostics=limit))
+    fast_scans = scans[0]
+    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
+    assert [(d.code, d.start, d.end, d.message, d.where) for d in fast.diagnostics] == [
+        (d.code, d.start, d.end, d.message, d.where) for d in precise.diagnostics
+    ]
+    assert fast.counts() == precise.counts()
+    assert to_json(document_model(fast)) == to_json(document_model(precise))
+    assert fast.document is not None and precise.document is not None
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+    # A scan after each item read in one match; a dozen or more an item token by token.
+    assert fast_scans < 2_000 < scans[0] - fast_scans, (fast_scans, scans[0])
 
 
 @pytest.fixture

@@ -25,9 +25,11 @@ from ..model import TANGENT_WORDS, FloatArray, IntArray
 from . import bulk
 
 __all__ = [
+    "CV_ARGUMENTS",
     "CV_ITEM",
     "FINITE_NUMBER",
     "KNOT_ITEM",
+    "VERTEX_ARGUMENTS",
     "VERTEX_ITEM",
     "Assign",
     "Buffers",
@@ -69,14 +71,16 @@ def _tokens(*parts: str) -> str:
 
 # The item patterns read as the items are written, one token a word.
 # fmt: off
-VERTEX_ITEM = _tokens(
-    r"(?:parameter_vertex|pv)", r"\(", _NUM, ",", _NUM, ",", _TAN, ",", r"\(", _NUM, ",", _NUM,
+VERTEX_ARGUMENTS = _tokens(
+    r"\(", _NUM, ",", _NUM, ",", _TAN, ",", r"\(", _NUM, ",", _NUM,
     r"\)", ",", _TAN, ",", r"\(", _NUM, ",", _NUM, r"\)", r"\)",
 )
 # fmt: on
+VERTEX_ITEM = _tokens(r"(?:parameter_vertex|pv)", VERTEX_ARGUMENTS)
 #: A bare knot must be followed by its separator: ``1+2`` is an expression, read precisely.
 KNOT_ITEM = _NUM + f"(?={_WS}[,)])"
-CV_ITEM = _tokens(r"cv", r"\(", r"\(", _NUM, ",", _NUM, ",", _NUM, r"\)", ",", _NUM, r"\)")
+CV_ARGUMENTS = _tokens(r"\(", r"\(", _NUM, ",", _NUM, ",", _NUM, r"\)", ",", _NUM, r"\)")
+CV_ITEM = _tokens(r"cv", CV_ARGUMENTS)
 
 
 def run_pattern(item: str) -> re.Pattern[str]:

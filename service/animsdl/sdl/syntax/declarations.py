@@ -18,6 +18,7 @@ import numpy as np
 from ..catalogue import Severity
 from ..model import (
     EXTRAPOLATION_WORDS,
+    TANGENT_WORDS,
     Curve,
     Declaration,
     Extrapolation,
@@ -37,7 +38,7 @@ from ..model import (
     with_errors,
 )
 from ..suggest import did_you_mean
-from .buffers import FINITE_NUMBER
+from .buffers import CV_ARGUMENTS, FINITE_NUMBER, VERTEX_ARGUMENTS
 from .lexer import BAD, EOF, NAME, PUNCT, SKIP, Token
 from .lists import CVS, KNOTS, VERTICES, ListSpec, read_list, read_literal
 from .plain import (
@@ -321,9 +322,49 @@ def _read_triple(r: Reader) -> None:
     _declaration(r, triple, body, "triple")
 
 
+#: A named vertex or CV written as Alias writes list items, and its ``;``, in one match.
+_PLAIN_CV = re.compile(rf"cv[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*+){_WS}({CV_ARGUMENTS}){_WS};")
+_PLAIN_VERTEX = re.compile(
+    rf"(?:parameter_vertex|pv)[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*+){_WS}({VERTEX_ARGUMENTS}){_WS};"
+)
+_ITEM_PUNCTUATION = str.maketrans("(),", "   ")
+
+
+def _plain_item(r: Reader) -> bool:
+    """The fast path of ``_read_item``: the arguments written as a list's fast path reads them
+    (plain numbers, always finite, and tangent words), so nothing can be wrong but the name. The
+    same item, diagnostics and cursor as the precise path (token by token a file of named CVs
+    took 3 s a megabyte)."""
+    src, start = r.src, r.lex.token.start
+    cv = src.startswith("cv", start)
+    match = (_PLAIN_CV if cv else _PLAIN_VERTEX).match(src, start)
+    if match is None or match.group(1) in SECTION_TITLES:
+        return False
+    end = match.end(2)
+    item = Item(
+        "cv" if cv else "parameter_vertex",
+        match.group(1),
+        make_span(start, end),
+        make_span(*match.span(1)),
+        make_span(start, end),
+    )
+    fields = match.group(2).translate(_ITEM_PUNCTUATION).split()
+    if cv:
+        item.numbers = np.array([float(f) for f in fields])
+        item.words = np.array([], dtype=np.int8)
+    else:
+        t, v, in_type, a, b, out_type, c, d = fields
+        item.numbers = np.array([float(t), float(v), float(a), float(b), float(c), float(d)])
+        item.words = np.array([TANGENT_WORDS[in_type], TANGENT_WORDS[out_type]], dtype=np.int8)
+    declared(r, item, match.end())
+    return True
+
+
 def _read_item(r: Reader) -> None:
     """``parameter_vertex k1 ( ... );`` or ``cv u0 ( ... );``: one vertex or CV declared with a
     name for ``cvs`` lists (reference §3.5). A literal standing alone declares nothing (SDL340)."""
+    if r.fast_paths and _plain_item(r):
+        return
     lex = r.lex
     after = lex.peek()
     if after.kind != NAME or after.value in SECTION_TITLES:
