@@ -328,6 +328,8 @@ _PLAIN_VERTEX = re.compile(
     rf"(?:parameter_vertex|pv)[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*+){_WS}({VERTEX_ARGUMENTS}){_WS};"
 )
 _ITEM_PUNCTUATION = str.maketrans("(),", "   ")
+#: A CV's words, none: one array for every CV read fast (nothing can be written into it).
+_NO_WORDS = np.zeros(0, dtype=np.int8)
 
 
 def _plain_item(r: Reader) -> bool:
@@ -340,18 +342,12 @@ def _plain_item(r: Reader) -> bool:
     match = (_PLAIN_CV if cv else _PLAIN_VERTEX).match(src, start)
     if match is None or match.group(1) in SECTION_TITLES:
         return False
-    end = match.end(2)
-    item = Item(
-        "cv" if cv else "parameter_vertex",
-        match.group(1),
-        make_span(start, end),
-        make_span(*match.span(1)),
-        make_span(start, end),
-    )
+    span = make_span(start, match.end(2))  # the literal's too: one int for both
+    item = Item("cv" if cv else "parameter_vertex", match.group(1), span, make_span(*match.span(1)), span)
     fields = match.group(2).translate(_ITEM_PUNCTUATION).split()
     if cv:
         item.numbers = np.array([float(f) for f in fields])
-        item.words = np.array([], dtype=np.int8)
+        item.words = _NO_WORDS
     else:
         t, v, in_type, a, b, out_type, c, d = fields
         item.numbers = np.array([float(t), float(v), float(a), float(b), float(c), float(d)])
