@@ -80,6 +80,16 @@ def _declarations(size: int, line: str) -> dict[str, bytes]:
     return {"declarations.sdl": ("DEFINITION\n" + "".join(line.format(n=n) for n in range(count))).encode()}
 
 
+def _model_section(size: int) -> dict[str, bytes]:
+    """A valid file whose MODEL section (rendering SDL, skipped) holds ``size`` of geometry, as
+    an Alias file with its models does: it was read token by token (over 1 s/MB)."""
+    line = "  cv((12.5, 3.25, -7.125), 1),\n"
+    cvs = line * (size // len(line))
+    return {
+        "model.sdl": f"DEFINITION\nscalar s = 1;\nMODEL\n{{ curve c ( degree = 3, cvs = (\n{cvs}  cv((0, 0, 0), 1) ) );\n}}\n".encode()
+    }
+
+
 def _empty_blocks(size: int) -> dict[str, bytes]:
     return {"blocks.sdl": ("HIERARCHY\n" + "{}\n" * (size // 3)).encode()}
 
@@ -179,6 +189,7 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
         "validate",
         {},
     ),
+    "a MODEL section of geometry 2 MB, validate": (lambda k: _model_section(int(2 * MB * k)), "validate", {}),
     "'{}' lines 2 MB, parse": (lambda k: _empty_blocks(int(2 * MB * k)), "parse", {}),
     "'{}' lines 2 MB, validate": (lambda k: _empty_blocks(int(2 * MB * k)), "validate", {}),
     "'{}' lines 2 MB, evaluate": (lambda k: _empty_blocks(int(2 * MB * k)), "evaluate", {}),

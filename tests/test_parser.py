@@ -213,6 +213,47 @@ def test_plain_named_items_read_in_one_match_are_those_read_token_by_token(
     assert fast_scans < 2_000 < scans[0] - fast_scans, (fast_scans, scans[0])
 
 
+@pytest.mark.parametrize("limit", [2, 10_000])
+def test_a_skipped_sections_plain_tokens_are_skipped_as_token_by_token(limit: int, scans: list[int]) -> None:
+    """A rendering section's plain tokens are skipped a match at a time: the same diagnostics
+    (numbers too large or glued, an unterminated string, braces that close nothing or are never
+    closed), directives, sections (names that only look like titles) and document as token by
+    token."""
+    geometry = "".join(f'  cv(({i}.5, -{i}.25, 1e-3), 1), name{i} = "x }} {{ y";\n' for i in range(300))
+    text = (
+        "DEFINITION\nscalar s = 1;\nMODEL\n{ curve c ( cvs = (\n"
+        + geometry
+        + "  /* } */ x // {\n#define Q 1\n  1e999, 1.2.3, 5x, -.5, a/b, MODEL, [1]\n"
+        + '  { nested { "open\n } } ) );\n}\n} }\nENVIRONMENT\n{ { { light l ( 1 ) ; } } }\n'
+        + "MODEL\n"
+        + "".join(f"x{i} = ( 1, 2 ) ; MODELS a.MODEL HIERARCHY# " for i in range(50))
+        + "IK MODEL\ncurve 1.5x ;\nHIERARCHY\n{ }\nMODEL { { x"
+    )
+    fast = read(text, limits=Limits(max_diagnostics=limit))
+    fast_scans = scans[0]
+    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
+    assert [(d.code, d.start, d.end, d.message) for d in fast.diagnostics] == [
+        (d.code, d.start, d.end, d.message) for d in precise.diagnostics
+    ]
+    assert {"SDL104", "SDL103", "SDL202"} <= {d.code for d in precise.diagnostics} or limit == 2
+    assert fast.counts() == precise.counts()
+    assert to_json(document_model(fast)) == to_json(document_model(precise))
+    assert fast.document is not None and precise.document is not None
+    assert fast.document.directives == precise.document.directives and len(fast.document.directives) == 1
+    assert [title for title, _ in fast.document.sections] == [
+        "DEFINITION",
+        "MODEL",
+        "ENVIRONMENT",
+        "MODEL",
+        "IK",
+        "MODEL",
+        "HIERARCHY",
+        "MODEL",
+    ]
+    assert fast.document.sections == precise.document.sections
+    assert fast_scans < 400 < scans[0] - fast_scans, (fast_scans, scans[0])
+
+
 @pytest.fixture
 def scans(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     """How many tokens the lexer scans from here on (one count, in a list)."""

@@ -9,6 +9,7 @@ HIERARCHY blocks by ``blocks``.
 from __future__ import annotations
 
 import itertools
+import re
 from collections.abc import Iterator, Mapping
 
 from ..diagnostics import DiagnosticSink, SourceMap
@@ -20,8 +21,9 @@ from ..model import (
 )
 from ..suggest import MANY, Vocabulary
 from .blocks import read_hierarchy, read_ik
+from .buffers import FINITE_NUMBER
 from .declarations import READERS, read_skipped, starts_declaration
-from .lexer import BAD, EOF, NAME, PUNCT, shortened, source_text
+from .lexer import BAD, EOF, NAME, PUNCT, SKIP, shortened, source_text
 from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["DEFAULT_MAX_DEPTH", "parse"]
@@ -98,8 +100,26 @@ def _section_title(r: Reader, title: str) -> str:
     return title
 
 
+#: Tokens that say nothing to a skipped section and have no problem to report, with the white
+#: space and comments before each: names but section titles, numbers that are always finite and
+#: valid (nothing glued to them), punctuation but braces and ``/`` that starts a comment,
+#: complete strings. Braces, directives and anything that may be reported stop it.
+_PLAIN_TOKENS = re.compile(
+    rf"""(?:(?>{SKIP})
+       (?:(?!(?:{"|".join(sorted(SECTION_TITLES))})(?![A-Za-z0-9_#.]))[A-Za-z_][A-Za-z0-9_#.]*+
+         |(?:{FINITE_NUMBER})(?![A-Za-z0-9_.#])
+         |[()\[\],;=+\-*]|/(?![/*])
+         |"(?:[^"\\\r\n]|\\[^\r\n])*+"))++""",
+    re.VERBOSE,
+)
+
+
 def _skip_section(r: Reader) -> None:
-    """Skip a rendering section as balanced text, up to the next section title."""
+    """Skip a rendering section as balanced text, up to the next section title.
+
+    The plain tokens between two braces or section titles are skipped a match at a time
+    (``_PLAIN_TOKENS``): an Alias file's geometry, megabytes of it, read token by token took
+    over a second a megabyte (0.08 s now)."""
     lex = r.lex
     opened: list[int] = []
     depth = 0
@@ -121,6 +141,12 @@ def _skip_section(r: Reader) -> None:
                     opened.pop()
                 depth -= 1
         lex.advance()
+        if r.fast_paths:
+            plain = _PLAIN_TOKENS.match(lex.src, lex.token.start)
+            if plain is not None:
+                lex.prev_problem = False
+                lex.prev_end = plain.end()
+                lex.reset(plain.end())
     if opened:
         r.report("SDL202", opened[0], opened[0] + 1, open="{")
     lex.depth = 0
