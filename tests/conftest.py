@@ -5,12 +5,14 @@ from __future__ import annotations
 import os
 from collections.abc import AsyncIterator, Iterator
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
 from hypothesis import HealthCheck, settings
 
 from animsdl.app import create_app
+from animsdl.sdl.reading import Limits, Result, read
 from animsdl.sdl.syntax import lexer
 from animsdl.settings import Settings
 
@@ -73,3 +75,17 @@ def counted_scans(monkeypatch: pytest.MonkeyPatch) -> list[int]:
 
     monkeypatch.setattr(lexer, "scan", counted)
     return scanned
+
+
+@pytest.fixture
+def listing(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
+    """The diagnostics each file a batch reads may list (``max_diagnostics``), by file name, as
+    the batch asks for them from here on."""
+    asked: dict[str, int] = {}
+
+    def spied(data: bytes | str, path: str, limits: Limits, *args: Any, **kwargs: Any) -> Result:
+        asked[os.path.basename(path)] = limits.max_diagnostics
+        return read(data, path, limits, *args, **kwargs)
+
+    monkeypatch.setattr("animsdl.sdl.batch.read", spied)
+    return asked

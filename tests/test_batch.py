@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import os
 import tracemalloc
 from pathlib import Path
-from typing import Any
 
 import pytest
 
@@ -14,7 +12,7 @@ from animsdl.operations.reading import Reading, read_files
 from animsdl.render import REPORT_FORMATS, RenderContext
 from animsdl.sdl.batch import Source, read_batch
 from animsdl.sdl.model import Scalar, make_span
-from animsdl.sdl.reading import Limits, Result, include_targets, read
+from animsdl.sdl.reading import Limits, include_targets, read
 from animsdl.sdl.scope import Library, Visible
 
 from .conftest import FIXTURES
@@ -138,7 +136,7 @@ def test_files_registered_after_a_lookup_are_found_in_registration_order() -> No
 
 
 def test_files_past_a_reports_listing_limit_are_read_listing_nothing_and_report_the_same(
-    monkeypatch: pytest.MonkeyPatch,
+    listing: dict[str, int],
 ) -> None:
     """Once the files before one list the report's limit, it is read listing none (ten thousand
     listed diagnostics cost five times their counting): its counts, SDL209 and the files that
@@ -151,18 +149,9 @@ def test_files_past_a_reports_listing_limit_are_read_listing_nothing_and_report_
         Source("d.sdl", b"DEFINITION\nscalar z = 1;\n@;\n"),
     ]
     limits = Limits(max_report_diagnostics=40)
-    listing: dict[str, int] = {}
-    real = read
-
-    def spied(data: bytes | str, path: str, limits: Limits, *args: Any, **kwargs: Any) -> Result:
-        listing[path] = limits.max_diagnostics
-        return real(data, path, limits, *args, **kwargs)
-
-    monkeypatch.setattr("animsdl.sdl.batch.read", spied)
     quick = read_batch(sources, limits, report=True)
     # d.sdl is read first (b.sdl includes it), when a.sdl is not read yet: it lists everything.
     assert listing == {"a.sdl": 10_000, "d.sdl": 10_000, "b.sdl": 10_000, "c.sdl": 0}
-    monkeypatch.setattr("animsdl.sdl.batch.read", real)
     everything = read_batch(sources, limits)
     left = limit = limits.max_report_diagnostics
     for fast, full in zip(quick, everything, strict=True):
@@ -174,21 +163,11 @@ def test_files_past_a_reports_listing_limit_are_read_listing_nothing_and_report_
     assert closing.arguments == (str(sum(everything[2].counts().values())), "40") and not quick[2].valid
 
 
-def test_a_file_found_on_disk_is_read_listing_nothing(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_a_file_found_on_disk_is_read_listing_nothing(tmp_path: Path, listing: dict[str, int]) -> None:
     """No report shows a file found on disk for an ``#include``: only its declarations are used."""
     (tmp_path / "lib.sdl").write_bytes(b"DEFINITION\n@\nscalar z = 1;\n")
     scene = tmp_path / "scene.sdl"
     scene.write_bytes(b'#include "lib.sdl"\nDEFINITION\nscalar w = z;\n')
-    listing: dict[str, int] = {}
-    real = read
-
-    def spied(data: bytes | str, path: str, limits: Limits, *args: Any, **kwargs: Any) -> Result:
-        listing[os.path.basename(path)] = limits.max_diagnostics
-        return real(data, path, limits, *args, **kwargs)
-
-    monkeypatch.setattr("animsdl.sdl.batch.read", spied)
     (result,) = read_files([Source(str(scene), scene.read_bytes())], Reading(on_disk=True))
     assert listing == {"lib.sdl": 0, "scene.sdl": 10_000}
     assert [d.code for d in result.diagnostics] == ["SDL401"] and result.document is not None

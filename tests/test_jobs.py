@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import pytest
 
@@ -11,7 +10,7 @@ from animsdl.cli import main
 from animsdl.operations import Reading, Source, validate, validate_in_jobs
 from animsdl.operations.jobs import _parts
 from animsdl.operations.reading import plan_files
-from animsdl.sdl.reading import Limits, Result, read
+from animsdl.sdl.reading import Limits
 
 from .conftest import FIXTURES
 
@@ -111,7 +110,7 @@ def test_jobs_must_be_a_positive_number(capsys: pytest.CaptureFixture[str]) -> N
 
 
 def test_a_parts_files_past_the_reports_limit_are_read_listing_nothing(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, listing: dict[str, int]
 ) -> None:
     """Within a part, once its first files list the report's limit the rest are read listing
     nothing (whatever the parts before, the report lists nothing of them): the same report."""
@@ -122,16 +121,7 @@ def test_a_parts_files_past_the_reports_limit_are_read_listing_nothing(
         paths.append(str(path))
     sources = [Source(p, Path(p).read_bytes()) for p in paths]
     reading = Reading(Limits(max_report_diagnostics=40), on_disk=True)
-    listing: dict[str, int] = {}
-    real = read
-
-    def spied(data: bytes | str, path: str, limits: Limits, *args: Any, **kwargs: Any) -> Result:
-        listing[Path(path).name] = limits.max_diagnostics
-        return real(data, path, limits, *args, **kwargs)
-
-    monkeypatch.setattr("animsdl.sdl.batch.read", spied)
     pooled = validate_in_jobs(sources, reading, 1)
     assert listing == {"f0.sdl": 10_000, "f1.sdl": 10_000, "f2.sdl": 0, "f3.sdl": 0}
-    monkeypatch.setattr("animsdl.sdl.batch.read", real)
     assert pooled == validate(sources, reading)
     assert [sum(d.code != "SDL209" for d in f.diagnostics) for f in pooled.files] == [31, 9, 0, 0]

@@ -13,11 +13,10 @@ from animsdl.documents import document_model, to_json
 from animsdl.sdl.catalogue import Severity
 from animsdl.sdl.diagnostics import DiagnosticSink
 from animsdl.sdl.model import Curve, Extrapolation, MotionCurve, ParameterCurve, Tangent
-from animsdl.sdl.reading import Limits, read
-from animsdl.sdl.syntax import lexer
+from animsdl.sdl.reading import Limits, Result, read
 from animsdl.sdl.syntax.parser import parse
 
-from .conftest import FIXTURES
+from .conftest import FIXTURES, counted_scans
 
 MINIMAL = (FIXTURES / "valid" / "minimal.sdl").read_text()
 
@@ -119,6 +118,19 @@ def test_stray_braces_in_a_run_are_each_reported_on_both_paths(limit: int) -> No
     assert fast.counts() == precise.counts() and fast.counts()[Severity.ERROR] == 31
 
 
+def _read_both(text: str, limit: int, scans: list[int] | None = None) -> tuple[Result, Result, int]:
+    """The file read with the fast paths, then by the precise parser alone, holding them to the
+    same diagnostics and counts; and the tokens the fast read scanned (with ``scans``)."""
+    fast = read(text, limits=Limits(max_diagnostics=limit))
+    scanned = len(scans) if scans is not None else 0
+    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
+    assert [(d.code, d.start, d.end, d.message, d.where) for d in fast.diagnostics] == [
+        (d.code, d.start, d.end, d.message, d.where) for d in precise.diagnostics
+    ]
+    assert fast.counts() == precise.counts()
+    return fast, precise, scanned
+
+
 @pytest.mark.parametrize("limit", [2, 10_000])
 def test_bad_runs_past_the_limit_are_counted_as_when_read_one_by_one(limit: int) -> None:
     """Past the diagnostic limit a run of characters that start no token, and those after it,
@@ -126,12 +138,8 @@ def test_bad_runs_past_the_limit_are_counted_as_when_read_one_by_one(limit: int)
     that is no directive, a '.' before a digit, a comment, an unterminated one at the end)."""
     lines = ["@ $ ~", "@@/* a ; */ ` \\", ". .. ~.", "# x", "@ # $", '#include "m.sdl"', "é “” @"]
     text = "DEFINITION\n" + "\n".join(lines * 3) + "\nscalar s = 1;\n@ /* open"
-    fast = read(text, limits=Limits(max_diagnostics=limit))
-    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
-    assert [(d.code, d.start, d.end, d.message) for d in fast.diagnostics] == [
-        (d.code, d.start, d.end, d.message) for d in precise.diagnostics
-    ]
-    assert fast.counts() == precise.counts() and fast.counts()[Severity.ERROR] == 56
+    fast, precise, _ = _read_both(text, limit)
+    assert fast.counts()[Severity.ERROR] == 56
     assert fast.document is not None and precise.document is not None
     assert fast.document.directives == precise.document.directives and len(fast.document.directives) == 6
     assert repr(fast.document.declarations) == repr(precise.document.declarations)
@@ -158,18 +166,12 @@ def test_plain_triples_read_in_one_match_are_those_read_token_by_token(limit: in
     text = (
         "DEFINITION\n" + "\n".join(lines) + "\n" + "".join(f"triple t{i} = (1, 2, 3);\n" for i in range(500))
     )
-    fast = read(text, limits=Limits(max_diagnostics=limit))
-    fast_scans = scans[0]
-    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
-    assert [(d.code, d.start, d.end, d.message, d.where) for d in fast.diagnostics] == [
-        (d.code, d.start, d.end, d.message, d.where) for d in precise.diagnostics
-    ]
-    assert fast.counts() == precise.counts()
+    fast, precise, fast_scans = _read_both(text, limit, scans)
     assert fast.document is not None and precise.document is not None
     assert repr(fast.document.declarations) == repr(precise.document.declarations)
     assert fast.document.find("b.c#d").value == (0.0, 0.5, 1.0)
     # A scan after each triple read in one match; eleven a triple token by token.
-    assert fast_scans < 1_000 < scans[0] - fast_scans, (fast_scans, scans[0])
+    assert fast_scans < 1_000 < len(scans) - fast_scans, (fast_scans, len(scans))
 
 
 @pytest.mark.parametrize("limit", [2, 10_000])
@@ -199,18 +201,12 @@ def test_plain_named_items_read_in_one_match_are_those_read_token_by_token(
     many = "".join(f"cv w{i} ((1, 2, 3), 1);\npv v{i} {vertex};\n" for i in range(300))
     # A section title for a name starts that section (last, so the rest is read as DEFINITION).
     text = "DEFINITION\n" + "\n".join(lines) + "\n" + many + "cv HIERARCHY ((1, 2, 3), 1);\n"
-    fast = read(text, limits=Limits(max_diagnostics=limit))
-    fast_scans = scans[0]
-    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
-    assert [(d.code, d.start, d.end, d.message, d.where) for d in fast.diagnostics] == [
-        (d.code, d.start, d.end, d.message, d.where) for d in precise.diagnostics
-    ]
-    assert fast.counts() == precise.counts()
+    fast, precise, fast_scans = _read_both(text, limit, scans)
     assert to_json(document_model(fast)) == to_json(document_model(precise))
     assert fast.document is not None and precise.document is not None
     assert repr(fast.document.declarations) == repr(precise.document.declarations)
     # A scan after each item read in one match; a dozen or more an item token by token.
-    assert fast_scans < 2_000 < scans[0] - fast_scans, (fast_scans, scans[0])
+    assert fast_scans < 2_000 < len(scans) - fast_scans, (fast_scans, len(scans))
 
 
 @pytest.mark.parametrize("limit", [2, 10_000])
@@ -229,14 +225,8 @@ def test_a_skipped_sections_plain_tokens_are_skipped_as_token_by_token(limit: in
         + "".join(f"x{i} = ( 1, 2 ) ; MODELS a.MODEL HIERARCHY# " for i in range(50))
         + "IK MODEL\ncurve 1.5x ;\nHIERARCHY\n{ }\nMODEL { { x"
     )
-    fast = read(text, limits=Limits(max_diagnostics=limit))
-    fast_scans = scans[0]
-    precise = read(text, limits=Limits(max_diagnostics=limit, fast_paths=False))
-    assert [(d.code, d.start, d.end, d.message) for d in fast.diagnostics] == [
-        (d.code, d.start, d.end, d.message) for d in precise.diagnostics
-    ]
+    fast, precise, fast_scans = _read_both(text, limit, scans)
     assert {"SDL104", "SDL103", "SDL202"} <= {d.code for d in precise.diagnostics} or limit == 2
-    assert fast.counts() == precise.counts()
     assert to_json(document_model(fast)) == to_json(document_model(precise))
     assert fast.document is not None and precise.document is not None
     assert fast.document.directives == precise.document.directives and len(fast.document.directives) == 1
@@ -251,21 +241,13 @@ def test_a_skipped_sections_plain_tokens_are_skipped_as_token_by_token(limit: in
         "MODEL",
     ]
     assert fast.document.sections == precise.document.sections
-    assert fast_scans < 400 < scans[0] - fast_scans, (fast_scans, scans[0])
+    assert fast_scans < 400 < len(scans) - fast_scans, (fast_scans, len(scans))
 
 
 @pytest.fixture
 def scans(monkeypatch: pytest.MonkeyPatch) -> list[int]:
-    """How many tokens the lexer scans from here on (one count, in a list)."""
-    count = [0]
-    real = lexer.scan
-
-    def counted(src: str, pos: int) -> lexer.Token:
-        count[0] += 1
-        return real(src, pos)
-
-    monkeypatch.setattr(lexer, "scan", counted)
-    return count
+    """Where the lexer scans a token from here on (``counted_scans``)."""
+    return counted_scans(monkeypatch)
 
 
 def test_bad_runs_past_the_limit_make_no_token(scans: list[int]) -> None:
@@ -274,7 +256,7 @@ def test_bad_runs_past_the_limit_make_no_token(scans: list[int]) -> None:
     result = read("DEFINITION\n" + "@\n" * 10_000 + "scalar s = 1;\n", limits=Limits(max_diagnostics=5))
     assert result.counts()[Severity.ERROR] == 10_000 and result.document is not None
     assert "s" in result.document.declarations
-    assert scans[0] < 100, scans[0]
+    assert len(scans) < 100, len(scans)
 
 
 def test_plain_skipped_declarations_one_after_another_make_no_token(scans: list[int]) -> None:
@@ -285,7 +267,7 @@ def test_plain_skipped_declarations_one_after_another_make_no_token(scans: list[
     assert result.document is not None and len(result.document.skipped) == 2001
     assert "l999" in result.document.declarations and "s" in result.document.declarations
     assert [d.code for d in result.diagnostics].count("SDL301") == 1  # l0 declared twice
-    assert scans[0] < 100, scans[0]
+    assert len(scans) < 100, len(scans)
 
 
 @pytest.mark.parametrize("limit", [3, 10_000])

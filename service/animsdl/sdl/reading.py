@@ -121,7 +121,7 @@ class Result:
         the summary and whether the file is valid, stay those of the file."""
         listed = [d for d in self.diagnostics if d.code != "SDL209"]
         # Listing none, a file read listing none (``BatchPlan.read``) still says why by the report.
-        if len(listed) < count or (len(listed) == count and (count or not self.unlisted)):
+        if len(listed) <= count and (count or not self.unlisted):
             return self
         unlisted = dict(self.unlisted)
         for d in listed[count:]:

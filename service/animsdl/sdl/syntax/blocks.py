@@ -140,9 +140,8 @@ def _brace_run(r: Reader, tree: Hierarchy) -> bool:
     run = read_braces(tree, r.src, lex.token.start, r.max_depth, r.extra_braces)
     if run is None:
         return False
-    lex.prev_problem = False
-    lex.prev_end, stop = run
-    lex.reset(stop)
+    last, stop = run
+    lex.jump(stop, last)
     return True
 
 
@@ -377,9 +376,7 @@ def _plain_steps(r: Reader, tree: Hierarchy) -> bool:
         pos = done = match.end()
     if done == lex.token.start:
         return False
-    lex.prev_problem = False
-    lex.prev_end = done
-    lex.reset(done)
+    lex.jump(done)
     return True
 
 

@@ -25,6 +25,7 @@ from ..model import TANGENT_WORDS, FloatArray, IntArray
 from . import bulk
 
 __all__ = [
+    "BLANK_PUNCTUATION",
     "CV_ARGUMENTS",
     "CV_ITEM",
     "FINITE_NUMBER",
@@ -62,7 +63,7 @@ _NUM = (
 FINITE_NUMBER = _NUM
 _TAN = r"TAN_(?:SMOOTH|LINEAR|FLAT|STEP|SLOW|INOUT|IN_OUT|FAST|FIXED)"
 #: A fast-matched run is split into its words and numbers by blanking its punctuation.
-_BLANK_PUNCTUATION = str.maketrans("(),", "   ")
+BLANK_PUNCTUATION = str.maketrans("(),", "   ")
 
 
 def _tokens(*parts: str) -> str:
@@ -171,7 +172,7 @@ class _Runs:
             batch.append(src[start:end])
             size += end - start
             if size >= _BATCH or index == len(self.spans) - 1:
-                parts = " ".join(batch).translate(_BLANK_PUNCTUATION).split()
+                parts = " ".join(batch).translate(BLANK_PUNCTUATION).split()
                 stride = spec.stride
                 items = len(parts) // stride
                 number_blocks.append(

@@ -38,7 +38,7 @@ from ..model import (
     with_errors,
 )
 from ..suggest import did_you_mean
-from .buffers import CV_ARGUMENTS, FINITE_NUMBER, VERTEX_ARGUMENTS
+from .buffers import BLANK_PUNCTUATION, CV_ARGUMENTS, FINITE_NUMBER, VERTEX_ARGUMENTS
 from .lexer import BAD, EOF, NAME, PUNCT, SKIP, Token
 from .lists import CVS, KNOTS, VERTICES, ListSpec, read_list, read_literal
 from .plain import (
@@ -143,6 +143,8 @@ def _read_curve(r: Reader) -> None:
 
 
 _WS = r"[ \t\n\r\f\v]*+"
+#: A name, as the lexer reads one (matched once, never given back).
+_NAME = r"[A-Za-z_][A-Za-z0-9_#.]*+"
 #: A parameter curve whose head is plain, up to its ``cvs`` component (the rest read precisely).
 _PLAIN_HEAD = re.compile(HEAD + rf"(?=cvs{_WS}=)")
 
@@ -265,10 +267,7 @@ def _nameless(r: Reader) -> bool:
     if match is None:
         return False
     r.sink.count("SDL201")
-    lex = r.lex
-    lex.prev_problem = False
-    lex.prev_end = match.end()
-    lex.reset(match.end())
+    r.lex.jump(match.end())
     return True
 
 
@@ -289,7 +288,7 @@ def _read_scalar(r: Reader) -> None:
 
 #: A triple as Alias writes it, ``triple NAME = ( NUMBER, NUMBER, NUMBER );``, in one match.
 _PLAIN_TRIPLE = re.compile(
-    rf"triple[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*+){_WS}={_WS}\({_WS}"
+    rf"triple[ \t\n\r\f\v]+({_NAME}){_WS}={_WS}\({_WS}"
     rf"({FINITE_NUMBER}){_WS},{_WS}({FINITE_NUMBER}){_WS},{_WS}({FINITE_NUMBER}){_WS}(\)){_WS};"
 )
 
@@ -323,11 +322,8 @@ def _read_triple(r: Reader) -> None:
 
 
 #: A named vertex or CV written as Alias writes list items, and its ``;``, in one match.
-_PLAIN_CV = re.compile(rf"cv[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*+){_WS}({CV_ARGUMENTS}){_WS};")
-_PLAIN_VERTEX = re.compile(
-    rf"(?:parameter_vertex|pv)[ \t\n\r\f\v]+([A-Za-z_][A-Za-z0-9_#.]*+){_WS}({VERTEX_ARGUMENTS}){_WS};"
-)
-_ITEM_PUNCTUATION = str.maketrans("(),", "   ")
+_PLAIN_CV = re.compile(rf"cv[ \t\n\r\f\v]+({_NAME}){_WS}({CV_ARGUMENTS}){_WS};")
+_PLAIN_VERTEX = re.compile(rf"(?:parameter_vertex|pv)[ \t\n\r\f\v]+({_NAME}){_WS}({VERTEX_ARGUMENTS}){_WS};")
 #: A CV's words, none: one array for every CV read fast (nothing can be written into it).
 _NO_WORDS = np.zeros(0, dtype=np.int8)
 
@@ -344,7 +340,7 @@ def _plain_item(r: Reader) -> bool:
         return False
     span = make_span(start, match.end(2))  # the literal's too: one int for both
     item = Item("cv" if cv else "parameter_vertex", match.group(1), span, make_span(*match.span(1)), span)
-    fields = match.group(2).translate(_ITEM_PUNCTUATION).split()
+    fields = match.group(2).translate(BLANK_PUNCTUATION).split()
     if cv:
         item.numbers = np.array([float(f) for f in fields])
         item.words = _NO_WORDS
@@ -385,7 +381,6 @@ def _read_item(r: Reader) -> None:
     _declaration(r, item, body, str(keyword.value))
 
 
-_NAME = r"[A-Za-z_][A-Za-z0-9_#.]*+"
 #: A declaration of one or two words and its ``;`` (``light l;``, ``x;``), read in one match.
 #: Names and skipped text are matched once, never given back: a ``;`` inside a comment
 #: (``x // a;`` then a line) must not end the match as the fuzzer found it could.
@@ -419,10 +414,7 @@ def _plain_skipped(r: Reader) -> bool:
         ):
             break
         match = following
-    lex = r.lex
-    lex.prev_problem = False
-    lex.prev_end = end
-    lex.reset(end)
+    r.lex.jump(end)
     return True
 
 

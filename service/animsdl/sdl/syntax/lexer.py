@@ -264,9 +264,7 @@ class Lexer:
         if not count:  # a '#' that starts no directive
             self.advance()
             return 1
-        self.prev_problem = False
-        self.prev_end = end
-        self.reset(pos)
+        self.jump(pos, end)
         return count
 
     def flush(self) -> None:
@@ -289,6 +287,14 @@ class Lexer:
         while token.kind == DIRECTIVE:
             token = scan(self.src, token.end)
         return token
+
+    def jump(self, pos: int, last: int | None = None) -> None:
+        """Consume what a fast path read up to ``pos`` without tokens: none of it had a problem,
+        the last of it ended at ``last`` (``pos`` unless given), the token at or after ``pos``
+        is current."""
+        self.prev_problem = False
+        self.prev_end = pos if last is None else last
+        self.reset(pos)
 
     def reset(self, pos: int) -> None:
         """Make the token at or after ``pos`` current (used after a fast path read ahead)."""

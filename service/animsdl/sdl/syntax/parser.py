@@ -144,9 +144,7 @@ def _skip_section(r: Reader) -> None:
         if r.fast_paths:
             plain = _PLAIN_TOKENS.match(lex.src, lex.token.start)
             if plain is not None:
-                lex.prev_problem = False
-                lex.prev_end = plain.end()
-                lex.reset(plain.end())
+                lex.jump(plain.end())
     if opened:
         r.report("SDL202", opened[0], opened[0] + 1, open="{")
     lex.depth = 0

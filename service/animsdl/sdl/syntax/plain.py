@@ -115,10 +115,7 @@ def declared(r: Reader, declaration: Declaration, end: int) -> None:
     r.where = declaration
     declare(r, declaration)
     r.where = None
-    lex = r.lex
-    lex.prev_problem = False
-    lex.prev_end = end
-    lex.reset(end)
+    r.lex.jump(end)
 
 
 def assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:

@@ -328,9 +328,7 @@ class Reader:
             brace = src.find("}", brace + 1, end)
         if brace >= 0:
             self.sink.count("SDL202", times=src.count("}", brace, end))
-        lex.prev_problem = False
-        lex.prev_end = end
-        lex.reset(end)
+        lex.jump(end)
 
     def skip_block(self) -> None:
         """Skip a brace block and all inside it (counting only; the reason is reported)."""
