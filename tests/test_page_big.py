@@ -1,7 +1,7 @@
 """The page with big files, in Chromium: the verdict of an 8.4 MB file first (its time printed,
 never asserted), a newer check cancelling the older one, every line of the source reachable,
 6,000 diagnostics filtered and stepped through, and a 300-level hierarchy folded and labelled
-short. axe-core finds no violation in these states.
+short. axe-core finds no violation in these states (the big file's with one a tenth its size).
 """
 
 from __future__ import annotations
@@ -78,7 +78,20 @@ def test_the_big_file_verdict_comes_before_its_model(page: Page, big_file: Path)
         f"first plot after {times['plot'] / 1000:.2f} s (measured, not asserted)"
     )
     assert page.evaluate("document.documentElement.scrollWidth - window.innerWidth") <= 1
-    accessible(page, "the big file")
+
+
+def test_a_big_file_checked_is_accessible(page: Page, tmp_path: Path) -> None:
+    """axe-core over the page of the test above, with a file a tenth of its size made the same
+    way (300 plots in their scrolling box, the 300-level chain, the source view): the page of
+    the 8.4 MB file has 40,000 elements and axe took 109 s over it (4.8 s over this one)."""
+    path = tmp_path / "tenth.sdl"
+    path.write_text(generate(840_000, depth=300) + "scalar late = ;\n")
+    page.set_input_files("#files", str(path))
+    expect(page.locator("#status")).to_have_text("1 file checked, 1 invalid.")
+    first = page.locator(".plots-grid.many .plot.channel").first
+    first.scroll_into_view_if_needed()
+    expect(first.locator("canvas")).to_be_visible()
+    accessible(page, "a big file")
 
 
 def test_the_verdict_is_shown_while_the_model_is_read(page: Page, big_file: Path) -> None:
