@@ -13,12 +13,19 @@ PORT ?= 8000
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
+# An editable install leaves the code uncompiled, and with PYTHONDONTWRITEBYTECODE set (this
+# machine's images, many containers) every command and server start would compile all of it
+# (0.25 s): it is compiled here, as pip compiles what it installs, and again before the bench.
+COMPILE := $(BIN)/python -m compileall -q service
+
 $(VENV)/.run: pyproject.toml constraints.txt | $(BIN)/python
 	$(PIP) install --quiet --constraint constraints.txt --editable .
+	$(COMPILE)
 	touch $@
 
 $(VENV)/.test: pyproject.toml constraints.txt | $(BIN)/python
 	$(PIP) install --quiet --constraint constraints.txt --editable '.[test]'
+	$(COMPILE)
 	touch $@ $(VENV)/.run
 
 run: $(VENV)/.run
@@ -53,6 +60,7 @@ openapi: $(VENV)/.run
 	$(BIN)/python -m animsdl.openapi > openapi/openapi.json
 
 bench: $(VENV)/.test
+	$(COMPILE)
 	$(BIN)/python bench/parse.py
 	$(BIN)/python bench/evaluate.py
 	$(BIN)/python bench/format.py

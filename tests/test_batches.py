@@ -102,6 +102,7 @@ def test_a_file_named_twice_on_the_command_line_is_read_once(
     (tmp_path / "shot").mkdir()
     (tmp_path / "shot" / "b.sdl").write_bytes(CLEAN)
     os.symlink(tmp_path / "a.sdl", tmp_path / "link.sdl")
+    os.link(tmp_path / "a.sdl", tmp_path / "hard.sdl")
     monkeypatch.chdir(tmp_path)
     names = [
         "a.sdl",
@@ -109,6 +110,7 @@ def test_a_file_named_twice_on_the_command_line_is_read_once(
         "shot/b.sdl",
         "shot/../a.sdl",
         "link.sdl",
+        "hard.sdl",
         "shot//b.sdl",
         str(tmp_path / "a.sdl"),
     ]

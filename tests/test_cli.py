@@ -390,14 +390,16 @@ def test_the_command_line_warms_the_compiled_loops_up_only_for_large_inputs(
     warmed: bool,
 ) -> None:
     """numba's start costs about 0.6 s: paid only when the inputs are large enough to repay it,
-    and never with ``ANIMSDL_KERNELS=numpy``; the report is the same either way."""
+    and never with ``ANIMSDL_KERNELS=numpy``; the report is the same either way. ``validate``
+    warms up only the loop reading uses (the curves' would cost 0.4 s more for nothing), ``eval``
+    the curves' too."""
     from animsdl import cli, operations
     from animsdl.settings import get_settings
 
     calls: list[bool] = []
 
-    def warm_up() -> bool:
-        calls.append(True)
+    def warm_up(*, evaluation: bool = True) -> bool:
+        calls.append(evaluation)
         return True
 
     monkeypatch.setattr(cli, "_WARM_UP_BYTES", threshold)
@@ -406,7 +408,8 @@ def test_the_command_line_warms_the_compiled_loops_up_only_for_large_inputs(
     get_settings.cache_clear()
     try:
         code, out, _ = run(capsys, "validate", "--jobs", "1", str(FIXTURES / "valid" / "cylinder.sdl"))
+        evaluated = run(capsys, "eval", str(FIXTURES / "valid" / "cylinder.sdl"), "--count", "3")[0]
     finally:
         get_settings.cache_clear()
-    assert code == 0 and calls == ([True] if warmed else [])
+    assert code == 0 and evaluated == 0 and calls == ([False, True] if warmed else [])
     assert out == run(capsys, "validate", "--jobs", "1", str(FIXTURES / "valid" / "cylinder.sdl"))[1]

@@ -593,3 +593,22 @@ async def test_the_endpoint_refuses_with_problems_never_a_server_error(api: http
     assert twice.status_code == 400
     no_file = await api.post("/v1/export", files={"model": ("m.glb", b"x")})
     assert no_file.status_code == 400
+
+
+def test_openusd_is_imported_only_to_write_usd() -> None:
+    """Importing OpenUSD's library takes a quarter of a second: a command or a server that
+    writes no USD file never pays it."""
+    import subprocess
+    import sys
+
+    script = (
+        "import sys, animsdl.cli, animsdl.app; from animsdl import operations; "
+        "print('pxr' in sys.modules); "
+        "operations.export_source(operations.Source('c.sdl', open(sys.argv[1], 'rb').read()), "
+        "operations.Reading(), operations.ExportOptions(to='usda')); "
+        "print('pxr' in sys.modules)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script, str(CYLINDER)], capture_output=True, text=True, check=True
+    )
+    assert done.stdout.split() == ["False", "True"]

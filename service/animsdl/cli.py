@@ -184,8 +184,11 @@ def _expand(paths: Sequence[str]) -> list[str]:
     return list(dict.fromkeys(found))
 
 
-def _sources(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Source], bool]:
-    """The files named (folders and globs expanded), and whether any could not be read."""
+def _sources(
+    paths: Sequence[str], args: argparse.Namespace, *, evaluates: bool = True
+) -> tuple[list[Source], bool]:
+    """The files named (folders and globs expanded), and whether any could not be read.
+    ``evaluates``: whether the command evaluates curves (the compiled loops it warms up)."""
     sources: list[Source] = []
     unreadable = False
     for path in _expand(paths):
@@ -196,7 +199,8 @@ def _sources(paths: Sequence[str], args: argparse.Namespace) -> tuple[list[Sourc
             continue
         sources.append(Source(name, data))
     if sum(len(s.data) for s in sources) >= _WARM_UP_BYTES and get_settings().kernels == "compiled":
-        operations.warm_up()  # before any --jobs worker is forked: they inherit the loops
+        # Before any --jobs worker is forked: they inherit the loops.
+        operations.warm_up(evaluation=evaluates)
     return sources, unreadable
 
 
@@ -239,7 +243,7 @@ def _cores() -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    sources, unreadable = _sources(args.files, args)
+    sources, unreadable = _sources(args.files, args, evaluates=False)
     jobs = args.jobs if args.jobs is not None else _cores()
     reading = _reading(args)
     if jobs > 1:

@@ -16,7 +16,6 @@ from .. import __version__
 from ..documents import ValidationReport, validation_report
 from ..documents.export import ExportDocument, MatchedNode, OntoModel, UnmatchedNode, export_document
 from ..render.gltf import Model, ModelError, gltf_bytes, model_tree, read_model, rest_of
-from ..render.usd import USD_OPS, usda_text
 from ..sdl.baking import MAX_TIMES
 from ..sdl.batch import Source
 from ..sdl.exporting import (
@@ -122,6 +121,10 @@ def export_source(
 
 
 def _usd(path: str, planned: Plan, name: str, options: ExportOptions) -> tuple[bytes, ExportDocument]:
+    # OpenUSD's library is imported when a USD file is written: importing it takes a quarter of
+    # a second, which every command and server start would pay otherwise.
+    from ..render.usd import USD_OPS, usda_text
+
     if not (options.fps > 0 and options.fps < float("inf")):
         raise ExportError(f"fps must be a positive number, not {options.fps}")
     text = usda_text(planned, name=name, fps=options.fps)

@@ -225,13 +225,14 @@ def read(
     return _result(path, text, document, sink, source)
 
 
-def warm_up() -> bool:
-    """Put every compiled loop in use, the curves' (``evaluate.kernels``) and the bulk lists'
-    (``syntax.bulk``), compiling or loading them now; True when they are, False without numba.
-    For a long-running process (the server at start): numba's import alone takes about 0.3 s."""
-    curves = kernels.warm_up()
+def warm_up(*, evaluation: bool = True) -> bool:
+    """Put the compiled loops in use, compiling or loading them now: the bulk lists'
+    (``syntax.bulk``) and, unless ``evaluation`` is False, the curves' (``evaluate.kernels``);
+    True when they are, False without numba. For a long-running process (the server at start):
+    numba's import alone takes about 0.3 s. Reading uses only the bulk lists' loop: a command
+    that reads and evaluates nothing (``validate``, ``parse``) spares the curves' load (0.4 s)."""
     lists = bulk.warm_up()
-    return curves and lists
+    return (kernels.warm_up() if evaluation else True) and lists
 
 
 def include_targets(data: bytes) -> list[str]:
