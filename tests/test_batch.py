@@ -12,7 +12,7 @@ from animsdl.operations.reading import Reading, read_files
 from animsdl.render import REPORT_FORMATS, RenderContext
 from animsdl.sdl.batch import Source, read_batch
 from animsdl.sdl.model import Scalar, make_span
-from animsdl.sdl.reading import Limits, include_targets, read
+from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, include_targets, read
 from animsdl.sdl.scope import Library, Visible
 
 from .conftest import FIXTURES
@@ -138,8 +138,8 @@ def test_files_registered_after_a_lookup_are_found_in_registration_order() -> No
 def test_files_past_a_reports_listing_limit_are_read_listing_nothing_and_report_the_same(
     listing: dict[str, int],
 ) -> None:
-    """Once the files before one list the report's limit, it is read listing none (ten thousand
-    listed diagnostics cost five times their counting): its counts, SDL209 and the files that
+    """Once the files before one list the report's limit, it is read listing none (a listed
+    diagnostic costs five times its counting): its counts, SDL209 and the files that
     include it are those of a read listing everything, trimmed by the report."""
     errors = b"DEFINITION\n" + b"@\n" * 30
     sources = [
@@ -151,7 +151,8 @@ def test_files_past_a_reports_listing_limit_are_read_listing_nothing_and_report_
     limits = Limits(max_report_diagnostics=40)
     quick = read_batch(sources, limits, report=True)
     # d.sdl is read first (b.sdl includes it), when a.sdl is not read yet: it lists everything.
-    assert listing == {"a.sdl": 10_000, "d.sdl": 10_000, "b.sdl": 10_000, "c.sdl": 0}
+    every = DEFAULT_LIMITS.max_diagnostics
+    assert listing == {"a.sdl": every, "d.sdl": every, "b.sdl": every, "c.sdl": 0}
     everything = read_batch(sources, limits)
     left = limit = limits.max_report_diagnostics
     for fast, full in zip(quick, everything, strict=True):
@@ -169,6 +170,6 @@ def test_a_file_found_on_disk_is_read_listing_nothing(tmp_path: Path, listing: d
     scene = tmp_path / "scene.sdl"
     scene.write_bytes(b'#include "lib.sdl"\nDEFINITION\nscalar w = z;\n')
     (result,) = read_files([Source(str(scene), scene.read_bytes())], Reading(on_disk=True))
-    assert listing == {"lib.sdl": 0, "scene.sdl": 10_000}
+    assert listing == {"lib.sdl": 0, "scene.sdl": DEFAULT_LIMITS.max_diagnostics}
     assert [d.code for d in result.diagnostics] == ["SDL401"] and result.document is not None
     assert isinstance(result.document.find("w"), Scalar) and result.document.find("w").value == 1

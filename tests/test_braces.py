@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from animsdl.documents import document_model, to_json
 from animsdl.documents.text import channel_text
 from animsdl.sdl.model import Document, Node
-from animsdl.sdl.reading import Limits, Result, read
+from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, Result, read
 from animsdl.sdl.syntax import blocks, braces
 
 from .conftest import counted_scans
@@ -120,7 +120,7 @@ def test_stray_closing_braces_are_read_without_tokens(monkeypatch: pytest.Monkey
         result = read(text)
         listed = [d.code for d in result.diagnostics].count("SDL202")
         strays = line.count("}") - line.count("{")
-        assert listed == strays * lines or (listed > 9_000 and result.unlisted)
+        assert listed == strays * lines or (listed > 0.9 * DEFAULT_LIMITS.max_diagnostics and result.unlisted)
         assert result.unlisted == precise.unlisted
         counts.append(len(scanned))
     assert counts[0] == counts[1] < 10

@@ -146,7 +146,7 @@ def test_past_the_limit_problems_are_counted_not_described(
         return real(*args, **kwargs)
 
     text = "DEFINITION\n" + "".join(line.format(i=i) for i in range(2000))
-    listed = read(text, "e.sdl")
+    listed = read(text, "e.sdl", Limits(max_diagnostics=10_000))
     monkeypatch.setattr(diagnostics, "Diagnostic", counted)
     monkeypatch.setattr(catalogue.Rule, "message", _no_message(catalogue.Rule.message))
     limited = read(text, "e.sdl", Limits(max_diagnostics=50))
@@ -250,7 +250,7 @@ def test_a_sarif_log_is_held_once_while_it_is_written() -> None:
     """A file of an error per line: its SARIF log (1.5 kB a result) was a list of results joined
     at the end, the log held twice at its peak; written onto one growing text, once."""
     data = ("DEFINITION\n" + "scalar = ;\n" * 3000).encode()
-    report = validation_report([read(data, "errors.sdl")])
+    report = validation_report([read(data, "errors.sdl", Limits(max_diagnostics=3000))])
     with traced() as peak:
         size = len(render_sarif(report, RenderContext()))
     assert size > 3000 * 1000

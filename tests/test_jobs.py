@@ -10,7 +10,7 @@ from animsdl.cli import main
 from animsdl.operations import Reading, Source, validate, validate_in_jobs
 from animsdl.operations.jobs import _parts
 from animsdl.operations.reading import plan_files
-from animsdl.sdl.reading import Limits
+from animsdl.sdl.reading import DEFAULT_LIMITS, Limits
 
 from .conftest import FIXTURES
 
@@ -122,6 +122,7 @@ def test_a_parts_files_past_the_reports_limit_are_read_listing_nothing(
     sources = [Source(p, Path(p).read_bytes()) for p in paths]
     reading = Reading(Limits(max_report_diagnostics=40), on_disk=True)
     pooled = validate_in_jobs(sources, reading, 1)
-    assert listing == {"f0.sdl": 10_000, "f1.sdl": 10_000, "f2.sdl": 0, "f3.sdl": 0}
+    full = DEFAULT_LIMITS.max_diagnostics
+    assert listing == {"f0.sdl": full, "f1.sdl": full, "f2.sdl": 0, "f3.sdl": 0}
     assert pooled == validate(sources, reading)
     assert [sum(d.code != "SDL209" for d in f.diagnostics) for f in pooled.files] == [31, 9, 0, 0]

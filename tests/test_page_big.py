@@ -14,13 +14,24 @@ import pytest
 from bench.sdlgen import generate
 
 from .conftest import FIXTURES
-from .page_support import WAIT_MS, Page, Request, accessible, browser, expect, page, server
+from .page_support import WAIT_MS, Page, Request, accessible, browser, expect, page
+from .server import running_server
 
-__all__ = ["browser", "page", "server"]
+__all__ = ["browser", "page"]
 
 pytestmark = [pytest.mark.browser, pytest.mark.server, pytest.mark.slow]
 
 CYLINDER = FIXTURES / "valid" / "cylinder.sdl"
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[str]:
+    """The server with ten times the default listing limits: a user who raises them
+    (``ANIMSDL_MAX_DIAGNOSTICS``, ``ANIMSDL_MAX_REPORT_DIAGNOSTICS``) gets lists of thousands,
+    which the page must keep usable."""
+    limits = {"ANIMSDL_MAX_DIAGNOSTICS": "10000", "ANIMSDL_MAX_REPORT_DIAGNOSTICS": "50000"}
+    with running_server(env=limits) as base:
+        yield base
 
 
 @pytest.fixture(scope="module")

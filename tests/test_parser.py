@@ -263,7 +263,7 @@ def test_plain_skipped_declarations_one_after_another_make_no_token(scans: list[
     """A thousand ``x;`` and ``light lN;`` lines are read a match each, the cursor set once after
     them (a scan and a dispatch a line were half their cost); the names still declared."""
     lines = "".join(f"x;\nlight l{i} /* a */ ;\n" for i in range(1000))
-    result = read("DEFINITION\n" + lines + "light l0;\nscalar s = 1;\n")
+    result = read("DEFINITION\n" + lines + "light l0;\nscalar s = 1;\n", limits=Limits(max_diagnostics=3000))
     assert result.document is not None and len(result.document.skipped) == 2001
     assert "l999" in result.document.declarations and "s" in result.document.declarations
     assert [d.code for d in result.diagnostics].count("SDL301") == 1  # l0 declared twice

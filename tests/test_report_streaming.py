@@ -19,9 +19,10 @@ import pytest
 from animsdl import cli, operations
 from animsdl.api import bodies
 from animsdl.documents import ValidationReport
-from animsdl.operations import Reading, Source
+from animsdl.operations import DEFAULT_LIMITS, Reading, Source
 from animsdl.render import RenderContext, report_chunks
 from animsdl.render.sarif import _BATCH, render_sarif, sarif_chunks
+from animsdl.settings import get_settings
 
 _VARIED = {
     "a.sdl": "DEFINITION\nscalar d = 1;\nscalar d = 2;\nscalar e = f;\nscalar g = 1 @;\n",
@@ -84,7 +85,7 @@ class _Sink:
 
 def test_the_cli_writes_the_log_without_holding_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """From the report made to the last byte written, the traced peak above the report is a
-    small part of the log: the whole text (3000 results, 4.5 MB) is never built."""
+    small part of the log: the whole text (3,000 results listed, 4.5 MB) is never built."""
     path = tmp_path / "errors.sdl"
     path.write_bytes(_ERRORS)
     sink = _Sink()
@@ -99,12 +100,15 @@ def test_the_cli_writes_the_log_without_holding_it(tmp_path: Path, monkeypatch: 
         return report
 
     monkeypatch.setattr(operations, "validate", validated)
+    monkeypatch.setenv("ANIMSDL_MAX_DIAGNOSTICS", "3000")
+    get_settings.cache_clear()
     tracemalloc.start()
     try:
         code = cli.main(["validate", "--format", "sarif", "--jobs", "1", str(path)])
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
+        get_settings.cache_clear()
     assert code == 1 and sink.last == "\n"
     assert sink.size > 3000 * 1000
     assert peak - held[0] < sink.size / 4
@@ -120,10 +124,12 @@ async def test_the_api_streams_a_log_of_many_results(
     query = "/v1/validate?format=sarif&filename=errors.sdl" + (f"&fail_on={fail_on}" if fail_on else "")
     headers = {"content-type": "text/plain"}
     streamed = await api.post(query, content=_ERRORS, headers=headers)
+    streaming_from = bodies._WHOLE_BODY_RESULTS
     monkeypatch.setattr(bodies, "_WHOLE_BODY_RESULTS", 10**9)
     whole = await api.post(query, content=_ERRORS, headers=headers)
     assert streamed.status_code == whole.status_code == (422 if fail_on else 200)
     assert "content-length" not in streamed.headers and "content-length" in whole.headers
     assert streamed.headers["content-type"].startswith("application/sarif+json")
     assert streamed.text == whole.text
-    assert len(json.loads(streamed.text)["runs"][0]["results"]) > 3000
+    results = json.loads(streamed.text)["runs"][0]["results"]
+    assert len(results) == DEFAULT_LIMITS.max_diagnostics + 1 > streaming_from

@@ -13,7 +13,7 @@ import pytest
 
 from animsdl.documents import document_model, to_json, validation_report
 from animsdl.render import REPORT_FORMATS, RenderContext
-from animsdl.sdl.reading import Limits, read
+from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
 
 
 @pytest.mark.parametrize("opening", ["{", "(", "[", "{(", "HIERARCHY\n{"])
@@ -54,7 +54,7 @@ def test_a_50_megabyte_file() -> None:
     result = read(text.encode())
     assert result.valid
     unused = sum(d.code == "SDL420" for d in result.diagnostics)
-    assert unused == min(text.count("parameter_curve ") - 1, 10_000)
+    assert unused == min(text.count("parameter_curve ") - 1, DEFAULT_LIMITS.max_diagnostics)
 
 
 def test_peak_memory_stays_within_ten_times_the_file() -> None:

@@ -7,7 +7,7 @@ from collections.abc import Iterator, Sequence
 
 import pytest
 
-from animsdl.sdl.reading import read
+from animsdl.sdl.reading import Limits, read
 from animsdl.sdl.suggest import Vocabulary, closest, did_you_mean
 
 
@@ -42,7 +42,7 @@ def test_a_million_misspellings_cost_a_bounded_number_of_comparisons(compared: l
     """Each of 3,000 undefined names once compared itself with every scalar: 9 million
     comparisons for 100 KB (16 minutes for 2 MB). The hints are now bounded per file."""
     text = "DEFINITION\n" + "".join(f"scalar a{i} = b{i};\n" for i in range(3000))
-    result = read(text)
+    result = read(text, limits=Limits(max_diagnostics=3000))
     assert sum(d.code == "SDL302" for d in result.diagnostics) == 3000
     assert sum(compared) <= 100_000
     assert any(d.hint for d in result.diagnostics if d.code == "SDL302")
@@ -53,6 +53,6 @@ def test_an_undefined_action_in_every_channel_costs_a_bounded_number_of_comparis
 ) -> None:
     blocks = "".join(f'{{ type "Dag Node" (); channel "X Translate" ( b{i} ); }}\n' for i in range(3000))
     actions = "".join(f"scalar a{i} = {i};\n" for i in range(3000))
-    result = read(f"DEFINITION\n{actions}HIERARCHY\n{blocks}")
+    result = read(f"DEFINITION\n{actions}HIERARCHY\n{blocks}", limits=Limits(max_diagnostics=6000))
     assert sum(d.code == "SDL302" for d in result.diagnostics) == 3000
     assert sum(compared) <= 100_000

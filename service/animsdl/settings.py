@@ -8,7 +8,7 @@ from typing import Literal
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-from .operations import Limits
+from .operations import DEFAULT_LIMITS, Limits
 
 __all__ = ["Settings", "get_settings"]
 
@@ -22,9 +22,13 @@ class Settings(BaseSettings):
     max_files: int = Field(500, ge=1, description="files per request or webhook batch")
     max_samples: int = Field(5_000_000, ge=1, description="times x channels per evaluation")
     max_depth: int = Field(1000, ge=1, le=100_000, description="brace and parenthesis nesting")
-    max_diagnostics: int = Field(10_000, ge=1, description="diagnostics listed per file")
+    max_diagnostics: int = Field(
+        DEFAULT_LIMITS.max_diagnostics, ge=1, description="diagnostics listed per file"
+    )
     max_report_diagnostics: int = Field(
-        25_000, ge=0, description="diagnostics listed per report, over all its files (the rest counted)"
+        DEFAULT_LIMITS.max_report_diagnostics,
+        ge=0,
+        description="diagnostics listed per report, over all its files (the rest counted)",
     )
     webhook_secret: str | None = Field(None, description="shared secret of the CI webhook")
     cors_origins: str = Field("", description="comma-separated origins allowed by CORS")

@@ -32,12 +32,15 @@ __all__ = [
 ]
 
 #: A file may hold millions of independent mistakes; past this many the rest are counted, not kept.
-DEFAULT_MAX_DIAGNOSTICS = 10_000
+#: A listed one costs about 75 µs in all (made, modelled, a SARIF result with its excerpt) where a
+#: counted one costs next to nothing: at 10,000 a 20 KB file of errors took a second to report
+#: (14 MB of SARIF). javac lists 100 by default; a thousand, then the count, is what anyone reads.
+DEFAULT_MAX_DIAGNOSTICS = 1_000
 #: Diagnostics listed in one report over all its files (the rest counted, file by file, in the
-#: order the files were given): each listed one is a model and a SARIF result, so fifty files
-#: of 20 KB with ten thousand each took 70 s and 1.2 GB. GitHub code scanning takes at most
-#: 25,000 results a SARIF run.
-DEFAULT_MAX_REPORT_DIAGNOSTICS = 25_000
+#: order the files were given): GitHub code scanning shows the top 5,000 results of a SARIF run
+#: (and refuses runs past 25,000); fifty files of 20 KB with ten thousand errors each took 70 s
+#: and 1.2 GB to report when all were listed, 3 s with 25,000 listed.
+DEFAULT_MAX_REPORT_DIAGNOSTICS = 5_000
 
 
 @dataclass(frozen=True, slots=True)
