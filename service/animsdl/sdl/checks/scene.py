@@ -190,6 +190,16 @@ class _Scene:
         of every action used taken on. The usual channel (a sound action, an axis only on a
         motion path, every letter upper case) goes through without a call for its findings."""
         base = channel.action
+        if not base.warps and base.axis is None:
+            # The usual channel, a parameter curve with no axis and no warp: what the loop below
+            # does for it, without its set, list and calls (a big file has thousands of them).
+            declaration = self.doc.find(base.name)
+            if isinstance(declaration, ParameterCurve):
+                self.doc.mentioned.add(base.name)
+                self.used.setdefault(base.name, declaration)
+                if declaration.errors:
+                    channel.errors = with_errors(channel.errors, declaration.errors)
+                return
         chain = base.chain() if base.warps else [base]
         errors: set[str] = set()
         found: list[Declaration | None] = []
