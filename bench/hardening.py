@@ -267,7 +267,7 @@ _BASELINE = "import json, resource; import animsdl.operations; print(json.dumps(
 
 
 def _run(code: str, *args: str) -> dict[str, object]:
-    environment = {**os.environ, "PYTHONPATH": str(ROOT)}
+    environment = {**os.environ, "PYTHONPATH": os.pathsep.join((str(ROOT / "service"), str(ROOT)))}
     done = subprocess.run(
         [sys.executable, "-c", code, *args], capture_output=True, text=True, check=True, env=environment
     )

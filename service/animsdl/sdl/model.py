@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import array
 import functools
+import itertools
 import math
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import NewType, TypeAlias, overload
+from typing import Any, NewType, TypeAlias, TypeVar, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -23,7 +24,11 @@ from .tree import Tree
 
 __all__ = [
     "EXTRAPOLATION_WORDS",
+    "NO_CVS",
     "NO_ERRORS",
+    "NO_NUMBERS",
+    "NO_PAIRS",
+    "NO_WORDS",
     "TANGENT_WORDS",
     "VERTICAL_SLOPE",
     "Action",
@@ -223,6 +228,30 @@ class Reference:
     span: Span
 
 
+def _empty(*shape: int, dtype: type = np.float64) -> npt.NDArray[Any]:
+    """An empty array that nothing can write in, shared by every declaration that has no rows:
+    a new one a field cost a call and an object each (six a parameter curve), and most are
+    replaced once the file is read."""
+    empty: npt.NDArray[Any] = np.zeros(shape, dtype)
+    empty.flags.writeable = False
+    return empty
+
+
+_Array = TypeVar("_Array", bound=npt.NDArray[Any])
+
+#: The shared empty arrays: a parameter curve's, an item's or a curve's before (or without) rows.
+NO_NUMBERS: FloatArray = _empty(0)
+NO_WORDS: IntArray = _empty(0, dtype=np.int8)
+NO_PAIRS: FloatArray = _empty(0, 2)
+NO_CVS: FloatArray = _empty(0, 4)
+
+
+def _shared(array: _Array) -> Callable[[], _Array]:
+    """A field's default of ``array`` itself (a dataclass takes no array as a default: it has no
+    hash), made without a Python call (``repeat``'s ``__next__`` is C)."""
+    return itertools.repeat(array).__next__
+
+
 @dataclass(slots=True, eq=False)
 class Item:
     """A ``parameter_vertex``/``pv`` or ``cv`` declared with a name, for ``cvs`` lists to use by
@@ -235,8 +264,8 @@ class Item:
     name_span: Span
     #: From the keyword to the literal's ``)``: the checks point inside it as inside a list item.
     literal_span: Span
-    numbers: FloatArray = field(default_factory=lambda: np.zeros(0))
-    words: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
+    numbers: FloatArray = field(default_factory=_shared(NO_NUMBERS))
+    words: IntArray = field(default_factory=_shared(NO_WORDS))
     errors: frozenset[str] = NO_ERRORS
 
 
@@ -248,9 +277,9 @@ class Curve:
     span: Span
     name_span: Span
     degree: int | None = None
-    knots: FloatArray = field(default_factory=lambda: np.zeros(0))
+    knots: FloatArray = field(default_factory=_shared(NO_NUMBERS))
     #: One row ``(x, y, z, w)`` per CV, Cartesian coordinates and weight.
-    cvs: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))
+    cvs: FloatArray = field(default_factory=_shared(NO_CVS))
     #: The list spans, for diagnostics about a knot or a CV (items found by re-reading).
     knots_span: Span | None = None
     cvs_span: Span | None = None
@@ -286,13 +315,13 @@ class ParameterCurve:
     name_span: Span
     pre: Extrapolation = Extrapolation.CONSTANT
     post: Extrapolation = Extrapolation.CONSTANT
-    times: FloatArray = field(default_factory=lambda: np.zeros(0))
-    values: FloatArray = field(default_factory=lambda: np.zeros(0))
-    in_types: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
-    out_types: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
+    times: FloatArray = field(default_factory=_shared(NO_NUMBERS))
+    values: FloatArray = field(default_factory=_shared(NO_NUMBERS))
+    in_types: IntArray = field(default_factory=_shared(NO_WORDS))
+    out_types: IntArray = field(default_factory=_shared(NO_WORDS))
     #: ``(x, y)`` tangent pairs as written, one row per vertex.
-    in_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
-    out_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    in_tangents: FloatArray = field(default_factory=_shared(NO_PAIRS))
+    out_tangents: FloatArray = field(default_factory=_shared(NO_PAIRS))
     cvs_span: Span | None = None
     #: Vertices of the list written by name, in list order.
     references: tuple[Reference, ...] = ()

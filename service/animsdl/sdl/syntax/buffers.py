@@ -14,6 +14,7 @@ NaN, so row ``i`` is always the ``i``-th item of the text and a check can point 
 
 from __future__ import annotations
 
+import array
 import itertools
 import re
 from collections.abc import Callable
@@ -134,6 +135,12 @@ class _Runs:
     used: int = 0
     #: ``numbers`` and ``words`` are ``(items, width)`` (the loop's rows), not column-major.
     by_rows: bool = False
+    #: The items read precisely, row after row (numbers, then words), into one array each once
+    #: finished: a list of one broken vertex in each of thousands of curves made two arrays a
+    #: curve (two calls, and about 270 bytes kept, six times the curve's text).
+    held_numbers: array.array[float] = field(default_factory=lambda: array.array("d"))
+    held_words: array.array[int] = field(default_factory=lambda: array.array("b"))
+    held: tuple[FloatArray, IntArray] | None = None
 
     def add(self, start: int, end: int, count: int) -> int:
         self.spans.append((start, end))
@@ -185,6 +192,28 @@ class _Runs:
         self.numbers = number_blocks[0] if len(number_blocks) == 1 else np.concatenate(number_blocks, axis=1)
         self.words = word_blocks[0] if len(word_blocks) == 1 else np.concatenate(word_blocks, axis=1)
 
+    def hold(self, numbers: list[float], words: list[int]) -> tuple[int, int]:
+        """Keep rows read precisely: where they start among the held rows, and how many."""
+        first = len(self.held_numbers) // self.spec.width
+        self.held_numbers.extend(numbers)
+        self.held_words.extend(words)
+        return first, len(numbers) // self.spec.width
+
+    def convert_held(self) -> None:
+        """The held rows as ``(rows, width)`` and ``(rows, words)`` arrays over their buffers."""
+        rows = len(self.held_numbers) // self.spec.width
+        numbers = np.frombuffer(self.held_numbers, np.float64).reshape(rows, self.spec.width)
+        words = np.frombuffer(self.held_words, np.int8).reshape(rows, self.spec.words)
+        self.held = numbers, words
+
+    def part(self, part: Part) -> tuple[FloatArray, IntArray]:
+        """A list's part: a fast run by its index, or rows read precisely."""
+        if isinstance(part, int):
+            return self.block(part)
+        assert self.held is not None
+        first, rows = part
+        return self.held[0][first : first + rows], self.held[1][first : first + rows]
+
     def block(self, index: int) -> tuple[FloatArray, IntArray]:
         start, end = self.offsets[index], self.offsets[index + 1]
         if self.by_rows:  # the same rows as the columns' transposed, one operation less each
@@ -192,8 +221,9 @@ class _Runs:
         return self.numbers[:, start:end].T, self.words[:, start:end].T
 
 
-#: A list's content in file order: fast runs (by index) and precisely read blocks.
-Part = int | tuple[FloatArray, IntArray]
+#: A list's content in file order: fast runs (by index) and precisely read rows (the first
+#: among the rows its kind holds, and how many).
+Part = int | tuple[int, int]
 
 
 class Buffers:
@@ -288,12 +318,19 @@ class Buffers:
     def deliver(self, spec: Layout, parts: list[Part], assign: Assign) -> None:
         self._lists.append((spec, parts, assign))
 
+    def hold(self, spec: Layout, numbers: list[float], words: list[int]) -> Part:
+        """Keep rows read precisely, converted with the others of their kind once the file is read."""
+        return self.runs(spec).hold(numbers, words)
+
     def finish(self) -> None:
         src = self._src
         for runs in self._runs.values():
-            runs.convert(src)
+            if runs.spans:
+                runs.convert(src)
+            runs.convert_held()
         for spec, parts, assign in self._lists:
-            blocks = [self._runs[spec.label].block(p) if isinstance(p, int) else p for p in parts]
+            kind = self._runs.get(spec.label)
+            blocks = [kind.part(p) for p in parts] if kind is not None else []
             if not blocks:
                 blocks = [(np.zeros((0, spec.width)), np.zeros((0, spec.words), np.int8))]
             if len(blocks) == 1:

@@ -18,6 +18,7 @@ import numpy as np
 from ..catalogue import Severity
 from ..model import (
     EXTRAPOLATION_WORDS,
+    NO_WORDS,
     TANGENT_WORDS,
     Curve,
     Declaration,
@@ -324,8 +325,6 @@ def _read_triple(r: Reader) -> None:
 #: A named vertex or CV written as Alias writes list items, and its ``;``, in one match.
 _PLAIN_CV = re.compile(rf"cv[ \t\n\r\f\v]+({_NAME}){_WS}({CV_ARGUMENTS}){_WS};")
 _PLAIN_VERTEX = re.compile(rf"(?:parameter_vertex|pv)[ \t\n\r\f\v]+({_NAME}){_WS}({VERTEX_ARGUMENTS}){_WS};")
-#: A CV's words, none: one array for every CV read fast (nothing can be written into it).
-_NO_WORDS = np.zeros(0, dtype=np.int8)
 
 
 def _plain_item(r: Reader) -> bool:
@@ -343,7 +342,7 @@ def _plain_item(r: Reader) -> bool:
     fields = match.group(2).translate(BLANK_PUNCTUATION).split()
     if cv:
         item.numbers = np.array([float(f) for f in fields])
-        item.words = _NO_WORDS
+        item.words = NO_WORDS  # a CV has none: the model's shared empty array
     else:
         t, v, in_type, a, b, out_type, c, d = fields
         item.numbers = np.array([float(t), float(v), float(a), float(b), float(c), float(d)])
@@ -603,8 +602,14 @@ def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
 
 
 def _defaults(r: Reader, declaration: ParameterCurve | MotionCurve, seen: set[str]) -> None:
+    """SDL304 (a warning) for ``in`` or ``out`` not given; past the listing limit only counted,
+    without its fields (most broken curves in a file of them miss both)."""
     for component, prefix in (("in", "PRE"), ("out", "POST")):
-        if component not in seen:
+        if component in seen:
+            continue
+        if r.sink.full:
+            r.sink.count("SDL304", Severity.WARNING)
+        else:
             span = declaration.name_span
             r.report(
                 "SDL304",

@@ -13,8 +13,6 @@ import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..model import TANGENT_WORDS, Reference, Span, make_span
 from ..suggest import did_you_mean
 from . import bulk
@@ -62,7 +60,7 @@ def read_list(r: Reader, spec: ListSpec, assign: Assign, references: list[Refere
     try:
         return _items(r, spec, parts, numbers, words, start, list_depth, references)
     finally:
-        _flush(parts, numbers, words, spec)
+        _flush(r, parts, numbers, words, spec)
 
 
 def _items(
@@ -120,23 +118,18 @@ def _fast(r: Reader, spec: ListSpec, parts: list[Part], numbers: list[float], wo
     end, count = r.buffers.match(spec, pos)
     if not count:
         return 0
-    _flush(parts, numbers, words, spec)
+    _flush(r, parts, numbers, words, spec)
     parts.append(r.buffers.keep(spec, pos, end, count))
     r.lex.prev_end = end
     r.lex.reset(end)
     return count
 
 
-def _flush(parts: list[Part], numbers: list[float], words: list[int], spec: ListSpec) -> None:
-    """Move precisely read items into the list's parts, keeping file order."""
+def _flush(r: Reader, parts: list[Part], numbers: list[float], words: list[int], spec: ListSpec) -> None:
+    """Move precisely read items into the list's parts (held with the others of their kind),
+    keeping file order."""
     if numbers or words:
-        rows = len(numbers) // spec.width
-        parts.append(
-            (
-                np.array(numbers, dtype=np.float64).reshape(rows, spec.width),
-                np.array(words, dtype=np.int8).reshape(rows, spec.words),
-            )
-        )
+        parts.append(r.buffers.hold(spec, numbers, words))
         numbers.clear()
         words.clear()
 

@@ -15,10 +15,12 @@ from __future__ import annotations
 import functools
 import re
 
-import numpy as np
-
 from ..diagnostics import Related
 from ..model import (
+    NO_CVS,
+    NO_NUMBERS,
+    NO_PAIRS,
+    NO_WORDS,
     Curve,
     Declaration,
     Extrapolation,
@@ -70,17 +72,9 @@ _MOTION = re.compile(
 )
 #: The degrees a curve may have (SDL310 outside).
 _DEGREES = range(1, 34)
-#: What a plain curve's arrays are until ``Buffers.finish`` assigns them (shared: a few
-#: microseconds less per curve than new empty arrays; empty, so nothing can write in them).
-_PENDING = (
-    np.zeros(0),
-    np.zeros(0),
-    np.zeros(0, np.int8),
-    np.zeros(0, np.int8),
-    np.zeros((0, 2)),
-    np.zeros((0, 2)),
-)
-_NO_KNOTS, _NO_CVS = np.zeros(0), np.zeros((0, 4))
+#: What a plain curve's arrays are until ``Buffers.finish`` assigns them (the model's shared
+#: empty ones: a few microseconds less per curve than new empty arrays).
+_PENDING = (NO_NUMBERS, NO_NUMBERS, NO_WORDS, NO_WORDS, NO_PAIRS, NO_PAIRS)
 _EXTRAPOLATIONS = dict(Extrapolation.__members__)
 _EXTRAPOLATION_KINDS = list(Extrapolation)
 
@@ -212,8 +206,8 @@ def plain_curve(r: Reader) -> bool:
         make_span(head.start(), tail.end(2)),
         make_span(*head.span(1)),
         int(head.group(2)),
-        _NO_KNOTS,
-        _NO_CVS,
+        NO_NUMBERS,
+        NO_CVS,
         make_span(head.start(3), between.end(1)),
         make_span(between.start(2), tail.end(1)),
     )
