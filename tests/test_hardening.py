@@ -223,6 +223,9 @@ def test_skipped_declarations_kept_as_columns_read_back_as_they_were_given() -> 
         kept[6]
     with pytest.raises(IndexError):
         kept[-7]
+    columns = ([s.keyword for s in given], [s.name for s in given], [s.span for s in given])
+    assert kept.fields(0, 99) == columns  # what their JSON is written from, none made
+    assert kept.fields(1, 4) == tuple(column[1:4] for column in columns)
 
 
 def test_spans_are_plain_ints_that_keep_their_offsets() -> None:

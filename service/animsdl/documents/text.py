@@ -29,6 +29,8 @@ from ..sdl.model import (
     Reference,
     Scalar,
     Skipped,
+    SkippedList,
+    Span,
     Tangent,
     Triple,
     span_bounds,
@@ -108,12 +110,13 @@ def skipped_texts(skipped: Sequence[Skipped], text: str, source: SourceMap) -> I
     """Every ``SkippedModel`` of ``skipped`` (their text is ``text``'s over their spans), the
     positions found a block at a time (one search each was most of the cost)."""
     for first in range(0, len(skipped), _BLOCK):
-        block = skipped[first : first + _BLOCK]
-        starts, ends = span_bounds([s.span for s in block])
+        keywords, names, spans = _skipped_fields(skipped, first, first + _BLOCK)
+        starts, ends = span_bounds(spans)
         lines, columns = source.positions(np.concatenate((starts, ends)))
-        count = len(block)
-        for s, start, end, start_line, start_column, end_line, end_column in zip(
-            block,
+        count = len(spans)
+        for keyword, name, start, end, start_line, start_column, end_line, end_column in zip(
+            keywords,
+            names,
             starts.tolist(),
             ends.tolist(),
             lines[:count].tolist(),
@@ -123,7 +126,7 @@ def skipped_texts(skipped: Sequence[Skipped], text: str, source: SourceMap) -> I
             strict=True,
         ):
             yield (
-                f'{{"keyword":{encode_basestring(s.keyword)},"name":{_string(s.name)},'
+                f'{{"keyword":{encode_basestring(keyword)},"name":{_string(name)},'
                 f'"text":{encode_basestring(text[start:end])},"range":{{'
                 f'"start":{{"line":{start_line},"column":{start_column},"offset":{start}}},'
                 f'"end":{{"line":{end_line},"column":{end_column},"offset":{end}}}}}}}'
@@ -132,6 +135,17 @@ def skipped_texts(skipped: Sequence[Skipped], text: str, source: SourceMap) -> I
 
 #: Skipped declarations whose positions are found at once.
 _BLOCK = 4096
+
+
+def _skipped_fields(
+    skipped: Sequence[Skipped], start: int, stop: int
+) -> tuple[list[str], list[str | None], list[Span]]:
+    """Keywords, names and spans of ``skipped[start:stop]``: a document's list gives them from
+    its columns (making a ``Skipped`` each was a third of the cost of a file of ``x;`` lines)."""
+    if isinstance(skipped, SkippedList):
+        return skipped.fields(start, stop)
+    block = skipped[start:stop]
+    return [s.keyword for s in block], [s.name for s in block], [s.span for s in block]
 
 
 def channel_text(channel: Channel) -> str:

@@ -421,15 +421,36 @@ class SkippedList(Sequence[Skipped]):
             self.append(item)
 
     def append(self, skipped: Skipped) -> None:
-        number = len(self._keywords)
         if skipped.name is not None or skipped.errors:
-            self._kept[number] = skipped
-        word = self._index.setdefault(skipped.keyword, len(self._words))
-        if word == len(self._words):
-            self._words.append(skipped.keyword)
+            self._kept[len(self._keywords)] = skipped
+        self.add(skipped.keyword, skipped.span, skipped.name_span)
+
+    def add(self, keyword: str, span: Span, name_span: Span) -> None:
+        """Append a skipped declaration without a name or errors from its columns alone (a file of
+        ``x;`` lines past the listing limit makes no ``Skipped`` to append)."""
+        word = self._index.get(keyword)
+        if word is None:
+            word = self._index[keyword] = len(self._words)
+            self._words.append(keyword)
         self._keywords.append(word)
-        self._spans.append(skipped.span)
-        self._spans.append(skipped.name_span)
+        self._spans.append(span)
+        self._spans.append(name_span)
+
+    def fields(self, start: int, stop: int) -> tuple[list[str], list[str | None], list[Span]]:
+        """The keywords, names and spans of declarations ``start`` to ``stop``, without making
+        them (what their JSON needs, a block at a time)."""
+        stop = min(stop, len(self))
+        words = self._words
+        keywords = [words[k] for k in self._keywords[start:stop]]
+        names: list[str | None] = [None] * len(keywords)
+        spans: list[Span] = self._spans[2 * start : 2 * stop : 2].tolist()  # type: ignore[assignment]
+        kept = self._kept
+        if kept:
+            for offset in range(len(keywords)):
+                item = kept.get(start + offset)
+                if item is not None:
+                    keywords[offset], names[offset], spans[offset] = item.keyword, item.name, item.span
+        return keywords, names, spans
 
     def __len__(self) -> int:
         return len(self._keywords)

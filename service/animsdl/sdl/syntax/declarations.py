@@ -396,13 +396,22 @@ def _plain_skipped(r: Reader) -> bool:
     match = step(src, r.lex.token.start)
     if match is None or match.group(2) in SECTION_TITLES:
         return False
+    sink, kept = r.sink, r.doc.skipped
+    counted = 0
     while True:
         word, name = match.group(1, 2)
-        last = 2 if name is not None else 1
-        skipped = Skipped(
-            word, name, make_span(match.start(1), match.end(last)), make_span(*match.span(last))
-        )
-        _skipped(r, skipped, match.start(1), match.end(1))
+        if name is None and sink.full:
+            # Only counted and never declared: kept as columns, no declaration made (counted
+            # at once after the run: nothing between reads the sink).
+            span = make_span(*match.span(1))
+            kept.add(word, span, span)
+            counted += 1
+        else:
+            last = 2 if name is not None else 1
+            skipped = Skipped(
+                word, name, make_span(match.start(1), match.end(last)), make_span(*match.span(last))
+            )
+            _skipped(r, skipped, match.start(1), match.end(1))
         end = match.end()
         following = step(src, end)
         if (
@@ -413,6 +422,8 @@ def _plain_skipped(r: Reader) -> bool:
         ):
             break
         match = following
+    if counted:
+        sink.count("SDL340", times=counted)
     r.lex.jump(end)
     return True
 
