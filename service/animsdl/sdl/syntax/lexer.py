@@ -102,23 +102,29 @@ _token = tuple.__new__
 
 
 _NAME_GROUP, _NUMBER_GROUP, _PUNCT_GROUP = (_SKIP_TOKEN.groupindex[g] for g in ("name", "number", "punct"))
+_skip_token = _SKIP_TOKEN.match
 
 
 def scan(src: str, pos: int) -> Token:
     """The token that starts at or after ``pos``, skipping white space and comments."""
-    m = _SKIP_TOKEN.match(src, pos)
+    m = _skip_token(src, pos)
     assert m is not None
     group = m.lastindex
     if group is not None:
-        start, end = m.span(group)
+        # The token is the last of the match: its end is the match's (one call, no tuple).
+        end = m.end()
         if group == _NAME_GROUP:
-            return _token(Token, (NAME, start, end, m.group(group), None))
+            value = m[group]
+            return _token(Token, (NAME, end - len(value), end, value, None))
         if group == _PUNCT_GROUP:
-            if src.startswith("/*", start):
+            start = end - 1
+            char = src[start]
+            if char == "/" and src.startswith("/*", start):
                 opening = shortened(src[start : _LINE_END.match(src, start).end()])  # type: ignore[union-attr]
                 problem = Problem("SDL102", "default", start, start + 2, (("text", opening),))
                 return Token(EOF, len(src), len(src), None, problem)
-            return _token(Token, (PUNCT, start, end, m.group(group), None))
+            return _token(Token, (PUNCT, start, end, char, None))
+        start = m.start(group)
         if group == _NUMBER_GROUP:
             return _number(src, start, end)
         return Token(STRING, start, end, _ESCAPE.sub(r"\1", src[start + 1 : end - 1]))

@@ -22,6 +22,8 @@ from .reader import SECTION_TITLES, Reader, Syntax
 
 __all__ = ["CVS", "KNOTS", "VERTICES", "ListSpec", "read_list", "read_literal"]
 
+_NAN = float("nan")
+
 
 @dataclass(frozen=True, slots=True)
 class ListSpec(Layout):
@@ -79,7 +81,7 @@ def _items(
         token = lex.token
         if references is not None and _is_reference(r, spec, token):
             references.append(Reference(rows, str(token.value), make_span(token.start, token.end)))
-            numbers.extend([float("nan")] * spec.width)
+            numbers.extend([_NAN] * spec.width)
             words.extend([-1] * spec.words)
             rows += 1
             lex.advance()
@@ -92,7 +94,7 @@ def _items(
             except Syntax:
                 r.skip_item(list_depth, spec.starts_item)
                 item_numbers, item_words = [None] * spec.width, [-1] * spec.words
-            numbers.extend(float("nan") if n is None else n for n in item_numbers)
+            numbers.extend([_NAN if n is None else n for n in item_numbers])
             words.extend(item_words)
         if lex.is_punct(","):
             lex.advance()

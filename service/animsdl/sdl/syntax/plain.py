@@ -91,7 +91,9 @@ def declare(r: Reader, declaration: Declaration) -> None:
         )
         return
     first = r.doc.declarations.get(declaration.name)
-    if first is not None:
+    if first is not None and r.sink.full:  # only counted: no related location to make
+        r.sink.count("SDL301")
+    elif first is not None:
         r.report(
             "SDL301",
             span_start(declaration.name_span),
@@ -99,8 +101,8 @@ def declare(r: Reader, declaration: Declaration) -> None:
             name=declaration.name,
             related=[Related("first declared here", span_start(first.name_span), span_end(first.name_span))],
         )
-        return
-    r.doc.declarations[declaration.name] = declaration
+    else:
+        r.doc.declarations[declaration.name] = declaration
 
 
 def declared(r: Reader, declaration: Declaration, end: int) -> None:

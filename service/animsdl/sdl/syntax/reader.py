@@ -40,6 +40,7 @@ SECTION_TITLES = frozenset({"DEFINITION", "IK", "HIERARCHY", "ENVIRONMENT", "MOD
 
 _CLOSERS = {")": "(", "]": "[", "}": "{"}
 _PRECEDENCE = {"+": 1, "-": 1, "*": 2, "/": 2, "neg": 3, "pos": 3}
+_OPERATORS = ("+", "-", "*", "/")
 #: Stray ``;`` and ``}`` between declarations, with only white space between them.
 _STRAY_RUN = re.compile(r"[;}](?:[ \t\n\r\f\v]*+[;}])*+")
 
@@ -189,17 +190,22 @@ class Reader:
         """Consume punctuation ``char`` or fail with "expected ``expected``" (an ``EXPECTED``
         variant, the names it quotes in ``fields``: a mapping, so that no call that succeeds
         pays for one)."""
-        if not self.lex.is_punct(char):
+        lex = self.lex
+        token = lex.token
+        if token.kind != PUNCT or token.value != char:
             self.fail(expected, fields)
-        return self.lex.advance()
+        return lex.advance()
 
     def open_paren(self, expected: str, fields: Fields = _NO_FIELDS) -> Token:
         """Consume ``(``, refusing to nest deeper than the limit (SDL208)."""
-        if self.lex.is_punct("(") and self.lex.depth >= self.max_depth:
-            token = self.lex.token
+        lex = self.lex
+        token = lex.token
+        if token.kind != PUNCT or token.value != "(":
+            self.fail(expected, fields)
+        if lex.depth >= self.max_depth:
             self.report("SDL208", token.start, token.end, limit=self.max_depth)
             raise Syntax
-        return self.expect("(", expected, fields)
+        return lex.advance()
 
     def name(self, expected: str, fields: Fields = _NO_FIELDS) -> Token:
         if self.lex.kind != NAME:
@@ -359,34 +365,46 @@ class Reader:
         (shunting-yard), so deeply parenthesised input costs no Python recursion.
         """
         lex = self.lex
-        start = lex.token.start
+        token = lex.token
+        start = token.start
         values: list[float | None] = []
         ops: list[str] = []
         open_parens = 0
         failed: list[str] = []
-        while True:
-            token = lex.token
-            kind = token.kind
-            if kind == NUMBER:
-                values.append(token.value if isinstance(token.value, float) else None)
-            elif kind == NAME:
-                values.append(self._scalar_value(token))
-            elif kind == PUNCT and token.value in ("-", "+"):
-                ops.append("neg" if token.value == "-" else "pos")
-                lex.advance()
-                continue
-            elif kind == PUNCT and token.value == "(":
-                self.open_paren("paren")
-                ops.append("(")
-                open_parens += 1
-                continue
-            else:
-                self.fail(f"number_{what}", fields)
+        operand = token.kind == NUMBER
+        if operand:
+            # Most expressions are a number alone: nothing to stack when no operator follows.
+            values.append(token.value if isinstance(token.value, float) else None)
             lex.advance()
+            following = lex.token
+            if following.kind != PUNCT or following.value not in _OPERATORS:
+                return self._finish(values[0], failed, start)
+        while True:
+            if operand:
+                operand = False  # read above, an operator after it
+            else:
+                token = lex.token
+                kind = token.kind
+                if kind == NUMBER:
+                    values.append(token.value if isinstance(token.value, float) else None)
+                elif kind == NAME:
+                    values.append(self._scalar_value(token))
+                elif kind == PUNCT and token.value in ("-", "+"):
+                    ops.append("neg" if token.value == "-" else "pos")
+                    lex.advance()
+                    continue
+                elif kind == PUNCT and token.value == "(":
+                    self.open_paren("paren")
+                    ops.append("(")
+                    open_parens += 1
+                    continue
+                else:
+                    self.fail(f"number_{what}", fields)
+                lex.advance()
             # After an operand: binary operators and closing parentheses.
             while True:
                 token = lex.token
-                if token.kind == PUNCT and token.value in ("+", "-", "*", "/"):
+                if token.kind == PUNCT and token.value in _OPERATORS:
                     op = str(token.value)
                     while ops and ops[-1] != "(" and _PRECEDENCE[ops[-1]] >= _PRECEDENCE[op]:
                         self._apply(ops.pop(), values, failed)
