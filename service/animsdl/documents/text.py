@@ -270,11 +270,18 @@ _VERTEX = (
 _CV = '{"x":%s,"y":%s,"z":%s,"w":%s,"name":%s}'
 
 
+#: Rows of numbers few enough that a copy more costs less than ``column_stack``'s calls.
+_FEW_ROWS = 64
+
+
 def _number_columns(columns: Sequence[np.ndarray]) -> list[list[str]]:
     """Each column of numbers as its JSON texts, written by pydantic's serializer (the one
     that writes the models, so the spelling is theirs; not finite is ``null``) in one call for
     them all: no Python code runs per number."""
-    rows = np.column_stack(columns).astype(np.float64, copy=False)
+    if len(columns[0]) <= _FEW_ROWS:  # a third of ``column_stack``'s cost, a copy more
+        rows = np.array(columns, dtype=np.float64).T
+    else:
+        rows = np.column_stack(columns).astype(np.float64, copy=False)
     if not rows.size:
         return [[] for _ in columns]
     words = to_json(rows.ravel().tolist(), inf_nan_mode="null").decode()[1:-1].split(",")
@@ -285,7 +292,7 @@ def _number_columns(columns: Sequence[np.ndarray]) -> list[list[str]]:
 def vertex_texts(curve: ParameterCurve) -> Iterator[str]:
     """Every vertex of ``curve`` as a ``VertexModel``, with the slopes the core gives: the
     numbers written at once, each vertex a ``%`` of its pieces (no Python code per item)."""
-    in_slopes, out_slopes = curve.tangent_slopes()
+    in_slopes, out_slopes = curve.tangent_slopes(keep=False)
     ins, outs = curve.in_tangents, curve.out_tangents
     time, value, ix, iy, islope, ox, oy, oslope = _number_columns(
         (curve.times, curve.values, ins[:, 0], ins[:, 1], in_slopes, outs[:, 0], outs[:, 1], out_slopes)

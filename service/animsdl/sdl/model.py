@@ -337,11 +337,17 @@ class ParameterCurve:
         keep[:-1] = self.times[:-1] != self.times[1:]
         return keep
 
-    def tangent_slopes(self) -> tuple[FloatArray, FloatArray]:
-        """In- and out-slopes of every vertex (computed once, after the vertices are read)."""
-        if self._slopes is None:
-            self._slopes = (slopes(self.in_tangents), slopes(self.out_tangents))
-        return self._slopes
+    def tangent_slopes(self, keep: bool = True) -> tuple[FloatArray, FloatArray]:
+        """In- and out-slopes of every vertex (computed once, after the vertices are read).
+
+        ``keep=False`` for a caller that needs them once (the JSON of a document): two arrays
+        a curve kept for nothing were a tenth of the memory of a file of small curves."""
+        found = self._slopes
+        if found is None:
+            found = (slopes(self.in_tangents), slopes(self.out_tangents))
+            if keep:
+                self._slopes = found
+        return found
 
 
 @dataclass(slots=True, eq=False)
