@@ -394,12 +394,14 @@ def _plain_skipped(r: Reader) -> bool:
     diagnostics and cursor as the precise path."""
     src, step = r.src, _PLAIN_SKIPPED.match
     match = step(src, r.lex.token.start)
-    if match is None or match.group(2) in SECTION_TITLES:
+    if match is None:
+        return False
+    word, name = match.group(1, 2)
+    if name in SECTION_TITLES:
         return False
     sink, kept = r.sink, r.doc.skipped
     counted = 0
     while True:
-        word, name = match.group(1, 2)
         if name is None and sink.full:
             # Only counted and never declared: kept as columns, no declaration made (counted
             # at once after the run: nothing between reads the sink).
@@ -414,12 +416,10 @@ def _plain_skipped(r: Reader) -> bool:
             _skipped(r, skipped, match.start(1), match.end(1))
         end = match.end()
         following = step(src, end)
-        if (
-            following is None
-            or following.group(1) in READERS
-            or following.group(1) in SECTION_TITLES
-            or following.group(2) in SECTION_TITLES
-        ):
+        if following is None:
+            break
+        word, name = following.group(1, 2)
+        if word in READERS or word in SECTION_TITLES or name in SECTION_TITLES:
             break
         match = following
     if counted:
