@@ -49,17 +49,16 @@ EOF: Final = "eof"
 SKIP = r"(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*"
 #: White space and complete comments, then the token if it is an ordinary one: one match per
 #: token. Anything else (end, unterminated string, directive, bad character) is looked at after.
+#: What is glued to a number (``glued``: anything from its set) makes the number invalid.
 _SKIP_TOKEN = re.compile(
     SKIP
     + r"""
        (?:(?P<name>[A-Za-z_][A-Za-z0-9_#.]*)
-         |(?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)
+         |(?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)(?P<glued>(?:[A-Za-z0-9_.#]|(?<=[eE])[-+])+)?
          |(?P<punct>[(){}\[\],;=+\-*/])
          |(?P<string>"(?:[^"\\\r\n]|\\[^\r\n])*"))?""",
     re.VERBOSE,
 )
-#: What may follow a number; anything from this set glued to it makes the number invalid.
-_NUMBER_TAIL = re.compile(r"(?:[A-Za-z0-9_.#]|(?<=[eE])[-+])+")
 _STRING_REST = re.compile(r'"(?:[^"\\\r\n]|\\[^\r\n])*\\?')
 _ESCAPE = re.compile(r"\\([\"\\])")
 #: Characters that start no token, nor a directive, string or number, after the first.
@@ -101,7 +100,9 @@ class Token(NamedTuple):
 _token = tuple.__new__
 
 
-_NAME_GROUP, _NUMBER_GROUP, _PUNCT_GROUP = (_SKIP_TOKEN.groupindex[g] for g in ("name", "number", "punct"))
+_NAME_GROUP, _NUMBER_GROUP, _GLUED_GROUP, _PUNCT_GROUP = (
+    _SKIP_TOKEN.groupindex[g] for g in ("name", "number", "glued", "punct")
+)
 _skip_token = _SKIP_TOKEN.match
 
 
@@ -124,9 +125,14 @@ def scan(src: str, pos: int) -> Token:
                 problem = Problem("SDL102", "default", start, start + 2, (("text", opening),))
                 return Token(EOF, len(src), len(src), None, problem)
             return _token(Token, (PUNCT, start, end, char, None))
-        start = m.start(group)
         if group == _NUMBER_GROUP:
-            return _number(src, start, end)
+            value = float(m[group])
+            if value < math.inf:  # a plain number: nothing glued to it, not too large
+                return _token(Token, (NUMBER, m.start(group), end, value, None))
+            return _invalid_number(src, m.start(group), end, "overflow")
+        if group == _GLUED_GROUP:
+            return _invalid_number(src, m.start(_NUMBER_GROUP), end, "default")
+        start = m.start(group)
         return Token(STRING, start, end, _ESCAPE.sub(r"\1", src[start + 1 : end - 1]))
     pos = m.end()
     if pos >= len(src):
@@ -142,17 +148,10 @@ def scan(src: str, pos: int) -> Token:
     return Token(BAD, pos, end, src[pos:end])
 
 
-def _number(src: str, start: int, end: int) -> Token:
-    tail = _NUMBER_TAIL.match(src, end)
-    if tail is not None and tail.end() > end:
-        end = tail.end()
-        problem = Problem("SDL104", "default", start, end, (("text", shortened(src[start:end])),))
-        return Token(NUMBER, start, end, None, problem)
-    value = float(src[start:end])
-    if math.isinf(value):
-        problem = Problem("SDL104", "overflow", start, end, (("text", shortened(src[start:end])),))
-        return Token(NUMBER, start, end, None, problem)
-    return Token(NUMBER, start, end, value)
+def _invalid_number(src: str, start: int, end: int, variant: str) -> Token:
+    """A number with something glued to it (``default``) or too large for a double (SDL104)."""
+    problem = Problem("SDL104", variant, start, end, (("text", shortened(src[start:end])),))
+    return Token(NUMBER, start, end, None, problem)
 
 
 def shortened(text: str) -> str:
