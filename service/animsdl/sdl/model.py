@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import array
 import functools
+import itertools
 import math
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import NewType, TypeAlias, overload
+from typing import Any, NewType, TypeAlias, TypeVar, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -23,7 +24,11 @@ from .tree import Tree
 
 __all__ = [
     "EXTRAPOLATION_WORDS",
+    "NO_CVS",
     "NO_ERRORS",
+    "NO_NUMBERS",
+    "NO_PAIRS",
+    "NO_WORDS",
     "TANGENT_WORDS",
     "VERTICAL_SLOPE",
     "Action",
@@ -223,6 +228,30 @@ class Reference:
     span: Span
 
 
+def _empty(*shape: int, dtype: type = np.float64) -> npt.NDArray[Any]:
+    """An empty array that nothing can write in, shared by every declaration that has no rows:
+    a new one a field cost a call and an object each (six a parameter curve), and most are
+    replaced once the file is read."""
+    empty: npt.NDArray[Any] = np.zeros(shape, dtype)
+    empty.flags.writeable = False
+    return empty
+
+
+_Array = TypeVar("_Array", bound=npt.NDArray[Any])
+
+#: The shared empty arrays: a parameter curve's, an item's or a curve's before (or without) rows.
+NO_NUMBERS: FloatArray = _empty(0)
+NO_WORDS: IntArray = _empty(0, dtype=np.int8)
+NO_PAIRS: FloatArray = _empty(0, 2)
+NO_CVS: FloatArray = _empty(0, 4)
+
+
+def _shared(array: _Array) -> Callable[[], _Array]:
+    """A field's default of ``array`` itself (a dataclass takes no array as a default: it has no
+    hash), made without a Python call (``repeat``'s ``__next__`` is C)."""
+    return itertools.repeat(array).__next__
+
+
 @dataclass(slots=True, eq=False)
 class Item:
     """A ``parameter_vertex``/``pv`` or ``cv`` declared with a name, for ``cvs`` lists to use by
@@ -235,8 +264,8 @@ class Item:
     name_span: Span
     #: From the keyword to the literal's ``)``: the checks point inside it as inside a list item.
     literal_span: Span
-    numbers: FloatArray = field(default_factory=lambda: np.zeros(0))
-    words: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
+    numbers: FloatArray = field(default_factory=_shared(NO_NUMBERS))
+    words: IntArray = field(default_factory=_shared(NO_WORDS))
     errors: frozenset[str] = NO_ERRORS
 
 
@@ -248,9 +277,9 @@ class Curve:
     span: Span
     name_span: Span
     degree: int | None = None
-    knots: FloatArray = field(default_factory=lambda: np.zeros(0))
+    knots: FloatArray = field(default_factory=_shared(NO_NUMBERS))
     #: One row ``(x, y, z, w)`` per CV, Cartesian coordinates and weight.
-    cvs: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))
+    cvs: FloatArray = field(default_factory=_shared(NO_CVS))
     #: The list spans, for diagnostics about a knot or a CV (items found by re-reading).
     knots_span: Span | None = None
     cvs_span: Span | None = None
@@ -286,13 +315,13 @@ class ParameterCurve:
     name_span: Span
     pre: Extrapolation = Extrapolation.CONSTANT
     post: Extrapolation = Extrapolation.CONSTANT
-    times: FloatArray = field(default_factory=lambda: np.zeros(0))
-    values: FloatArray = field(default_factory=lambda: np.zeros(0))
-    in_types: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
-    out_types: IntArray = field(default_factory=lambda: np.zeros(0, np.int8))
+    times: FloatArray = field(default_factory=_shared(NO_NUMBERS))
+    values: FloatArray = field(default_factory=_shared(NO_NUMBERS))
+    in_types: IntArray = field(default_factory=_shared(NO_WORDS))
+    out_types: IntArray = field(default_factory=_shared(NO_WORDS))
     #: ``(x, y)`` tangent pairs as written, one row per vertex.
-    in_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
-    out_tangents: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    in_tangents: FloatArray = field(default_factory=_shared(NO_PAIRS))
+    out_tangents: FloatArray = field(default_factory=_shared(NO_PAIRS))
     cvs_span: Span | None = None
     #: Vertices of the list written by name, in list order.
     references: tuple[Reference, ...] = ()
@@ -308,11 +337,17 @@ class ParameterCurve:
         keep[:-1] = self.times[:-1] != self.times[1:]
         return keep
 
-    def tangent_slopes(self) -> tuple[FloatArray, FloatArray]:
-        """In- and out-slopes of every vertex (computed once, after the vertices are read)."""
-        if self._slopes is None:
-            self._slopes = (slopes(self.in_tangents), slopes(self.out_tangents))
-        return self._slopes
+    def tangent_slopes(self, keep: bool = True) -> tuple[FloatArray, FloatArray]:
+        """In- and out-slopes of every vertex (computed once, after the vertices are read).
+
+        ``keep=False`` for a caller that needs them once (the JSON of a document): two arrays
+        a curve kept for nothing were a tenth of the memory of a file of small curves."""
+        found = self._slopes
+        if found is None:
+            found = (slopes(self.in_tangents), slopes(self.out_tangents))
+            if keep:
+                self._slopes = found
+        return found
 
 
 @dataclass(slots=True, eq=False)
@@ -392,15 +427,36 @@ class SkippedList(Sequence[Skipped]):
             self.append(item)
 
     def append(self, skipped: Skipped) -> None:
-        number = len(self._keywords)
         if skipped.name is not None or skipped.errors:
-            self._kept[number] = skipped
-        word = self._index.setdefault(skipped.keyword, len(self._words))
-        if word == len(self._words):
-            self._words.append(skipped.keyword)
+            self._kept[len(self._keywords)] = skipped
+        self.add(skipped.keyword, skipped.span, skipped.name_span)
+
+    def add(self, keyword: str, span: Span, name_span: Span) -> None:
+        """Append a skipped declaration without a name or errors from its columns alone (a file of
+        ``x;`` lines past the listing limit makes no ``Skipped`` to append)."""
+        word = self._index.get(keyword)
+        if word is None:
+            word = self._index[keyword] = len(self._words)
+            self._words.append(keyword)
         self._keywords.append(word)
-        self._spans.append(skipped.span)
-        self._spans.append(skipped.name_span)
+        self._spans.append(span)
+        self._spans.append(name_span)
+
+    def fields(self, start: int, stop: int) -> tuple[list[str], list[str | None], list[Span]]:
+        """The keywords, names and spans of declarations ``start`` to ``stop``, without making
+        them (what their JSON needs, a block at a time)."""
+        stop = min(stop, len(self))
+        words = self._words
+        keywords = [words[k] for k in self._keywords[start:stop]]
+        names: list[str | None] = [None] * len(keywords)
+        spans: list[Span] = self._spans[2 * start : 2 * stop : 2].tolist()  # type: ignore[assignment]
+        kept = self._kept
+        if kept:
+            for offset in range(len(keywords)):
+                item = kept.get(start + offset)
+                if item is not None:
+                    keywords[offset], names[offset], spans[offset] = item.keyword, item.name, item.span
+        return keywords, names, spans
 
     def __len__(self) -> int:
         return len(self._keywords)
