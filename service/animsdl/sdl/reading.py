@@ -230,7 +230,7 @@ def warm_up(*, evaluation: bool = True) -> bool:
     (``syntax.bulk``) and, unless ``evaluation`` is False, the curves' (``evaluate.kernels``);
     True when they are, False without numba. For a long-running process (the server at start):
     numba's import alone takes about 0.3 s. Reading uses only the bulk lists' loop: a command
-    that reads and evaluates nothing (``validate``, ``parse``) spares the curves' load (0.4 s)."""
+    that evaluates nothing (``validate``) spares the curves' load (0.4 s)."""
     lists = bulk.warm_up()
     return (kernels.warm_up() if evaluation else True) and lists
 
