@@ -253,7 +253,10 @@ if operation == "validate":
     # Like the front doors: each piece written as it comes, never the whole log held.
     size = sum(len(chunk) for form in ("json", "sarif") for chunk in operations.render_report_chunks(report, form, RenderContext()))
 elif operation == "parse":
-    size = sum(len(chunk) for chunk in json_chunks(operations.parse(first[0], Reading())))
+    try:
+        size = sum(len(chunk) for chunk in json_chunks(operations.parse(first[0], Reading())))
+    except operations.ModelTooLarge as error:
+        outcome = "refused: " + str(error)[:60]
 else:
     try:
         sampling = operations.evaluate(first[0], Reading(), SampleRequest(**options), max_samples=5_000_000)

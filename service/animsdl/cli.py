@@ -265,7 +265,11 @@ def _parse(args: argparse.Namespace) -> int:
     sources, unreadable = _sources([args.file], args)
     if unreadable:
         return EXIT_USAGE
-    model = operations.parse(sources[0], _reading(args))
+    try:
+        model = operations.parse(sources[0], _reading(args))
+    except operations.ModelTooLarge as error:
+        print(f"animsdl: {error}", file=sys.stderr)
+        return EXIT_USAGE
     for chunk in json_chunks(model, indent=2 if args.pretty else None):
         sys.stdout.write(chunk)
     sys.stdout.write("\n")

@@ -17,7 +17,7 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from ..operations import DuplicatePath, SamplingError, TooManySamples, UnknownRule
+from ..operations import DuplicatePath, ModelTooLarge, SamplingError, TooManySamples, UnknownRule
 
 __all__ = [
     "PROBLEM_JSON",
@@ -118,6 +118,11 @@ class Problem(BaseModel):
     path: str | None = Field(
         None, description="when two files of one request have the same path: that path, normalised"
     )
+    max_id_characters: int | None = Field(
+        None,
+        description="when a document model would be out of proportion to its file: the characters "
+        "of node ids it may hold (64 a byte of the file, at least 1,048,576)",
+    )
     max_request_seconds: float | None = Field(
         None, description="with a 503 or 408 past the deadline: the time a request may take, in seconds"
     )
@@ -200,6 +205,12 @@ def install(app: FastAPI) -> None:
                 extensions={"max_samples": error.limit},
             )
         return problem_response(request, "unprocessable", str(error))
+
+    @app.exception_handler(ModelTooLarge)
+    async def _model_too_large(request: Request, error: ModelTooLarge) -> JSONResponse:
+        return problem_response(
+            request, "unprocessable", str(error), extensions={"max_id_characters": error.limit}
+        )
 
     @app.exception_handler(DuplicatePath)
     async def _duplicate_path(request: Request, error: DuplicatePath) -> JSONResponse:

@@ -15,7 +15,7 @@ from ..sdl.reading import DEFAULT_LIMITS, Limits, warm_up
 from ..sdl.sampling import SampleRequest, SamplingError, parse_times
 from .bake import Baking, bake_source
 from .cache import ReadCache
-from .check import parse, render_report, render_report_chunks, validate
+from .check import ModelTooLarge, parse, render_report, render_report_chunks, validate
 from .deadline import Deadline, DeadlineExceeded, until
 from .diff import DEFAULT_TOLERANCE, DIFF_FORMATS, CompareRequest, DiffOutcome, DiffSide, TimeRange, diff
 from .evaluate import Sampling, TooManySamples, evaluate
@@ -48,6 +48,7 @@ __all__ = [
     "ExportOptions",
     "Exporting",
     "Limits",
+    "ModelTooLarge",
     "ReadCache",
     "Reading",
     "SampleRequest",

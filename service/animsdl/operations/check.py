@@ -14,7 +14,27 @@ from ..sdl.batch import Source
 from .deadline import Deadline
 from .reading import Reading, read_files, within_report
 
-__all__ = ["parse", "render_report", "render_report_chunks", "validate"]
+__all__ = ["ModelTooLarge", "parse", "render_report", "render_report_chunks", "validate"]
+
+#: Characters of node ids a document model may hold per byte of its file, and at least: ids are
+#: dotted paths (``0.0.0...``), so a tower of empty blocks 900 deep is 1,800 bytes whose model
+#: writes 810,000 characters of ids three times over (id, parent, children). Any file of
+#: ordinary depth is far below (the 8.4 MB bench file's 300-level chain: 0.1 per byte).
+ID_CHARACTERS_PER_BYTE = 64
+ID_CHARACTERS_AT_LEAST = 1 << 20
+
+
+class ModelTooLarge(ValueError):
+    """A file whose document model would be out of all proportion to it (its node ids)."""
+
+    def __init__(self, path: str, characters: int, limit: int) -> None:
+        super().__init__(
+            f"the document model of {path!r} would hold at least {characters:,} characters of node "
+            f"ids, more than {limit:,} ({ID_CHARACTERS_PER_BYTE} a byte of the file): its hierarchy "
+            "is too deep for its size to be written; validating the file reports it"
+        )
+        self.characters = characters
+        self.limit = limit
 
 
 def validate(
@@ -37,8 +57,15 @@ def parse(
 ) -> DocumentModel:
     """The document model of one file (with the arc length of every sound curve); its
     ``#include`` lines resolve among ``includes``, the other files of its batch. Without
-    ``vertices`` the parameter curves' vertices are left empty (a small first model)."""
-    return document_model(read_files([source, *includes], reading, deadline)[0], vertices=vertices)
+    ``vertices`` the parameter curves' vertices are left empty (a small first model).
+    ``ModelTooLarge`` when its node ids alone would be far more than the file (see above)."""
+    result = read_files([source, *includes], reading, deadline)[0]
+    if result.document is not None:
+        characters = result.document.hierarchy.id_characters_at_least()
+        limit = max(ID_CHARACTERS_AT_LEAST, ID_CHARACTERS_PER_BYTE * len(source.data))
+        if characters > limit:
+            raise ModelTooLarge(result.path, characters, limit)
+    return document_model(result, vertices=vertices)
 
 
 def render_report(report: ValidationReport, format: str, context: RenderContext) -> str:

@@ -19,6 +19,8 @@ from array import array
 from collections.abc import Iterator
 from typing import Generic, TypeVar
 
+import numpy as np
+
 __all__ = ["Tree"]
 
 B = TypeVar("B")
@@ -158,6 +160,16 @@ class Tree(Generic[B]):
             parts.append(str(self.position(row)))
             row = self.parents[row]
         return ".".join(reversed(parts))
+
+    def id_characters_at_least(self) -> int:
+        """A lower bound of the characters of every node id together, worked out without making
+        one: an id at depth ``d`` is ``d + 1`` indices of a digit or more and ``d`` dots. A tower
+        of empty blocks 900 deep is 1,800 bytes whose ids hold 810,000 characters: what a
+        document model may write is bounded by this, not by the file's size. The depths add up
+        to the sizes less one each (a block is an ancestor of the rest of its subtree), so the
+        bound is a sum over the sizes, read in place."""
+        spans = int(np.frombuffer(self.sizes, dtype=np.uint32).sum(dtype=np.int64))
+        return 2 * spans - len(self.sizes)
 
     def depth(self, row: int) -> int:
         depth = 0

@@ -119,7 +119,7 @@ async def validate(
         "and the hierarchy and channels alone come in a fraction of the bytes."
     ),
     response_model=DocumentModel,
-    responses=problem_responses(400, 408, 413, 415, 503),
+    responses=problem_responses(400, 408, 413, 415, 422, 503),
     openapi_extra=SDL_FILE_WITH_INCLUDES_BODY,
 )
 async def parse(
