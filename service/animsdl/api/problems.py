@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ..operations import DuplicatePath, ModelTooLarge, SamplingError, TooManySamples, UnknownRule
+from ..operations.check import ID_CHARACTERS_AT_LEAST, ID_CHARACTERS_PER_BYTE
 
 __all__ = [
     "PROBLEM_JSON",
@@ -121,7 +122,8 @@ class Problem(BaseModel):
     max_id_characters: int | None = Field(
         None,
         description="when a document model would be out of proportion to its file: the characters "
-        "of node ids it may hold (64 a byte of the file, at least 1,048,576)",
+        f"of node ids it may hold ({ID_CHARACTERS_PER_BYTE} a byte of the file, at least "
+        f"{ID_CHARACTERS_AT_LEAST:,})",
     )
     max_request_seconds: float | None = Field(
         None, description="with a 503 or 408 past the deadline: the time a request may take, in seconds"
