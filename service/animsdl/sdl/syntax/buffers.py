@@ -17,12 +17,12 @@ from __future__ import annotations
 import array
 import itertools
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import TANGENT_WORDS, FloatArray, IntArray
+from ..model import NO_WORDS, TANGENT_WORDS, FloatArray, IntArray, Item
 from . import bulk
 
 __all__ = [
@@ -221,6 +221,25 @@ class _Runs:
         return self.numbers[:, start:end].T, self.words[:, start:end].T
 
 
+@dataclass(slots=True)
+class _Named:
+    """Rows of named items of one kind that a fast path read, assigned once the file is read."""
+
+    spec: Layout
+    items: list[Item] = field(default_factory=list)
+    numbers: array.array[float] = field(default_factory=lambda: array.array("d"))
+    words: array.array[int] = field(default_factory=lambda: array.array("b"))
+
+    def assign(self) -> None:
+        """Each item's row a view of one array of its kind (its words too, if it has any)."""
+        width, count = self.spec.width, len(self.items)
+        numbers = np.frombuffer(self.numbers, np.float64).reshape(count, width)
+        words = np.frombuffer(self.words, np.int8).reshape(count, self.spec.words)
+        for row, item in enumerate(self.items):
+            item.numbers = numbers[row]
+            item.words = words[row] if self.spec.words else NO_WORDS
+
+
 #: A list's content in file order: fast runs (by index) and precisely read rows (the first
 #: among the rows its kind holds, and how many).
 Part = int | tuple[int, int]
@@ -234,12 +253,13 @@ class Buffers:
     expression matches it and ``finish`` converts every kept run at once.
     """
 
-    __slots__ = ("_bytes", "_handed", "_lists", "_runs", "_scanner", "_src", "_staged", "_table")
+    __slots__ = ("_bytes", "_handed", "_lists", "_named", "_runs", "_scanner", "_src", "_staged", "_table")
 
     def __init__(self, src: str) -> None:
         self._src = src
         self._runs: dict[str, _Runs] = {}
         self._lists: list[tuple[Layout, list[Part], Assign]] = []
+        self._named: dict[str, _Named] = {}
         self._scanner = bulk.active()
         self._bytes: np.ndarray | None = None
         #: Numbers of the matched run that ``float`` converts, by offset: ``(row index, start, end)``.
@@ -322,6 +342,17 @@ class Buffers:
         """Keep rows read precisely, converted with the others of their kind once the file is read."""
         return self.runs(spec).hold(numbers, words)
 
+    def name_item(self, spec: Layout, item: Item, numbers: Iterable[float], words: Iterable[int]) -> None:
+        """Keep the row of a named item a fast path read, with the others of its kind: each
+        item's row becomes a view of one array (an array of its own was 144 bytes a named CV
+        and a call to ``np.array``, a view is 112 bytes and an index)."""
+        named = self._named.get(spec.label)
+        if named is None:
+            named = self._named[spec.label] = _Named(spec)
+        named.items.append(item)
+        named.numbers.extend(numbers)
+        named.words.extend(words)
+
     def finish(self) -> None:
         src = self._src
         for runs in self._runs.values():
@@ -338,3 +369,6 @@ class Buffers:
             else:
                 assign(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
         self._lists.clear()
+        for named in self._named.values():
+            named.assign()
+        self._named.clear()

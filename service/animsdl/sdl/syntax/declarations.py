@@ -18,7 +18,6 @@ import numpy as np
 from ..catalogue import Severity
 from ..model import (
     EXTRAPOLATION_WORDS,
-    NO_WORDS,
     TANGENT_WORDS,
     Curve,
     Declaration,
@@ -341,12 +340,11 @@ def _plain_item(r: Reader) -> bool:
     item = Item("cv" if cv else "parameter_vertex", match.group(1), span, make_span(*match.span(1)), span)
     fields = match.group(2).translate(BLANK_PUNCTUATION).split()
     if cv:
-        item.numbers = np.array([float(f) for f in fields])
-        item.words = NO_WORDS  # a CV has none: the model's shared empty array
+        r.buffers.name_item(CVS, item, map(float, fields), ())
     else:
         t, v, in_type, a, b, out_type, c, d = fields
-        item.numbers = np.array([float(t), float(v), float(a), float(b), float(c), float(d)])
-        item.words = np.array([TANGENT_WORDS[in_type], TANGENT_WORDS[out_type]], dtype=np.int8)
+        numbers = (float(t), float(v), float(a), float(b), float(c), float(d))
+        r.buffers.name_item(VERTICES, item, numbers, (TANGENT_WORDS[in_type], TANGENT_WORDS[out_type]))
     declared(r, item, match.end())
     return True
 
