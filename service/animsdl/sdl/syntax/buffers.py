@@ -117,6 +117,11 @@ class Layout:
 
 Assign = Callable[[FloatArray, IntArray], None]
 
+#: What a kind's runs hold until converted: shared and read-only (two arrays a kind, three kinds
+#: a file, were a tenth of the buffers' cost for a small file).
+_NO_ROWS, _NO_WORD_ROWS = np.zeros((0, 0)), np.zeros((0, 0), np.int8)
+_NO_ROWS.flags.writeable = _NO_WORD_ROWS.flags.writeable = False
+
 
 @dataclass(slots=True)
 class _Runs:
@@ -125,8 +130,8 @@ class _Runs:
     spec: Layout
     spans: list[tuple[int, int]] = field(default_factory=list)
     counts: list[int] = field(default_factory=list)
-    numbers: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
-    words: IntArray = field(default_factory=lambda: np.zeros((0, 0), np.int8))
+    numbers: FloatArray = field(default_factory=itertools.repeat(_NO_ROWS).__next__)
+    words: IntArray = field(default_factory=itertools.repeat(_NO_WORD_ROWS).__next__)
     offsets: list[int] = field(default_factory=list)
     #: The compiled loop's rows, item after item (``numbers`` and ``words`` once finished), and
     #: how many of them belong to kept runs.
@@ -358,7 +363,8 @@ class Buffers:
         for runs in self._runs.values():
             if runs.spans:
                 runs.convert(src)
-            runs.convert_held()
+            if runs.held_numbers or runs.held_words:
+                runs.convert_held()
         for spec, parts, assign in self._lists:
             kind = self._runs.get(spec.label)
             blocks = [kind.part(p) for p in parts] if kind is not None else []

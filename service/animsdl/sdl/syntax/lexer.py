@@ -50,13 +50,16 @@ SKIP = r"(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*"
 #: White space and complete comments, then the token if it is an ordinary one: one match per
 #: token. Anything else (end, unterminated string, directive, bad character) is looked at after.
 #: What is glued to a number (``glued``: anything from its set) makes the number invalid.
+#: Every quantifier is possessive (``*+``, ``++``, ``?+``): the token is optional, so the first,
+#: greedy way through is always the match and nothing is ever given back, and saying so spares
+#: the engine the states it would keep to give back (a third of the cost of a match).
 _SKIP_TOKEN = re.compile(
-    SKIP
+    r"(?:[ \t\n\r\f\v]++|//[^\r\n]*+|/\*[^*]*+\*++(?:[^/*][^*]*+\*++)*+/)*+"
     + r"""
-       (?:(?P<name>[A-Za-z_][A-Za-z0-9_#.]*)
-         |(?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)(?P<glued>(?:[A-Za-z0-9_.#]|(?<=[eE])[-+])+)?
+       (?:(?P<name>[A-Za-z_][A-Za-z0-9_#.]*+)
+         |(?P<number>(?:[0-9]++\.?+[0-9]*+|\.[0-9]++)(?:[eE][-+]?+[0-9]++)?+)(?P<glued>(?:[A-Za-z0-9_.#]|(?<=[eE])[-+])++)?+
          |(?P<punct>[(){}\[\],;=+\-*/])
-         |(?P<string>"(?:[^"\\\r\n]|\\[^\r\n])*"))?""",
+         |(?P<string>"(?:[^"\\\r\n]|\\[^\r\n])*+"))?+""",
     re.VERBOSE,
 )
 _STRING_REST = re.compile(r'"(?:[^"\\\r\n]|\\[^\r\n])*\\?')
