@@ -48,7 +48,6 @@ from .plain import (
     declared,
     plain_curve,
     plain_motion_curve,
-    plain_parameter_curve,
     plain_parameter_curves,
 )
 from .reader import SECTION_TITLES, Reader, Syntax
@@ -151,7 +150,7 @@ _PLAIN_HEAD = re.compile(HEAD + rf"(?=cvs{_WS}=)")
 
 def _read_parameter_curve(r: Reader) -> None:
     lex = r.lex
-    if r.fast_paths and (plain_parameter_curves(r) or plain_parameter_curve(r)):
+    if r.fast_paths and plain_parameter_curves(r):
         return
     plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
     if plain is not None and plain.group(1) not in SECTION_TITLES:

@@ -42,7 +42,6 @@ __all__ = [
     "declared",
     "plain_curve",
     "plain_motion_curve",
-    "plain_parameter_curve",
     "plain_parameter_curves",
 ]
 
@@ -121,11 +120,16 @@ def assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray)
 
 
 def plain_parameter_curves(r: Reader) -> bool:
-    """With the compiled loop: plain parameter curves one after another, matched in one call."""
+    """Plain parameter curves one after another, matched in one call of the compiled loop (or
+    one curve in three matches without it). Only once the first one's head is plain: a file
+    of curves that are not (no ``in``, say) tried the loop for nothing on every curve."""
     lex = r.lex
+    head = _CURVE_HEAD.match(r.src, lex.token.start)
+    if head is None or head.group(1) in SECTION_TITLES:
+        return False
     found = r.buffers.curves(VERTICES, lex.token.start)
     if not found:
-        return False
+        return _plain_parameter_curve(r, head)
     src = r.src
     kinds = _EXTRAPOLATION_KINDS
     for start, name_start, name_end, pre, post, opened, _, _, _, closed, close, _, run in found:
@@ -148,12 +152,10 @@ def plain_parameter_curves(r: Reader) -> bool:
     return True
 
 
-def plain_parameter_curve(r: Reader) -> bool:
-    """The fastest path: a whole plain parameter curve in three matches, nothing to report."""
+def _plain_parameter_curve(r: Reader, head: re.Match[str]) -> bool:
+    """A whole plain parameter curve whose head is ``head``: its vertices and its end are a
+    match each, nothing to report."""
     src, lex = r.src, r.lex
-    head = _CURVE_HEAD.match(src, lex.token.start)
-    if head is None or head.group(1) in SECTION_TITLES:
-        return False
     start = head.end()
     end, count = r.buffers.match(VERTICES, start)
     tail = _CURVE_END.match(src, end) if count else None
