@@ -365,7 +365,13 @@ class Buffers:
                 runs.convert(src)
             if runs.held_numbers or runs.held_words:
                 runs.convert_held()
-        for spec, parts, assign in self._lists:
+        # Each list's entry is let go once assigned (taken from the end of the reversed list):
+        # held to the end, the entries of a file of small lists (a partial, a list of parts and
+        # a tuple each) and the arrays assigned from them were both in memory at once.
+        lists, self._lists = self._lists, []
+        lists.reverse()
+        while lists:
+            spec, parts, assign = lists.pop()
             kind = self._runs.get(spec.label)
             blocks = [kind.part(p) for p in parts] if kind is not None else []
             if not blocks:
@@ -374,7 +380,6 @@ class Buffers:
                 assign(*blocks[0])
             else:
                 assign(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
-        self._lists.clear()
         for named in self._named.values():
             named.assign()
         self._named.clear()
