@@ -50,7 +50,7 @@ def _curve(rng: np.random.Generator, count: int) -> tuple[ParameterCurve, list[r
     ]
     pairs = np.column_stack([np.ones(count), slopes])
     kinds = np.full(count, Tangent.SMOOTH, np.int8)
-    curve = ParameterCurve(
+    curve = ParameterCurve.from_columns(
         "c",
         make_span(0, 0),
         make_span(0, 0),

@@ -139,7 +139,7 @@ def _warp(
 ) -> ParameterCurve:
     n = len(times)
     pairs = np.column_stack([np.ones(n), np.array(slopes, dtype=float)])
-    return ParameterCurve(
+    return ParameterCurve.from_columns(
         "w",
         make_span(0, 0),
         make_span(0, 0),

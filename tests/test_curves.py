@@ -34,7 +34,7 @@ TANGENTS = [
 
 def build(vertices: list[Vertex], pre: str, post: str) -> ParameterCurve:
     rows = np.array([[v.time, v.value, v.in_x, v.in_y, v.out_x, v.out_y] for v in vertices], dtype=float)
-    return ParameterCurve(
+    return ParameterCurve.from_columns(
         "c",
         make_span(0, 0),
         make_span(0, 0),

@@ -26,7 +26,17 @@ from animsdl.sdl import catalogue, diagnostics
 from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
-from animsdl.sdl.model import Curve, Extrapolation, Skipped, SkippedList, make_span, span_end, span_start
+from animsdl.sdl.model import (
+    Curve,
+    Extrapolation,
+    ParameterCurve,
+    Skipped,
+    SkippedList,
+    Tangent,
+    make_span,
+    span_end,
+    span_start,
+)
 from animsdl.sdl.reading import Limits, Result, read
 
 MB = 1 << 20
@@ -194,6 +204,39 @@ def test_a_declaration_costs_a_bounded_number_of_bytes() -> None:
     assert len(declarations) == count
     assert all(type(d.span) is int and type(d.name_span) is int for d in declarations.values())
     assert kept / count <= 224, f"{kept / count:.1f} bytes a declaration"
+
+
+def test_a_small_parameter_curve_keeps_its_rows_and_no_view_of_a_column() -> None:
+    """A file of one-vertex curves (each broken, ``pv(1, 0)``) keeps a ``ParameterCurve`` for
+    each: its rows are two views of the file's held rows, and its columns (``times``, the
+    tangent pairs and types) views made when asked for. Six views kept a curve put this at
+    1,097 traced bytes. Measured in traced bytes kept by the result, not in time."""
+    count = 20_000
+    text = "DEFINITION\n" + "".join(f"parameter_curve p{i} ( cvs = ( pv(1, 0) ) );\n" for i in range(count))
+    result, kept = _kept(text)
+    assert result.document is not None
+    curves = list(result.document.declarations.values())
+    assert len(curves) == count and all(isinstance(c, ParameterCurve) for c in curves)
+    assert kept / count <= 700, f"{kept / count:.1f} bytes a curve"
+
+
+def test_a_parameter_curves_columns_are_views_of_its_rows() -> None:
+    """What a column of a curve is written into, its rows hold (the named vertices are filled
+    in that way)."""
+    document = read(
+        "DEFINITION\nparameter_curve c ( cvs = ( pv(1, 2, TAN_FIXED, (1, 3), TAN_STEP, (1, 4)) ) );\n",
+        "c.sdl",
+    ).document
+    assert document is not None
+    curve = document.declarations["c"]
+    assert isinstance(curve, ParameterCurve)
+    assert curve.numbers.tolist() == [[1.0, 2.0, 1.0, 3.0, 1.0, 4.0]]
+    assert (curve.times.tolist(), curve.values.tolist()) == ([1.0], [2.0])
+    assert (curve.in_tangents.tolist(), curve.out_tangents.tolist()) == ([[1.0, 3.0]], [[1.0, 4.0]])
+    assert (curve.in_types.tolist(), curve.out_types.tolist()) == ([Tangent.FIXED], [Tangent.STEP])
+    curve.values[0] = 7.0
+    curve.out_types[0] = Tangent.LINEAR
+    assert curve.numbers[0, 1] == 7.0 and curve.words[0, 1] == Tangent.LINEAR
 
 
 def test_a_skipped_declaration_without_a_name_costs_a_few_bytes() -> None:

@@ -141,7 +141,7 @@ def _warp(draw: st.DrawFn) -> ParameterCurve:
         return np.array(draw(st.lists(_VALUES, min_size=size, max_size=size)), dtype=np.float64)
 
     types = st.lists(st.sampled_from(list(Tangent)), min_size=n, max_size=n)
-    return ParameterCurve(
+    return ParameterCurve.from_columns(
         "w",
         make_span(0, 1),
         make_span(0, 1),

@@ -75,7 +75,7 @@ def test_a_model_made_in_code_numbers_read_back_bit_for_bit() -> None:
     nowhere = make_span(0, 0)
     times = np.array([1.0, 2.0 / 3.0, 1e-300 + 5.0])
     times.sort()
-    curve = ParameterCurve(
+    curve = ParameterCurve.from_columns(
         "baked.X_Translate",
         nowhere,
         nowhere,

@@ -28,6 +28,8 @@ __all__ = [
     "NO_ERRORS",
     "NO_NUMBERS",
     "NO_PAIRS",
+    "NO_VERTEX_NUMBERS",
+    "NO_VERTEX_WORDS",
     "NO_WORDS",
     "TANGENT_WORDS",
     "VERTICAL_SLOPE",
@@ -244,6 +246,8 @@ NO_NUMBERS: FloatArray = _empty(0)
 NO_WORDS: IntArray = _empty(0, dtype=np.int8)
 NO_PAIRS: FloatArray = _empty(0, 2)
 NO_CVS: FloatArray = _empty(0, 4)
+NO_VERTEX_NUMBERS: FloatArray = _empty(0, 6)
+NO_VERTEX_WORDS: IntArray = _empty(0, 2, dtype=np.int8)
 
 
 def _shared(array: _Array) -> Callable[[], _Array]:
@@ -308,20 +312,22 @@ class Curve:
 
 @dataclass(slots=True, eq=False)
 class ParameterCurve:
-    """An animation curve: vertices as parallel arrays in file order."""
+    """An animation curve: its vertices as rows in file order, their columns as views.
+
+    ``numbers`` holds a row per vertex, ``time, value, in_x, in_y, out_x, out_y``, and ``words``
+    its tangent types, ``in, out`` (the layout of a vertex in a list, and of a named ``Item``).
+    ``times``, ``values``, the tangent pairs and types are views of them, made when asked for:
+    six views kept a curve were 640 bytes, the most of what a file of small curves holds. A
+    write into a view writes the curve's rows. ``from_columns`` makes a curve from the columns.
+    """
 
     name: str
     span: Span
     name_span: Span
     pre: Extrapolation = Extrapolation.CONSTANT
     post: Extrapolation = Extrapolation.CONSTANT
-    times: FloatArray = field(default_factory=_shared(NO_NUMBERS))
-    values: FloatArray = field(default_factory=_shared(NO_NUMBERS))
-    in_types: IntArray = field(default_factory=_shared(NO_WORDS))
-    out_types: IntArray = field(default_factory=_shared(NO_WORDS))
-    #: ``(x, y)`` tangent pairs as written, one row per vertex.
-    in_tangents: FloatArray = field(default_factory=_shared(NO_PAIRS))
-    out_tangents: FloatArray = field(default_factory=_shared(NO_PAIRS))
+    numbers: FloatArray = field(default_factory=_shared(NO_VERTEX_NUMBERS))
+    words: IntArray = field(default_factory=_shared(NO_VERTEX_WORDS))
     cvs_span: Span | None = None
     #: Vertices of the list written by name, in list order.
     references: tuple[Reference, ...] = ()
@@ -329,6 +335,58 @@ class ParameterCurve:
     _slopes: tuple[FloatArray, FloatArray] | None = field(default=None, repr=False)
 
     kind = "parameter_curve"
+
+    @classmethod
+    def from_columns(
+        cls,
+        name: str,
+        span: Span,
+        name_span: Span,
+        pre: Extrapolation,
+        post: Extrapolation,
+        times: npt.ArrayLike,
+        values: npt.ArrayLike,
+        in_types: npt.ArrayLike,
+        out_types: npt.ArrayLike,
+        in_tangents: npt.ArrayLike,
+        out_tangents: npt.ArrayLike,
+    ) -> ParameterCurve:
+        """A curve of the vertices whose columns are given (copied into its rows)."""
+        numbers = np.column_stack(
+            (
+                np.asarray(times, dtype=np.float64),
+                np.asarray(values, dtype=np.float64),
+                np.asarray(in_tangents, dtype=np.float64).reshape(-1, 2),
+                np.asarray(out_tangents, dtype=np.float64).reshape(-1, 2),
+            )
+        )
+        words = np.column_stack((np.asarray(in_types, dtype=np.int8), np.asarray(out_types, dtype=np.int8)))
+        return cls(name, span, name_span, pre, post, numbers.reshape(-1, 6), words.reshape(-1, 2))
+
+    @property
+    def times(self) -> FloatArray:
+        return self.numbers[:, 0]
+
+    @property
+    def values(self) -> FloatArray:
+        return self.numbers[:, 1]
+
+    @property
+    def in_tangents(self) -> FloatArray:
+        """``(x, y)`` in-tangent pairs as written, one row per vertex."""
+        return self.numbers[:, 2:4]
+
+    @property
+    def out_tangents(self) -> FloatArray:
+        return self.numbers[:, 4:6]
+
+    @property
+    def in_types(self) -> IntArray:
+        return self.words[:, 0]
+
+    @property
+    def out_types(self) -> IntArray:
+        return self.words[:, 1]
 
     def standing(self) -> npt.NDArray[np.bool_]:
         """Which vertices the curve is made of: of two at the same time (SDL321) the later stands,

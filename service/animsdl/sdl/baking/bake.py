@@ -264,7 +264,7 @@ def _unique(doc: Document, name: str, taken: set[str]) -> str:
 def _copy(curve: ParameterCurve, name: str) -> ParameterCurve:
     """The curve under a new name: the vertices that stand (SDL321), literals, its extrapolation."""
     keep = curve.standing()
-    return ParameterCurve(
+    return ParameterCurve.from_columns(
         name,
         _NOWHERE,
         _NOWHERE,

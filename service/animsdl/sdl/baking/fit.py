@@ -268,7 +268,7 @@ def _curve(
     in_types = np.where(after_step, _STEP, np.where(m_in == 0, _FLAT, _FIXED)).astype(np.int8)
     out_types = np.where(holds, _STEP, np.where(m_out == 0, _FLAT, _FIXED)).astype(np.int8)
     ones = np.ones(len(times))
-    return ParameterCurve(
+    return ParameterCurve.from_columns(
         name,
         _NOWHERE,
         _NOWHERE,

@@ -142,6 +142,4 @@ def _fill(owner: Curve | ParameterCurve, row: int, item: Item) -> None:
         return
     if len(numbers) != 6 or len(words) != 2:
         return  # its declaration broke off (reported there): the row stays undefined
-    owner.times[row], owner.values[row] = numbers[0], numbers[1]
-    owner.in_tangents[row], owner.out_tangents[row] = numbers[2:4], numbers[4:6]
-    owner.in_types[row], owner.out_types[row] = words[0], words[1]
+    owner.numbers[row], owner.words[row] = numbers, words

@@ -276,15 +276,11 @@ def _plain_findings(listed: list[ParameterCurve]) -> Iterator[_Finding]:
     neighbours = False
     row = 0
     for curve in listed:
-        in_types, out_types = curve.in_types.tolist(), curve.out_types.tolist()
+        # The rows at once (two calls a curve, not a view and a call a column).
+        words = curve.words.tolist()
         previous: float | None = None  # the first vertex has no step: never equal, never backwards
-        for time, in_pair, out_pair, in_type, out_type in zip(
-            curve.times.tolist(),
-            curve.in_tangents.tolist(),
-            curve.out_tangents.tolist(),
-            in_types,
-            out_types,
-            strict=True,
+        for (time, _, in_x, in_y, out_x, out_y), (in_type, out_type) in zip(
+            curve.numbers.tolist(), words, strict=True
         ):
             if previous is not None and not time - previous > 0:
                 step = time - previous
@@ -293,8 +289,6 @@ def _plain_findings(listed: list[ParameterCurve]) -> Iterator[_Finding]:
                 elif step < 0:
                     found.setdefault(_BACKWARDS, []).append(row)
             previous = time
-            in_x, in_y = in_pair
-            out_x, out_y = out_pair
             # Plain: neither vertical nor steep, so its slope is y / x (``slope`` has no clamp to apply).
             in_plain = not (in_x == 0 or abs(in_y) >= VERTICAL_SLOPE * abs(in_x))
             out_plain = not (out_x == 0 or abs(out_y) >= VERTICAL_SLOPE * abs(out_x))
@@ -302,17 +296,19 @@ def _plain_findings(listed: list[ParameterCurve]) -> Iterator[_Finding]:
                 _plain_tangent(found, row, in_x, in_y, in_type, _IN)
             if not out_plain or out_type == _FLAT:
                 _plain_tangent(found, row, out_x, out_y, out_type, _OUT)
-            if in_type == _SMOOTH and out_type == _SMOOTH and in_pair != out_pair:
+            if in_type == _SMOOTH and out_type == _SMOOTH and (in_x != out_x or in_y != out_y):
                 if in_plain and out_plain:
                     agree = _agrees(in_y / in_x + 0.0, out_y / out_x + 0.0)
                 else:  # a zero pair has no slope to compare
                     agree = (
-                        in_pair == [0, 0] or out_pair == [0, 0] or _agrees(slope(*in_pair), slope(*out_pair))
+                        (in_x == 0 and in_y == 0)
+                        or (out_x == 0 and out_y == 0)
+                        or _agrees(slope(in_x, in_y), slope(out_x, out_y))
                     )
                 if not agree:
                     found.setdefault(_SMOOTH_KIND, []).append(row)
             row += 1
-        neighbours = neighbours or _LINEAR in in_types or _LINEAR in out_types or _STEP in in_types
+        neighbours = neighbours or any(a in (_LINEAR, _STEP) or b == _LINEAR for a, b in words)
     if not found and not neighbours:
         return  # the usual case: nothing to say, and nothing to prepare
     columns = _plain_columns(listed)

@@ -142,14 +142,15 @@ def _array_segments(curve: ParameterCurve, low: float, high: float) -> _Segments
 def _plain_segments(curve: ParameterCurve, low: float, high: float) -> _Segments:
     """``_array_segments`` on Python floats, step for step (NaN propagated as numpy's
     ``minimum`` does)."""
-    times, values = curve.times.tolist(), curve.values.tolist()
-    last = len(times) - 1
-    keep = [i for i in range(len(times)) if i == last or times[i] != times[i + 1]]
-    t, v = [times[i] for i in keep], [values[i] for i in keep]
+    rows = curve.numbers.tolist()  # time, value, in x and y, out x and y: a call, not a column each
+    last = len(rows) - 1
+    keep = [i for i in range(len(rows)) if i == last or rows[i][0] != rows[i + 1][0]]
+    kept = [rows[i] for i in keep]
+    t, v = [row[0] for row in kept], [row[1] for row in kept]
     if not t or not (all(map(math.isfinite, t)) and all(map(math.isfinite, v))):
         return None
-    ins, outs, types = curve.in_tangents.tolist(), curve.out_tangents.tolist(), curve.out_types.tolist()
-    m_in, m_out = [slope(*ins[i]) for i in keep], [slope(*outs[i]) for i in keep]
+    types = curve.out_types.tolist()
+    m_in, m_out = [slope(row[2], row[3]) for row in kept], [slope(row[4], row[5]) for row in kept]
     scale = max(1.0, max(map(abs, v)))
     for i in range(len(t) - 1):
         d = t[i + 1] - t[i]

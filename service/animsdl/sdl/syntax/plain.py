@@ -19,8 +19,6 @@ from ..diagnostics import Related
 from ..model import (
     NO_CVS,
     NO_NUMBERS,
-    NO_PAIRS,
-    NO_WORDS,
     Curve,
     Declaration,
     Extrapolation,
@@ -71,9 +69,6 @@ _MOTION = re.compile(
 )
 #: The degrees a curve may have (SDL310 outside).
 _DEGREES = range(1, 34)
-#: What a plain curve's arrays are until ``Buffers.finish`` assigns them (the model's shared
-#: empty ones: a few microseconds less per curve than new empty arrays).
-_PENDING = (NO_NUMBERS, NO_NUMBERS, NO_WORDS, NO_WORDS, NO_PAIRS, NO_PAIRS)
 _EXTRAPOLATIONS = dict(Extrapolation.__members__)
 _EXTRAPOLATION_KINDS = list(Extrapolation)
 
@@ -114,9 +109,7 @@ def declared(r: Reader, declaration: Declaration, end: int) -> None:
 
 
 def assign_vertices(curve: ParameterCurve, numbers: FloatArray, words: IntArray) -> None:
-    curve.times, curve.values = numbers[:, 0], numbers[:, 1]
-    curve.in_tangents, curve.out_tangents = numbers[:, 2:4], numbers[:, 4:6]
-    curve.in_types, curve.out_types = words[:, 0], words[:, 1]
+    curve.numbers, curve.words = numbers, words
 
 
 def plain_parameter_curves(r: Reader) -> bool:
@@ -139,7 +132,6 @@ def plain_parameter_curves(r: Reader) -> bool:
             make_span(name_start, name_end),
             kinds[pre],
             kinds[post],
-            *_PENDING,
             cvs_span=make_span(opened, closed),
         )
         r.buffers.deliver(VERTICES, [run], functools.partial(assign_vertices, curve))
@@ -168,7 +160,6 @@ def _plain_parameter_curve(r: Reader, head: re.Match[str]) -> bool:
         make_span(*head.span(1)),
         _EXTRAPOLATIONS[pre],
         _EXTRAPOLATIONS[post],
-        *_PENDING,
         cvs_span=make_span(head.start(4), tail.end(1)),
     )
     run = r.buffers.keep(VERTICES, start, end, count)
