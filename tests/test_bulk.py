@@ -83,8 +83,8 @@ def _run(text: str, spec: ListSpec, compiled: bool) -> tuple[int, int, FloatArra
     with _compiled(compiled):
         buffers = Buffers(text)
         end, count = buffers.match(spec, 0)
-        parts: list[int | tuple[FloatArray, IntArray]] = [buffers.keep(spec, 0, end, count)] if count else []
-        buffers.deliver(spec, parts, lambda numbers, words: got.append((numbers, words)))
+        parts: list[int | tuple[int, int]] = [buffers.keep(spec, 0, end, count)] if count else []
+        buffers.deliver(spec, parts, lambda _, numbers, words: got.append((numbers, words)), None)
         buffers.finish()
     return end, count, *got[0]
 

@@ -210,14 +210,24 @@ def test_a_small_parameter_curve_keeps_its_rows_and_no_view_of_a_column() -> Non
     """A file of one-vertex curves (each broken, ``pv(1, 0)``) keeps a ``ParameterCurve`` for
     each: its rows are two views of the file's held rows, and its columns (``times``, the
     tangent pairs and types) views made when asked for. Six views kept a curve put this at
-    1,097 traced bytes. Measured in traced bytes kept by the result, not in time."""
+    1,080 traced bytes, and the reading's peak at 1,522 (each list's entry, a ``partial`` and
+    a list of parts, held to the end of the file beside the arrays made from it). Measured in
+    traced bytes, not in time."""
     count = 20_000
     text = "DEFINITION\n" + "".join(f"parameter_curve p{i} ( cvs = ( pv(1, 0) ) );\n" for i in range(count))
-    result, kept = _kept(text)
+    gc.collect()
+    tracemalloc.start()
+    try:
+        result = read(text, "e.sdl", Limits(max_diagnostics=50))
+        gc.collect()
+        kept, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
     assert result.document is not None
     curves = list(result.document.declarations.values())
     assert len(curves) == count and all(isinstance(c, ParameterCurve) for c in curves)
-    assert kept / count <= 700, f"{kept / count:.1f} bytes a curve"
+    assert kept / count <= 650, f"{kept / count:.1f} bytes a curve"
+    assert peak / count <= 1_000, f"a peak of {peak / count:.1f} bytes a curve"
 
 
 def test_a_parameter_curves_columns_are_views_of_its_rows() -> None:

@@ -131,12 +131,12 @@ def _report(
 
 def _array_findings(listed: list[ParameterCurve], offsets: list[int]) -> Iterator[_Finding]:
     """The findings over whole arrays (numpy)."""
-    times = np.concatenate([c.times for c in listed])
-    values = np.concatenate([c.values for c in listed])
-    in_types = np.concatenate([c.in_types for c in listed])
-    out_types = np.concatenate([c.out_types for c in listed])
-    in_pairs = np.concatenate([c.in_tangents for c in listed])
-    out_pairs = np.concatenate([c.out_tangents for c in listed])
+    # Every curve's rows in one array each, the columns views of them: a column at a time made
+    # a view a curve first (six lists of them, a file of small curves' largest cost here).
+    numbers = np.concatenate([c.numbers for c in listed])
+    words = np.concatenate([c.words for c in listed])
+    times, values, in_pairs, out_pairs = numbers[:, 0], numbers[:, 1], numbers[:, 2:4], numbers[:, 4:6]
+    in_types, out_types = words[:, 0], words[:, 1]
     total = len(times)
     has_previous = np.ones(total, dtype=bool)
     has_previous[offsets[:-1]] = False
@@ -344,13 +344,14 @@ def _plain_columns(listed: list[ParameterCurve]) -> dict[str, list[Any]]:
         name: [] for name in ("times", "values", "in_types", "out_types", "in_pairs", "out_pairs", "first")
     }
     for curve in listed:
-        columns["times"] += curve.times.tolist()
-        columns["values"] += curve.values.tolist()
-        columns["in_types"] += curve.in_types.tolist()
-        columns["out_types"] += curve.out_types.tolist()
-        columns["in_pairs"] += curve.in_tangents.tolist()
-        columns["out_pairs"] += curve.out_tangents.tolist()
-        columns["first"] += [True] + [False] * (len(curve.times) - 1)
+        rows, words = curve.numbers.tolist(), curve.words.tolist()
+        columns["times"] += [row[0] for row in rows]
+        columns["values"] += [row[1] for row in rows]
+        columns["in_types"] += [word[0] for word in words]
+        columns["out_types"] += [word[1] for word in words]
+        columns["in_pairs"] += [row[2:4] for row in rows]
+        columns["out_pairs"] += [row[4:6] for row in rows]
+        columns["first"] += [True] + [False] * (len(rows) - 1)
     times = columns["times"]
     columns["previous"] = [times[r - 1] for r in range(len(times))]
     columns["in_slopes"] = [slope(x, y) for x, y in columns["in_pairs"]]

@@ -19,6 +19,7 @@ import itertools
 import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -115,7 +116,8 @@ class Layout:
         return len(self.word_columns)
 
 
-Assign = Callable[[FloatArray, IntArray], None]
+#: What receives a list's rows once the file is read: ``assign(target, numbers, words)``.
+Assign = Callable[[Any, FloatArray, IntArray], None]
 
 #: What a kind's runs hold until converted: shared and read-only (two arrays a kind, three kinds
 #: a file, were a tenth of the buffers' cost for a small file).
@@ -263,7 +265,7 @@ class Buffers:
     def __init__(self, src: str) -> None:
         self._src = src
         self._runs: dict[str, _Runs] = {}
-        self._lists: list[tuple[Layout, list[Part], Assign]] = []
+        self._lists: list[tuple[Layout, Part | list[Part], Assign, object]] = []
         self._named: dict[str, _Named] = {}
         self._scanner = bulk.active()
         self._bytes: np.ndarray | None = None
@@ -340,8 +342,11 @@ class Buffers:
                 runs.rows[at] = float(src[first:last])
             self._staged = 0
 
-    def deliver(self, spec: Layout, parts: list[Part], assign: Assign) -> None:
-        self._lists.append((spec, parts, assign))
+    def deliver(self, spec: Layout, parts: Part | list[Part], assign: Assign, target: object) -> None:
+        """Have ``assign(target, numbers, words)`` called with a list's rows once the file is
+        read: its parts in order (or its one part). The target is kept beside the function, not
+        in a ``partial``: a file of small lists kept one a list until the end (136 bytes)."""
+        self._lists.append((spec, parts, assign, target))
 
     def hold(self, spec: Layout, numbers: list[float], words: list[int]) -> Part:
         """Keep rows read precisely, converted with the others of their kind once the file is read."""
@@ -371,15 +376,20 @@ class Buffers:
         lists, self._lists = self._lists, []
         lists.reverse()
         while lists:
-            spec, parts, assign = lists.pop()
+            spec, parts, assign, target = lists.pop()
             kind = self._runs.get(spec.label)
-            blocks = [kind.part(p) for p in parts] if kind is not None else []
+            if kind is None:
+                blocks = []
+            elif isinstance(parts, list):
+                blocks = [kind.part(p) for p in parts]
+            else:
+                blocks = [kind.part(parts)]
             if not blocks:
                 blocks = [(np.zeros((0, spec.width)), np.zeros((0, spec.words), np.int8))]
             if len(blocks) == 1:
-                assign(*blocks[0])
+                assign(target, *blocks[0])
             else:
-                assign(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
+                assign(target, np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
         for named in self._named.values():
             named.assign()
         self._named.clear()

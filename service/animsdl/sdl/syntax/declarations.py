@@ -22,8 +22,6 @@ from ..model import (
     Curve,
     Declaration,
     Extrapolation,
-    FloatArray,
-    IntArray,
     Item,
     MotionCurve,
     ParameterCurve,
@@ -43,6 +41,8 @@ from .lexer import BAD, EOF, NAME, PUNCT, SKIP, Token
 from .lists import CVS, KNOTS, VERTICES, ListSpec, read_list, read_literal
 from .plain import (
     HEAD,
+    assign_cvs,
+    assign_knots,
     assign_vertices,
     declare,
     declared,
@@ -117,18 +117,12 @@ def _read_curve(r: Reader) -> None:
         else:
             curve.degree = int(value)
 
-    def set_knots(numbers: FloatArray, words: IntArray) -> None:
-        curve.knots = numbers[:, 0]
-
-    def set_cvs(numbers: FloatArray, words: IntArray) -> None:
-        curve.cvs = numbers
-
     def knots() -> None:
-        curve.knots_span = read_list(r, KNOTS, set_knots)
+        curve.knots_span = read_list(r, KNOTS, assign_knots, curve)
 
     def cvs() -> None:
         references: list[Reference] = []
-        curve.cvs_span = read_list(r, CVS, set_cvs, references)
+        curve.cvs_span = read_list(r, CVS, assign_cvs, curve, references)
         curve.references = tuple(references)
 
     def body() -> None:
@@ -172,7 +166,7 @@ def _read_parameter_curve(r: Reader) -> None:
 
     def cvs() -> None:
         references: list[Reference] = []
-        curve.cvs_span = read_list(r, VERTICES, functools.partial(assign_vertices, curve), references)
+        curve.cvs_span = read_list(r, VERTICES, assign_vertices, curve, references)
         curve.references = tuple(references)
 
     def body() -> None:

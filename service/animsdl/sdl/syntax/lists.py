@@ -41,8 +41,11 @@ def read_literal(r: Reader, spec: ListSpec) -> tuple[list[float | None], list[in
     return spec.read_arguments(r)
 
 
-def read_list(r: Reader, spec: ListSpec, assign: Assign, references: list[Reference] | None = None) -> Span:
-    """Read ``( item, item, ... )``; ``assign`` receives the rows once the file is read.
+def read_list(
+    r: Reader, spec: ListSpec, assign: Assign, target: object, references: list[Reference] | None = None
+) -> Span:
+    """Read ``( item, item, ... )``; ``assign(target, numbers, words)`` receives the rows once
+    the file is read.
 
     With ``references``, an item may be a name (of a vertex or CV declared on its own): it gets a
     row of NaN and a ``Reference`` there. Returns the list's span. Raises ``Syntax`` only when the
@@ -55,14 +58,15 @@ def read_list(r: Reader, spec: ListSpec, assign: Assign, references: list[Refere
     parts: list[Part] = []
     numbers: list[float] = []
     words: list[int] = []
-    r.buffers.deliver(spec, parts, assign)
     if lex.is_punct(")"):
+        r.buffers.deliver(spec, parts, assign, target)
         lex.advance()
         return make_span(start, lex.prev_end)
     try:
         return _items(r, spec, parts, numbers, words, start, list_depth, references)
     finally:
         _flush(r, parts, numbers, words, spec)
+        r.buffers.deliver(spec, parts[0] if len(parts) == 1 else parts, assign, target)
 
 
 def _items(

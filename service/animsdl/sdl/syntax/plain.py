@@ -12,7 +12,6 @@ declaration precisely from its keyword: the model and the diagnostics are the sa
 
 from __future__ import annotations
 
-import functools
 import re
 
 from ..diagnostics import Related
@@ -35,6 +34,8 @@ from .reader import SECTION_TITLES, Reader
 
 __all__ = [
     "HEAD",
+    "assign_cvs",
+    "assign_knots",
     "assign_vertices",
     "declare",
     "declared",
@@ -134,7 +135,7 @@ def plain_parameter_curves(r: Reader) -> bool:
             kinds[post],
             cvs_span=make_span(opened, closed),
         )
-        r.buffers.deliver(VERTICES, [run], functools.partial(assign_vertices, curve))
+        r.buffers.deliver(VERTICES, run, assign_vertices, curve)
         r.where = curve
         declare(r, curve)
     r.where = None
@@ -163,7 +164,7 @@ def _plain_parameter_curve(r: Reader, head: re.Match[str]) -> bool:
         cvs_span=make_span(head.start(4), tail.end(1)),
     )
     run = r.buffers.keep(VERTICES, start, end, count)
-    r.buffers.deliver(VERTICES, [run], functools.partial(assign_vertices, curve))
+    r.buffers.deliver(VERTICES, run, assign_vertices, curve)
     r.where = curve
     declare(r, curve)
     r.where = None
@@ -206,17 +207,17 @@ def plain_curve(r: Reader) -> bool:
         make_span(head.start(3), between.end(1)),
         make_span(between.start(2), tail.end(1)),
     )
-    buffers.deliver(KNOTS, [knots_run], functools.partial(_assign_knots, curve))
-    buffers.deliver(CVS, [cvs_run], functools.partial(_assign_cvs, curve))
+    buffers.deliver(KNOTS, knots_run, assign_knots, curve)
+    buffers.deliver(CVS, cvs_run, assign_cvs, curve)
     declared(r, curve, tail.end())
     return True
 
 
-def _assign_knots(curve: Curve, numbers: FloatArray, words: IntArray) -> None:
+def assign_knots(curve: Curve, numbers: FloatArray, words: IntArray) -> None:
     curve.knots = numbers[:, 0]
 
 
-def _assign_cvs(curve: Curve, numbers: FloatArray, words: IntArray) -> None:
+def assign_cvs(curve: Curve, numbers: FloatArray, words: IntArray) -> None:
     curve.cvs = numbers
 
 
