@@ -230,6 +230,18 @@ def test_a_small_parameter_curve_keeps_its_rows_and_no_view_of_a_column() -> Non
     assert peak / count <= 1_000, f"a peak of {peak / count:.1f} bytes a curve"
 
 
+def test_a_named_cv_keeps_its_row_in_the_array_of_its_kind() -> None:
+    """A file of named CVs (``cv uN ((1, 2, 3), 1);``) keeps an ``Item`` for each, its row one of
+    an array of the file's named CVs: an array of its own was 144 traced bytes, a view 112, and
+    the file kept 385 bytes a CV. Measured in traced bytes kept by the result, not in time."""
+    count = 20_000
+    result, kept = _kept("DEFINITION\n" + "".join(f"cv u{i} ((1, 2, {i}), 1);\n" for i in range(count)))
+    assert result.document is not None
+    items = list(result.document.declarations.values())
+    assert [item.numbers.tolist() for item in items[:2]] == [[1.0, 2.0, 0.0, 1.0], [1.0, 2.0, 1.0, 1.0]]
+    assert kept / count <= 330, f"{kept / count:.1f} bytes a CV"
+
+
 def test_a_parameter_curves_columns_are_views_of_its_rows() -> None:
     """What a column of a curve is written into, its rows hold (the named vertices are filled
     in that way)."""

@@ -256,7 +256,7 @@ def _shared(array: _Array) -> Callable[[], _Array]:
     return itertools.repeat(array).__next__
 
 
-@dataclass(slots=True, eq=False)
+@dataclass(slots=True, eq=False, repr=False)
 class Item:
     """A ``parameter_vertex``/``pv`` or ``cv`` declared with a name, for ``cvs`` lists to use by
     name (reference §3.5): its one row, read as the same item in a list would be."""
@@ -268,9 +268,34 @@ class Item:
     name_span: Span
     #: From the keyword to the literal's ``)``: the checks point inside it as inside a list item.
     literal_span: Span
-    numbers: FloatArray = field(default_factory=_shared(NO_NUMBERS))
-    words: IntArray = field(default_factory=_shared(NO_WORDS))
+    #: The item's numbers and words (``numbers``, ``words``), or with ``_row`` the arrays of
+    #: the file's named items of its kind, its row the ``_row``-th: a view of its own was 112
+    #: bytes, a fifth of what a file of named CVs holds.
+    _numbers: FloatArray = field(default_factory=_shared(NO_NUMBERS), repr=False)
+    _words: IntArray = field(default_factory=_shared(NO_WORDS), repr=False)
+    _row: int = field(default=-1, repr=False)
     errors: frozenset[str] = NO_ERRORS
+
+    def __repr__(self) -> str:
+        return (
+            f"Item(kind={self.kind!r}, name={self.name!r}, span={self.span!r}, name_span={self.name_span!r}, "
+            f"literal_span={self.literal_span!r}, numbers={self.numbers!r}, words={self.words!r}, "
+            f"errors={self.errors!r})"
+        )
+
+    @property
+    def numbers(self) -> FloatArray:
+        """Its numbers as a list item's row holds them (a vertex's six, a CV's four)."""
+        return self._numbers if self._row < 0 else self._numbers[self._row]
+
+    @property
+    def words(self) -> IntArray:
+        """Its keywords (a vertex's tangent types; none for a CV)."""
+        return self._words if self._row < 0 else self._words[self._row]
+
+    def hold(self, numbers: FloatArray, words: IntArray, row: int = -1) -> None:
+        """Give the item its numbers and words, or (``row``) its row of arrays of such rows."""
+        self._numbers, self._words, self._row = numbers, words, row
 
 
 @dataclass(slots=True, eq=False)

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model import NO_WORDS, TANGENT_WORDS, FloatArray, IntArray, Item
+from ..model import TANGENT_WORDS, FloatArray, IntArray, Item
 from . import bulk
 
 __all__ = [
@@ -238,13 +238,12 @@ class _Named:
     words: array.array[int] = field(default_factory=lambda: array.array("b"))
 
     def assign(self) -> None:
-        """Each item's row a view of one array of its kind (its words too, if it has any)."""
+        """Each item's row that of one array of its kind (its words too, if it has any)."""
         width, count = self.spec.width, len(self.items)
         numbers = np.frombuffer(self.numbers, np.float64).reshape(count, width)
         words = np.frombuffer(self.words, np.int8).reshape(count, self.spec.words)
         for row, item in enumerate(self.items):
-            item.numbers = numbers[row]
-            item.words = words[row] if self.spec.words else NO_WORDS
+            item.hold(numbers, words, row)
 
 
 #: A list's content in file order: fast runs (by index) and precisely read rows (the first
@@ -354,8 +353,8 @@ class Buffers:
 
     def name_item(self, spec: Layout, item: Item, numbers: Iterable[float], words: Iterable[int]) -> None:
         """Keep the row of a named item a fast path read, with the others of its kind: each
-        item's row becomes a view of one array (an array of its own was 144 bytes a named CV
-        and a call to ``np.array``, a view is 112 bytes and an index)."""
+        item's row becomes a row of one array (an array of its own was 144 bytes a named CV
+        and a call to ``np.array``; the item holds the array and its row's index)."""
         named = self._named.get(spec.label)
         if named is None:
             named = self._named[spec.label] = _Named(spec)

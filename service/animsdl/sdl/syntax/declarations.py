@@ -364,8 +364,9 @@ def _read_item(r: Reader) -> None:
 
     def body() -> None:
         numbers, words = read_literal(r, spec)
-        item.numbers = np.array([float("nan") if n is None else n for n in numbers])
-        item.words = np.array(words, dtype=np.int8)
+        item.hold(
+            np.array([float("nan") if n is None else n for n in numbers]), np.array(words, dtype=np.int8)
+        )
         item.literal_span = make_span(keyword.start, lex.prev_end)
 
     _declaration(r, item, body, str(keyword.value))
