@@ -8,6 +8,7 @@ severities and message templates come from ``catalogue``: this module only assem
 from __future__ import annotations
 
 import array
+import functools
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
@@ -174,6 +175,11 @@ _INDEX = {code: index for index, code in enumerate(_CODES)}
 Hint = str | Callable[[], str | None] | None
 
 
+#: A new sink's counts past the limit (copied: an enumeration walked a sink was a tenth of a
+#: small file's reading setup).
+_NONE_UNLISTED: dict[Severity, int] = dict.fromkeys(Severity, 0)
+
+
 @dataclass(slots=True)
 class DiagnosticSink:
     """Collects diagnostics for one document, keeping at most ``limit`` of them.
@@ -186,11 +192,11 @@ class DiagnosticSink:
     items: list[Diagnostic] = field(default_factory=list)
     dropped: int = 0
     #: The diagnostics past the limit, by severity: a file's summary counts them too.
-    unlisted: dict[Severity, int] = field(default_factory=lambda: dict.fromkeys(Severity, 0))
+    unlisted: dict[Severity, int] = field(default_factory=_NONE_UNLISTED.copy)
     #: The code of every error recorded (its index in the catalogue, two bytes), kept even past
     #: the limit: a reader takes a ``mark`` before a construct and asks ``errors_since`` after it
     #: to learn which errors make that construct unusable.
-    error_codes: array.array[int] = field(default_factory=lambda: array.array("H"))
+    error_codes: array.array[int] = field(default_factory=functools.partial(array.array, "H"))
 
     def add(
         self,

@@ -123,6 +123,9 @@ Assign = Callable[[Any, FloatArray, IntArray], None]
 #: a file, were a tenth of the buffers' cost for a small file).
 _NO_ROWS, _NO_WORD_ROWS = np.zeros((0, 0)), np.zeros((0, 0), np.int8)
 _NO_ROWS.flags.writeable = _NO_WORD_ROWS.flags.writeable = False
+#: The compiled loop's tables until a file's first list needs them (``Buffers._room``).
+_NO_HANDED, _NO_TABLE = np.empty((0, 3), np.int64), np.empty((0, bulk.CURVE_COLUMNS), np.int64)
+_NO_HANDED.flags.writeable = _NO_TABLE.flags.writeable = False
 
 
 @dataclass(slots=True)
@@ -269,9 +272,9 @@ class Buffers:
         self._scanner = bulk.active()
         self._bytes: np.ndarray | None = None
         #: Numbers of the matched run that ``float`` converts, by offset: ``(row index, start, end)``.
-        self._handed = np.empty((0, 3), np.int64)
+        self._handed = _NO_HANDED
         self._staged = 0
-        self._table = np.empty((0, bulk.CURVE_COLUMNS), np.int64)
+        self._table = _NO_TABLE
 
     def runs(self, spec: Layout) -> _Runs:
         found = self._runs.get(spec.label)
