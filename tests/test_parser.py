@@ -175,6 +175,39 @@ def test_plain_triples_read_in_one_match_are_those_read_token_by_token(limit: in
 
 
 @pytest.mark.parametrize("limit", [2, 10_000])
+def test_plain_motion_curves_read_in_one_match_are_those_read_token_by_token(
+    limit: int, scans: list[int]
+) -> None:
+    """``motion_curve m ( c, in = ..., out = ... );`` and ``motion_curve m ( c );`` (both ends
+    defaulted, SDL304 twice) in one match: the same declarations, diagnostics and cursor as
+    token by token, beside the shapes the match must leave to the precise path."""
+    lines = [
+        "motion_curve a ( c, in = PRE_CONSTANT, out = POST_LINEAR );",
+        "motion_curve b ( c );",
+        "motion_curve b ( c );",  # declared twice
+        "motion_curve d(c);",
+        "motion_curve e ( c, in = PRE_CYCLE );",
+        "motion_curve f ( c, out = POST_CYCLE, in = PRE_CYCLE );",
+        "motion_curve g ( c, in = PRE_IDENTITY, out = POST_CONSTANT );",
+        "motion_curve h ( c )",
+        "motion_curve i ( /* c */ c );",
+        "motion_curve HIERARCHY ( c );",
+        "motion_curve j ( HIERARCHY );",
+        "motion_curve k ( c ) ;",
+        "scalar s = 1;",
+    ]
+    text = (
+        "DEFINITION\n" + "\n".join(lines) + "\n" + "".join(f"motion_curve m{i} ( c );\n" for i in range(500))
+    )
+    fast, precise, fast_scans = _read_both(text, limit, scans)
+    assert fast.document is not None and precise.document is not None
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+    assert fast.counts()[Severity.WARNING] >= 1_000  # the defaulted ends, counted past the limit
+    # A scan after each motion curve read in one match; seven one token by token.
+    assert fast_scans < 1_000 < len(scans) - fast_scans, (fast_scans, len(scans))
+
+
+@pytest.mark.parametrize("limit", [2, 10_000])
 def test_plain_named_items_read_in_one_match_are_those_read_token_by_token(
     limit: int, scans: list[int]
 ) -> None:

@@ -15,7 +15,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..catalogue import Severity
 from ..model import (
     EXTRAPOLATION_WORDS,
     TANGENT_WORDS,
@@ -49,6 +48,7 @@ from .plain import (
     plain_curve,
     plain_motion_curve,
     plain_parameter_curves,
+    report_defaults,
 )
 from .reader import SECTION_TITLES, Reader, Syntax
 
@@ -178,7 +178,7 @@ def _read_parameter_curve(r: Reader) -> None:
             "cvs": cvs,
         }
         seen = _components(r, "parameter_curve", curve.name, handlers, given=given)
-        _defaults(r, curve, seen)
+        report_defaults(r, curve, seen)
         if "cvs" not in seen:
             _missing(r, curve, "cvs")
 
@@ -200,7 +200,7 @@ def _read_motion_curve(r: Reader) -> None:
         r.open_paren("open_motion_curve", {"name": path.name})
         handlers = {"in": _extrapolation_of(r, path, "in"), "out": _extrapolation_of(r, path, "out")}
         seen = _components(r, "motion_curve", path.name, handlers, positional=curve)
-        _defaults(r, path, seen)
+        report_defaults(r, path, seen)
         if path.curve is None and "curve" not in seen:
             _missing(r, path, "curve")
 
@@ -602,29 +602,6 @@ def _extrapolation(r: Reader, component: str) -> Extrapolation | None:
         )
         return None
     return value
-
-
-def _defaults(r: Reader, declaration: ParameterCurve | MotionCurve, seen: set[str]) -> None:
-    """SDL304 (a warning) for ``in`` or ``out`` not given; past the listing limit only counted,
-    without its fields (most broken curves in a file of them miss both)."""
-    for component, prefix in (("in", "PRE"), ("out", "POST")):
-        if component in seen:
-            continue
-        if r.sink.full:
-            r.sink.count("SDL304", Severity.WARNING)
-        else:
-            span = declaration.name_span
-            r.report(
-                "SDL304",
-                span_start(span),
-                span_end(span),
-                variant="defaulted",
-                severity=Severity.WARNING,
-                kind=declaration.kind,
-                name=declaration.name,
-                component=component,
-                value=f"{prefix}_CONSTANT",
-            )
 
 
 def _missing(r: Reader, declaration: Declaration, component: str) -> None:

@@ -13,7 +13,9 @@ declaration precisely from its keyword: the model and the diagnostics are the sa
 from __future__ import annotations
 
 import re
+from collections.abc import Collection
 
+from ..catalogue import Severity
 from ..diagnostics import Related
 from ..model import (
     NO_CVS,
@@ -42,6 +44,7 @@ __all__ = [
     "plain_curve",
     "plain_motion_curve",
     "plain_parameter_curves",
+    "report_defaults",
 ]
 
 _WS = r"[ \t\n\r\f\v]*+"
@@ -64,9 +67,11 @@ _NURBS_HEAD = re.compile(
 _NURBS_BETWEEN = re.compile(rf"{_WS}(\)){_WS},{_WS}cvs{_WS}={_WS}(\(){_WS}")
 #: A motion curve, whole: IDENTITY is left to the precise path (SDL332 on a motion path).
 _MOTION_KIND = r"(?:CONSTANT|LINEAR|CYCLE|OSCILLATE)(?![A-Za-z0-9_#.])"
+#: Its ``in`` and ``out`` may both be left out (each reported defaulted, SDL304, as the precise
+#: path does): a file of such motion curves was read token by token, 1.2 s a megabyte.
 _MOTION = re.compile(
-    rf"motion_curve[ \t\n\r\f\v]+({_NAME}){_WS}\({_WS}({_NAME}){_WS},{_WS}"
-    rf"in{_WS}={_WS}PRE_({_MOTION_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_MOTION_KIND}){_WS}(\)){_WS};"
+    rf"motion_curve[ \t\n\r\f\v]+({_NAME}){_WS}\({_WS}({_NAME})(?:{_WS},{_WS}"
+    rf"in{_WS}={_WS}PRE_({_MOTION_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_MOTION_KIND}))?+{_WS}(\)){_WS};"
 )
 #: The degrees a curve may have (SDL310 outside).
 _DEGREES = range(1, 34)
@@ -222,21 +227,44 @@ def assign_cvs(curve: Curve, numbers: FloatArray, words: IntArray) -> None:
 
 
 def plain_motion_curve(r: Reader) -> bool:
-    """A motion curve written plainly (its curve, then ``in`` and ``out``), in one match."""
+    """A motion curve written plainly (its curve, then ``in`` and ``out`` or neither), in one
+    match."""
     match = _MOTION.match(r.src, r.lex.token.start)
     if match is None:
         return False
     name, curve, pre, post = match.group(1, 2, 3, 4)
     if name in SECTION_TITLES or curve in SECTION_TITLES:
         return False
-    path = MotionCurve(
-        name,
-        make_span(match.start(), match.end(5)),
-        make_span(*match.span(1)),
-        curve,
-        make_span(*match.span(2)),
-        _EXTRAPOLATIONS[pre],
-        _EXTRAPOLATIONS[post],
-    )
+    path = MotionCurve(name, make_span(match.start(), match.end(5)), make_span(*match.span(1)), curve)
+    path.curve_span = make_span(*match.span(2))
+    if pre is None:
+        r.where = path
+        report_defaults(r, path, ())
+    else:
+        path.pre, path.post = _EXTRAPOLATIONS[pre], _EXTRAPOLATIONS[post]
     declared(r, path, match.end())
     return True
+
+
+def report_defaults(r: Reader, declaration: ParameterCurve | MotionCurve, seen: Collection[str]) -> None:
+    """SDL304 (a warning) for ``in`` or ``out`` not among the components ``seen``; past the
+    listing limit only counted, without its fields (most broken curves in a file of them miss
+    both)."""
+    for component, prefix in (("in", "PRE"), ("out", "POST")):
+        if component in seen:
+            continue
+        if r.sink.full:
+            r.sink.count("SDL304", Severity.WARNING)
+        else:
+            span = declaration.name_span
+            r.report(
+                "SDL304",
+                span_start(span),
+                span_end(span),
+                variant="defaulted",
+                severity=Severity.WARNING,
+                kind=declaration.kind,
+                name=declaration.name,
+                component=component,
+                value=f"{prefix}_CONSTANT",
+            )
