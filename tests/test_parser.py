@@ -208,6 +208,44 @@ def test_plain_motion_curves_read_in_one_match_are_those_read_token_by_token(
 
 
 @pytest.mark.parametrize("limit", [2, 10_000])
+def test_plain_parameter_curves_without_ends_are_those_read_token_by_token(
+    limit: int, scans: list[int]
+) -> None:
+    """A parameter curve whose head gives neither ``in`` nor ``out`` (both reported defaulted,
+    SDL304) read in a few matches, whole or up to its ``cvs``: the same declarations, values,
+    diagnostics and cursor as token by token, beside the shapes left to the precise path."""
+    vertex = "pv(1, 0, TAN_SMOOTH, (1, 0), TAN_SMOOTH, (1, 0))"
+    lines = [
+        "pv k0 (2, 1, TAN_FLAT, (1, 0), TAN_FLAT, (1, 0));",
+        f"parameter_curve a ( cvs = ( {vertex} ) );",
+        "parameter_curve b ( cvs = ( pv(1, 0) ) );",
+        f"parameter_curve c ( in = PRE_CYCLE, cvs = ( {vertex} ) );",
+        "parameter_curve d ( cvs = ( ) );",
+        f"parameter_curve e ( cvs = ( {vertex}, k0 ) );",
+        f"pc f(cvs=({vertex}));",
+        f"parameter_curve g ( cvs = ( {vertex} ), in = PRE_LINEAR );",
+        f"parameter_curve a ( cvs = ( {vertex} ) );",  # declared twice
+        f"parameter_curve HIERARCHY ( cvs = ( {vertex} ) );",
+        f"parameter_curve h ( cvs = ( {vertex} ) )",
+        f"parameter_curve i ( in = PRE_LINEAR, out = POST_CYCLE, cvs = ( {vertex} ) );",
+    ]
+    text = "DEFINITION\n" + "\n".join(lines) + "\n"
+    text += "".join(f"parameter_curve p{i} ( cvs = ( {vertex} ) );\n" for i in range(300))
+    fast, precise, fast_scans = _read_both(text, limit, scans)
+    assert fast.document is not None and precise.document is not None
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+    for name in ("a", "e", "f", "g", "p0"):
+        curve, read_precisely = fast.document.find(name), precise.document.find(name)
+        assert isinstance(curve, ParameterCurve) and isinstance(read_precisely, ParameterCurve)
+        assert (curve.pre, curve.post) == (read_precisely.pre, read_precisely.post)
+        assert curve.numbers.tobytes() == read_precisely.numbers.tobytes()
+        assert curve.words.tobytes() == read_precisely.words.tobytes()
+    assert fast.counts()[Severity.WARNING] >= 600  # the defaulted ends, counted past the limit
+    # A scan after each curve read in a few matches; twenty-four one token by token.
+    assert fast_scans < 1_000 < len(scans) - fast_scans, (fast_scans, len(scans))
+
+
+@pytest.mark.parametrize("limit", [2, 10_000])
 def test_plain_named_items_read_in_one_match_are_those_read_token_by_token(
     limit: int, scans: list[int]
 ) -> None:

@@ -147,16 +147,19 @@ def _read_parameter_curve(r: Reader) -> None:
     if r.fast_paths and plain_parameter_curves(r):
         return
     plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
-    if plain is not None and plain.group(1) not in SECTION_TITLES:
-        # The fast path: the head is well formed, so reading resumes at its 'cvs' component.
+    opened = plain is not None and plain.group(1) not in SECTION_TITLES
+    if plain is not None and opened:
+        # The fast path: the head is well formed, so reading resumes at its 'cvs' component
+        # (its ends, when it gives none, reported defaulted once the components are read).
         keyword_start = lex.token.start
         name_span = make_span(*plain.span(1))
         curve = ParameterCurve(plain.group(1), make_span(keyword_start, span_end(name_span)), name_span)
-        curve.pre, curve.post = Extrapolation[plain.group(2)], Extrapolation[plain.group(3)]
+        given: tuple[str, ...] = ("in", "out") if plain.group(2) is not None else ()
+        if given:
+            curve.pre, curve.post = Extrapolation[plain.group(2)], Extrapolation[plain.group(3)]
         lex.depth += 1
         lex.prev_end = plain.end()
         lex.reset(plain.end())
-        given: tuple[str, ...] = ("in", "out")
     else:
         keyword, name = _head(r, "parameter_curve")
         curve = ParameterCurve(
@@ -170,7 +173,7 @@ def _read_parameter_curve(r: Reader) -> None:
         curve.references = tuple(references)
 
     def body() -> None:
-        if not given:
+        if not opened:
             r.open_paren("open_parameter_curve", {"name": curve.name})
         handlers = {
             "in": _extrapolation_of(r, curve, "in"),

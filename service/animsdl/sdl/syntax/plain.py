@@ -51,9 +51,11 @@ _WS = r"[ \t\n\r\f\v]*+"
 _NAME = r"[A-Za-z_][A-Za-z0-9_#.]*"
 _KIND = r"(?:CONSTANT|LINEAR|CYCLE|OSCILLATE|IDENTITY)(?![A-Za-z0-9_#.])"
 #: The head of a parameter curve as Alias writes it, up to its vertex list: read in one match.
+#: Its ``in`` and ``out`` may both be left out (groups 2 and 3 then None: each is reported
+#: defaulted, SDL304, as the precise path does).
 HEAD = (
     rf"(?:parameter_curve|pc)[ \t\n\r\f\v]+({_NAME}){_WS}\({_WS}"
-    rf"in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS}"
+    rf"(?:in{_WS}={_WS}PRE_({_KIND}){_WS},{_WS}out{_WS}={_WS}POST_({_KIND}){_WS},{_WS})?+"
 )
 #: A whole parameter curve written plainly is this head, a run of plain vertices, and its end.
 _CURVE_HEAD = re.compile(HEAD + rf"cvs{_WS}={_WS}(\(){_WS}")
@@ -126,7 +128,8 @@ def plain_parameter_curves(r: Reader) -> bool:
     head = _CURVE_HEAD.match(r.src, lex.token.start)
     if head is None or head.group(1) in SECTION_TITLES:
         return False
-    found = r.buffers.curves(VERTICES, lex.token.start)
+    # The compiled loop reads only curves with both ends given.
+    found = r.buffers.curves(VERTICES, lex.token.start) if head.group(2) is not None else []
     if not found:
         return _plain_parameter_curve(r, head)
     src = r.src
@@ -152,25 +155,23 @@ def plain_parameter_curves(r: Reader) -> bool:
 
 def _plain_parameter_curve(r: Reader, head: re.Match[str]) -> bool:
     """A whole plain parameter curve whose head is ``head``: its vertices and its end are a
-    match each, nothing to report."""
+    match each, nothing to report but its ends defaulted."""
     src, lex = r.src, r.lex
     start = head.end()
     end, count = r.buffers.match(VERTICES, start)
     tail = _CURVE_END.match(src, end) if count else None
     if tail is None:
         return False
-    name, pre, post = head.group(1, 2, 3)
     curve = ParameterCurve(
-        name,
+        head.group(1),
         make_span(head.start(), tail.end(2)),
         make_span(*head.span(1)),
-        _EXTRAPOLATIONS[pre],
-        _EXTRAPOLATIONS[post],
         cvs_span=make_span(head.start(4), tail.end(1)),
     )
     run = r.buffers.keep(VERTICES, start, end, count)
     r.buffers.deliver(VERTICES, run, assign_vertices, curve)
     r.where = curve
+    _plain_ends(r, curve, head)
     declare(r, curve)
     r.where = None
     lex.prev_end = tail.end()
@@ -244,6 +245,14 @@ def plain_motion_curve(r: Reader) -> bool:
         path.pre, path.post = _EXTRAPOLATIONS[pre], _EXTRAPOLATIONS[post]
     declared(r, path, match.end())
     return True
+
+
+def _plain_ends(r: Reader, curve: ParameterCurve, head: re.Match[str]) -> None:
+    """The extrapolations a plain head (``HEAD``'s groups) gives, or both reported defaulted."""
+    if head.group(2) is None:
+        report_defaults(r, curve, ())
+    else:
+        curve.pre, curve.post = _EXTRAPOLATIONS[head.group(2)], _EXTRAPOLATIONS[head.group(3)]
 
 
 def report_defaults(r: Reader, declaration: ParameterCurve | MotionCurve, seen: Collection[str]) -> None:
