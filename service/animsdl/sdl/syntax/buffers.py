@@ -373,8 +373,8 @@ class Buffers:
             if runs.held_numbers or runs.held_words:
                 runs.convert_held()
         # Each list's entry is let go once assigned (taken from the end of the reversed list):
-        # held to the end, the entries of a file of small lists (a partial, a list of parts and
-        # a tuple each) and the arrays assigned from them were both in memory at once.
+        # held to the end, the entries of a file of small lists and the arrays assigned from
+        # them were both in memory at once.
         lists, self._lists = self._lists, []
         lists.reverse()
         while lists:

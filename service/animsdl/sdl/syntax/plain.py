@@ -236,8 +236,8 @@ def plain_motion_curve(r: Reader) -> bool:
     name, curve, pre, post = match.group(1, 2, 3, 4)
     if name in SECTION_TITLES or curve in SECTION_TITLES:
         return False
-    path = MotionCurve(name, make_span(match.start(), match.end(5)), make_span(*match.span(1)), curve)
-    path.curve_span = make_span(*match.span(2))
+    span = make_span(match.start(), match.end(5))
+    path = MotionCurve(name, span, make_span(*match.span(1)), curve, make_span(*match.span(2)))
     if pre is None:
         r.where = path
         report_defaults(r, path, ())
