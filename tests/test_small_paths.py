@@ -61,6 +61,28 @@ def test_a_generated_file_reads_the_same_on_both_paths(monkeypatch: pytest.Monke
     assert plain == arrays
 
 
+def test_curves_checked_in_runs_find_what_all_at_once_finds(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The array checks take a file's curves a run of whole curves at a time (``CHUNK_VERTICES``):
+    runs of a few vertices find every diagnostic that one run of them all finds (every one
+    listed, so the order they are found in cannot change which are)."""
+    findings = "".join(
+        f"parameter_curve c{i} ( in = PRE_CONSTANT, out = POST_CONSTANT, cvs = ( "
+        f"pv(1, 0, TAN_FLAT, (1, {i % 3}), TAN_LINEAR, (0, 0)), pv({1 - i % 2}, 1, TAN_SMOOTH, (1, 2), "
+        f"TAN_SMOOTH, (1, -2)), pv(3, 2, TAN_STEP, (0, 1), TAN_FIXED, (1, 1e9)) ) );\n"
+        for i in range(200)
+    )
+    data = (generate(400_000, depth=5) + "\nDEFINITION\n" + findings).encode()
+    limits = Limits(max_diagnostics=1_000_000)
+    monkeypatch.setattr(vertices, "SMALL_VERTICES", -1)
+    outputs = []
+    for chunk in (1 << 62, 7, 1):
+        monkeypatch.setattr(vertices, "CHUNK_VERTICES", chunk)
+        result = read(data, "f.sdl", limits)
+        outputs.append([(d.code, d.variant, d.message, d.start, d.end, d.where) for d in result.diagnostics])
+    assert len(outputs[0]) > 1_000
+    assert outputs[1] == outputs[0] and outputs[2] == outputs[0]
+
+
 #: Numbers where the two paths could part: zeros of both signs, the vertical clamp, overflows,
 #: underflows, equal times, and the ends of the doubles.
 _NUMBERS = st.sampled_from(

@@ -14,7 +14,6 @@ vertex's neighbours look past a dropped one, as evaluation does.
 
 from __future__ import annotations
 
-import bisect
 import itertools
 import math
 from collections.abc import Iterator, Sequence
@@ -38,12 +37,17 @@ from ..model import (
 )
 from ..syntax.spans import ItemSpans
 
-__all__ = ["SLOPE_TOLERANCE", "SMALL_VERTICES", "check_parameter_curves"]
+__all__ = ["CHUNK_VERTICES", "SLOPE_TOLERANCE", "SMALL_VERTICES", "check_parameter_curves"]
 
 #: Relative tolerance for comparing slopes: Alias writes tangents with five decimals.
 SLOPE_TOLERANCE = 1e-4
 #: Up to this many vertices in all, the checks run on Python floats.
 SMALL_VERTICES = 64
+#: Vertices checked together with array operations: the file's curves a run of whole curves
+#: at a time, so the arrays of one run (a copy of its rows and a dozen columns worked out from
+#: them) are what the checks hold, not those of every vertex of the file at once (7 MB for a
+#: 2 MB file of one-vertex curves). Findings are reported run after run.
+CHUNK_VERTICES = 16_384
 
 #: What one check found: its code, the rows (in order), the argument of the vertex it points at
 #: (None: the whole vertex) and the message's fields, a column (one value per row) or one value.
@@ -65,14 +69,14 @@ def check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, l
     """Report every finding of the vertices of ``curves``, on Python floats when they are at
     most ``SMALL_VERTICES`` in all (read at each call: the tests set it to take either path)."""
     listed: list[ParameterCurve] = []
-    offsets = [0]
+    counts: list[int] = []
     for curve in curves:
         if curve.cvs_span is None:
             continue
-        count = len(curve.times)
+        count = len(curve.numbers)
         if count:
             listed.append(curve)
-            offsets.append(offsets[-1] + count)
+            counts.append(count)
             continue
         sink.add(
             "SDL320",
@@ -84,11 +88,31 @@ def check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, l
         curve.errors = with_errors(curve.errors, ("SDL320",))
     if not listed:
         return
-    small = offsets[-1] <= SMALL_VERTICES
-    findings = _plain_findings(listed) if small else _array_findings(listed, offsets)
-    for code, rows, argument, fields in findings:
-        if len(rows):  # the usual case: nothing to say, and nothing to prepare
-            _report(code, rows, argument, fields, listed, offsets, sink, locator)
+    # Where each curve's rows start among all of them, and their end (an array: a list of ints
+    # was 36 bytes a curve, a tenth of a file of one-vertex curves at its peak).
+    offsets = np.zeros(len(counts) + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    for first, end in _chunks(offsets, CHUNK_VERTICES):
+        part = listed if first == 0 and end == len(listed) else listed[first:end]
+        part_offsets = offsets[first : end + 1] - offsets[first]
+        small = int(part_offsets[-1]) <= SMALL_VERTICES
+        findings = _plain_findings(part) if small else _array_findings(part, part_offsets)
+        for code, rows, argument, fields in findings:
+            if len(rows):  # the usual case: nothing to say, and nothing to prepare
+                _report(code, rows, argument, fields, part, part_offsets, sink, locator)
+
+
+def _chunks(offsets: npt.NDArray[np.int64], most: int) -> Iterator[tuple[int, int]]:
+    """Runs of whole curves, ``(first, end)`` by index, of at most ``most`` vertices (or one
+    curve with more)."""
+    first, count = 0, len(offsets) - 1
+    if int(offsets[-1]) <= most:
+        yield first, count  # the usual file: one run
+        return
+    while first < count:
+        end = max(first + 1, int(np.searchsorted(offsets, offsets[first] + most, side="right")) - 1)
+        yield first, end
+        first = end
 
 
 def _report(
@@ -97,17 +121,17 @@ def _report(
     argument: int | None,
     fields: dict[str, Any],
     listed: list[ParameterCurve],
-    offsets: list[int],
+    offsets: npt.NDArray[np.int64],
     sink: DiagnosticSink,
     locator: ItemSpans,
 ) -> None:
     variant = str(fields.get("variant", "default"))
     columns = {k: v for k, v in fields.items() if isinstance(v, (np.ndarray, list))}
     plain: dict[str, Any] = {k: v for k, v in fields.items() if k not in columns and k != "variant"}
-    for row in rows:
-        owner = bisect.bisect_right(offsets, int(row)) - 1
+    owners = np.searchsorted(offsets, rows, side="right") - 1  # each row's curve, at once
+    for row, owner, first in zip(rows, owners.tolist(), offsets[owners].tolist(), strict=True):
         curve = listed[owner]
-        index = int(row) - offsets[owner]
+        index = int(row) - first
         assert curve.cvs_span is not None
         if argument is None:
             at = locator.item(curve.cvs_span, index)
@@ -129,7 +153,7 @@ def _report(
             curve.errors = with_errors(curve.errors, (code,))
 
 
-def _array_findings(listed: list[ParameterCurve], offsets: list[int]) -> Iterator[_Finding]:
+def _array_findings(listed: list[ParameterCurve], offsets: npt.NDArray[np.int64]) -> Iterator[_Finding]:
     """The findings over whole arrays (numpy)."""
     # Every curve's rows in one array each, the columns views of them: a column at a time made
     # a view a curve first (six lists of them, a file of small curves' largest cost here).
