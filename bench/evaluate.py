@@ -26,7 +26,13 @@ from animsdl.sdl.evaluate.channels import Evaluator, channels_in_order  # noqa: 
 from animsdl.sdl.evaluate.hermite import CurveEvaluator  # noqa: E402
 from animsdl.sdl.evaluate.nurbs import Nurbs  # noqa: E402
 from animsdl.sdl.evaluate.paths import PathEvaluator  # noqa: E402
-from animsdl.sdl.model import Curve, Extrapolation, ParameterCurve, Tangent, make_span  # noqa: E402
+from animsdl.sdl.model import (  # noqa: E402
+    Curve,
+    Extrapolation,
+    ParameterCurve,
+    Tangent,
+)
+from animsdl.sdl.offsets import make_span  # noqa: E402
 from animsdl.sdl.reading import read  # noqa: E402
 from tests import reference  # noqa: E402
 

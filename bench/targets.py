@@ -48,7 +48,11 @@ from animsdl.sdl.evaluate import kernels  # noqa: E402
 from animsdl.sdl.evaluate.hermite import CurveEvaluator  # noqa: E402
 from animsdl.sdl.evaluate.nurbs import Nurbs  # noqa: E402
 from animsdl.sdl.evaluate.paths import PathEvaluator  # noqa: E402
-from animsdl.sdl.model import Curve, Extrapolation, make_span  # noqa: E402
+from animsdl.sdl.model import (  # noqa: E402
+    Curve,
+    Extrapolation,
+)
+from animsdl.sdl.offsets import make_span  # noqa: E402
 from animsdl.sdl.reading import read, warm_up  # noqa: E402
 from bench.evaluate import _curve  # noqa: E402
 from bench.http import CYLINDER, _load, _percentile, _wrk, connections_per_worker, server_cpu_seconds  # noqa: E402

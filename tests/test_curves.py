@@ -13,8 +13,8 @@ from animsdl.sdl.model import (
     TANGENT_WORDS,
     Extrapolation,
     ParameterCurve,
-    make_span,
 )
+from animsdl.sdl.offsets import make_span
 
 from . import reference
 from .reference import Vertex

@@ -25,7 +25,7 @@ from animsdl.documents import (
     validation_report,
 )
 from animsdl.sdl.diagnostics import SourceMap
-from animsdl.sdl.model import span_end, span_start
+from animsdl.sdl.offsets import span_end, span_start
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
 from bench.sdlgen import generate
 

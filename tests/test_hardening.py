@@ -33,10 +33,8 @@ from animsdl.sdl.model import (
     Skipped,
     SkippedList,
     Tangent,
-    make_span,
-    span_end,
-    span_start,
 )
+from animsdl.sdl.offsets import make_span, span_end, span_start
 from animsdl.sdl.reading import Limits, Result, read
 
 MB = 1 << 20

@@ -225,7 +225,8 @@ import sys
 import numpy as np
 from animsdl.sdl.evaluate import paths
 from animsdl.sdl.evaluate.nurbs import Nurbs
-from animsdl.sdl.model import Curve, Extrapolation, make_span
+from animsdl.sdl.model import (Curve, Extrapolation,)
+from animsdl.sdl.offsets import make_span
 
 knots = np.array([0.0, 0.0, 1.0, 2.0, 3.0, 3.0, 3.0])
 curves = [

@@ -17,16 +17,13 @@ from animsdl.documents import document_model, to_json
 from animsdl.sdl.checks import actions, vertices
 from animsdl.sdl.evaluate import ranges
 from animsdl.sdl.model import (
-    FEW_PAIRS,
     Extrapolation,
     ParameterCurve,
     Tangent,
-    array_slopes,
-    make_span,
-    slope,
-    slopes,
 )
+from animsdl.sdl.offsets import make_span
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
+from animsdl.sdl.slopes import FEW_PAIRS, array_slopes, slope, slopes
 from bench.sdlgen import generate
 
 from .conftest import FIXTURES

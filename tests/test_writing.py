@@ -16,8 +16,8 @@ from animsdl.sdl.model import (
     Extrapolation,
     ParameterCurve,
     Scalar,
-    make_span,
 )
+from animsdl.sdl.offsets import make_span
 from animsdl.sdl.reading import Result, read
 from animsdl.sdl.writing import format_text, write_document
 

@@ -30,11 +30,10 @@ from ..sdl.model import (
     Scalar,
     Skipped,
     SkippedList,
-    Span,
     Tangent,
     Triple,
-    span_bounds,
 )
+from ..sdl.offsets import Span, span_bounds
 
 __all__ = [
     "action_text",

@@ -11,15 +11,16 @@ from __future__ import annotations
 import array
 import functools
 import itertools
-import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import Any, NewType, TypeAlias, TypeVar, overload
+from typing import Any, TypeAlias, TypeVar, overload
 
 import numpy as np
 import numpy.typing as npt
 
+from .offsets import Span, make_span, span_end, span_start
+from .slopes import slopes
 from .tree import Tree
 
 __all__ = [
@@ -32,7 +33,6 @@ __all__ = [
     "NO_VERTEX_WORDS",
     "NO_WORDS",
     "TANGENT_WORDS",
-    "VERTICAL_SLOPE",
     "Action",
     "ActionRef",
     "Body",
@@ -52,18 +52,9 @@ __all__ = [
     "Scalar",
     "Skipped",
     "SkippedList",
-    "Span",
     "Tangent",
     "Triple",
-    "array_slopes",
-    "divide",
     "location",
-    "make_span",
-    "slope",
-    "slopes",
-    "span_bounds",
-    "span_end",
-    "span_start",
     "with_errors",
 ]
 
@@ -87,57 +78,6 @@ def with_errors(errors: frozenset[str], codes: Iterable[str]) -> frozenset[str]:
     return errors if codes <= errors else _union(errors, codes)
 
 
-#: Slope of a vertical tangent: Alias clamps tangent angles at 89.99999 degrees.
-VERTICAL_SLOPE = 5729577.95
-
-
-#: Pairs whose slopes are found one at a time by ``slope``: for a curve of a vertex or two the
-#: array operations (and their ``errstate``) cost ten times the arithmetic.
-FEW_PAIRS = 8
-
-
-def slopes(pairs: FloatArray) -> FloatArray:
-    """``y / x`` of each tangent pair, clamped to ±VERTICAL_SLOPE as Alias clamps tangent angles.
-
-    A vertical pair (``x = 0``) takes the clamp with the sign of ``y``; so does any pair steeper
-    than it (which also keeps a tiny ``x`` from overflowing to infinity).
-    """
-    if len(pairs) <= FEW_PAIRS:
-        return np.array([slope(x, y) for x, y in pairs.tolist()], dtype=np.float64)
-    return array_slopes(pairs)
-
-
-def array_slopes(pairs: FloatArray) -> FloatArray:
-    """``slopes`` with array operations, whatever the number of pairs."""
-    x, y = pairs[:, 0], pairs[:, 1]
-    # ``VERTICAL_SLOPE * |x|`` overflows for an |x| near the largest double: it is then not steep.
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        steep = np.abs(y) >= VERTICAL_SLOPE * np.abs(x)
-        result = np.where(steep, np.copysign(VERTICAL_SLOPE, y), y / np.where(steep, 1.0, x))
-    # ``+ 0.0`` turns -0.0 (a flat tangent pointing back) into 0.0.
-    return result.astype(np.float64, copy=False) + 0.0
-
-
-def slope(x: float, y: float) -> float:
-    """``slopes`` of one pair, on Python floats (the same IEEE operations, the same result): what
-    a check of a few vertices uses, where a numpy call costs more than the arithmetic."""
-    if abs(y) >= VERTICAL_SLOPE * abs(x):
-        return math.copysign(VERTICAL_SLOPE, y) + 0.0
-    if x == 0:  # and not steep: y is NaN (``divide`` without its call, in the checks' inner loop)
-        return math.nan
-    return y / x + 0.0
-
-
-def divide(a: float, b: float) -> float:
-    """``a / b`` as numpy divides (with its warnings off): by zero gives a signed infinity, or
-    NaN for ``0 / 0`` and ``NaN / 0``, where Python raises."""
-    if b == 0:
-        if a == 0 or math.isnan(a):
-            return math.nan
-        return math.copysign(math.inf, a) * math.copysign(1.0, b)
-    return a / b
-
-
 @dataclass(frozen=True, slots=True)
 class Directive:
     """A preprocessor line: ``#include`` targets are resolved by the caller (SDL106)."""
@@ -146,51 +86,6 @@ class Directive:
     start: int
     end: int
     target: str | None
-
-
-#: Character offsets ``[start, end)`` in the document's text, packed in one plain ``int``: the
-#: start in the high bits, the end in the low 32 (``make_span``, ``span_start``, ``span_end``).
-#:
-#: Every declaration, channel and node holds a few spans, and a file of one broken declaration a
-#: line (a million of them in 16 MiB) is what the service's memory bound is measured on. A pair
-#: of offsets in an object of its own costs over 100 bytes (three objects); an instance of an
-#: ``int`` subclass, even with ``__slots__ = ()``, is tracked by the garbage collector: 64 bytes
-#: where a plain int takes 32 (a span starting in the first 256 MiB has two 30-bit digits). So
-#: a span is a plain int, a ``NewType`` for the type checker only: equal to a span of the same
-#: offsets, immutable, hashable, and (beware) false for the span ``(0, 0)``: test an optional
-#: span with ``is not None``, never by its truth.
-Span = NewType("Span", int)
-
-#: Bits of a span's end offset: files up to 4 GiB (the service takes 16 MiB).
-_OFFSET_BITS = 32
-_OFFSET_MASK = (1 << _OFFSET_BITS) - 1
-
-
-def make_span(start: int, end: int) -> Span:
-    """The span ``[start, end)``; offsets beyond 4 GiB raise ``ValueError``. (The packed int is
-    returned as it is: calling ``Span`` on it is a Python call, a third of the cost, and the
-    parser makes dozens of spans a statement.)"""
-    if end >> _OFFSET_BITS:
-        raise ValueError(f"offset {end} is beyond what a span holds (files up to 4 GiB)")
-    return (start << _OFFSET_BITS) | end  # type: ignore[return-value]
-
-
-def span_start(packed: Span) -> int:
-    """The first offset of a span."""
-    return packed >> _OFFSET_BITS
-
-
-def span_end(packed: Span) -> int:
-    """The offset just past a span."""
-    return packed & _OFFSET_MASK
-
-
-def span_bounds(spans: Sequence[Span]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """The starts and the ends of many spans, as arrays."""
-    packed = np.array(spans, dtype=np.uint64)
-    return (packed >> np.uint64(_OFFSET_BITS)).astype(np.int64), (packed & np.uint64(_OFFSET_MASK)).astype(
-        np.int64
-    )
 
 
 class Extrapolation(IntEnum):

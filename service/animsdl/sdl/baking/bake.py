@@ -53,8 +53,8 @@ from ..model import (
     Skipped,
     SkippedList,
     Tangent,
-    make_span,
 )
+from ..offsets import make_span
 from ..reading import Result
 from ..sampling import SamplingError
 from .fit import NotFinite, fit, tolerance_for

@@ -21,10 +21,9 @@ from ..model import (
     MotionCurve,
     ParameterCurve,
     location,
-    span_end,
-    span_start,
     with_errors,
 )
+from ..offsets import span_end, span_start
 from ..suggest import Vocabulary
 from ..syntax.spans import ItemSpans
 from .vertices import check_parameter_curves

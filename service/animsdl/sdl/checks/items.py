@@ -18,10 +18,9 @@ from ..model import (
     ParameterCurve,
     Reference,
     location,
-    span_end,
-    span_start,
     with_errors,
 )
+from ..offsets import span_end, span_start
 from ..suggest import Vocabulary, phrase
 from ..syntax.spans import ItemSpans
 

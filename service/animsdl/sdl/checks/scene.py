@@ -25,10 +25,9 @@ from ..model import (
     MotionCurve,
     ParameterCurve,
     Scalar,
-    span_end,
-    span_start,
     with_errors,
 )
+from ..offsets import span_end, span_start
 from ..suggest import MANY, Vocabulary, did_you_mean, phrase
 from .item_types import IK_SOLVERS, ITEM_TYPES, ItemType, channel_key, find_item_type
 

@@ -24,17 +24,13 @@ import numpy.typing as npt
 
 from ..diagnostics import DiagnosticSink
 from ..model import (
-    VERTICAL_SLOPE,
     ParameterCurve,
     Tangent,
-    divide,
     location,
-    slope,
-    slopes,
-    span_end,
-    span_start,
     with_errors,
 )
+from ..offsets import span_end, span_start
+from ..slopes import VERTICAL_SLOPE, divide, slope, slopes
 from ..syntax.spans import ItemSpans
 
 __all__ = ["CHUNK_VERTICES", "SLOPE_TOLERANCE", "SMALL_VERTICES", "check_parameter_curves"]

@@ -25,8 +25,8 @@ from ..model import (
     MotionCurve,
     ParameterCurve,
     Scalar,
-    make_span,
 )
+from ..offsets import make_span
 from .hermite import CurveEvaluator
 from .nurbs import Nurbs
 from .path_cache import PathCache, held_bytes

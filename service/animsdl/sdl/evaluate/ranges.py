@@ -7,7 +7,8 @@ from typing import NamedTuple, TypeAlias
 
 import numpy as np
 
-from ..model import Document, Extrapolation, ParameterCurve, Tangent, slope
+from ..model import Document, Extrapolation, ParameterCurve, Tangent
+from ..slopes import slope
 
 __all__ = ["backwards_interval", "default_range", "used_parameter_curves"]
 

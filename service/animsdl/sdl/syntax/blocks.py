@@ -14,7 +14,14 @@ import sys
 from dataclasses import dataclass
 
 from ..diagnostics import Related
-from ..model import ActionRef, Body, Channel, Hierarchy, IKHandle, Span, make_span, span_end, span_start
+from ..model import (
+    ActionRef,
+    Body,
+    Channel,
+    Hierarchy,
+    IKHandle,
+)
+from ..offsets import Span, make_span, span_end, span_start
 from ..suggest import did_you_mean
 from .braces import MIN_RUN, early_problem, read_braces
 from .lexer import BAD, EOF, NAME, NUMBER, PUNCT, SKIP, STRING, Token, source_text

@@ -29,11 +29,9 @@ from ..model import (
     Skipped,
     Triple,
     location,
-    make_span,
-    span_end,
-    span_start,
     with_errors,
 )
+from ..offsets import make_span, span_end, span_start
 from ..suggest import did_you_mean
 from .buffers import BLANK_PUNCTUATION, CV_ARGUMENTS, FINITE_NUMBER, VERTEX_ARGUMENTS
 from .lexer import BAD, EOF, NAME, PUNCT, SKIP, Token

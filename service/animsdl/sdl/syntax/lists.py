@@ -13,7 +13,11 @@ import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..model import TANGENT_WORDS, Reference, Span, make_span
+from ..model import (
+    TANGENT_WORDS,
+    Reference,
+)
+from ..offsets import Span, make_span
 from ..suggest import did_you_mean
 from . import bulk
 from .buffers import CV_ITEM, KNOT_ITEM, VERTEX_ITEM, Assign, Layout, Part, run_pattern

@@ -17,8 +17,8 @@ from ..model import (
     Declaration,
     Document,
     Scalar,
-    span_start,
 )
+from ..offsets import span_start
 from ..suggest import MANY, Vocabulary
 from .blocks import read_hierarchy, read_ik
 from .buffers import FINITE_NUMBER

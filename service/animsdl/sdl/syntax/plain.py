@@ -27,10 +27,8 @@ from ..model import (
     IntArray,
     MotionCurve,
     ParameterCurve,
-    make_span,
-    span_end,
-    span_start,
 )
+from ..offsets import make_span, span_end, span_start
 from .lists import CVS, KNOTS, VERTICES
 from .reader import SECTION_TITLES, Reader
 

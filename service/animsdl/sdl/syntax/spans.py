@@ -7,7 +7,7 @@ or at its out-tangent, it re-reads just that list here with the lexer.
 
 from __future__ import annotations
 
-from ..model import Span, make_span, span_end, span_start
+from ..offsets import Span, make_span, span_end, span_start
 from .lexer import EOF, PUNCT, scan
 
 __all__ = ["ItemSpans"]

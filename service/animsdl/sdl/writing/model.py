@@ -32,8 +32,8 @@ from ..model import (
     Skipped,
     Tangent,
     Triple,
-    span_start,
 )
+from ..offsets import span_start
 from ..syntax.reader import SECTION_TITLES
 from .layout import INDENT
 
