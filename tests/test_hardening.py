@@ -30,12 +30,11 @@ from animsdl.sdl.model import (
     Curve,
     Extrapolation,
     ParameterCurve,
-    Skipped,
-    SkippedList,
     Tangent,
 )
 from animsdl.sdl.offsets import make_span, span_end, span_start
 from animsdl.sdl.reading import Limits, Result, read
+from animsdl.sdl.skipped import Skipped, SkippedList
 
 MB = 1 << 20
 

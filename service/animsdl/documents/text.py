@@ -28,12 +28,11 @@ from ..sdl.model import (
     ParameterCurve,
     Reference,
     Scalar,
-    Skipped,
-    SkippedList,
     Tangent,
     Triple,
 )
 from ..sdl.offsets import Span, span_bounds
+from ..sdl.skipped import Skipped, SkippedList
 
 __all__ = [
     "action_text",

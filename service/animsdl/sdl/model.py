@@ -8,10 +8,8 @@ from this model by ``documents``; nothing here knows about JSON.
 
 from __future__ import annotations
 
-import array
-import functools
 import itertools
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Any, TypeAlias, TypeVar, overload
@@ -19,14 +17,15 @@ from typing import Any, TypeAlias, TypeVar, overload
 import numpy as np
 import numpy.typing as npt
 
-from .offsets import Span, make_span, span_end, span_start
+from .codes import NO_ERRORS
+from .offsets import Span, make_span
+from .skipped import Skipped, SkippedList
 from .slopes import slopes
 from .tree import Tree
 
 __all__ = [
     "EXTRAPOLATION_WORDS",
     "NO_CVS",
-    "NO_ERRORS",
     "NO_NUMBERS",
     "NO_PAIRS",
     "NO_VERTEX_NUMBERS",
@@ -50,32 +49,13 @@ __all__ = [
     "ParameterCurve",
     "Reference",
     "Scalar",
-    "Skipped",
-    "SkippedList",
     "Tangent",
     "Triple",
     "location",
-    "with_errors",
 ]
 
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 IntArray: TypeAlias = npt.NDArray[np.int8]
-
-
-#: The errors of a sound declaration or channel: none (one shared empty set).
-NO_ERRORS: frozenset[str] = frozenset()
-
-
-@functools.lru_cache(maxsize=4096)
-def _union(errors: frozenset[str], codes: frozenset[str]) -> frozenset[str]:
-    return errors | codes
-
-
-def with_errors(errors: frozenset[str], codes: Iterable[str]) -> frozenset[str]:
-    """``errors`` with ``codes`` added, as a shared set: files with a million broken declarations
-    have a handful of distinct sets of codes, and an empty set costs more than its declaration."""
-    codes = frozenset(codes)
-    return errors if codes <= errors else _union(errors, codes)
 
 
 @dataclass(frozen=True, slots=True)
@@ -362,109 +342,6 @@ class Triple:
     errors: frozenset[str] = NO_ERRORS
 
     kind = "triple"
-
-
-@dataclass(slots=True, eq=False)
-class Skipped:
-    """A regular-SDL declaration kept as text (language reference §3.6): its text is the
-    document's from ``span`` (``text_in``), not a copy, since a file of a million light
-    declarations would hold every one twice."""
-
-    keyword: str
-    name: str | None
-    span: Span
-    name_span: Span
-    errors: frozenset[str] = NO_ERRORS
-
-    kind = "skipped declaration"
-
-    def text_in(self, source: str) -> str:
-        """The declaration as written in ``source`` (its document's text), without its ``;``."""
-        return source[span_start(self.span) : span_end(self.span)]
-
-
-class SkippedList(Sequence[Skipped]):
-    """A document's skipped declarations, in order, kept as columns: a keyword's number and two
-    spans each, the ``Skipped`` made again when asked for.
-
-    A file of ``x;`` lines is a million of them in 3 MB: as objects, 140 bytes each (the object
-    and its two spans), 47 times the file; here 18. One with a name or errors is kept as it was
-    given, since it is also among the declarations (by identity) and may change there.
-    """
-
-    __slots__ = ("_index", "_kept", "_keywords", "_spans", "_words")
-
-    def __init__(self, items: Iterable[Skipped] = ()) -> None:
-        self._words: list[str] = []
-        self._index: dict[str, int] = {}
-        self._keywords = array.array("I")
-        #: Each declaration's span and name span, one after the other.
-        self._spans = array.array("Q")
-        self._kept: dict[int, Skipped] = {}
-        for item in items:
-            self.append(item)
-
-    def append(self, skipped: Skipped) -> None:
-        if skipped.name is not None or skipped.errors:
-            self._kept[len(self._keywords)] = skipped
-        self.add(skipped.keyword, skipped.span, skipped.name_span)
-
-    def add(self, keyword: str, span: Span, name_span: Span) -> None:
-        """Append a skipped declaration without a name or errors from its columns alone (a file of
-        ``x;`` lines past the listing limit makes no ``Skipped`` to append)."""
-        word = self._index.get(keyword)
-        if word is None:
-            word = self._index[keyword] = len(self._words)
-            self._words.append(keyword)
-        self._keywords.append(word)
-        self._spans.append(span)
-        self._spans.append(name_span)
-
-    def fields(self, start: int, stop: int) -> tuple[list[str], list[str | None], list[Span]]:
-        """The keywords, names and spans of declarations ``start`` to ``stop``, without making
-        them (what their JSON needs, a block at a time)."""
-        stop = min(stop, len(self))
-        words = self._words
-        keywords = [words[k] for k in self._keywords[start:stop]]
-        names: list[str | None] = [None] * len(keywords)
-        spans: list[Span] = self._spans[2 * start : 2 * stop : 2].tolist()  # type: ignore[assignment]
-        kept = self._kept
-        if kept:
-            for offset in range(len(keywords)):
-                item = kept.get(start + offset)
-                if item is not None:
-                    keywords[offset], names[offset], spans[offset] = item.keyword, item.name, item.span
-        return keywords, names, spans
-
-    def __len__(self) -> int:
-        return len(self._keywords)
-
-    @overload
-    def __getitem__(self, index: int) -> Skipped: ...
-
-    @overload
-    def __getitem__(self, index: slice) -> list[Skipped]: ...
-
-    def __getitem__(self, index: int | slice) -> Skipped | list[Skipped]:
-        if isinstance(index, slice):
-            return [self._item(number) for number in range(*index.indices(len(self)))]
-        count = len(self)
-        if not -count <= index < count:
-            raise IndexError("skipped declaration index out of range")
-        return self._item(index % count)
-
-    def __iter__(self) -> Iterator[Skipped]:
-        return (self._item(number) for number in range(len(self)))
-
-    def __repr__(self) -> str:
-        return repr(list(self))
-
-    def _item(self, number: int) -> Skipped:
-        kept = self._kept.get(number)
-        if kept is not None:
-            return kept
-        keyword, spans = self._words[self._keywords[number]], self._spans
-        return Skipped(keyword, None, spans[2 * number], spans[2 * number + 1])  # type: ignore[arg-type]
 
 
 Action: TypeAlias = ParameterCurve | MotionCurve | Scalar

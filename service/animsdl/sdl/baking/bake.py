@@ -37,10 +37,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..codes import NO_ERRORS
 from ..evaluate.channels import ChannelRef, Evaluator, channels_in_order
 from ..evaluate.ranges import default_range
 from ..model import (
-    NO_ERRORS,
     ActionRef,
     Channel,
     Curve,
@@ -50,13 +50,12 @@ from ..model import (
     Hierarchy,
     MotionCurve,
     ParameterCurve,
-    Skipped,
-    SkippedList,
     Tangent,
 )
 from ..offsets import make_span
 from ..reading import Result
 from ..sampling import SamplingError
+from ..skipped import Skipped, SkippedList
 from .fit import NotFinite, fit, tolerance_for
 
 __all__ = [

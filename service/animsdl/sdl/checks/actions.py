@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from ..codes import with_errors
 from ..diagnostics import DiagnosticSink, SourceMap
 from ..model import (
     Curve,
@@ -21,7 +22,6 @@ from ..model import (
     MotionCurve,
     ParameterCurve,
     location,
-    with_errors,
 )
 from ..offsets import span_end, span_start
 from ..suggest import Vocabulary

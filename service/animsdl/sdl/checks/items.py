@@ -10,6 +10,7 @@ then point at its declaration (``ItemSpans.refer``), and a named item no list us
 
 from __future__ import annotations
 
+from ..codes import with_errors
 from ..diagnostics import DiagnosticSink, SourceMap
 from ..model import (
     Curve,
@@ -18,7 +19,6 @@ from ..model import (
     ParameterCurve,
     Reference,
     location,
-    with_errors,
 )
 from ..offsets import span_end, span_start
 from ..suggest import Vocabulary, phrase

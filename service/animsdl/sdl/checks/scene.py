@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from typing import TypeAlias
 
 from ..catalogue import Severity
+from ..codes import with_errors
 from ..diagnostics import DiagnosticSink, Hint, Related
 from ..evaluate.ranges import backwards_interval, default_range
 from ..model import (
@@ -25,7 +26,6 @@ from ..model import (
     MotionCurve,
     ParameterCurve,
     Scalar,
-    with_errors,
 )
 from ..offsets import span_end, span_start
 from ..suggest import MANY, Vocabulary, did_you_mean, phrase

@@ -22,12 +22,12 @@ from typing import Any, TypeAlias
 import numpy as np
 import numpy.typing as npt
 
+from ..codes import with_errors
 from ..diagnostics import DiagnosticSink
 from ..model import (
     ParameterCurve,
     Tangent,
     location,
-    with_errors,
 )
 from ..offsets import span_end, span_start
 from ..slopes import VERTICAL_SLOPE, divide, slope, slopes

@@ -15,6 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..codes import with_errors
 from ..model import (
     EXTRAPOLATION_WORDS,
     TANGENT_WORDS,
@@ -26,12 +27,11 @@ from ..model import (
     ParameterCurve,
     Reference,
     Scalar,
-    Skipped,
     Triple,
     location,
-    with_errors,
 )
 from ..offsets import make_span, span_end, span_start
+from ..skipped import Skipped
 from ..suggest import did_you_mean
 from .buffers import BLANK_PUNCTUATION, CV_ARGUMENTS, FINITE_NUMBER, VERTEX_ARGUMENTS
 from .lexer import BAD, EOF, NAME, PUNCT, SKIP, Token

@@ -29,11 +29,11 @@ from ..model import (
     ParameterCurve,
     Reference,
     Scalar,
-    Skipped,
     Tangent,
     Triple,
 )
 from ..offsets import span_start
+from ..skipped import Skipped
 from ..syntax.reader import SECTION_TITLES
 from .layout import INDENT
 
