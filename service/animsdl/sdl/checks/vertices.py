@@ -84,30 +84,31 @@ def check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, l
         curve.errors = with_errors(curve.errors, ("SDL320",))
     if not listed:
         return
-    # Where each curve's rows start among all of them, and their end (an array: a list of ints
-    # was 36 bytes a curve, a tenth of a file of one-vertex curves at its peak).
-    offsets = np.zeros(len(counts) + 1, np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    for first, end in _chunks(offsets, CHUNK_VERTICES):
-        part = listed if first == 0 and end == len(listed) else listed[first:end]
-        part_offsets = offsets[first : end + 1] - offsets[first]
-        small = int(part_offsets[-1]) <= SMALL_VERTICES
-        findings = _plain_findings(part) if small else _array_findings(part, part_offsets)
+    for part, offsets in _runs(listed, counts, CHUNK_VERTICES):
+        small = int(offsets[-1]) <= SMALL_VERTICES
+        findings = _plain_findings(part) if small else _array_findings(part, np.asarray(offsets))
         for code, rows, argument, fields in findings:
             if len(rows):  # the usual case: nothing to say, and nothing to prepare
-                _report(code, rows, argument, fields, part, part_offsets, sink, locator)
+                _report(code, rows, argument, fields, part, offsets, sink, locator)
 
 
-def _chunks(offsets: npt.NDArray[np.int64], most: int) -> Iterator[tuple[int, int]]:
-    """Runs of whole curves, ``(first, end)`` by index, of at most ``most`` vertices (or one
-    curve with more)."""
-    first, count = 0, len(offsets) - 1
-    if int(offsets[-1]) <= most:
-        yield first, count  # the usual file: one run
+def _runs(
+    listed: list[ParameterCurve], counts: list[int], most: int
+) -> Iterator[tuple[list[ParameterCurve], Sequence[int] | npt.NDArray[np.int64]]]:
+    """Runs of whole curves of at most ``most`` vertices (or one curve with more), each with
+    where its curves' rows start among its rows, and their end. A file that is one run (the
+    usual) gets a list, with no array to make; a larger one an array of offsets (a list of
+    ints was 36 bytes a curve, a tenth of a file of one-vertex curves at its peak)."""
+    total = sum(counts)
+    if total <= most:
+        yield listed, [0, *itertools.accumulate(counts)]
         return
-    while first < count:
+    offsets = np.zeros(len(counts) + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    first = 0
+    while first < len(listed):
         end = max(first + 1, int(np.searchsorted(offsets, offsets[first] + most, side="right")) - 1)
-        yield first, end
+        yield listed[first:end], offsets[first : end + 1] - offsets[first]
         first = end
 
 
@@ -117,15 +118,16 @@ def _report(
     argument: int | None,
     fields: dict[str, Any],
     listed: list[ParameterCurve],
-    offsets: npt.NDArray[np.int64],
+    offsets: Sequence[int] | npt.NDArray[np.int64],
     sink: DiagnosticSink,
     locator: ItemSpans,
 ) -> None:
     variant = str(fields.get("variant", "default"))
     columns = {k: v for k, v in fields.items() if isinstance(v, (np.ndarray, list))}
     plain: dict[str, Any] = {k: v for k, v in fields.items() if k not in columns and k != "variant"}
-    owners = np.searchsorted(offsets, rows, side="right") - 1  # each row's curve, at once
-    for row, owner, first in zip(rows, owners.tolist(), offsets[owners].tolist(), strict=True):
+    starts = np.asarray(offsets)
+    owners = np.searchsorted(starts, rows, side="right") - 1  # each row's curve, at once
+    for row, owner, first in zip(rows, owners.tolist(), starts[owners].tolist(), strict=True):
         curve = listed[owner]
         index = int(row) - first
         assert curve.cvs_span is not None
