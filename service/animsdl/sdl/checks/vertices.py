@@ -62,8 +62,9 @@ def _fmt(value: float) -> str:
 
 
 def check_parameter_curves(curves: list[ParameterCurve], sink: DiagnosticSink, locator: ItemSpans) -> None:
-    """Report every finding of the vertices of ``curves``, on Python floats when they are at
-    most ``SMALL_VERTICES`` in all (read at each call: the tests set it to take either path)."""
+    """Report every finding of the vertices of ``curves``, a run of whole curves of at most
+    ``CHUNK_VERTICES`` at a time, on Python floats when a run has at most ``SMALL_VERTICES``
+    (both read at each call: the tests set them to take either path)."""
     listed: list[ParameterCurve] = []
     counts: list[int] = []
     for curve in curves:
