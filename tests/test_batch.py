@@ -11,9 +11,7 @@ from animsdl.documents import to_json, validation_report
 from animsdl.operations.reading import Reading, read_files
 from animsdl.render import REPORT_FORMATS, RenderContext
 from animsdl.sdl.batch import Source, read_batch
-from animsdl.sdl.model import (
-    Scalar,
-)
+from animsdl.sdl.model import Scalar
 from animsdl.sdl.offsets import make_span
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, include_targets, read
 from animsdl.sdl.scope import Library, Visible

@@ -6,11 +6,7 @@ import numpy as np
 import pytest
 
 from animsdl.sdl.evaluate.ranges import backwards_interval, default_range
-from animsdl.sdl.model import (
-    Extrapolation,
-    ParameterCurve,
-    Tangent,
-)
+from animsdl.sdl.model import Extrapolation, ParameterCurve, Tangent
 from animsdl.sdl.offsets import make_span
 from animsdl.sdl.reading import read
 

@@ -8,12 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from animsdl.sdl.evaluate.hermite import CurveEvaluator
-from animsdl.sdl.model import (
-    EXTRAPOLATION_WORDS,
-    TANGENT_WORDS,
-    Extrapolation,
-    ParameterCurve,
-)
+from animsdl.sdl.model import EXTRAPOLATION_WORDS, TANGENT_WORDS, Extrapolation, ParameterCurve
 from animsdl.sdl.offsets import make_span
 
 from . import reference

@@ -26,12 +26,7 @@ from animsdl.sdl import catalogue, diagnostics
 from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
-from animsdl.sdl.model import (
-    Curve,
-    Extrapolation,
-    ParameterCurve,
-    Tangent,
-)
+from animsdl.sdl.model import Curve, Extrapolation, ParameterCurve, Tangent
 from animsdl.sdl.offsets import make_span, span_end, span_start
 from animsdl.sdl.reading import Limits, Result, read
 from animsdl.sdl.skipped import Skipped, SkippedList

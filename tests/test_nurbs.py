@@ -9,10 +9,7 @@ from hypothesis import strategies as st
 
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
-from animsdl.sdl.model import (
-    Curve,
-    Extrapolation,
-)
+from animsdl.sdl.model import Curve, Extrapolation
 from animsdl.sdl.offsets import make_span
 
 from .reference import ReferencePath

@@ -16,11 +16,7 @@ from hypothesis import strategies as st
 from animsdl.documents import document_model, to_json
 from animsdl.sdl.checks import actions, vertices
 from animsdl.sdl.evaluate import ranges
-from animsdl.sdl.model import (
-    Extrapolation,
-    ParameterCurve,
-    Tangent,
-)
+from animsdl.sdl.model import Extrapolation, ParameterCurve, Tangent
 from animsdl.sdl.offsets import make_span
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
 from animsdl.sdl.slopes import FEW_PAIRS, array_slopes, slope, slopes

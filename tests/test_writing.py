@@ -8,15 +8,7 @@ import pytest
 from hypothesis import given, settings
 
 from animsdl.sdl.batch import Source, read_batch
-from animsdl.sdl.model import (
-    ActionRef,
-    Body,
-    Channel,
-    Document,
-    Extrapolation,
-    ParameterCurve,
-    Scalar,
-)
+from animsdl.sdl.model import ActionRef, Body, Channel, Document, Extrapolation, ParameterCurve, Scalar
 from animsdl.sdl.offsets import make_span
 from animsdl.sdl.reading import Result, read
 from animsdl.sdl.writing import format_text, write_document

@@ -19,14 +19,7 @@ from pydantic import BaseModel, TypeAdapter
 from ..sdl.catalogue import RULES, Rule, Severity
 from ..sdl.diagnostics import Diagnostic, SourceMap
 from ..sdl.evaluate.measures import measure
-from ..sdl.model import (
-    Curve,
-    IKHandle,
-    MotionCurve,
-    ParameterCurve,
-    Scalar,
-    Triple,
-)
+from ..sdl.model import Curve, IKHandle, MotionCurve, ParameterCurve, Scalar, Triple
 from ..sdl.reading import Result
 from .models import (
     ACTION,

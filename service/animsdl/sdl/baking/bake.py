@@ -263,18 +263,9 @@ def _unique(doc: Document, name: str, taken: set[str]) -> str:
 def _copy(curve: ParameterCurve, name: str) -> ParameterCurve:
     """The curve under a new name: the vertices that stand (SDL321), literals, its extrapolation."""
     keep = curve.standing()
-    return ParameterCurve.from_columns(
-        name,
-        _NOWHERE,
-        _NOWHERE,
-        curve.pre,
-        curve.post,
-        curve.times[keep].copy(),
-        curve.values[keep].copy(),
-        curve.in_types[keep].copy(),
-        curve.out_types[keep].copy(),
-        curve.in_tangents[keep].copy(),
-        curve.out_tangents[keep].copy(),
+    # Its rows where they stand (indexing by a mask copies them).
+    return ParameterCurve(
+        name, _NOWHERE, _NOWHERE, curve.pre, curve.post, curve.numbers[keep], curve.words[keep]
     )
 
 

@@ -38,12 +38,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..evaluate.hermite import CurveEvaluator
-from ..model import (
-    Extrapolation,
-    FloatArray,
-    ParameterCurve,
-    Tangent,
-)
+from ..model import Extrapolation, FloatArray, ParameterCurve, Tangent
 from ..offsets import make_span
 
 __all__ = ["FLOOR", "RELATIVE_TOLERANCE", "Fit", "Function", "NotFinite", "fit", "tolerance_for"]

@@ -15,14 +15,7 @@ import numpy as np
 
 from ..codes import with_errors
 from ..diagnostics import DiagnosticSink, SourceMap
-from ..model import (
-    Curve,
-    Document,
-    FloatArray,
-    MotionCurve,
-    ParameterCurve,
-    location,
-)
+from ..model import Curve, Document, FloatArray, MotionCurve, ParameterCurve, location
 from ..offsets import span_end, span_start
 from ..suggest import Vocabulary
 from ..syntax.spans import ItemSpans

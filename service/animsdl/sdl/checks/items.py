@@ -12,14 +12,7 @@ from __future__ import annotations
 
 from ..codes import with_errors
 from ..diagnostics import DiagnosticSink, SourceMap
-from ..model import (
-    Curve,
-    Document,
-    Item,
-    ParameterCurve,
-    Reference,
-    location,
-)
+from ..model import Curve, Document, Item, ParameterCurve, Reference, location
 from ..offsets import span_end, span_start
 from ..suggest import Vocabulary, phrase
 from ..syntax.spans import ItemSpans

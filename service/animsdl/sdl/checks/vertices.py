@@ -24,11 +24,7 @@ import numpy.typing as npt
 
 from ..codes import with_errors
 from ..diagnostics import DiagnosticSink
-from ..model import (
-    ParameterCurve,
-    Tangent,
-    location,
-)
+from ..model import ParameterCurve, Tangent, location
 from ..offsets import span_end, span_start
 from ..slopes import VERTICAL_SLOPE, divide, slope, slopes
 from ..syntax.spans import ItemSpans

@@ -14,13 +14,7 @@ import sys
 from dataclasses import dataclass
 
 from ..diagnostics import Related
-from ..model import (
-    ActionRef,
-    Body,
-    Channel,
-    Hierarchy,
-    IKHandle,
-)
+from ..model import ActionRef, Body, Channel, Hierarchy, IKHandle
 from ..offsets import Span, make_span, span_end, span_start
 from ..suggest import did_you_mean
 from .braces import MIN_RUN, early_problem, read_braces

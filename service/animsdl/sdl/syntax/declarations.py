@@ -145,8 +145,9 @@ def _read_parameter_curve(r: Reader) -> None:
     if r.fast_paths and plain_parameter_curves(r):
         return
     plain = _PLAIN_HEAD.match(r.src, lex.token.start) if r.fast_paths else None
-    opened = plain is not None and plain.group(1) not in SECTION_TITLES
-    if plain is not None and opened:
+    opened = plain is not None and plain.group(1) not in SECTION_TITLES  # its '(' read with it
+    if opened:
+        assert plain is not None
         # The fast path: the head is well formed, so reading resumes at its 'cvs' component
         # (its ends, when it gives none, reported defaulted once the components are read).
         keyword_start = lex.token.start

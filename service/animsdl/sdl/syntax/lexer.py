@@ -45,8 +45,9 @@ DIRECTIVE: Final = "directive"
 EOF: Final = "eof"
 
 #: White space and complete comments: what the lexer skips before a token (a pattern, for the
-#: fast paths that read statements in one match to skip the same).
-SKIP = r"(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*"
+#: fast paths that read statements in one match to skip the same). Possessive: what it skipped
+#: is never given back (a blank or a comment cannot start a token).
+SKIP = r"(?:[ \t\n\r\f\v]++|//[^\r\n]*+|/\*[^*]*+\*++(?:[^/*][^*]*+\*++)*+/)*+"
 #: White space and complete comments, then the token if it is an ordinary one: one match per
 #: token. Anything else (end, unterminated string, directive, bad character) is looked at after.
 #: What is glued to a number (``glued``: anything from its set) makes the number invalid.
@@ -54,7 +55,7 @@ SKIP = r"(?:[ \t\n\r\f\v]+|//[^\r\n]*|/\*[^*]*\*+(?:[^/*][^*]*\*+)*/)*"
 #: greedy way through is always the match and nothing is ever given back, and saying so spares
 #: the engine the states it would keep to give back (a third of the cost of a match).
 _SKIP_TOKEN = re.compile(
-    r"(?:[ \t\n\r\f\v]++|//[^\r\n]*+|/\*[^*]*+\*++(?:[^/*][^*]*+\*++)*+/)*+"
+    SKIP
     + r"""
        (?:(?P<name>[A-Za-z_][A-Za-z0-9_#.]*+)
          |(?P<number>(?:[0-9]++\.?+[0-9]*+|\.[0-9]++)(?:[eE][-+]?+[0-9]++)?+)(?P<glued>(?:[A-Za-z0-9_.#]|(?<=[eE])[-+])++)?+

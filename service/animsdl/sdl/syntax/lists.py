@@ -13,10 +13,7 @@ import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..model import (
-    TANGENT_WORDS,
-    Reference,
-)
+from ..model import TANGENT_WORDS, Reference
 from ..offsets import Span, make_span
 from ..suggest import did_you_mean
 from . import bulk

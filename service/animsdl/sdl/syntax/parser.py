@@ -13,11 +13,7 @@ import re
 from collections.abc import Iterator, Mapping
 
 from ..diagnostics import DiagnosticSink, SourceMap
-from ..model import (
-    Declaration,
-    Document,
-    Scalar,
-)
+from ..model import Declaration, Document, Scalar
 from ..offsets import span_start
 from ..suggest import MANY, Vocabulary
 from .blocks import read_hierarchy, read_ik

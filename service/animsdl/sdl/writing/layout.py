@@ -18,9 +18,7 @@ from __future__ import annotations
 import re
 from typing import Final
 
-from ..model import (
-    Document,
-)
+from ..model import Document
 from ..offsets import span_end, span_start
 from ..syntax.lexer import DIRECTIVE, EOF, NAME, PUNCT, scan
 from ..syntax.reader import SECTION_TITLES
