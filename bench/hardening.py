@@ -157,6 +157,18 @@ CASES: dict[str, tuple[Callable[[float], dict[str, bytes]], str, dict[str, objec
         "parse",
         {},
     ),
+    # The shortest shapes a fuzzer writes (no blanks): the fixed cost of a declaration (its
+    # object, name and spans, about 320 bytes) over fewer bytes of file.
+    "'pc pN(cvs=());' lines 2 MB, parse": (
+        lambda k: _declarations(int(2 * MB * k), "pc p{n}(cvs=());\n"),
+        "parse",
+        {},
+    ),
+    "'pc pN(cvs=(pv(1,0)));' lines 2 MB, parse": (
+        lambda k: _declarations(int(2 * MB * k), "pc p{n}(cvs=(pv(1,0)));\n"),
+        "parse",
+        {},
+    ),
     # Every listed diagnostic (up to ANIMSDL_MAX_DIAGNOSTICS a file) is a model and a SARIF
     # result: the listing, not the file, then sets the cost.
     "10,000 '@' lines (20 KB), validate": (

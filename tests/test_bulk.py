@@ -83,8 +83,10 @@ def _run(text: str, spec: ListSpec, compiled: bool) -> tuple[int, int, FloatArra
     with _compiled(compiled):
         buffers = Buffers(text)
         end, count = buffers.match(spec, 0)
-        parts: list[int | tuple[int, int]] = [buffers.keep(spec, 0, end, count)] if count else []
-        buffers.deliver(spec, parts, lambda _, numbers, words: got.append((numbers, words)), None)
+        if not count:  # nothing to deliver: a list's target keeps its kind's empty rows
+            return end, 0, np.zeros((0, spec.width)), np.zeros((0, spec.words), np.int8)
+        part = buffers.keep(spec, 0, end, count)
+        buffers.deliver(spec, part, lambda _, numbers, words: got.append((numbers, words)), None)
         buffers.finish()
     return end, count, *got[0]
 

@@ -26,7 +26,7 @@ from animsdl.sdl import catalogue, diagnostics
 from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
-from animsdl.sdl.model import Curve, Extrapolation, ParameterCurve, Tangent
+from animsdl.sdl.model import NO_VERTEX_NUMBERS, Curve, Extrapolation, ParameterCurve, Tangent
 from animsdl.sdl.offsets import make_span, span_end, span_start
 from animsdl.sdl.reading import Limits, Result, read
 from animsdl.sdl.skipped import Skipped, SkippedList
@@ -220,6 +220,19 @@ def test_a_small_parameter_curve_keeps_its_rows_and_no_view_of_a_column() -> Non
     assert len(curves) == count and all(isinstance(c, ParameterCurve) for c in curves)
     assert kept / count <= 650, f"{kept / count:.1f} bytes a curve"
     assert peak / count <= 1_000, f"a peak of {peak / count:.1f} bytes a curve"
+
+
+def test_an_empty_list_keeps_the_shared_empty_rows() -> None:
+    """A curve whose list is empty (``pc pN(cvs=());``, SDL320) keeps its kind's shared empty
+    rows: an array of its own for each empty list was two objects and 258 traced bytes, which
+    put a file of them at 586 bytes a curve. Measured in traced bytes kept by the result."""
+    count = 20_000
+    result, kept = _kept("DEFINITION\n" + "".join(f"pc p{i}(cvs=());\n" for i in range(count)))
+    assert result.document is not None
+    curves = list(result.document.declarations.values())
+    assert len(curves) == count and all(isinstance(c, ParameterCurve) and not len(c.numbers) for c in curves)
+    assert {id(c.numbers) for c in curves} == {id(NO_VERTEX_NUMBERS)}
+    assert kept / count <= 360, f"{kept / count:.1f} bytes a curve"
 
 
 def test_a_named_cv_keeps_its_row_in_the_array_of_its_kind() -> None:

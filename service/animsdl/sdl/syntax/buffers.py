@@ -346,8 +346,10 @@ class Buffers:
 
     def deliver(self, spec: Layout, parts: Part | list[Part], assign: Assign, target: object) -> None:
         """Have ``assign(target, numbers, words)`` called with a list's rows once the file is
-        read: its parts in order (or its one part). The target is kept beside the function, not
-        in a ``partial``: a file of small lists kept one a list until the end (136 bytes)."""
+        read: its parts in order (or its one part), at least one (an empty list is not
+        delivered: its target keeps its kind's shared empty rows). The target is kept beside the
+        function, not in a ``partial``: a file of small lists kept one a list until the end
+        (136 bytes)."""
         self._lists.append((spec, parts, assign, target))
 
     def hold(self, spec: Layout, numbers: list[float], words: list[int]) -> Part:
@@ -379,15 +381,10 @@ class Buffers:
         lists.reverse()
         while lists:
             spec, parts, assign, target = lists.pop()
-            kind = self._runs.get(spec.label)
-            if kind is None:
-                blocks = []
-            elif isinstance(parts, list):
-                blocks = [kind.part(p) for p in parts]
-            else:
-                blocks = [kind.part(parts)]
-            if not blocks:
-                blocks = [(np.zeros((0, spec.width)), np.zeros((0, spec.words), np.int8))]
+            # A list delivered has a part at least (an empty one is not delivered), kept or
+            # held among its kind's runs.
+            kind = self._runs[spec.label]
+            blocks = [kind.part(p) for p in parts] if isinstance(parts, list) else [kind.part(parts)]
             if len(blocks) == 1:
                 assign(target, *blocks[0])
             else:

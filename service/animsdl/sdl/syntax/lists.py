@@ -60,14 +60,16 @@ def read_list(
     numbers: list[float] = []
     words: list[int] = []
     if lex.is_punct(")"):
-        r.buffers.deliver(spec, parts, assign, target)
+        # Nothing to deliver: the target's rows are already its kind's shared empty array (an
+        # array of its own was two objects and 250 bytes a ``cvs = ()``).
         lex.advance()
         return make_span(start, lex.prev_end)
     try:
         return _items(r, spec, parts, numbers, words, start, list_depth, references)
     finally:
         _flush(r, parts, numbers, words, spec)
-        r.buffers.deliver(spec, parts[0] if len(parts) == 1 else parts, assign, target)
+        if parts:  # none when the first item was cut off (the list is as if empty)
+            r.buffers.deliver(spec, parts[0] if len(parts) == 1 else parts, assign, target)
 
 
 def _items(
