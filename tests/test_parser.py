@@ -246,6 +246,22 @@ def test_plain_parameter_curves_without_ends_are_those_read_token_by_token(
 
 
 @pytest.mark.parametrize("limit", [2, 10_000])
+def test_plain_parameter_curves_with_an_empty_list_are_those_read_token_by_token(
+    limit: int, scans: list[int]
+) -> None:
+    """``pc pN(cvs=());`` (no vertex, SDL320 from the checks) read in a few matches, with or
+    without its ends: the same declarations, shared empty rows and diagnostics as token by
+    token (seven scans a curve, and 54 µs, before)."""
+    lines = [f"pc p{i}(cvs=());\n" for i in range(300)]
+    lines += [f"pc q{i}(in=PRE_LINEAR, out=POST_CYCLE, cvs=( ));\n" for i in range(300)]
+    fast, precise, fast_scans = _read_both("DEFINITION\n" + "".join(lines), limit, scans)
+    assert fast.document is not None and precise.document is not None
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+    assert fast.counts()[Severity.ERROR] == 600  # SDL320 each
+    assert fast_scans < 1_000, fast_scans
+
+
+@pytest.mark.parametrize("limit", [2, 10_000])
 def test_plain_named_items_read_in_one_match_are_those_read_token_by_token(
     limit: int, scans: list[int]
 ) -> None:

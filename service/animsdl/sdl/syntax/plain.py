@@ -153,11 +153,12 @@ def plain_parameter_curves(r: Reader) -> bool:
 
 def _plain_parameter_curve(r: Reader, head: re.Match[str]) -> bool:
     """A whole plain parameter curve whose head is ``head``: its vertices and its end are a
-    match each, nothing to report but its ends defaulted."""
+    match each, nothing to report but its ends defaulted. An empty list (``cvs = ( )``) too:
+    that it has no vertex is the checks' to say (SDL320), as after the precise path."""
     src, lex = r.src, r.lex
     start = head.end()
     end, count = r.buffers.match(VERTICES, start)
-    tail = _CURVE_END.match(src, end) if count else None
+    tail = _CURVE_END.match(src, end)
     if tail is None:
         return False
     curve = ParameterCurve(
@@ -166,8 +167,8 @@ def _plain_parameter_curve(r: Reader, head: re.Match[str]) -> bool:
         make_span(*head.span(1)),
         cvs_span=make_span(head.start(4), tail.end(1)),
     )
-    run = r.buffers.keep(VERTICES, start, end, count)
-    r.buffers.deliver(VERTICES, run, assign_vertices, curve)
+    if count:  # an empty list is not delivered (its curve keeps the shared empty rows)
+        r.buffers.deliver(VERTICES, r.buffers.keep(VERTICES, start, end, count), assign_vertices, curve)
     r.where = curve
     _plain_ends(r, curve, head)
     declare(r, curve)
