@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import shutil
 import subprocess
 import tracemalloc
 from collections.abc import Sequence
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydantic import BaseModel
 
 from animsdl.documents import (
@@ -24,9 +28,12 @@ from animsdl.documents import (
     to_json,
     validation_report,
 )
+from animsdl.documents import text as written_text
 from animsdl.sdl.diagnostics import SourceMap
-from animsdl.sdl.offsets import span_end, span_start
+from animsdl.sdl.model import ParameterCurve, Reference
+from animsdl.sdl.offsets import make_span, span_end, span_start
 from animsdl.sdl.reading import DEFAULT_LIMITS, Limits, read
+from animsdl.sdl.slopes import FEW_PAIRS
 from bench.sdlgen import generate
 
 from .conftest import FIXTURES
@@ -41,6 +48,27 @@ def test_vertex_fields_and_keyword_spelling() -> None:
     assert set(vertex) == {"time", "value", "in", "out", "name"} and vertex["name"] is None
     assert set(vertex["in"]) == {"type", "x", "y", "slope"}
     assert vertex["out"]["type"] == "TAN_INOUT"
+
+
+_ODD_NUMBERS = st.sampled_from([0.0, -0.0, 1.0, -2.5, 1e-320, 1e300, -1e300, 7.5e-6, math.nan, math.inf])
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.tuples(*[_ODD_NUMBERS | st.floats()] * 6, *[st.integers(-1, 7)] * 2), max_size=FEW_PAIRS),
+    st.lists(st.tuples(st.integers(0, FEW_PAIRS), st.sampled_from(["k0", "a.b", "\u00e9"])), max_size=3),
+)
+def test_a_few_vertices_are_written_as_the_columns_write_them(
+    rows: list[tuple[float | int, ...]], named: list[tuple[int, str]]
+) -> None:
+    """A curve of a few vertices is written from its rows as Python floats, its slopes by
+    ``slope``: the same text as a column at a time with the core's slopes, vertical, flat,
+    not finite and negative zero tangents too."""
+    numbers = np.array([row[:6] for row in rows], dtype=np.float64).reshape(-1, 6)
+    words = np.array([row[6:] for row in rows], dtype=np.int8).reshape(-1, 2)
+    curve = ParameterCurve("c", make_span(0, 1), make_span(0, 1), numbers=numbers, words=words)
+    curve.references = tuple(Reference(index, name, make_span(0, 1)) for index, name in named)
+    assert list(written_text._few_vertex_texts(curve)) == list(written_text._vertex_columns_texts(curve))
 
 
 def test_channel_warps_are_flattened_in_document_order() -> None:

@@ -33,6 +33,7 @@ from ..sdl.model import (
 )
 from ..sdl.offsets import Span, span_bounds
 from ..sdl.skipped import Skipped, SkippedList
+from ..sdl.slopes import FEW_PAIRS, slope
 
 __all__ = [
     "action_text",
@@ -290,6 +291,11 @@ def _number_columns(columns: Sequence[np.ndarray]) -> list[list[str]]:
 def vertex_texts(curve: ParameterCurve) -> Iterator[str]:
     """Every vertex of ``curve`` as a ``VertexModel``, with the slopes the core gives: the
     numbers written at once, each vertex a ``%`` of its pieces (no Python code per item)."""
+    return _few_vertex_texts(curve) if len(curve.numbers) <= FEW_PAIRS else _vertex_columns_texts(curve)
+
+
+def _vertex_columns_texts(curve: ParameterCurve) -> Iterator[str]:
+    """``vertex_texts`` of any curve, a column at a time."""
     in_slopes, out_slopes = curve.tangent_slopes(keep=False)
     ins, outs = curve.in_tangents, curve.out_tangents
     time, value, ix, iy, islope, ox, oy, oslope = _number_columns(
@@ -300,6 +306,29 @@ def vertex_texts(curve: ParameterCurve) -> Iterator[str]:
     names = _names(curve.references, len(time))
     pieces = zip(time, value, in_types, ix, iy, islope, out_types, ox, oy, oslope, names, strict=True)
     return map(_VERTEX.__mod__, pieces)
+
+
+def _few_vertex_texts(curve: ParameterCurve) -> Iterator[str]:
+    """``vertex_texts`` of a curve of a few vertices (or none), from its rows as Python floats:
+    the slopes are ``slope``'s, as the core's are for so few pairs (``slopes``), and the numbers
+    still written by pydantic in one call. The columns, slopes and arrays of the general way
+    were 20 µs a one-vertex curve, most of the JSON of a file of them."""
+    rows = curve.numbers.tolist()
+    if not rows:
+        return iter(())
+    flat: list[float] = []
+    for time, value, in_x, in_y, out_x, out_y in rows:
+        flat += (time, value, in_x, in_y, slope(in_x, in_y), out_x, out_y, slope(out_x, out_y))
+    words = to_json(flat, inf_nan_mode="null").decode()[1:-1].split(",")
+    types = map(_TANGENT_WORDS.__getitem__, curve.words.ravel().tolist())
+    names = _names(curve.references, len(rows))
+    texts = []
+    for k, name in enumerate(names):
+        time, value, in_x, in_y, in_slope, out_x, out_y, out_slope = words[8 * k : 8 * k + 8]
+        in_type, out_type = next(types), next(types)
+        pieces = (time, value, in_type, in_x, in_y, in_slope, out_type, out_x, out_y, out_slope, name)
+        texts.append(_VERTEX % pieces)
+    return iter(texts)
 
 
 def cv_texts(curve: Curve) -> Iterator[str]:
