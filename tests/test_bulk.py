@@ -257,3 +257,27 @@ def test_the_loop_writes_nothing_when_no_item_fits(kind: int, tail: str) -> None
     end, count, handed = scanner.run(bulk.text_bytes(tail), 0, kind, 0, numbers, words, fallback, 0, 0)
     assert (end, count, handed) == (0, 0, 0)
     assert (numbers == -7.0).all() and (words == -1).all() and (fallback == -1).all()
+
+
+def test_a_run_found_nowhere_is_not_looked_for_again_at_the_same_place(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A fast path that gives up at a list's first item (``pv(1, 0)``, broken) leaves the list
+    to the precise path, which first tries the same run there: that second try is answered
+    from the first, with no call of the loop, and a list elsewhere is still looked for."""
+    scanner = bulk.compiled()
+    assert scanner is not None, "numba is a dependency: the loop must compile"
+    calls: list[int] = []
+
+    class Counting:
+        def run(self, *arguments: object) -> tuple[int, int, int]:
+            calls.append(int(arguments[1]))  # type: ignore[call-overload]
+            return scanner.run(*arguments)
+
+    monkeypatch.setattr(bulk, "active", Counting)
+    text = (
+        "DEFINITION\nparameter_curve b ( cvs = ( pv(1, 0) ) );\nparameter_curve c ( cvs = ( pv(2, 0) ) );\n"
+    )
+    result = read(text, "b.sdl")
+    assert [d.code for d in result.diagnostics].count("SDL201") == 2
+    assert calls == [text.index("pv(1"), text.index("pv(2")]

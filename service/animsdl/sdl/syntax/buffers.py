@@ -262,7 +262,18 @@ class Buffers:
     expression matches it and ``finish`` converts every kept run at once.
     """
 
-    __slots__ = ("_bytes", "_handed", "_lists", "_named", "_runs", "_scanner", "_src", "_staged", "_table")
+    __slots__ = (
+        "_bytes",
+        "_handed",
+        "_lists",
+        "_missed",
+        "_named",
+        "_runs",
+        "_scanner",
+        "_src",
+        "_staged",
+        "_table",
+    )
 
     def __init__(self, src: str) -> None:
         self._src = src
@@ -275,6 +286,10 @@ class Buffers:
         self._handed = _NO_HANDED
         self._staged = 0
         self._table = _NO_TABLE
+        #: Where the last ``match`` found no item, and of which kind: a fast path that gives up
+        #: at a list's first item leaves it to the precise path, which tries the same match
+        #: there first (a compiled call for nothing, a tenth of a broken one-vertex curve).
+        self._missed: tuple[int, Layout | None] = (-1, None)
 
     def runs(self, spec: Layout) -> _Runs:
         found = self._runs.get(spec.label)
@@ -284,18 +299,22 @@ class Buffers:
 
     def match(self, spec: Layout, pos: int) -> tuple[int, int]:
         """``(end, items)`` of the run of plain items at ``pos`` (no items: ``(pos, 0)``)."""
+        missed_at, missed = self._missed
+        if missed_at == pos and missed is spec:
+            return pos, 0
         src = self._src
         if self._scanner is None:
             found = spec.fast.match(src, pos)
-            if found is None:
-                return pos, 0
-            return found.end(), spec.count(src, pos, found.end())
-        runs = self._room(spec)
-        most = bulk.most(spec.kind, len(src) - pos)
-        rows, kinds = runs.room(most)
-        end, count, self._staged = self._scanner.run(
-            self._bytes, pos, spec.kind, most, rows, kinds, self._handed, runs.used, 0
-        )
+            end, count = (pos, 0) if found is None else (found.end(), spec.count(src, pos, found.end()))
+        else:
+            runs = self._room(spec)
+            most = bulk.most(spec.kind, len(src) - pos)
+            rows, kinds = runs.room(most)
+            end, count, self._staged = self._scanner.run(
+                self._bytes, pos, spec.kind, most, rows, kinds, self._handed, runs.used, 0
+            )
+        if not count:
+            self._missed = pos, spec
         return end, count
 
     def curves(self, spec: Layout, pos: int) -> list[list[int]]:
