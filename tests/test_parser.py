@@ -390,6 +390,23 @@ def test_skipped_declarations_read_in_one_match_are_those_read_token_by_token(li
     assert len(fast.document.skipped) >= 9
 
 
+@pytest.mark.parametrize("limit", [3, 10_000])
+def test_runs_of_nameless_skipped_declarations_are_those_read_token_by_token(limit: int) -> None:
+    """Past the limit a run of ``x;`` is kept in one match and a ``finditer`` in it: the same
+    declarations, counts and cursor as token by token, up to what stops a run (a keyword, a
+    word that starts like one, a section title, a name, a comment or line in between)."""
+    units = [
+        "x;", "x /* ; */ ;", "x // ;\n;", "a.b#c;", "curvex;", "pcx;", "cv2;", "cv;", "pv;", "pc;",
+        "scalar;", "x\r\n;", "x y;", "x;", "@;", "x;",
+    ]  # fmt: skip
+    text = "DEFINITION\n" + "\n".join(units * 40) + "\nx;x;x;\nHIERARCHY;\nx;"
+    fast, precise, _ = _read_both(text, limit)
+    assert fast.document is not None and precise.document is not None
+    assert repr(fast.document.skipped) == repr(precise.document.skipped)
+    assert repr(fast.document.declarations) == repr(precise.document.declarations)
+    assert len(fast.document.skipped) >= 400
+
+
 def test_expressions_follow_precedence() -> None:
     doc = parse(
         "DEFINITION\nscalar a = 2 + 3 * 4 - -2 / (1 + 1);\nscalar b = -a * 2;\nscalar c = ((((1))));\n",

@@ -63,13 +63,26 @@ class SkippedList(Sequence[Skipped]):
     def add(self, keyword: str, span: Span, name_span: Span) -> None:
         """Append a skipped declaration without a name or errors from its columns alone (a file of
         ``x;`` lines past the listing limit makes no ``Skipped`` to append)."""
+        self._keywords.append(self._number(keyword))
+        self._spans.append(span)
+        self._spans.append(name_span)
+
+    def _number(self, keyword: str) -> int:
+        """A keyword's number in ``_words``, given when it first comes."""
         word = self._index.get(keyword)
         if word is None:
             word = self._index[keyword] = len(self._words)
             self._words.append(keyword)
-        self._keywords.append(word)
-        self._spans.append(span)
-        self._spans.append(name_span)
+        return word
+
+    def add_run(self, keywords: list[str], spans: list[Span]) -> None:
+        """``add`` of many: ``spans`` holds each one's span and name span, one after the other."""
+        known = self._index.get
+        numbers = [known(keyword) for keyword in keywords]
+        if None in numbers:  # a keyword new to the list: numbered as it first comes
+            numbers = [self._number(keyword) for keyword in keywords]
+        self._keywords.extend(numbers)  # type: ignore[arg-type]  # no None is left in it
+        self._spans.extend(spans)
 
     def fields(self, start: int, stop: int) -> tuple[list[str], list[str | None], list[Span]]:
         """The keywords, names and spans of declarations ``start`` to ``stop``, without making

@@ -392,23 +392,22 @@ def _plain_skipped(r: Reader) -> bool:
     word, name = match.group(1, 2)
     if name in SECTION_TITLES:
         return False
-    sink, kept = r.sink, r.doc.skipped
+    sink = r.sink
     counted = 0
     while True:
         if name is None and sink.full:
             # Only counted and never declared: kept as columns, no declaration made (counted
             # at once after the run: nothing between reads the sink).
-            span = make_span(*match.span(1))
-            kept.add(word, span, span)
-            counted += 1
+            match, following, run = _nameless_run(r, match)
+            counted += run
         else:
             last = 2 if name is not None else 1
             skipped = Skipped(
                 word, name, make_span(match.start(1), match.end(last)), make_span(*match.span(last))
             )
             _skipped(r, skipped, match.start(1), match.end(1))
+            following = step(src, match.end())
         end = match.end()
-        following = step(src, end)
         if following is None:
             break
         word, name = following.group(1, 2)
@@ -419,6 +418,27 @@ def _plain_skipped(r: Reader) -> bool:
         sink.count("SDL340", times=counted)
     r.lex.jump(end)
     return True
+
+
+def _nameless_run(r: Reader, match: re.Match[str]) -> tuple[re.Match[str], re.Match[str] | None, int]:
+    """``match`` and the plain skipped declarations without a name after it, past the listing
+    limit: kept as columns at once. The run is one match (``_NAMELESS_RUN``), its declarations
+    a ``finditer`` within it (a call, a match and three appends each were half the cost of a
+    file of ``x;`` lines). The last one kept, the match after it (None at the end, or another
+    declaration), and how many were kept."""
+    src = r.src
+    words = [match.group(1)]
+    span = make_span(*match.span(1))
+    spans = [span, span]  # each one's span and its name's: the keyword's own
+    last = match
+    run = _NAMELESS_RUN.match(src, match.end())
+    if run is not None:
+        for last in _PLAIN_NAMELESS.finditer(src, run.start(), run.end()):
+            words.append(last.group(1))
+            span = make_span(*last.span(1))
+            spans += (span, span)
+    r.doc.skipped.add_run(words, spans)
+    return last, _PLAIN_SKIPPED.match(src, last.end()), len(words)
 
 
 def read_skipped(r: Reader) -> None:
@@ -488,6 +508,13 @@ READERS: dict[str, Callable[[Reader], None]] = {
     "pv": _read_item,
     "cv": _read_item,
 }
+
+#: A plain skipped declaration without a name, ``x;``, and a run of them one after another but
+#: for a keyword or a section title (each read as such, not skipped): what ``_nameless_run``
+#: keeps at once. Possessive, so the run holds no state to give back however long it is.
+_PLAIN_NAMELESS = re.compile(rf"(?>{SKIP})({_NAME})(?>{SKIP});")
+_STOP_WORDS = "|".join(sorted({*READERS, *SECTION_TITLES}, key=len, reverse=True))
+_NAMELESS_RUN = re.compile(rf"(?:(?>{SKIP})(?!(?:{_STOP_WORDS})(?![A-Za-z0-9_#.])){_NAME}(?>{SKIP});)++")
 
 
 def _num(value: float) -> str:
