@@ -27,7 +27,7 @@ from animsdl.sdl.evaluate import series
 from animsdl.sdl.evaluate.nurbs import Nurbs
 from animsdl.sdl.evaluate.paths import PathEvaluator
 from animsdl.sdl.model import NO_VERTEX_NUMBERS, Curve, Extrapolation, ParameterCurve, Tangent
-from animsdl.sdl.offsets import make_span, span_end, span_start
+from animsdl.sdl.offsets import make_span, make_spans, span_bounds, span_end, span_start
 from animsdl.sdl.reading import Limits, Result, read
 from animsdl.sdl.skipped import Skipped, SkippedList
 
@@ -307,6 +307,16 @@ def test_spans_are_plain_ints_that_keep_their_offsets() -> None:
     assert make_span(0, 0) == 0 and type(make_span(0, 0)) is int
     with pytest.raises(ValueError, match="beyond what a span holds"):
         make_span(0, 1 << 32)
+
+
+def test_spans_packed_as_an_array_are_those_packed_one_by_one() -> None:
+    """``make_spans`` packs as ``make_span`` does, ``span_bounds`` unpacks, 4 GiB still the end."""
+    starts, ends = np.array([0, 3, 16 * MB, (1 << 32) - 2]), np.array([0, 7, 16 * MB + 5, (1 << 32) - 1])
+    packed = make_spans(starts, ends)
+    assert packed.tolist() == [make_span(a, b) for a, b in zip(starts.tolist(), ends.tolist(), strict=True)]
+    assert [bounds.tolist() for bounds in span_bounds(packed.tolist())] == [starts.tolist(), ends.tolist()]
+    with pytest.raises(ValueError, match="beyond what a span holds"):
+        make_spans(np.array([0]), np.array([1 << 32]))
 
 
 def test_nameless_scalars_past_the_limit_are_counted_as_the_precise_parser_counts_them() -> None:

@@ -12,7 +12,7 @@ from typing import NewType
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Span", "make_span", "span_bounds", "span_end", "span_start"]
+__all__ = ["Span", "make_span", "make_spans", "span_bounds", "span_end", "span_start"]
 
 #: Character offsets ``[start, end)`` in the document's text, packed in one plain ``int``: the
 #: start in the high bits, the end in the low 32 (``make_span``, ``span_start``, ``span_end``).
@@ -39,6 +39,17 @@ def make_span(start: int, end: int) -> Span:
     if end >> _OFFSET_BITS:
         raise ValueError(f"offset {end} is beyond what a span holds (files up to 4 GiB)")
     return (start << _OFFSET_BITS) | end  # type: ignore[return-value]
+
+
+def make_spans(starts: npt.NDArray[np.int64], ends: npt.NDArray[np.int64]) -> npt.NDArray[np.uint64]:
+    """``make_span`` of many, packed as an array (``span_bounds`` unpacks them); offsets beyond
+    4 GiB raise ``ValueError``."""
+    if len(ends) and int(ends.max()) >> _OFFSET_BITS:
+        raise ValueError(f"offset {int(ends.max())} is beyond what a span holds (files up to 4 GiB)")
+    packed: npt.NDArray[np.uint64] = (starts.astype(np.uint64) << np.uint64(_OFFSET_BITS)) | ends.astype(
+        np.uint64
+    )
+    return packed
 
 
 def span_start(packed: Span) -> int:

@@ -75,7 +75,7 @@ class SkippedList(Sequence[Skipped]):
             self._words.append(keyword)
         return word
 
-    def add_run(self, keywords: list[str], spans: list[Span]) -> None:
+    def add_run(self, keywords: list[str], spans: array.array[int]) -> None:
         """``add`` of many: ``spans`` holds each one's span and name span, one after the other."""
         known = self._index.get
         numbers = [known(keyword) for keyword in keywords]

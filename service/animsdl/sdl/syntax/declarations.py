@@ -9,6 +9,7 @@ the sink and recovered from here; nothing raises past ``read_declaration``'s cal
 
 from __future__ import annotations
 
+import array
 import functools
 import re
 from collections.abc import Callable
@@ -28,7 +29,7 @@ from ..model import (
     Scalar,
     Triple,
 )
-from ..offsets import make_span, span_end, span_start
+from ..offsets import make_span, make_spans, span_end, span_start
 from ..skipped import Skipped
 from ..suggest import did_you_mean
 from .buffers import BLANK_PUNCTUATION, CV_ARGUMENTS, FINITE_NUMBER, VERTEX_ARGUMENTS
@@ -398,7 +399,7 @@ def _plain_skipped(r: Reader) -> bool:
         if name is None and sink.full:
             # Only counted and never declared: kept as columns, no declaration made (counted
             # at once after the run: nothing between reads the sink).
-            match, following, run = _nameless_run(r, match)
+            end, following, run = _nameless_run(r, match)
             counted += run
         else:
             last = 2 if name is not None else 1
@@ -406,8 +407,8 @@ def _plain_skipped(r: Reader) -> bool:
                 word, name, make_span(match.start(1), match.end(last)), make_span(*match.span(last))
             )
             _skipped(r, skipped, match.start(1), match.end(1))
-            following = step(src, match.end())
-        end = match.end()
+            end = match.end()
+            following = step(src, end)
         if following is None:
             break
         word, name = following.group(1, 2)
@@ -420,25 +421,50 @@ def _plain_skipped(r: Reader) -> bool:
     return True
 
 
-def _nameless_run(r: Reader, match: re.Match[str]) -> tuple[re.Match[str], re.Match[str] | None, int]:
+def _nameless_run(r: Reader, match: re.Match[str]) -> tuple[int, re.Match[str] | None, int]:
     """``match`` and the plain skipped declarations without a name after it, past the listing
-    limit: kept as columns at once. The run is one match (``_NAMELESS_RUN``), its declarations
-    a ``finditer`` within it (a call, a match and three appends each were half the cost of a
-    file of ``x;`` lines). The last one kept, the match after it (None at the end, or another
-    declaration), and how many were kept."""
+    limit: kept as columns at once (a call, a match and three appends each were half the cost
+    of a file of ``x;`` lines). The run after ``match`` is one match (``_NAMELESS_RUN``); its
+    declarations are found by splitting it at its ``;`` when no comment is in it (``_split``),
+    by a ``finditer`` within it otherwise. Where the last one kept ends, the match after it
+    (None at the end, or another declaration), and how many were kept."""
     src = r.src
     words = [match.group(1)]
     span = make_span(*match.span(1))
-    spans = [span, span]  # each one's span and its name's: the keyword's own
-    last = match
-    run = _NAMELESS_RUN.match(src, match.end())
+    spans = array.array("Q", (span, span))  # each one's span and its name's: the keyword's own
+    end = match.end()
+    run = _NAMELESS_RUN.match(src, end)
     if run is not None:
-        for last in _PLAIN_NAMELESS.finditer(src, run.start(), run.end()):
-            words.append(last.group(1))
-            span = make_span(*last.span(1))
-            spans += (span, span)
+        start, end = run.span()
+        if src.find("/", start, end) < 0:
+            _split(src, start, end, words, spans)
+        else:
+            for unit in _PLAIN_NAMELESS.finditer(src, start, end):
+                words.append(unit.group(1))
+                span = make_span(*unit.span(1))
+                spans.extend((span, span))
     r.doc.skipped.add_run(words, spans)
-    return last, _PLAIN_SKIPPED.match(src, last.end()), len(words)
+    return end, _PLAIN_SKIPPED.match(src, end), len(words)
+
+
+_BLANKS = " \t\n\r\f\v"
+
+
+def _split(src: str, start: int, end: int, words: list[str], spans: array.array[int]) -> None:
+    """The nameless declarations of the run ``src[start:end]``, which holds no comment: only
+    blanks, names and a ``;`` after each name, so the run split at its ``;`` gives each one's
+    blanks and name, and their spans follow from the lengths (numpy, no call a declaration)."""
+    pieces = src[start:end].split(";")
+    pieces.pop()  # after the last ';'
+    names = [piece.lstrip(_BLANKS) for piece in pieces]
+    count = len(pieces)
+    sizes = np.fromiter(map(len, pieces), np.int64, count)
+    leads = sizes - np.fromiter(map(len, names), np.int64, count)
+    names = [name.rstrip(_BLANKS) for name in names]
+    firsts = start + np.cumsum(sizes + 1) - (sizes + 1) + leads
+    lasts = firsts + np.fromiter(map(len, names), np.int64, count)
+    words += names
+    spans.frombytes(np.repeat(make_spans(firsts, lasts), 2).tobytes())
 
 
 def read_skipped(r: Reader) -> None:
