@@ -276,6 +276,24 @@ def test_a_skipped_declaration_without_a_name_costs_a_few_bytes() -> None:
     assert kept / count <= 32, f"{kept / count:.1f} bytes a line of three"
 
 
+@pytest.mark.parametrize("line", ["x;\n", "x; /* a */\n"])
+def test_a_run_of_nameless_declarations_is_read_a_piece_at_a_time(line: str) -> None:
+    """Past the limit a run of ``x;`` lines is kept a piece at a time, split at its ``;`` (or
+    by a ``finditer`` where comments are): the whole run at once made a string, a word and
+    numbers for every line before keeping any, a peak of 146 traced bytes a line of three.
+    Measured in traced bytes, not in time."""
+    count = 200_000
+    gc.collect()
+    tracemalloc.start()
+    try:
+        result = read("DEFINITION\n" + line * count, "x.sdl", Limits(max_diagnostics=50))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert result.document is not None and len(result.document.skipped) == count
+    assert peak - len(line) * count <= 48 * count, f"a peak of {peak / count:.1f} bytes a line"
+
+
 def test_skipped_declarations_kept_as_columns_read_back_as_they_were_given() -> None:
     """Every item, slice and negative index is the declaration appended; one with a name (also
     among the declarations) or with errors is the very object."""

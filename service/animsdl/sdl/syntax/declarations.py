@@ -30,7 +30,7 @@ from ..model import (
     Triple,
 )
 from ..offsets import make_span, make_spans, span_end, span_start
-from ..skipped import Skipped
+from ..skipped import Skipped, SkippedList
 from ..suggest import did_you_mean
 from .buffers import BLANK_PUNCTUATION, CV_ARGUMENTS, FINITE_NUMBER, VERTEX_ARGUMENTS
 from .components import components, extrapolation_of, missing
@@ -423,37 +423,55 @@ def _plain_skipped(r: Reader) -> bool:
 
 def _nameless_run(r: Reader, match: re.Match[str]) -> tuple[int, re.Match[str] | None, int]:
     """``match`` and the plain skipped declarations without a name after it, past the listing
-    limit: kept as columns at once (a call, a match and three appends each were half the cost
-    of a file of ``x;`` lines). The run after ``match`` is one match (``_NAMELESS_RUN``); its
-    declarations are found by splitting it at its ``;`` when no comment is in it (``_split``),
-    by a ``finditer`` within it otherwise. Where the last one kept ends, the match after it
-    (None at the end, or another declaration), and how many were kept."""
-    src = r.src
-    words = [match.group(1)]
+    limit: kept as columns, a piece of the run at a time (a call, a match and three appends
+    each were half the cost of a file of ``x;`` lines). The run after ``match`` is one match
+    (``_NAMELESS_RUN``); its declarations are found by splitting it at its ``;`` where no
+    comment is in it (``_split``), by a ``finditer`` within it otherwise. Where the last one
+    kept ends, the match after it (None at the end, or another declaration), how many."""
+    src, kept = r.src, r.doc.skipped
     span = make_span(*match.span(1))
-    spans = array.array("Q", (span, span))  # each one's span and its name's: the keyword's own
-    end = match.end()
+    kept.add(match.group(1), span, span)  # its span and its name's: the keyword's own
+    count, end = 1, match.end()
     run = _NAMELESS_RUN.match(src, end)
-    if run is not None:
-        start, end = run.span()
-        if src.find("/", start, end) < 0:
-            _split(src, start, end, words, spans)
-        else:
-            for unit in _PLAIN_NAMELESS.finditer(src, start, end):
-                words.append(unit.group(1))
-                span = make_span(*unit.span(1))
-                spans.extend((span, span))
-    r.doc.skipped.add_run(words, spans)
-    return end, _PLAIN_SKIPPED.match(src, end), len(words)
+    if run is None:
+        return end, _PLAIN_SKIPPED.match(src, end), count
+    start, end = run.span()
+    if src.find("/", start, end) < 0:
+        while start < end:
+            # A piece of about _RUN_CHARACTERS, cut after a ';' (or after the one ';' of a
+            # declaration longer than that), so that what is made of it stays small.
+            cut = (
+                src.rfind(";", start, min(end, start + _RUN_CHARACTERS)) + 1 or src.index(";", start, end) + 1
+            )
+            count += _split(src, start, cut, kept)
+            start = cut
+    else:
+        words: list[str] = []
+        spans = array.array("Q")
+        for unit in _PLAIN_NAMELESS.finditer(src, start, end):
+            words.append(unit.group(1))
+            span = make_span(*unit.span(1))
+            spans.extend((span, span))
+            if len(words) == _RUN_ITEMS:
+                kept.add_run(words, spans)
+                count += len(words)
+                words, spans = [], array.array("Q")
+        kept.add_run(words, spans)
+        count += len(words)
+    return end, _PLAIN_SKIPPED.match(src, end), count
 
 
+#: What a piece of a run of nameless declarations is kept at once: at most this many
+#: declarations, or about this many characters of them.
+_RUN_ITEMS, _RUN_CHARACTERS = 16_384, 1 << 16
 _BLANKS = " \t\n\r\f\v"
 
 
-def _split(src: str, start: int, end: int, words: list[str], spans: array.array[int]) -> None:
-    """The nameless declarations of the run ``src[start:end]``, which holds no comment: only
-    blanks, names and a ``;`` after each name, so the run split at its ``;`` gives each one's
-    blanks and name, and their spans follow from the lengths (numpy, no call a declaration)."""
+def _split(src: str, start: int, end: int, kept: SkippedList) -> int:
+    """Keep the nameless declarations of ``src[start:end]``, which holds no comment: only
+    blanks, names and a ``;`` after each name, so the text split at its ``;`` gives each one's
+    blanks and name, and their spans follow from the lengths (numpy, no call a declaration).
+    How many."""
     pieces = src[start:end].split(";")
     pieces.pop()  # after the last ';'
     names = [piece.lstrip(_BLANKS) for piece in pieces]
@@ -463,8 +481,10 @@ def _split(src: str, start: int, end: int, words: list[str], spans: array.array[
     names = [name.rstrip(_BLANKS) for name in names]
     firsts = start + np.cumsum(sizes + 1) - (sizes + 1) + leads
     lasts = firsts + np.fromiter(map(len, names), np.int64, count)
-    words += names
+    spans = array.array("Q")
     spans.frombytes(np.repeat(make_spans(firsts, lasts), 2).tobytes())
+    kept.add_run(names, spans)
+    return count
 
 
 def read_skipped(r: Reader) -> None:
