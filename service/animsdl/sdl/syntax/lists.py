@@ -61,7 +61,7 @@ def read_list(
     words: list[int] = []
     if lex.is_punct(")"):
         # Nothing to deliver: the target's rows are already its kind's shared empty array (an
-        # array of its own was two objects and 250 bytes a ``cvs = ()``).
+        # array of its own was two objects and 258 traced bytes a ``cvs = ()``).
         lex.advance()
         return make_span(start, lex.prev_end)
     try:
