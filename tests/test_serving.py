@@ -1,5 +1,5 @@
-"""How the server runs: the C HTTP parser and event loop, no thread trip for a dependency, and
-the start-up heap kept out of the garbage collector's full collections."""
+"""How the server runs (``serving``): h11 on uvloop's event loop, no thread trip for a
+dependency, and the start-up heap kept out of the garbage collector's full collections."""
 
 from __future__ import annotations
 
