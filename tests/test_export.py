@@ -14,7 +14,7 @@ from typing import Any
 import httpx
 import numpy as np
 import pytest
-from hypothesis import given, note, settings
+from hypothesis import example, given, note, settings
 from hypothesis import strategies as st
 from pxr import Sdf, Usd, UsdGeom, UsdValidation
 
@@ -369,8 +369,21 @@ def _scenes(draw: st.DrawFn) -> str:
     return "".join(parts)
 
 
+#: Found by the test: a cycle's last vertex under a warp, a value the channel has at one time of
+#: the check grid alone (the fit held it a stair long; now a seam, ``tracks.fitted_instants``).
+_INSTANT_UNDER_A_WARP = (
+    "DEFINITION\n"
+    "parameter_curve p0 ( in = PRE_CONSTANT, out = POST_CYCLE, cvs = ( pv(0.0, 0.0, TAN_STEP, (1, 0.0), "
+    "TAN_STEP, (1, 0.0)), pv(0.5, 0.25, TAN_SMOOTH, (1, 0.0), TAN_SMOOTH, (1, 0.0)) ) );\n"
+    "parameter_curve w ( in = PRE_IDENTITY, out = POST_IDENTITY, cvs = ( pv(0.0, 0.0, TAN_SMOOTH, (1, 0.5), "
+    "TAN_SMOOTH, (1, 0.5)) ) );\n"
+    'HIERARCHY\n{ type "Dag Node" ( n0_0 ); channel "X Rotate" ( p0 ( w ) );  }\n'
+)
+
+
 @settings(max_examples=25, deadline=None)
 @given(text=_scenes())
+@example(text=_INSTANT_UNDER_A_WARP)
 def test_random_files_export_to_valid_files_that_agree_with_eval(
     text: str, gltf_validator: GltfValidator
 ) -> None:

@@ -35,7 +35,7 @@ from ..evaluate.channels import ChannelRef, Evaluator, channels_in_order
 from ..evaluate.ranges import default_range
 from ..model import Document, FloatArray, ParameterCurve, Scalar
 from .properties import CAMERA_DEFAULTS, PROPERTIES, out_of_bounds
-from .tracks import TooManyKeys, Track, constant, of_curve
+from .tracks import TooManyKeys, Track, constant, fitted_instants, of_curve
 
 __all__ = [
     "CV_TYPES",
@@ -357,7 +357,8 @@ def _track(
         fitted = fit(function, grid, f"export_{ref.node}_{channel.name}", tolerance)
     except NotFinite as error:
         return f"not finite on the range ({error})"
-    return of_curve(fitted.curve, start, end), "fitted", fitted.tolerance
+    track = fitted_instants(of_curve(fitted.curve, start, end), function, grid, fitted.tolerance)
+    return track, "fitted", fitted.tolerance
 
 
 def spline_report(plan: Plan, target_of: Mapping[str, str]) -> list[ChannelExport]:

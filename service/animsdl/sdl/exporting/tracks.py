@@ -19,7 +19,7 @@ Before the first key and after the last the track holds the end value (slopes 0 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +27,18 @@ import numpy as np
 from ..evaluate.hermite import CurveEvaluator
 from ..model import Extrapolation, FloatArray, ParameterCurve, Tangent
 
-__all__ = ["MAX_KEYS", "SEAM", "Keys", "TooManyKeys", "Track", "constant", "merge", "of_curve", "split_all"]
+__all__ = [
+    "MAX_KEYS",
+    "SEAM",
+    "Keys",
+    "TooManyKeys",
+    "Track",
+    "constant",
+    "fitted_instants",
+    "merge",
+    "of_curve",
+    "split_all",
+]
 
 #: Frames a key holds the curve's value where the curve has it at one instant (``_held_instants``).
 SEAM = 1e-3
@@ -189,6 +200,35 @@ def _held_instants(track: Track, wanted: FloatArray, start: float, end: float) -
     order = np.argsort(np.concatenate([m[0] for m in merged]), kind="stable")
     times, values, left, m_in, m_out = (np.concatenate([m[k] for m in merged])[order] for k in range(5))
     return Track(times, values, left, m_in, m_out, seams=len(index))
+
+
+def fitted_instants(
+    track: Track, channel: Callable[[FloatArray], FloatArray], grid: FloatArray, limit: float
+) -> Track:
+    """A fitted staircase with the instants it cannot see held ``SEAM`` frames, as
+    ``_held_instants`` holds a curve's: the fit sees a channel only on ``grid``, so a value the
+    channel has at one time of it alone (a cycle's last vertex under a warp) becomes a stair to
+    the next key. Where a stair covers no other time of the grid and the channel just after its
+    key (``SEAM`` frames, at most half the stair) is already the next key's value (within
+    ``limit``), the key holds its value that long and the next value follows; ``seams`` counts
+    them."""
+    if len(track) < 2 or not track.held():
+        return track
+    times, values = track.times, track.values
+    delay = np.minimum(SEAM, np.diff(times) / 2)
+    after = channel(times[:-1] + delay)
+    covered = np.searchsorted(grid, times[1:], side="left") - np.searchsorted(grid, times[:-1], side="right")
+    index = np.flatnonzero(
+        (covered == 0) & (np.abs(after - values[:-1]) > limit) & (np.abs(after - values[1:]) <= limit)
+    )
+    if not len(index):
+        return track
+    order = np.argsort(np.concatenate((times, times[index] + delay[index])), kind="stable")
+    new_times = np.concatenate((times, times[index] + delay[index]))[order]
+    new_values = np.concatenate((values, values[index + 1]))[order]
+    left = np.concatenate((track.left[:1], new_values[:-1]))
+    zero = np.zeros(len(new_times))
+    return Track(new_times, new_values, left, zero, zero.copy(), seams=track.seams + len(index))
 
 
 def _moves(kind: Extrapolation, count: int) -> bool:
