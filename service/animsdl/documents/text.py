@@ -320,13 +320,14 @@ def _few_vertex_texts(curve: ParameterCurve) -> Iterator[str]:
     for time, value, in_x, in_y, out_x, out_y in rows:
         flat += (time, value, in_x, in_y, slope(in_x, in_y), out_x, out_y, slope(out_x, out_y))
     words = to_json(flat, inf_nan_mode="null").decode()[1:-1].split(",")
-    types = map(_TANGENT_WORDS.__getitem__, curve.words.ravel().tolist())
     names = _names(curve.references, len(rows))
     texts = []
-    for k, name in enumerate(names):
+    for k, ((in_type, out_type), name) in enumerate(zip(curve.words.tolist(), names, strict=True)):
         time, value, in_x, in_y, in_slope, out_x, out_y, out_slope = words[8 * k : 8 * k + 8]
-        in_type, out_type = next(types), next(types)
-        pieces = (time, value, in_type, in_x, in_y, in_slope, out_type, out_x, out_y, out_slope, name)
+        pieces = (
+            *(time, value, _TANGENT_WORDS[in_type], in_x, in_y, in_slope),
+            *(_TANGENT_WORDS[out_type], out_x, out_y, out_slope, name),
+        )
         texts.append(_VERTEX % pieces)
     return iter(texts)
 

@@ -223,8 +223,9 @@ def fitted_instants(
     )
     if not len(index):
         return track
-    order = np.argsort(np.concatenate((times, times[index] + delay[index])), kind="stable")
-    new_times = np.concatenate((times, times[index] + delay[index]))[order]
+    merged = np.concatenate((times, times[index] + delay[index]))
+    order = np.argsort(merged, kind="stable")
+    new_times = merged[order]
     new_values = np.concatenate((values, values[index + 1]))[order]
     left = np.concatenate((track.left[:1], new_values[:-1]))
     zero = np.zeros(len(new_times))
